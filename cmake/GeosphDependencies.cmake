@@ -1,0 +1,101 @@
+# Finds geosph's dependencies the standard way; a missing one stops configure with the Debian
+# package that provides it.
+include_guard(GLOBAL)
+
+macro(geosph_require found what debian)
+  if(NOT ${found})
+    message(FATAL_ERROR "geosph needs ${what}: install the Debian package '${debian}' "
+                        "(apt-get install ${debian}) or point CMAKE_PREFIX_PATH at it.")
+  endif()
+endmacro()
+
+# ---- header/library dependencies ------------------------------------------------------------
+find_package(Eigen3 3.3 CONFIG QUIET)
+geosph_require(Eigen3_FOUND "Eigen3" libeigen3-dev)
+find_package(fmt CONFIG QUIET)
+geosph_require(fmt_FOUND "fmt" libfmt-dev)
+find_package(tomlplusplus CONFIG QUIET)
+geosph_require(tomlplusplus_FOUND "toml++" libtomlplusplus-dev)
+find_package(CLI11 CONFIG QUIET)
+geosph_require(CLI11_FOUND "CLI11" libcli11-dev)
+find_package(nlohmann_json 3 CONFIG QUIET)
+geosph_require(nlohmann_json_FOUND "nlohmann/json" nlohmann-json3-dev)
+set(HDF5_PREFER_PARALLEL OFF)
+find_package(HDF5 COMPONENTS C QUIET)
+geosph_require(HDF5_FOUND "HDF5 (C API)" libhdf5-dev)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+if(GEOSPH_TESTS)
+  find_package(GTest QUIET)
+  geosph_require(GTest_FOUND "GoogleTest" libgtest-dev)
+endif()
+
+# ---- CUDA (optional) ------------------------------------------------------------------------
+set(GEOSPH_HAVE_CUDA OFF)
+if(GEOSPH_CUDA STREQUAL "AUTO")
+  include(CheckLanguage)
+  check_language(CUDA)
+  if(CMAKE_CUDA_COMPILER)
+    set(GEOSPH_HAVE_CUDA ON)
+  endif()
+elseif(GEOSPH_CUDA)
+  set(GEOSPH_HAVE_CUDA ON)
+endif()
+if(GEOSPH_HAVE_CUDA)
+  if(NOT DEFINED CMAKE_CUDA_ARCHITECTURES)
+    set(CMAKE_CUDA_ARCHITECTURES 90)
+  endif()
+  enable_language(CUDA)
+  set(CMAKE_CUDA_STANDARD 17)
+  set(CMAKE_CUDA_STANDARD_REQUIRED ON)
+  find_package(CUDAToolkit REQUIRED)
+endif()
+
+# ---- Thrust/CCCL for sort, scan and reduce --------------------------------------------------
+# CUDA build: the toolkit's CCCL (CUDA system on the device, OpenMP system on the host side).
+# Host build: Debian's Thrust (OpenMP system). Never both in one build.
+add_library(geosph_thrust INTERFACE)
+if(GEOSPH_HAVE_CUDA)
+  target_include_directories(geosph_thrust SYSTEM INTERFACE ${CUDAToolkit_INCLUDE_DIRS}/cccl)
+  target_link_libraries(geosph_thrust INTERFACE CUDA::cudart)
+else()
+  find_path(GEOSPH_THRUST_INCLUDE thrust/version.h PATHS /usr/include)
+  geosph_require(GEOSPH_THRUST_INCLUDE "Thrust (host OpenMP system)" libthrust-dev)
+  target_include_directories(geosph_thrust SYSTEM INTERFACE ${GEOSPH_THRUST_INCLUDE})
+  # No CUDA here: Thrust's "device" system is OpenMP, so nothing pulls in CUDA headers.
+  target_compile_definitions(geosph_thrust INTERFACE THRUST_DEVICE_SYSTEM=THRUST_DEVICE_SYSTEM_OMP)
+endif()
+target_compile_definitions(geosph_thrust INTERFACE THRUST_HOST_SYSTEM=THRUST_HOST_SYSTEM_CPP)
+
+# ---- PETSc and hypre (switchable) -----------------------------------------------------------
+set(GEOSPH_HAVE_PETSC OFF)
+if(GEOSPH_PETSC)
+  find_package(PkgConfig QUIET)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(PETSC QUIET IMPORTED_TARGET PETSc)
+  endif()
+  geosph_require(PETSC_FOUND "PETSc (pkg-config PETSc)" petsc-dev)
+  set(GEOSPH_HAVE_PETSC ON)
+endif()
+set(GEOSPH_HAVE_HYPRE OFF)
+if(GEOSPH_HYPRE)
+  find_package(GeosphHypre)
+  geosph_require(HYPRE_FOUND "hypre" libhypre-dev)
+  set(GEOSPH_HAVE_HYPRE ON)
+endif()
+
+# ---- common compile settings ----------------------------------------------------------------
+add_library(geosph_options INTERFACE)
+if(GEOSPH_REAL STREQUAL "float")
+  target_compile_definitions(geosph_options INTERFACE GEOSPH_REAL_FLOAT=1)
+elseif(NOT GEOSPH_REAL STREQUAL "double")
+  message(FATAL_ERROR "GEOSPH_REAL must be double or float, not '${GEOSPH_REAL}'")
+endif()
+if(GEOSPH_HAVE_CUDA)
+  target_compile_definitions(geosph_options INTERFACE GEOSPH_HAVE_CUDA=1)
+  # Eigen fixed-size types in device code: relaxed constexpr, and the defaulted-member warnings
+  # (harmless, see docs/dependencies) silenced.
+  target_compile_options(geosph_options INTERFACE
+    $<$<COMPILE_LANGUAGE:CUDA>:--expt-relaxed-constexpr --extended-lambda -Xcudafe=--diag_suppress=20012 -Xcudafe=--diag_suppress=20011 -Xcudafe=--diag_suppress=20014>)
+endif()
+target_compile_options(geosph_options INTERFACE
+  $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wno-unused-parameter>)

@@ -1,0 +1,51 @@
+#pragma once
+// for_each(space, n, f): call f(i) for i in [0, n) in the given space.
+//
+// Include this header only in driver translation units: *.cpp instantiate the host spaces,
+// *.cu the Cuda space (the Cuda overload exists only under nvcc, so a host file that tries to
+// launch on the GPU fails to compile instead of failing at run time).
+#include "geosph/core/exec/spaces.hpp"
+#include "geosph/core/types.hpp"
+
+#if defined(__CUDACC__)
+#include "geosph/core/exec/cuda_check.hpp"
+#endif
+
+namespace geosph::exec {
+
+template <class F>
+void for_each(Serial, Index n, const F& f) {
+  for (Index i = 0; i < n; ++i) f(i);
+}
+
+template <class F>
+void for_each(OpenMP, Index n, const F& f) {
+#pragma omp parallel for schedule(static)
+  for (Index i = 0; i < n; ++i) f(i);
+}
+
+inline void fence(Serial) {}
+inline void fence(OpenMP) {}
+
+#if defined(__CUDACC__)
+namespace detail {
+template <class F>
+__global__ void for_each_kernel(Index n, F f) {
+  for (Index i = blockIdx.x * blockDim.x + threadIdx.x; i < n; i += gridDim.x * blockDim.x) f(i);
+}
+}  // namespace detail
+
+template <class F>
+void for_each(Cuda, Index n, const F& f) {
+  if (n <= 0) return;
+  constexpr int block = 256;
+  // Enough blocks to fill the device several times over; the loop is grid-stride beyond that.
+  const int grid = int((n + block - 1) / block < 65535 * 8 ? (n + block - 1) / block : 65535 * 8);
+  detail::for_each_kernel<<<grid, block>>>(n, f);
+  GEOSPH_CUDA_CHECK(cudaGetLastError());
+}
+
+inline void fence(Cuda) { GEOSPH_CUDA_CHECK(cudaDeviceSynchronize()); }
+#endif
+
+}  // namespace geosph::exec

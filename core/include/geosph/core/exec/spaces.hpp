@@ -1,0 +1,31 @@
+#pragma once
+// Execution spaces. A space says where a loop runs and which memory its data lives in.
+// Serial: one host thread (deterministic debugging). OpenMP: host threads. Cuda: the GPU.
+#include <string>
+
+namespace geosph::exec {
+
+enum class MemorySpace { host, device };
+
+struct Serial {
+  static constexpr MemorySpace memory = MemorySpace::host;
+  static constexpr const char* name = "serial";
+};
+struct OpenMP {
+  static constexpr MemorySpace memory = MemorySpace::host;
+  static constexpr const char* name = "openmp";
+};
+struct Cuda {
+  static constexpr MemorySpace memory = MemorySpace::device;
+  static constexpr const char* name = "cuda";
+};
+
+/// Run-time choice of space (command line `--device`, tests).
+enum class Backend { serial, openmp, cuda };
+
+Backend parse_backend(const std::string& name);  // throws std::invalid_argument
+std::string to_string(Backend b);
+MemorySpace memory_of(Backend b);
+bool cuda_available();  // built with CUDA and a device is visible
+
+}  // namespace geosph::exec

@@ -1,0 +1,32 @@
+#include "device_memory.hpp"
+#include "geosph/core/exec/cuda_check.hpp"
+
+namespace geosph::exec::cuda_detail {
+
+void* device_malloc(std::size_t bytes) {
+  void* p = nullptr;
+  GEOSPH_CUDA_CHECK(cudaMalloc(&p, bytes));
+  return p;
+}
+
+void device_free(void* p) noexcept { cudaFree(p); }
+
+void device_copy(void* dst, const void* src, std::size_t bytes, CopyKind kind) {
+  const cudaMemcpyKind k = kind == CopyKind::h2d   ? cudaMemcpyHostToDevice
+                           : kind == CopyKind::d2h ? cudaMemcpyDeviceToHost
+                                                   : cudaMemcpyDeviceToDevice;
+  GEOSPH_CUDA_CHECK(cudaMemcpy(dst, src, bytes, k));
+}
+
+void device_zero(void* p, std::size_t bytes) { GEOSPH_CUDA_CHECK(cudaMemset(p, 0, bytes)); }
+
+int device_count() noexcept {
+  int n = 0;
+  if (cudaGetDeviceCount(&n) != cudaSuccess) {
+    cudaGetLastError();  // clear the sticky "no device" error
+    return 0;
+  }
+  return n;
+}
+
+}  // namespace geosph::exec::cuda_detail

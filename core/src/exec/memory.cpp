@@ -1,0 +1,80 @@
+#include "geosph/core/exec/memory.hpp"
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#if defined(GEOSPH_HAVE_CUDA)
+#include "device_memory.hpp"
+#endif
+
+namespace geosph::exec {
+
+namespace {
+std::atomic<MirrorMode> g_mirror_mode{MirrorMode::separate};
+constexpr std::size_t host_alignment = 64;  // one cache line; also enough for AVX-512 loads
+
+[[noreturn]] void no_cuda() {
+  throw std::runtime_error("device memory requested, but this geosph was built without CUDA "
+                           "(configure with the 'cuda' preset)");
+}
+}  // namespace
+
+void set_mirror_mode(MirrorMode m) { g_mirror_mode = m; }
+MirrorMode mirror_mode() { return g_mirror_mode; }
+
+void* allocate(MemorySpace space, std::size_t bytes) {
+  if (space == MemorySpace::host) {
+    const std::size_t rounded = (bytes + host_alignment - 1) / host_alignment * host_alignment;
+    void* p = std::aligned_alloc(host_alignment, rounded);
+    if (!p) throw std::bad_alloc();
+    return p;
+  }
+#if defined(GEOSPH_HAVE_CUDA)
+  return cuda_detail::device_malloc(bytes);
+#else
+  no_cuda();
+#endif
+}
+
+void deallocate(MemorySpace space, void* p) noexcept {
+  if (space == MemorySpace::host) {
+    std::free(p);
+    return;
+  }
+#if defined(GEOSPH_HAVE_CUDA)
+  cuda_detail::device_free(p);
+#endif
+}
+
+void copy_bytes(MemorySpace dst_space, void* dst, MemorySpace src_space, const void* src,
+                std::size_t bytes) {
+  if (bytes == 0) return;
+  if (dst_space == MemorySpace::host && src_space == MemorySpace::host) {
+    std::memcpy(dst, src, bytes);
+    return;
+  }
+#if defined(GEOSPH_HAVE_CUDA)
+  using cuda_detail::CopyKind;
+  const CopyKind k = dst_space == MemorySpace::device
+                         ? (src_space == MemorySpace::device ? CopyKind::d2d : CopyKind::h2d)
+                         : CopyKind::d2h;
+  cuda_detail::device_copy(dst, src, bytes, k);
+#else
+  no_cuda();
+#endif
+}
+
+void fill_bytes_zero(MemorySpace space, void* p, std::size_t bytes) {
+  if (space == MemorySpace::host) {
+    std::memset(p, 0, bytes);
+    return;
+  }
+#if defined(GEOSPH_HAVE_CUDA)
+  cuda_detail::device_zero(p, bytes);
+#else
+  no_cuda();
+#endif
+}
+
+}  // namespace geosph::exec

@@ -1,0 +1,39 @@
+#include "geosph/core/exec/spaces.hpp"
+
+#include <stdexcept>
+
+#if defined(GEOSPH_HAVE_CUDA)
+#include "device_memory.hpp"
+#endif
+
+namespace geosph::exec {
+
+Backend parse_backend(const std::string& name) {
+  if (name == "serial") return Backend::serial;
+  if (name == "cpu" || name == "openmp") return Backend::openmp;
+  if (name == "cuda" || name == "gpu") return Backend::cuda;
+  throw std::invalid_argument("unknown device '" + name + "' (expected cpu, serial or cuda)");
+}
+
+std::string to_string(Backend b) {
+  switch (b) {
+    case Backend::serial: return "serial";
+    case Backend::openmp: return "openmp";
+    case Backend::cuda: return "cuda";
+  }
+  return "?";
+}
+
+MemorySpace memory_of(Backend b) {
+  return b == Backend::cuda ? MemorySpace::device : MemorySpace::host;
+}
+
+bool cuda_available() {
+#if defined(GEOSPH_HAVE_CUDA)
+  return cuda_detail::device_count() > 0;
+#else
+  return false;
+#endif
+}
+
+}  // namespace geosph::exec

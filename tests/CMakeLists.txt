@@ -1,0 +1,28 @@
+# Tests mirror the source tree. Host tests: every tests/unit/**/*_test.cpp is one executable.
+# GPU tests (tests/gpu/*_test.cu) exist only in the CUDA build and carry the label `gpu`.
+include(GoogleTest)
+file(GLOB_RECURSE GEOSPH_HOST_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
+foreach(src ${GEOSPH_HOST_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE geosph::core geosph_test_support GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
+endforeach()
+
+add_library(geosph_test_support INTERFACE)
+target_include_directories(geosph_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_definitions(geosph_test_support INTERFACE
+  GEOSPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GEOSPH_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+if(GEOSPH_HAVE_CUDA)
+  file(GLOB GEOSPH_GPU_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gpu/*_test.cu
+                                               ${CMAKE_CURRENT_SOURCE_DIR}/gpu/*_test.cpp)
+  foreach(src ${GEOSPH_GPU_TESTS})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE geosph::core geosph_test_support GTest::gtest_main)
+    # Discovery would run the binary at build time, which needs a GPU: register it whole.
+    add_test(NAME ${name} COMMAND ${name})
+    set_tests_properties(${name} PROPERTIES LABELS "gpu")
+  endforeach()
+endif()
