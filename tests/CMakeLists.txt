@@ -5,7 +5,8 @@ file(GLOB_RECURSE GEOSPH_HOST_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR
 foreach(src ${GEOSPH_HOST_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE geosph::core geosph_test_support GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE geosph::core geosph_test_support GTest::gtest_main
+                                         hdf5::hdf5 nlohmann_json::nlohmann_json)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
 endforeach()
 
