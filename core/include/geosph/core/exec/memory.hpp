@@ -40,7 +40,11 @@ MirrorMode mirror_mode();
 
 template <class T>
 class Array {
-  static_assert(std::is_trivially_copyable_v<T>, "Array holds trivially copyable types only");
+  // Elements are moved with memcpy/cudaMemcpy: plain data only. Eigen's fixed-size matrices are
+  // not formally trivially copyable (user-provided copy constructor) but are plain arrays of
+  // scalars with a trivial destructor, which is what matters here.
+  static_assert(std::is_trivially_destructible_v<T> && std::is_standard_layout_v<T>,
+                "Array holds plain data only");
 
  public:
   Array() = default;

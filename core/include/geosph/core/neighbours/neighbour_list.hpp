@@ -1,0 +1,100 @@
+#pragma once
+// Cell lists and CSR neighbour lists (method.md §2, architecture.md "Neighbours").
+//
+// A cell list sorts particles by the key of the cell (side >= search radius) they fall in; a
+// neighbour list then stores, for each particle i, the indices j != i with |x_i - x_j| < radius
+// that pass a pair predicate, in compressed-row form: row i is indices[offsets[i] .. offsets[i+1]).
+// Rows list neighbours in cell-sorted order, which is the same on every backend (stable sort), so
+// host and GPU lists are identical.
+//
+// Two uses: the total Lagrangian list T, built once from reference positions X, and the updated
+// Lagrangian list U, built from current positions with a Verlet skin and rebuilt only when some
+// particle has moved more than half the skin (VerletList).
+#include <cstdint>
+
+#include "geosph/core/exec/memory.hpp"
+#include "geosph/core/types.hpp"
+
+namespace geosph::nbr {
+
+template <int D>
+struct CellGrid {
+  Vec<D> origin = Vec<D>::Zero();
+  Real cell = 1;                                         // side length (>= search radius)
+  Eigen::Matrix<Index, D, 1> dims = Eigen::Matrix<Index, D, 1>::Ones();
+  GEOSPH_HD std::int64_t cells() const {
+    std::int64_t c = 1;
+    for (int k = 0; k < D; ++k) c *= dims[k];
+    return c;
+  }
+};
+
+template <int D>
+struct CellList {
+  CellGrid<D> grid;
+  exec::Array<std::uint64_t> keys;  // cell key of each sorted slot
+  exec::Array<Index> order;         // particle in each sorted slot (a permutation)
+  exec::Array<Index> cell_start;    // first slot of each cell
+  exec::Array<Index> cell_end;      // one past the last slot (== start for an empty cell)
+};
+
+struct NeighbourList {
+  exec::Array<Index> offsets;  // n + 1 entries
+  exec::Array<Index> indices;  // capacity >= entries
+  Index n = 0;
+  std::int64_t entries = 0;
+  exec::View<const Index> offsets_view() const { return offsets.view(); }
+  exec::View<const Index> indices_view() const { return indices.view(); }
+};
+
+/// Every pair within the radius.
+struct AllPairs {
+  GEOSPH_HD bool operator()(Index, Index) const { return true; }
+};
+
+/// Pairs of the same body (the reference-configuration list T before damage masks entries).
+struct SameBody {
+  exec::View<const Index> body;
+  GEOSPH_HD bool operator()(Index i, Index j) const { return body[i] == body[j]; }
+};
+
+/// Sort particles into cells of side >= `radius` covering all of x. Reuses the arrays of
+/// `cells` when they are large enough.
+template <int D, class Space>
+void build_cell_list(Space, exec::View<const Vec<D>> x, Real radius, CellList<D>& cells);
+
+/// CSR list of the pairs within `radius` that satisfy `pred`, from a cell list of the same x
+/// built with at least that radius. Explicitly instantiated for AllPairs and SameBody; other
+/// predicates include neighbour_list_impl.hpp in their own driver file.
+template <int D, class Space, class Pred>
+void build_neighbour_list(Space, exec::View<const Vec<D>> x, Real radius, const Pred& pred,
+                          const CellList<D>& cells, NeighbourList& out);
+
+/// Updated-Lagrangian list with a Verlet skin: the list holds pairs within radius + skin of the
+/// positions at the last build, which contains every pair within `radius` until some particle has
+/// moved more than skin / 2.
+template <int D>
+class VerletList {
+ public:
+  VerletList(Real radius, Real skin) : radius_(radius), skin_(skin) {}
+
+  /// Rebuild when needed (or when `force`); returns true if it rebuilt.
+  template <class Space, class Pred>
+  bool update(Space, exec::View<const Vec<D>> x, const Pred& pred, bool force = false);
+
+  const NeighbourList& list() const { return list_; }
+  const CellList<D>& cells() const { return cells_; }
+  Real radius() const { return radius_; }
+  Real skin() const { return skin_; }
+  std::int64_t builds() const { return builds_; }
+
+ private:
+  Real radius_, skin_;
+  NeighbourList list_;
+  CellList<D> cells_;
+  exec::Array<Vec<D>> x_at_build_;
+  exec::Array<Real> work_;
+  std::int64_t builds_ = 0;
+};
+
+}  // namespace geosph::nbr

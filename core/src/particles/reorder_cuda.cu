@@ -1,0 +1,3 @@
+#include "reorder_impl.hpp"
+
+GEOSPH_INSTANTIATE_REORDER(geosph::exec::Cuda)
