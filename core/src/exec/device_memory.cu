@@ -29,4 +29,17 @@ int device_count() noexcept {
   return n;
 }
 
+std::vector<std::string> describe_devices() {
+  std::vector<std::string> out;
+  const int n = device_count();
+  for (int i = 0; i < n; ++i) {
+    cudaDeviceProp p{};
+    if (cudaGetDeviceProperties(&p, i) != cudaSuccess) continue;
+    out.push_back(std::to_string(i) + ": " + p.name + ", sm_" + std::to_string(p.major) + std::to_string(p.minor) +
+                  ", " + std::to_string(p.multiProcessorCount) + " SMs, " +
+                  std::to_string(double(p.totalGlobalMem) / (1024.0 * 1024 * 1024)).substr(0, 5) + " GiB");
+  }
+  return out;
+}
+
 }  // namespace geosph::exec::cuda_detail

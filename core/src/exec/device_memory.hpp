@@ -2,6 +2,8 @@
 // CUDA runtime calls behind plain functions, so host translation units need no CUDA headers.
 // Defined in device_memory.cu; present only in the CUDA build.
 #include <cstddef>
+#include <string>
+#include <vector>
 
 namespace geosph::exec::cuda_detail {
 void* device_malloc(std::size_t bytes);
@@ -10,4 +12,5 @@ enum class CopyKind { h2d, d2h, d2d };
 void device_copy(void* dst, const void* src, std::size_t bytes, CopyKind kind);
 void device_zero(void* p, std::size_t bytes);
 int device_count() noexcept;
+std::vector<std::string> describe_devices();
 }  // namespace geosph::exec::cuda_detail

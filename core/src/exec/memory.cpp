@@ -14,10 +14,12 @@ namespace {
 std::atomic<MirrorMode> g_mirror_mode{MirrorMode::separate};
 constexpr std::size_t host_alignment = 64;  // one cache line; also enough for AVX-512 loads
 
+#if !defined(GEOSPH_HAVE_CUDA)
 [[noreturn]] void no_cuda() {
   throw std::runtime_error("device memory requested, but this geosph was built without CUDA "
                            "(configure with the 'cuda' preset)");
 }
+#endif
 }  // namespace
 
 void set_mirror_mode(MirrorMode m) { g_mirror_mode = m; }

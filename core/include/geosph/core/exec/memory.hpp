@@ -24,7 +24,10 @@ struct View {
   GEOSPH_HD T& operator[](Index i) const { return ptr[i]; }
   GEOSPH_HD Index size() const { return n; }
   GEOSPH_HD T* data() const { return ptr; }
-  GEOSPH_HD operator View<const T>() const { return {ptr, n}; }
+  template <class U = T, std::enable_if_t<!std::is_const_v<U>, int> = 0>
+  GEOSPH_HD operator View<const U>() const {
+    return {ptr, n};
+  }
 };
 
 // ---- raw memory, implemented in memory.cpp (host) and device_memory.cu (CUDA build) -----------

@@ -1,0 +1,71 @@
+// geosph: run, check and describe SPH geomechanics cases.
+//   geosph run CASE.toml [--out DIR] [--set k=v ...] [--device cpu|serial|cuda] [--threads N]
+//                        [--resume CKPT] [--quiet] [--overwrite]
+//   geosph check CASE.toml [--set k=v ...]
+//   geosph info
+// Exit codes: apps/src/exit_codes.hpp (0 ok, 1 run failed, 2 bad input, 3 I/O, 4 no device).
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <iostream>
+
+#include "case_file.hpp"
+#include "exit_codes.hpp"
+#include "info.hpp"
+#include "runner.hpp"
+
+using namespace geosph;
+using namespace geosph::app;
+
+int main(int argc, char** argv) {
+  CLI::App cli{"geosph: mixed total/updated Lagrangian SPH for geomechanics"};
+  cli.require_subcommand(1);
+  RunOptions opt;
+  std::string device = "cpu";
+  std::string resume;
+  std::string out;
+
+  auto* run = cli.add_subcommand("run", "run a case");
+  auto* check = cli.add_subcommand("check", "validate a case and print what it would build");
+  auto* info = cli.add_subcommand("info", "build, backends, devices and dependency versions");
+  for (auto* sub : {run, check}) {
+    sub->add_option("case", opt.case_file, "case file (TOML)")->required();
+    sub->add_option("--set", opt.overrides, "override a case key: --set key.path=value (repeatable)");
+  }
+  run->add_option("--out", out, "output directory (default: out/<case name>)");
+  run->add_option("--device", device, "cpu (OpenMP), serial or cuda")->check(CLI::IsMember({"cpu", "openmp", "serial", "cuda", "gpu"}));
+  run->add_option("--threads", opt.threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  run->add_option("--resume", resume, "restart from a checkpoint written by an earlier run");
+  run->add_flag("--quiet", opt.quiet, "no progress line");
+  run->add_flag("--overwrite", opt.overwrite, "reuse an output directory that holds an earlier run");
+
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = cli.exit(e);
+    return code == 0 ? exit_ok : exit_bad_input;
+  }
+
+  try {
+    if (info->parsed()) {
+      print_info(std::cout);
+      return exit_ok;
+    }
+    opt.backend = exec::parse_backend(device);
+    if (!resume.empty()) opt.resume = resume;
+    const auto doc = config::Document::load(opt.case_file, opt.overrides);
+    const CaseSpec spec = read_case(doc);
+    opt.effective_config = doc.dump_toml();
+    opt.out_dir = out.empty() ? std::filesystem::path("out") / spec.name : std::filesystem::path(out);
+    return run->parsed() ? run_case(spec, opt) : check_case(spec, opt);
+  } catch (const config::ConfigError& e) {
+    fmt::print(stderr, "geosph: error: {}\n", e.what());
+    return exit_bad_input;
+  } catch (const std::invalid_argument& e) {
+    fmt::print(stderr, "geosph: error: {}\n", e.what());
+    return exit_bad_input;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "geosph: error: {}\n", e.what());
+    return exit_run_failed;
+  }
+}

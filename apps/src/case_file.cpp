@@ -1,0 +1,130 @@
+#include "case_file.hpp"
+
+#include <cmath>
+
+namespace geosph::app {
+
+namespace {
+using config::Bound;
+using config::Node;
+
+template <int D>
+Vec<D> vec(const Node& n, std::string_view key) {
+  const auto v = n.get<std::vector<double>>(key);
+  if (v.size() != std::size_t(D))
+    n.fail(key, "expected " + std::to_string(D) + " numbers (the case is " + std::to_string(D) +
+                    "D), got " + std::to_string(v.size()));
+  Vec<D> out;
+  for (int k = 0; k < D; ++k) out[k] = Real(v[k]);
+  return out;
+}
+
+int axis_of(const Node& n) {
+  const auto a = n.get_choice_or("axis", "z", {"x", "y", "z"});
+  return a == "x" ? 0 : a == "y" ? 1 : 2;
+}
+
+template <int D>
+shapes::Shape<D> read_shape(const Node& s) {
+  using namespace shapes;
+  const std::string type = D == 2 ? s.get_choice("type", {"box", "disc", "ring", "polygon"})
+                                  : s.get_choice("type", {"box", "cylinder", "hollow_cylinder", "extruded_polygon"});
+  shapes::Shape<D> shape;
+  if (type == "box") {
+    shape = Box<D>{vec<D>(s, "min"), vec<D>(s, "max")};
+  } else if (type == "disc" || type == "ring" || type == "cylinder" || type == "hollow_cylinder") {
+    Round<D> r;
+    r.centre = vec<D>(s, "centre");
+    r.radius = Real(s.get<double>("radius", Bound<double>::positive()));
+    if (type == "ring" || type == "hollow_cylinder")
+      r.inner_radius = Real(s.get<double>("inner_radius", Bound<double>::in_open(0.0, double(r.radius))));
+    if constexpr (D == 3) {
+      r.axis = axis_of(s);
+      r.length = Real(s.get<double>("length", Bound<double>::positive()));
+    }
+    shape = r;
+  } else {
+    Polygon<D> p;
+    const auto flat = s.get<std::vector<double>>("vertices");
+    if (flat.size() < 6 || flat.size() % 2)
+      s.fail("vertices", "expected a flat list x0, y0, x1, y1, ... of at least 3 vertices");
+    for (std::size_t k = 0; k < flat.size(); k += 2) p.vertices.emplace_back(Real(flat[k]), Real(flat[k + 1]));
+    if constexpr (D == 3) {
+      p.z0 = Real(s.get<double>("z0"));
+      p.z1 = Real(s.get<double>("z1"));
+      if (!(p.z1 > p.z0)) s.fail("z1", "must be greater than z0");
+    }
+    shape = p;
+  }
+  try {
+    validate(shape, "shape");
+  } catch (const std::invalid_argument& e) {
+    s.fail("type", e.what());
+  }
+  return shape;
+}
+
+template <int D>
+std::vector<BodySpec<D>> read_bodies(const Node& root) {
+  std::vector<BodySpec<D>> out;
+  const auto bodies = root.tables("bodies");
+  if (bodies.empty()) root.fail("bodies", "a case needs at least one [[bodies]] table");
+  Index id = 0;
+  for (const auto& b : bodies) {
+    BodySpec<D> spec;
+    spec.name = b.get<std::string>("name");
+    spec.density = Real(b.get<double>("density", Bound<double>::positive()));
+    spec.shape = read_shape<D>(b.table("shape"));
+    spec.id = id++;
+    out.push_back(std::move(spec));
+  }
+  return out;
+}
+}  // namespace
+
+CaseSpec read_case(const config::Document& doc) {
+  const Node root = doc.root();
+  CaseSpec c;
+  const Node meta = root.table("case");
+  c.name = meta.get<std::string>("name");
+  c.dimension = int(meta.get<std::int64_t>("dimension", Bound<std::int64_t>::in(2, 3)));
+
+  const Node part = root.table("particles");
+  c.demo.spacing = part.get<double>("spacing", Bound<double>::positive());
+  // h_inf / d below 1 finds no neighbour on a lattice; far above 3 is no longer this method.
+  c.demo.radius_factor = part.get_or<double>("radius_factor", 1.99, Bound<double>::in(1.0, 4.0));
+  c.demo.skin_factor = part.get_or<double>("skin_factor", 0.25, Bound<double>::in(0.0, 2.0));
+
+  if (auto m = root.optional_table("motion")) {
+    c.demo.motion.angular_velocity = m->get_or<double>("angular_velocity", 0.0);
+    const std::vector<double> zero(std::size_t(c.dimension), 0.0);
+    const auto centre = m->get_or<std::vector<double>>("centre", zero);
+    const auto vel = m->get_or<std::vector<double>>("velocity", zero);
+    if (centre.size() != std::size_t(c.dimension)) m->fail("centre", "expected " + std::to_string(c.dimension) + " numbers");
+    if (vel.size() != std::size_t(c.dimension)) m->fail("velocity", "expected " + std::to_string(c.dimension) + " numbers");
+    for (int k = 0; k < c.dimension; ++k) {
+      c.demo.motion.centre[k] = centre[k];
+      c.demo.motion.velocity[k] = vel[k];
+    }
+  }
+
+  const Node time = root.table("time");
+  c.time.dt = time.get<double>("dt", Bound<double>::positive());
+  c.time.steps = time.get<std::int64_t>("steps", Bound<std::int64_t>::at_least(0));
+
+  if (auto out = root.optional_table("output")) {
+    c.output.snapshot_every = out->get_or<std::int64_t>("snapshot_every", 0, Bound<std::int64_t>::at_least(0));
+    c.output.fields = out->get_or<std::vector<std::string>>("fields", {});
+    c.output.probe_every = out->get_or<std::int64_t>("probe_every", 1, Bound<std::int64_t>::at_least(1));
+    c.output.checkpoint_every = out->get_or<std::int64_t>("checkpoint_every", 0, Bound<std::int64_t>::at_least(0));
+  }
+
+  if (c.dimension == 2)
+    c.bodies2 = read_bodies<2>(root);
+  else
+    c.bodies3 = read_bodies<3>(root);
+  doc.check_no_unknown_keys();
+  return c;
+}
+
+}  // namespace geosph::app

@@ -1,0 +1,4 @@
+#include "demo_stepper_impl.hpp"
+
+GEOSPH_INSTANTIATE_DEMO(geosph::exec::Serial)
+GEOSPH_INSTANTIATE_DEMO(geosph::exec::OpenMP)

@@ -1,0 +1,276 @@
+#include "runner.hpp"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fmt/format.h>
+
+#include "build_info.hpp"
+#include "exit_codes.hpp"
+#include "geosph/core/io/checkpoint.hpp"
+#include "geosph/core/io/probe_csv.hpp"
+#include "geosph/core/io/run_json.hpp"
+#include "geosph/core/io/snapshot.hpp"
+#include "geosph/core/particles/particle_io.hpp"
+#include "geosph/core/particles/reorder.hpp"
+
+namespace geosph::app {
+
+namespace {
+using clock_type = std::chrono::steady_clock;
+
+double since(clock_type::time_point t0) {
+  return std::chrono::duration<double>(clock_type::now() - t0).count();
+}
+
+std::string hms(double s) {
+  if (!(s >= 0) || s > 1e7) return "--:--:--";
+  const long t = long(s + 0.5);
+  return fmt::format("{:02d}:{:02d}:{:02d}", t / 3600, (t / 60) % 60, t % 60);
+}
+
+template <int D>
+std::unique_ptr<DemoStepper<D>> make_stepper(exec::Backend b, const ParticleSet<D>& host, const DemoParams& p) {
+  switch (b) {
+    case exec::Backend::serial: return make_demo_stepper<D, exec::Serial>(host, p);
+    case exec::Backend::openmp: return make_demo_stepper<D, exec::OpenMP>(host, p);
+    case exec::Backend::cuda:
+#if defined(GEOSPH_HAVE_CUDA)
+      return make_demo_stepper<D, exec::Cuda>(host, p);
+#else
+      break;
+#endif
+  }
+  throw std::logic_error("backend not built");
+}
+
+template <int D>
+const std::vector<BodySpec<D>>& bodies_of(const CaseSpec& c) {
+  if constexpr (D == 2)
+    return c.bodies2;
+  else
+    return c.bodies3;
+}
+
+struct Failure : std::runtime_error {
+  int code;
+  Failure(int c, const std::string& m) : std::runtime_error(m), code(c) {}
+};
+
+template <int D>
+ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, double& time, std::int64_t& step) {
+  time = 0;
+  step = 0;
+  if (!opt.resume) {
+    try {
+      return generate_bodies<D>(bodies_of<D>(spec), Real(spec.demo.spacing));
+    } catch (const std::invalid_argument& e) {
+      throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
+    }
+  }
+  io::Checkpoint c;
+  try {
+    c = io::read_checkpoint(*opt.resume);
+  } catch (const std::exception& e) {
+    throw Failure(exit_io_error, e.what());
+  }
+  if (!c.conversion_note.empty()) fmt::print(stderr, "geosph: note: {}\n", c.conversion_note);
+  time = c.time;
+  step = c.step;
+  try {
+    return particles_from_checkpoint<D>(c, opt.resume->string());
+  } catch (const std::invalid_argument& e) {
+    throw Failure(exit_bad_input, e.what());
+  }
+}
+
+void check_backend(exec::Backend b) {
+  if (b != exec::Backend::cuda) return;
+#if !defined(GEOSPH_HAVE_CUDA)
+  throw Failure(exit_no_device, "--device cuda: this geosph was built without CUDA (use the 'cuda' preset)");
+#else
+  if (!exec::cuda_available()) throw Failure(exit_no_device, "--device cuda: no CUDA device is visible");
+#endif
+}
+
+void prepare_out_dir(const RunOptions& opt) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(opt.out_dir / "run.json") && !opt.overwrite)
+    throw Failure(exit_io_error, "output directory '" + opt.out_dir.string() +
+                                     "' holds an earlier run (run.json); pass --overwrite or another --out");
+  fs::create_directories(opt.out_dir, ec);
+  if (ec) throw Failure(exit_io_error, "cannot create output directory '" + opt.out_dir.string() + "': " + ec.message());
+}
+
+template <int D>
+int run_dim(const CaseSpec& spec, const RunOptions& opt) {
+  const auto t_start = clock_type::now();
+  check_backend(opt.backend);
+  if (opt.threads > 0) omp_set_num_threads(opt.threads);
+  prepare_out_dir(opt);
+
+  double time = 0;
+  std::int64_t step = 0;
+  const ParticleSet<D> host0 = initial_particles<D>(spec, opt, time, step);
+  auto stepper = make_stepper<D>(opt.backend, host0, spec.demo);
+  const Index n = stepper->size();
+
+  // Output fields are checked before the first step, so a typo costs nothing.
+  std::vector<std::string> fields{field::position};
+  {
+    const auto h = stepper->host_copy();
+    for (const auto& f : spec.output.fields) {
+      if (!h.has(f)) {
+        std::string known;
+        for (const auto& i : h.fields()) known += (known.empty() ? "" : ", ") + i.name;
+        throw Failure(exit_bad_input, opt.case_file.string() + ": output.fields: no particle field '" + f +
+                                          "' in this case (fields: " + known + ")");
+      }
+      if (f != field::position) fields.push_back(f);
+    }
+  }
+
+  io::SnapshotSeries snapshots(opt.out_dir, D);
+  io::ProbeCsv probes(opt.out_dir / "probes.csv",
+                      {"time", "step", "neighbour_builds", "neighbour_entries", "density_min", "density_mean", "density_max"});
+  io::RunJson info;
+  info.set("geosph.version", build_info::version);
+  info.set("geosph.git_revision", build_info::git_revision);
+  info.set("geosph.precision", build_info::precision);
+  info.set("case.name", spec.name);
+  info.set("case.file", opt.case_file.string());
+  info.set("case.effective_config", opt.effective_config);
+  info.set("case.dimension", D);
+  info.set("run.device", exec::to_string(opt.backend));
+  info.set("run.threads", opt.backend == exec::Backend::cuda ? 0 : omp_get_max_threads());
+  info.set("run.particles", n);
+  info.set("run.dt", spec.time.dt);
+  info.set("run.modules_built", std::string("core (particles, neighbours, io); demo kinematics"));
+  info.set("run.status", std::string("running"));
+  if (opt.resume) info.set("run.resumed_from", opt.resume->string());
+  info.write(opt.out_dir / "run.json");
+
+  double t_output = 0;
+  auto write_snapshot = [&] {
+    const auto t0 = clock_type::now();
+    const auto h = stepper->host_copy();
+    snapshots.write(time, step, field_refs(h, fields));
+    t_output += since(t0);
+  };
+  auto write_probe = [&] {
+    const auto t0 = clock_type::now();
+    const auto s = stepper->density_stats();
+    probes.row({time, double(step), double(stepper->neighbour_builds()), double(stepper->neighbour_entries()),
+                s.min, s.mean, s.max});
+    t_output += since(t0);
+  };
+  auto write_checkpoint = [&] {
+    const auto t0 = clock_type::now();
+    const auto h = stepper->host_copy();
+    io::write_checkpoint(opt.out_dir / "checkpoint.h5", time, step, D, field_refs(h),
+                         {{"case", spec.name}, {"geosph", build_info::version}, {"config", opt.effective_config}});
+    t_output += since(t0);
+  };
+
+  const double setup = since(t_start);
+  write_snapshot();
+  write_probe();
+  const std::int64_t first_step = step;
+  const auto t_loop = clock_type::now();
+  auto last_print = t_loop;
+  const bool tty = isatty(fileno(stderr));
+  std::string status = "completed";
+  int code = exit_ok;
+  while (step < spec.time.steps) {
+    stepper->step(spec.time.dt);
+    time += spec.time.dt;
+    ++step;
+    const bool last = step == spec.time.steps;
+    if (step % spec.output.probe_every == 0 || last) {
+      if (!stepper->all_finite()) {
+        status = fmt::format("stopped: non-finite position or density at step {} (t = {:g} s)", step, time);
+        code = exit_run_failed;
+        write_snapshot();  // the failing state, for diagnosis
+        break;
+      }
+      write_probe();
+    }
+    if ((spec.output.snapshot_every > 0 && step % spec.output.snapshot_every == 0) || last) write_snapshot();
+    if (spec.output.checkpoint_every > 0 && step % spec.output.checkpoint_every == 0 && !last) write_checkpoint();
+    if (!opt.quiet && (since(last_print) > (tty ? 1.0 : 10.0) || last)) {
+      last_print = clock_type::now();
+      const double wall = since(t_loop), done = double(step - first_step);
+      const double mips = n * done / wall / 1e6;
+      const double eta = wall / done * double(spec.time.steps - step);
+      fmt::print(stderr, "{}t = {:.4e} s  step {}/{}  {:.2f} Mip/s  ETA {}{}", tty ? "\r" : "", time, step,
+                 spec.time.steps, mips, hms(eta), tty && !last ? "" : "\n");
+    }
+  }
+  write_checkpoint();
+  probes.close();
+
+  const double wall = since(t_start), loop = since(t_loop);
+  const std::int64_t steps_run = step - first_step;
+  const auto& pt = stepper->times();
+  info.set("run.steps", steps_run);
+  info.set("run.final_step", step);
+  info.set("run.final_time", time);
+  info.set("run.status", status);
+  info.set("performance.wall_seconds", wall);
+  info.set("performance.mips", steps_run > 0 ? n * double(steps_run) / wall / 1e6 : 0.0);
+  info.set("performance.mips_time_loop", steps_run > 0 ? n * double(steps_run) / loop / 1e6 : 0.0);
+  info.set("performance.phases.setup", setup);
+  info.set("performance.phases.neighbours", pt.neighbours);
+  info.set("performance.phases.motion", pt.motion);
+  info.set("performance.phases.gather", pt.gather);
+  info.set("performance.phases.output", t_output);
+  info.set("neighbours.builds", stepper->neighbour_builds());
+  info.set("neighbours.entries", stepper->neighbour_entries());
+  info.write(opt.out_dir / "run.json");
+  if (code != exit_ok) fmt::print(stderr, "geosph: {}\n", status);
+  if (!opt.quiet)
+    fmt::print(stderr, "geosph: {} particles, {} steps in {:.2f} s ({:.2f} Mip/s); results in {}\n", n, steps_run,
+               wall, steps_run > 0 ? n * double(steps_run) / wall / 1e6 : 0.0, opt.out_dir.string());
+  return code;
+}
+
+template <int D>
+int check_dim(const CaseSpec& spec, const RunOptions& opt) {
+  const auto host = generate_bodies<D>(bodies_of<D>(spec), Real(spec.demo.spacing));
+  // Per particle: the fields, plus ~(2 h_inf / d + skin)^D neighbour entries of 4 bytes in the
+  // Verlet list, its offsets, cell keys and order (12 bytes).
+  const double reach = 2 * (spec.demo.radius_factor + spec.demo.skin_factor);
+  const double entries = std::pow(reach, D) * (D == 3 ? 3.14159265 / 6 : 3.14159265 / 4);
+  const double bytes = double(host.bytes()) + host.size() * (entries * 4 + 16 + sizeof(Real));
+  fmt::print("case '{}' ({}D) from {}\n", spec.name, D, opt.case_file.string());
+  for (const auto& b : bodies_of<D>(spec)) fmt::print("  body '{}': density {:g} kg/m^3\n", b.name, double(b.density));
+  fmt::print("particles: {}\n", host.size());
+  fmt::print("memory estimate: {:.1f} MiB\n", bytes / (1 << 20));
+  fmt::print("steps: {} of dt = {:g} s (end time {:g} s)\n", spec.time.steps, spec.time.dt, spec.time.dt * spec.time.steps);
+  fmt::print("stable dt bound: n/a (this case has no solid physics: prescribed kinematics only)\n");
+  return exit_ok;
+}
+}  // namespace
+
+int run_case(const CaseSpec& spec, const RunOptions& opt) {
+  try {
+    return spec.dimension == 2 ? run_dim<2>(spec, opt) : run_dim<3>(spec, opt);
+  } catch (const Failure& f) {
+    fmt::print(stderr, "geosph: error: {}\n", f.what());
+    return f.code;
+  }
+}
+
+int check_case(const CaseSpec& spec, const RunOptions& opt) {
+  try {
+    return spec.dimension == 2 ? check_dim<2>(spec, opt) : check_dim<3>(spec, opt);
+  } catch (const std::invalid_argument& e) {
+    fmt::print(stderr, "geosph: error: {}: {}\n", opt.case_file.string(), e.what());
+    return exit_bad_input;
+  }
+}
+
+}  // namespace geosph::app

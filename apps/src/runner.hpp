@@ -1,0 +1,31 @@
+#pragma once
+// `geosph run` and `geosph check`: from a read case to output files, progress and an exit code.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "case_file.hpp"
+#include "geosph/core/exec/spaces.hpp"
+
+namespace geosph::app {
+
+struct RunOptions {
+  std::filesystem::path case_file;
+  std::filesystem::path out_dir;
+  exec::Backend backend = exec::Backend::openmp;
+  int threads = 0;  // 0: OpenMP's default
+  bool quiet = false;
+  bool overwrite = false;
+  std::optional<std::filesystem::path> resume;
+  std::vector<std::string> overrides;
+  std::string effective_config;  // the case after overrides, recorded in run.json
+};
+
+/// Runs the case; returns an ExitCode. Errors are printed to stderr.
+int run_case(const CaseSpec& spec, const RunOptions& options);
+
+/// Prints what the case would build (particles, memory, time step) without running it.
+int check_case(const CaseSpec& spec, const RunOptions& options);
+
+}  // namespace geosph::app
