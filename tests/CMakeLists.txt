@@ -1,11 +1,17 @@
 # Tests mirror the source tree. Host tests: every tests/unit/**/*_test.cpp is one executable.
 # GPU tests (tests/gpu/*_test.cu) exist only in the CUDA build and carry the label `gpu`.
 include(GoogleTest)
-file(GLOB_RECURSE GEOSPH_HOST_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
-foreach(src ${GEOSPH_HOST_TESTS})
+# The cuda preset leaves the host tests out (GEOSPH_HOST_TESTS=OFF): CI runs them in the host
+# build, and compiling them twice on 2 cores would only cost time.
+option(GEOSPH_HOST_TESTS "Build the host unit tests" ON)
+set(GEOSPH_HOST_TESTS_LIST "")
+if(GEOSPH_HOST_TESTS)
+  file(GLOB_RECURSE GEOSPH_HOST_TESTS_LIST CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
+endif()
+foreach(src ${GEOSPH_HOST_TESTS_LIST})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE geosph::core geosph_test_support GTest::gtest_main
+  target_link_libraries(${name} PRIVATE geosph::app geosph_test_support GTest::gtest_main
                                          hdf5::hdf5 nlohmann_json::nlohmann_json)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
 endforeach()
@@ -21,7 +27,7 @@ if(GEOSPH_HAVE_CUDA)
   foreach(src ${GEOSPH_GPU_TESTS})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE geosph::core geosph_test_support GTest::gtest_main)
+    target_link_libraries(${name} PRIVATE geosph::app geosph_test_support GTest::gtest_main)
     # Discovery would run the binary at build time, which needs a GPU: register it whole.
     add_test(NAME ${name} COMMAND ${name})
     set_tests_properties(${name} PROPERTIES LABELS "gpu")

@@ -1,0 +1,215 @@
+// End-to-end checks of the geosph program on the demonstration case: outputs exist and are
+// complete, a run resumed from a checkpoint ends bit-identical to an uninterrupted one, and bad
+// input gives a clear message and the documented exit code, with no output directory left behind.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "geosph/core/io/checkpoint.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+const fs::path program = fs::path(GEOSPH_BINARY_DIR) / "apps" / "geosph";
+
+struct Result {
+  int code;
+  std::string output;
+};
+
+Result run(const std::string& args) {
+  const fs::path log = fs::temp_directory_path() / ("geosph_cli_" + std::to_string(::getpid()) + ".log");
+  const std::string cmd = program.string() + " " + args + " > " + log.string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(log);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  fs::remove(log);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+}
+
+class ProgramTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir = fs::temp_directory_path() / ("geosph_prog_" + std::to_string(::getpid()) + "_" +
+                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  void TearDown() override { fs::remove_all(dir); }
+  fs::path write_case(const std::string& text) {
+    const fs::path p = dir / "case.toml";
+    std::ofstream(p) << text;
+    return p;
+  }
+  fs::path dir;
+};
+
+const char* small_case = R"([case]
+name = "small"
+dimension = 3
+[particles]
+spacing = 0.01
+skin_factor = 0.3
+[[bodies]]
+name = "block"
+density = 2000.0
+shape = { type = "box", min = [0.0, 0.0, 0.0], max = [0.1, 0.08, 0.06] }
+[[bodies]]
+name = "tube"
+density = 1000.0
+shape = { type = "hollow_cylinder", centre = [0.05, 0.04, 0.07], radius = 0.04, inner_radius = 0.02, length = 0.05 }
+[motion]
+angular_velocity = 2.0
+centre = [0.05, 0.04, 0.0]
+velocity = [0.0, 0.0, 0.01]
+[time]
+dt = 2e-3
+steps = 40
+[output]
+snapshot_every = 10
+fields = ["v", "density", "body"]
+probe_every = 4
+checkpoint_every = 20
+)";
+}  // namespace
+
+TEST_F(ProgramTest, RunWritesCompleteOutputs) {
+  const auto c = write_case(small_case);
+  const auto r = run("run " + c.string() + " --out " + (dir / "out").string() + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* f : {"run.json", "probes.csv", "particles.xdmf", "checkpoint.h5", "particles_000004.h5"})
+    EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
+  for (const auto& e : fs::directory_iterator(dir / "out"))
+    EXPECT_NE(e.path().extension(), ".partial") << "left-over partial file " << e.path();
+  const auto j = nlohmann::json::parse(std::ifstream(dir / "out" / "run.json"));
+  EXPECT_EQ(j["run"]["status"], "completed");
+  EXPECT_EQ(j["run"]["steps"], 40);
+  EXPECT_GT(j["performance"]["mips"].get<double>(), 0.0);
+  EXPECT_GT(j["neighbours"]["builds"].get<int>(), 1);  // the motion forces Verlet rebuilds
+  // Probe rows: header + steps 0, 4, ..., 40.
+  std::ifstream probes(dir / "out" / "probes.csv");
+  int lines = 0;
+  for (std::string l; std::getline(probes, l);) ++lines;
+  EXPECT_EQ(lines, 1 + 11);
+}
+
+TEST_F(ProgramTest, InteriorKernelDensityEqualsMaterialDensity) {
+  // On a regular lattice the cubic-spline sum over 26 neighbours reproduces rho to ~1%: the
+  // kernel's lattice quadrature error at h_inf = 1.99 d. A wrong kernel norm or a missing
+  // neighbour would be off by far more.
+  const auto c = write_case(small_case);
+  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "out").string() + " --quiet --set time.steps=0").code, 0);
+  const auto ck = geosph::io::read_checkpoint(dir / "out" / "checkpoint.h5");
+  const geosph::io::OwnedField *rho = nullptr, *body = nullptr, *x = nullptr;
+  for (const auto& f : ck.fields) {
+    if (f.name == "density") rho = &f;
+    if (f.name == "body") body = &f;
+    if (f.name == "x") x = &f;
+  }
+  ASSERT_TRUE(rho && body && x);
+  int interior = 0;
+  for (geosph::Index i = 0; i < rho->n; ++i) {
+    const double px = x->real[3 * i], py = x->real[3 * i + 1], pz = x->real[3 * i + 2];
+    if (body->index[i] == 0 && px > 0.025 && px < 0.075 && py > 0.025 && py < 0.055 && pz > 0.02 && pz < 0.04) {
+      EXPECT_NEAR(rho->real[i] / 2000.0, 1.0, 0.02) << "particle " << i;
+      ++interior;
+    }
+  }
+  EXPECT_GT(interior, 0);
+}
+
+TEST_F(ProgramTest, ResumedRunMatchesUninterruptedRun) {
+  const auto c = write_case(small_case);
+  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "full").string() + " --quiet --device serial").code, 0);
+  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "half").string() + " --quiet --device serial --set time.steps=20").code, 0);
+  const auto r = run("run " + c.string() + " --out " + (dir / "rest").string() + " --quiet --device serial --resume " +
+                     (dir / "half" / "checkpoint.h5").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto a = geosph::io::read_checkpoint(dir / "full" / "checkpoint.h5");
+  const auto b = geosph::io::read_checkpoint(dir / "rest" / "checkpoint.h5");
+  EXPECT_EQ(a.step, 40);
+  EXPECT_EQ(b.step, 40);
+  EXPECT_DOUBLE_EQ(a.time, b.time);
+  ASSERT_EQ(a.fields.size(), b.fields.size());
+  for (std::size_t k = 0; k < a.fields.size(); ++k) {
+    EXPECT_EQ(a.fields[k].name, b.fields[k].name);
+    EXPECT_EQ(a.fields[k].real, b.fields[k].real) << a.fields[k].name;  // bit-identical
+    EXPECT_EQ(a.fields[k].index, b.fields[k].index) << a.fields[k].name;
+  }
+}
+
+TEST_F(ProgramTest, OpenMPAndSerialAgree) {
+  const auto c = write_case(small_case);
+  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "s").string() + " --quiet --device serial").code, 0);
+  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "o").string() + " --quiet --device cpu --threads 2").code, 0);
+  const auto a = geosph::io::read_checkpoint(dir / "s" / "checkpoint.h5");
+  const auto b = geosph::io::read_checkpoint(dir / "o" / "checkpoint.h5");
+  for (std::size_t k = 0; k < a.fields.size(); ++k) EXPECT_EQ(a.fields[k].real, b.fields[k].real) << a.fields[k].name;
+}
+
+TEST_F(ProgramTest, BadInputIsAClearErrorWithExitCode2) {
+  struct Bad {
+    std::string edit, expect;
+  };
+  const std::string good = small_case;
+  auto replace = [&](const std::string& from, const std::string& to) {
+    std::string s = good;
+    s.replace(s.find(from), from.size(), to);
+    return s;
+  };
+  const std::vector<Bad> cases = {
+      {replace("dt = 2e-3", "dt = -2e-3"), "case.toml:20:6: time.dt: expected a number > 0"},
+      {replace("snapshot_every", "snapshot_evry"), "output.snapshot_evry: unknown key"},
+      {replace("dimension = 3", "dimension = \"three\""), "case.dimension"},
+      {replace("\"box\"", "\"sphere\""), "bodies[0].shape.type"},
+      {replace("\"density\", \"body\"", "\"density\", \"pressure\""), "no particle field 'pressure'"},
+      {replace("max = [0.1, 0.08, 0.06]", "max = [0.1, 0.08]"), "bodies[0].shape.max: expected 3 numbers"},
+  };
+  for (const auto& b : cases) {
+    const auto c = write_case(b.edit);
+    const auto r = run("run " + c.string() + " --out " + (dir / "bad").string() + " --quiet");
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find(b.expect), std::string::npos) << "expected '" << b.expect << "' in: " << r.output;
+    EXPECT_FALSE(fs::exists(dir / "bad" / "run.json")) << b.expect;
+  }
+  const auto missing = run("run " + (dir / "nope.toml").string() + " --quiet");
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.output.find("nope.toml"), std::string::npos) << missing.output;
+  const auto overrides = run("run " + write_case(small_case).string() + " --set time.dt=abc --quiet --out " + (dir / "bad").string());
+  EXPECT_EQ(overrides.code, 2);
+  EXPECT_NE(overrides.output.find("--set time.dt=abc"), std::string::npos) << overrides.output;
+}
+
+TEST_F(ProgramTest, EarlierRunIsNotOverwrittenSilently) {
+  const auto c = write_case(small_case);
+  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "o").string() + " --quiet --set time.steps=2").code, 0);
+  const auto again = run("run " + c.string() + " --out " + (dir / "o").string() + " --quiet --set time.steps=2");
+  EXPECT_EQ(again.code, 3);
+  EXPECT_NE(again.output.find("--overwrite"), std::string::npos);
+  EXPECT_EQ(run("run " + c.string() + " --out " + (dir / "o").string() + " --quiet --overwrite --set time.steps=2").code, 0);
+}
+
+TEST_F(ProgramTest, CudaWithoutCudaBuildExitsWith4) {
+#if defined(GEOSPH_HAVE_CUDA)
+  GTEST_SKIP() << "CUDA build";
+#else
+  const auto r = run("run " + write_case(small_case).string() + " --device cuda --quiet --out " + (dir / "g").string());
+  EXPECT_EQ(r.code, 4);
+  EXPECT_NE(r.output.find("without CUDA"), std::string::npos) << r.output;
+#endif
+}
+
+TEST_F(ProgramTest, CheckAndInfo) {
+  const auto chk = run("check " + write_case(small_case).string());
+  EXPECT_EQ(chk.code, 0) << chk.output;
+  EXPECT_NE(chk.output.find("particles: "), std::string::npos);
+  const auto info = run("info");
+  EXPECT_EQ(info.code, 0);
+  for (const char* s : {"geosph 0.1.0", "openmp: yes", "Eigen: 3.", "HDF5: 1.", "toml++: 3."})
+    EXPECT_NE(info.output.find(s), std::string::npos) << s << " in " << info.output;
+}
