@@ -1,1 +1,7 @@
-# placeholder
+# Benchmarks: drivers that time the hot paths and append rows to bench/results/*.csv. They are
+# never run by ctest (performance is not a test); scripts/bench-device runs them on the GPU.
+add_executable(geosph_bench_neighbours neighbours/main.cpp neighbours/gather_host.cpp)
+if(GEOSPH_HAVE_CUDA)
+  target_sources(geosph_bench_neighbours PRIVATE neighbours/gather_cuda.cu)
+endif()
+target_link_libraries(geosph_bench_neighbours PRIVATE geosph::app CLI11::CLI11 fmt::fmt)

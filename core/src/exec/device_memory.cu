@@ -1,4 +1,5 @@
 #include "device_memory.hpp"
+#include "geosph/core/exec/spaces.hpp"
 #include "geosph/core/exec/cuda_check.hpp"
 
 namespace geosph::exec::cuda_detail {
@@ -43,3 +44,7 @@ std::vector<std::string> describe_devices() {
 }
 
 }  // namespace geosph::exec::cuda_detail
+
+namespace geosph::exec {
+void fence(Cuda) { GEOSPH_CUDA_CHECK(cudaDeviceSynchronize()); }
+}  // namespace geosph::exec

@@ -24,9 +24,6 @@ void for_each(OpenMP, Index n, const F& f) {
   for (Index i = 0; i < n; ++i) f(i);
 }
 
-inline void fence(Serial) {}
-inline void fence(OpenMP) {}
-
 #if defined(__CUDACC__)
 namespace detail {
 template <class F>
@@ -44,8 +41,6 @@ void for_each(Cuda, Index n, const F& f) {
   detail::for_each_kernel<<<grid, block>>>(n, f);
   GEOSPH_CUDA_CHECK(cudaGetLastError());
 }
-
-inline void fence(Cuda) { GEOSPH_CUDA_CHECK(cudaDeviceSynchronize()); }
 #endif
 
 }  // namespace geosph::exec

@@ -28,4 +28,10 @@ std::string to_string(Backend b);
 MemorySpace memory_of(Backend b);
 bool cuda_available();  // built with CUDA and a device is visible
 
+/// Wait until all work launched in the space has finished (timing, host reads). Host spaces
+/// finish their loops before returning, so theirs is a no-op; fence(Cuda) exists in CUDA builds.
+inline void fence(Serial) {}
+inline void fence(OpenMP) {}
+void fence(Cuda);
+
 }  // namespace geosph::exec

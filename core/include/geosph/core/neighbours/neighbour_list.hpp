@@ -36,6 +36,8 @@ struct CellList {
   exec::Array<Index> order;         // particle in each sorted slot (a permutation)
   exec::Array<Index> cell_start;    // first slot of each cell
   exec::Array<Index> cell_end;      // one past the last slot (== start for an empty cell)
+  exec::Array<Vec<D>> sorted_x;     // positions in slot order: candidate reads within a cell are
+                                    // contiguous instead of scattered over the whole set
 };
 
 struct NeighbourList {

@@ -37,10 +37,10 @@ GEOSPH_HD std::uint64_t key_of(const CellGrid<D>& g, const Eigen::Matrix<Index, 
   return key;
 }
 
-/// Calls f(j) for every particle j in the 3^D cells around x (including i itself).
+/// Calls f(j, x_j) for every particle j in the 3^D cells around x (including i itself).
 template <int D, class F>
 GEOSPH_HD void for_each_candidate(const CellGrid<D>& g, const Index* start, const Index* end,
-                                  const Index* order, const Vec<D>& x, F&& f) {
+                                  const Index* order, const Vec<D>* sorted_x, const Vec<D>& x, F&& f) {
   const auto c = cell_of(g, x);
   Eigen::Matrix<Index, D, 1> lo, hi;
   for (int k = 0; k < D; ++k) {
@@ -52,14 +52,14 @@ GEOSPH_HD void for_each_candidate(const CellGrid<D>& g, const Index* start, cons
     for (q[1] = lo[1]; q[1] <= hi[1]; ++q[1])
       for (q[0] = lo[0]; q[0] <= hi[0]; ++q[0]) {
         const auto key = key_of(g, q);
-        for (Index s = start[key]; s < end[key]; ++s) f(order[s]);
+        for (Index s = start[key], e = end[key]; s < e; ++s) f(order[s], sorted_x[s]);
       }
   } else {
     for (q[2] = lo[2]; q[2] <= hi[2]; ++q[2])
       for (q[1] = lo[1]; q[1] <= hi[1]; ++q[1])
         for (q[0] = lo[0]; q[0] <= hi[0]; ++q[0]) {
           const auto key = key_of(g, q);
-          for (Index s = start[key]; s < end[key]; ++s) f(order[s]);
+          for (Index s = start[key], e = end[key]; s < e; ++s) f(order[s], sorted_x[s]);
         }
   }
 }
@@ -107,10 +107,12 @@ void build_cell_list(Space space, exec::View<const Vec<D>> x, Real radius, CellL
   detail::ensure(cells.order, mem, n, "cell order");
   detail::ensure(cells.cell_start, mem, ncell, "cell start");
   detail::ensure(cells.cell_end, mem, ncell, "cell end");
+  detail::ensure(cells.sorted_x, mem, n, "cell-sorted positions");
   auto keys = cells.keys.view();
   auto order = cells.order.view();
   auto start = cells.cell_start.view();
   auto end = cells.cell_end.view();
+  auto xs = cells.sorted_x.view();
   exec::for_each(space, ncell, [=] GEOSPH_HD(Index c) { start[c] = end[c] = 0; });
   exec::for_each(space, n, [=] GEOSPH_HD(Index i) {
     keys[i] = detail::key_of(g, detail::cell_of(g, x[i]));
@@ -121,6 +123,7 @@ void build_cell_list(Space space, exec::View<const Vec<D>> x, Real radius, CellL
     const auto k = keys[s];
     if (s == 0 || keys[s - 1] != k) start[k] = s;
     if (s == n - 1 || keys[s + 1] != k) end[k] = s + 1;
+    xs[s] = x[order[s]];
   });
 }
 
@@ -135,20 +138,24 @@ void build_neighbour_list(Space space, exec::View<const Vec<D>> x, Real radius, 
   const Index* start = cells.cell_start.data();
   const Index* end = cells.cell_end.data();
   const Index* order = cells.order.data();
+  const Vec<D>* xs = cells.sorted_x.data();
   const Real r2 = radius * radius;
 
   detail::ensure(out.offsets, mem, n + 1, "neighbour offsets");
   out.n = n;
   auto offsets = out.offsets.view();
-  exec::for_each(space, n + 1, [=] GEOSPH_HD(Index i) {
-    if (i == n) {
-      offsets[i] = 0;
+  // Both passes walk particles in cell order (slot s holds particle order[s]), so neighbouring
+  // threads read the same cells.
+  exec::for_each(space, n + 1, [=] GEOSPH_HD(Index s) {
+    if (s == n) {
+      offsets[n] = 0;
       return;
     }
-    const Vec<D> xi = x[i];
+    const Index i = order[s];
+    const Vec<D> xi = xs[s];
     Index count = 0;
-    detail::for_each_candidate(g, start, end, order, xi, [&](Index j) {
-      if (j != i && (x[j] - xi).squaredNorm() < r2 && pred(i, j)) ++count;
+    detail::for_each_candidate(g, start, end, order, xs, xi, [&](Index j, const Vec<D>& xj) {
+      if (j != i && (xj - xi).squaredNorm() < r2 && pred(i, j)) ++count;
     });
     offsets[i] = count;
   });
@@ -162,11 +169,12 @@ void build_neighbour_list(Space space, exec::View<const Vec<D>> x, Real radius, 
   if (out.indices.size() < total || out.indices.space() != mem)
     out.indices = exec::Array<Index>(mem, Index(total + total / 10 + 16), "neighbour indices");
   auto idx = out.indices.view();
-  exec::for_each(space, n, [=] GEOSPH_HD(Index i) {
-    const Vec<D> xi = x[i];
+  exec::for_each(space, n, [=] GEOSPH_HD(Index s) {
+    const Index i = order[s];
+    const Vec<D> xi = xs[s];
     Index k = offsets[i];
-    detail::for_each_candidate(g, start, end, order, xi, [&](Index j) {
-      if (j != i && (x[j] - xi).squaredNorm() < r2 && pred(i, j)) idx[k++] = j;
+    detail::for_each_candidate(g, start, end, order, xs, xi, [&](Index j, const Vec<D>& xj) {
+      if (j != i && (xj - xi).squaredNorm() < r2 && pred(i, j)) idx[k++] = j;
     });
   });
 }

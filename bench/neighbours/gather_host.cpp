@@ -1,0 +1,3 @@
+#include "gather_impl.hpp"
+GEOSPH_INSTANTIATE_BENCH_GATHER(geosph::exec::Serial)
+GEOSPH_INSTANTIATE_BENCH_GATHER(geosph::exec::OpenMP)
