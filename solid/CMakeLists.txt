@@ -1,4 +1,17 @@
-# geosph::solid — mixed TL/UL SPH solid (issue: solid module). Empty until that lands.
-add_library(geosph_solid INTERFACE)
+# geosph::solid — mixed TL/UL SPH solid: constitutive laws (header-only GEOSPH_HD functions),
+# corrected operators and the neighbour-pass drivers. Sources under src/ are picked up by folder.
+file(GLOB_RECURSE GEOSPH_SOLID_CXX CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(GEOSPH_SOLID_CXX)
+  add_library(geosph_solid ${GEOSPH_SOLID_CXX})
+  if(GEOSPH_HAVE_CUDA)
+    file(GLOB_RECURSE GEOSPH_SOLID_CU CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cu)
+    target_sources(geosph_solid PRIVATE ${GEOSPH_SOLID_CU})
+  endif()
+  target_include_directories(geosph_solid PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(geosph_solid PUBLIC geosph::core)
+else()
+  add_library(geosph_solid INTERFACE)
+  target_include_directories(geosph_solid INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(geosph_solid INTERFACE geosph::core)
+endif()
 add_library(geosph::solid ALIAS geosph_solid)
-target_link_libraries(geosph_solid INTERFACE geosph::core)
