@@ -1,0 +1,57 @@
+#pragma once
+// The total-Lagrangian elastoplastic solid on one backend: the state (particle fields), the T
+// lists, and the step (stress pass, force pass, symplectic Euler). Contact (the U set), damage
+// and tools come next (issue: solid module).
+#include <memory>
+
+#include "geosph/core/particles/particle_set.hpp"
+
+namespace geosph::solid {
+
+struct SolidParams {
+  Real spacing = 0;
+  Real radius_factor = Real(1.99);
+  Real hourglass = Real(0.1);       // Ganzenmüller's alpha; 0 switches hourglass control off
+  Vec3 gravity = Vec3::Zero();      // m/s^2 (first D components used)
+};
+
+/// Fields the solid adds to a particle set (besides x, X, v, m, V0, body).
+namespace field {
+inline constexpr const char* deformation_gradient = "F";
+inline constexpr const char* elastic_left_cauchy_green = "Be";
+inline constexpr const char* elastic_left_cauchy_green_zz = "Be_zz";  // 2D plane strain
+inline constexpr const char* kirchhoff_stress = "tau";
+inline constexpr const char* kirchhoff_stress_zz = "tau_zz";          // 2D plane strain
+inline constexpr const char* nominal_stress = "P";
+inline constexpr const char* correction = "L";
+inline constexpr const char* plastic_strain = "eps_p";
+inline constexpr const char* corrected = "corrected";
+inline constexpr const char* acceleration = "a";
+}  // namespace field
+
+template <int D>
+class SolidStepper {
+ public:
+  virtual ~SolidStepper() = default;
+  /// One step of dt: stress at x^n, forces, v^{n+1} = v^n + dt a, x^{n+1} = x^n + dt v^{n+1}.
+  virtual void step(Real dt) = 0;
+  /// The stress pass alone at the current positions (prescribed-motion tests, output).
+  virtual void update_stress() = 0;
+  /// The particle fields, in the stepper's memory space.
+  virtual ParticleSet<D>& particles() = 0;
+  virtual ParticleSet<D> host_copy() const = 0;
+  /// Largest stable dt: cfl * d / c_p with c_p = sqrt((K + 4G/3) / rho0) (method.md §7).
+  virtual Real stable_dt(Real cfl) const = 0;
+  /// Particles whose correction matrix fell back to the identity in the last stress pass.
+  virtual Index uncorrected_count() const = 0;
+  virtual std::int64_t tl_entries() const = 0;
+};
+
+/// `host` holds x, X, v, m, V0, body; the solid adds its fields (F = I, Be = I, zero stress)
+/// unless they are present (restart). Instantiated for the host spaces and Cuda, and for the
+/// models ElasticOnly, Rankine, MohrCoulomb and DruckerPrager.
+template <int D, class Space, class Model>
+std::unique_ptr<SolidStepper<D>> make_tl_solid(const ParticleSet<D>& host, const Model& model,
+                                               const SolidParams& params);
+
+}  // namespace geosph::solid

@@ -1,0 +1,147 @@
+#pragma once
+// Drivers of the TL solid, written once for every space; the physics is in tl/passes.hpp.
+#include <cmath>
+#include <stdexcept>
+
+#include "geosph/core/exec/algorithms.hpp"
+#include "geosph/core/exec/for_each.hpp"
+#include "geosph/core/neighbours/neighbour_list.hpp"
+#include "geosph/solid/constitutive/constitutive.hpp"
+#include "geosph/solid/tl/passes.hpp"
+#include "geosph/solid/tl/tl_solid.hpp"
+
+namespace geosph::solid {
+
+template <int D, class Space, class Model>
+class TLSolid final : public SolidStepper<D> {
+ public:
+  TLSolid(const ParticleSet<D>& host, const Model& model, const SolidParams& p)
+      : ps_(host.copy_to(Space::memory)), model_(model), params_(p),
+        w_(CubicSpline<D>::from_spacing(p.spacing, p.radius_factor)) {
+    if (!(p.spacing > 0)) throw std::invalid_argument("solid: particle spacing must be > 0");
+    add_fields();
+    auto X = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::ref_position));
+    nbr::CellList<D> cells;
+    nbr::build_cell_list<D>(Space{}, X, w_.radius(), cells);
+    nbr::build_neighbour_list<D>(Space{}, X, w_.radius(),
+                                 nbr::SameBody{ps_.template get<Index>(geosph::field::body)}, cells, tl_);
+    update_stress();
+  }
+
+  // Public only because nvcc's extended lambdas may not live in private member functions.
+  void update_stress() override {
+    const TLState<D> s = state();
+    const Model model = model_;
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { deformation_and_stress<D>(i, s, model); });
+  }
+
+  void step(Real dt) override {
+    update_stress();
+    const TLState<D> s = state();
+    auto a = ps_.template get<Vec<D>>(field::acceleration);
+    auto v = ps_.template get<Vec<D>>(geosph::field::velocity);
+    auto x = ps_.template get<Vec<D>>(geosph::field::position);
+    const Real alpha = params_.hourglass, E = model_.el.E();
+    Vec<D> g;
+    for (int k = 0; k < D; ++k) g[k] = params_.gravity[k];
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
+      a[i] = internal_force<D>(i, s, alpha, E) / s.m[i] + g;
+    });
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
+      v[i] += dt * a[i];
+      x[i] += dt * v[i];
+    });
+  }
+
+  ParticleSet<D>& particles() override { return ps_; }
+  ParticleSet<D> host_copy() const override { return ps_.to_host(); }
+
+  Real stable_dt(Real cfl) const override {
+    // Lightest particle per volume = smallest rho0 gives the fastest wave.
+    const Index n = ps_.size();
+    if (n == 0) return Real(INFINITY);
+    exec::Array<Real> rho(Space::memory, n, "rho0");
+    auto r = rho.view();
+    auto m = ps_.template get<Real>(geosph::field::mass);
+    auto V0 = ps_.template get<Real>(geosph::field::ref_volume);
+    exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { r[i] = -m[i] / V0[i]; });
+    const Real rho_min = -exec::reduce_max(Space{}, exec::View<const Real>(r));
+    const Real c = std::sqrt(model_.el.p_modulus() / rho_min);
+    return cfl * params_.spacing / c;
+  }
+
+  Index uncorrected_count() const override {
+    auto c = ps_.template get<Index>(field::corrected);
+    return ps_.size() - Index(exec::count_nonzero(Space{}, c));
+  }
+  std::int64_t tl_entries() const override { return tl_.entries; }
+
+  void add_fields() {
+    auto ensure_mat = [&](const char* name, bool identity) {
+      if (ps_.has(name)) return;
+      auto f = ps_.template add<Mat<D>>(name);
+      if (identity) exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { f[i] = Mat<D>::Identity(); });
+    };
+    ensure_mat(field::deformation_gradient, true);
+    ensure_mat(field::elastic_left_cauchy_green, true);
+    ensure_mat(field::kirchhoff_stress, false);
+    ensure_mat(field::nominal_stress, false);
+    ensure_mat(field::correction, true);
+    if (D == 2 && !ps_.has(field::elastic_left_cauchy_green_zz)) {
+      auto bzz = ps_.template add<Real>(field::elastic_left_cauchy_green_zz);
+      exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { bzz[i] = 1; });
+    }
+    if (D == 2 && !ps_.has(field::kirchhoff_stress_zz)) ps_.template add<Real>(field::kirchhoff_stress_zz);
+    if (!ps_.has(field::plastic_strain)) ps_.template add<Real>(field::plastic_strain);
+    if (!ps_.has(field::corrected)) ps_.template add<Index>(field::corrected);
+    if (!ps_.has(field::acceleration)) ps_.template add<Vec<D>>(field::acceleration);
+  }
+
+  TLState<D> state() {
+    TLState<D> s;
+    s.offsets = tl_.offsets_view();
+    s.neighbours = tl_.indices_view();
+    s.X = ps_.template get<Vec<D>>(geosph::field::ref_position);
+    s.x = ps_.template get<Vec<D>>(geosph::field::position);
+    s.V0 = ps_.template get<Real>(geosph::field::ref_volume);
+    s.m = ps_.template get<Real>(geosph::field::mass);
+    s.L = ps_.template get<Mat<D>>(field::correction);
+    s.F = ps_.template get<Mat<D>>(field::deformation_gradient);
+    s.Be = ps_.template get<Mat<D>>(field::elastic_left_cauchy_green);
+    s.tau = ps_.template get<Mat<D>>(field::kirchhoff_stress);
+    s.P = ps_.template get<Mat<D>>(field::nominal_stress);
+    if constexpr (D == 2) {
+      s.Be_zz = ps_.template get<Real>(field::elastic_left_cauchy_green_zz);
+      s.tau_zz = ps_.template get<Real>(field::kirchhoff_stress_zz);
+    }
+    s.eps_p = ps_.template get<Real>(field::plastic_strain);
+    s.corrected = ps_.template get<Index>(field::corrected);
+    s.w = w_;
+    return s;
+  }
+
+ private:
+  ParticleSet<D> ps_;
+  Model model_;
+  SolidParams params_;
+  CubicSpline<D> w_;
+  nbr::NeighbourList tl_;
+};
+
+template <int D, class Space, class Model>
+std::unique_ptr<SolidStepper<D>> make_tl_solid(const ParticleSet<D>& host, const Model& model,
+                                               const SolidParams& params) {
+  return std::make_unique<TLSolid<D, Space, Model>>(host, model, params);
+}
+
+}  // namespace geosph::solid
+
+#define GEOSPH_INSTANTIATE_TL_SOLID_MODEL(SPACE, D, MODEL)                                        \
+  template std::unique_ptr<geosph::solid::SolidStepper<D>>                                      \
+  geosph::solid::make_tl_solid<D, SPACE, MODEL>(const geosph::ParticleSet<D>&, const MODEL&,    \
+                                                const geosph::solid::SolidParams&);
+#define GEOSPH_INSTANTIATE_TL_SOLID(SPACE, D)                                          \
+  GEOSPH_INSTANTIATE_TL_SOLID_MODEL(SPACE, D, geosph::solid::ElasticOnly)              \
+  GEOSPH_INSTANTIATE_TL_SOLID_MODEL(SPACE, D, geosph::solid::Rankine)                  \
+  GEOSPH_INSTANTIATE_TL_SOLID_MODEL(SPACE, D, geosph::solid::MohrCoulomb)              \
+  GEOSPH_INSTANTIATE_TL_SOLID_MODEL(SPACE, D, geosph::solid::DruckerPrager)

@@ -1,0 +1,199 @@
+// The TL solid: objectivity (V2), exact homogeneous stretch, momentum conservation of the
+// pairwise force form, and the first longitudinal mode of a free bar (V5).
+#include "geosph/solid/tl/tl_solid.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include "geosph/core/particles/generate.hpp"
+#include "geosph/solid/constitutive/constitutive.hpp"
+
+using namespace geosph;
+using namespace geosph::solid;
+
+namespace {
+constexpr double pi = 3.14159265358979323846;
+const Elastic steel = Elastic::from_E_nu(Real(200e9), Real(0.3));
+
+template <int D>
+ParticleSet<D> block(int nx, int ny, int nz, double d, double rho) {
+  Vec<D> hi;
+  hi[0] = Real(nx * d);
+  hi[1] = Real(ny * d);
+  if constexpr (D == 3) hi[2] = Real(nz * d);
+  return generate_bodies<D>({{shapes::Box<D>{Vec<D>::Zero(), hi}, Real(rho), 0, "block"}}, Real(d));
+}
+
+template <int D>
+Mat<D> rotation(double theta) {
+  Mat<D> R = Mat<D>::Identity();
+  R(0, 0) = Real(std::cos(theta));
+  R(0, 1) = Real(-std::sin(theta));
+  R(1, 0) = Real(std::sin(theta));
+  R(1, 1) = Real(std::cos(theta));
+  return R;
+}
+
+template <int D>
+void set_positions(SolidStepper<D>& s, const Mat<D>& A, const Vec<D>& c) {
+  auto& ps = s.particles();
+  auto X = ps.template get<Vec<D>>(geosph::field::ref_position);
+  auto x = ps.template get<Vec<D>>(geosph::field::position);
+  for (Index i = 0; i < ps.size(); ++i) x[i] = A * X[i] + c;
+}
+
+template <int D>
+double max_stress(SolidStepper<D>& s) {
+  auto& ps = s.particles();
+  auto tau = ps.template get<Mat<D>>(solid::field::kirchhoff_stress);
+  double m = 0;
+  for (Index i = 0; i < ps.size(); ++i) m = std::max(m, double(tau[i].norm()));
+  if constexpr (D == 2) {
+    auto tzz = ps.template get<Real>(solid::field::kirchhoff_stress_zz);
+    for (Index i = 0; i < ps.size(); ++i) m = std::max(m, std::abs(double(tzz[i])));
+  }
+  return m;
+}
+
+template <int D>
+void check_rigid_rotation() {
+  auto solid = make_tl_solid<D, exec::Serial>(block<D>(10, 6, 4, 0.01, 7800), ElasticOnly{steel}, {Real(0.01)});
+  for (double deg : {10.0, 90.0, 180.0}) {
+    // Reach the angle in 20 increments, as a rotating body would: B_e is pushed forward each time.
+    for (int k = 1; k <= 20; ++k) {
+      set_positions<D>(*solid, rotation<D>(deg * pi / 180 * k / 20), Vec<D>::Constant(Real(0.3)));
+      solid->update_stress();
+    }
+    // validation.md V2: relative 1e-10 of the stiffness in double. A strain of 1e-10 is what
+    // the patch-exact F leaves after 20 increments of round-off (~1e-15 each, amplified by L).
+    EXPECT_LT(max_stress<D>(*solid), 1e-10 * double(steel.E())) << deg << " degrees";
+  }
+  EXPECT_EQ(solid->uncorrected_count(), 0);
+}
+
+template <int D>
+void check_homogeneous_stretch() {
+  // x = diag(1 + e, 1, 1) X: eps_xx = ln(1 + e), every particle, boundary included (corrected
+  // gradients are exact for linear fields): tau_xx = (lambda + 2G) eps, tau_yy = lambda eps.
+  auto solid = make_tl_solid<D, exec::Serial>(block<D>(10, 6, 4, 0.01, 7800), ElasticOnly{steel}, {Real(0.01)});
+  Mat<D> A = Mat<D>::Identity();
+  const double e = 1e-3;
+  A(0, 0) = Real(1 + e);
+  set_positions<D>(*solid, A, Vec<D>::Zero());
+  solid->update_stress();
+  const double eps = std::log1p(e), lam = steel.lambda(), G = steel.G;
+  auto& ps = solid->particles();
+  auto tau = ps.template get<Mat<D>>(solid::field::kirchhoff_stress);
+  for (Index i = 0; i < ps.size(); ++i) {
+    ASSERT_NEAR(tau[i](0, 0), (lam + 2 * G) * eps, 1e-9 * (lam + 2 * G) * eps) << i;
+    ASSERT_NEAR(tau[i](1, 1), lam * eps, 1e-9 * (lam + 2 * G) * eps) << i;
+    ASSERT_NEAR(tau[i](0, 1), 0.0, 1e-9 * (lam + 2 * G) * eps) << i;
+  }
+}
+
+template <int D>
+void check_momentum_conservation() {
+  auto ps = block<D>(8, 5, 3, 0.01, 2000);
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-1, 1);
+  auto v = ps.template get<Vec<D>>(geosph::field::velocity);
+  for (Index i = 0; i < ps.size(); ++i)
+    for (int k = 0; k < D; ++k) v[i][k] = Real(u(rng));
+  SolidParams p{Real(0.01)};
+  p.hourglass = Real(1.0);
+  auto solid = make_tl_solid<D, exec::Serial>(ps, ElasticOnly{Elastic::from_E_nu(Real(1e7), Real(0.3))}, p);
+  auto momentum = [&] {
+    auto& s = solid->particles();
+    auto m = s.template get<Real>(geosph::field::mass);
+    auto vv = s.template get<Vec<D>>(geosph::field::velocity);
+    Eigen::Matrix<double, D, 1> P = Eigen::Matrix<double, D, 1>::Zero();
+    double scale = 0;
+    for (Index i = 0; i < s.size(); ++i) {
+      P += (m[i] * vv[i]).template cast<double>();
+      scale += m[i] * vv[i].norm();
+    }
+    return std::make_pair(P, scale);
+  };
+  const auto [P0, scale] = momentum();
+  const Real dt = solid->stable_dt(Real(0.3));
+  for (int k = 0; k < 50; ++k) solid->step(dt);
+  const auto [P1, s1] = momentum();
+  // Pair forces are equal and opposite: the total changes only by round-off of the sums.
+  EXPECT_LT((P1 - P0).norm(), 1e-12 * scale);
+  EXPECT_GT(s1, 0.0);
+}
+
+/// First longitudinal mode of a free-free bar, nu = 0 so there is no lateral coupling:
+/// c = sqrt(E / rho), T = 2 L / c. Returns the measured period over the analytic one.
+double bar_period_ratio(int particles_along, double hourglass) {
+  const double L = 0.4, d = L / particles_along, E = 1e9, rho = 1000, c = std::sqrt(E / rho);
+  auto ps = generate_bodies<2>({{shapes::Box<2>{Vec2(0, 0), Vec2(Real(L), Real(4 * d))}, Real(rho), 0, "bar"}}, Real(d));
+  auto v = ps.get<Vec2>(geosph::field::velocity);
+  auto X = ps.get<Vec2>(geosph::field::ref_position);
+  const double v0 = 1e-3 * c;  // strain amplitude 1e-3: linear regime
+  for (Index i = 0; i < ps.size(); ++i) v[i] = Vec2(Real(v0 * std::cos(pi * X[i].x() / L)), 0);
+  SolidParams p{Real(d)};
+  p.hourglass = Real(hourglass);
+  auto solid = make_tl_solid<2, exec::OpenMP>(ps, ElasticOnly{Elastic::from_E_nu(Real(E), Real(0))}, p);
+  const double T = 2 * L / c;
+  const Real dt = solid->stable_dt(Real(0.3));
+  // Right-end displacement u(t) = A sin(2 pi t / T): find its second zero crossing (t = T).
+  auto end_displacement = [&] {
+    auto& s = solid->particles();
+    auto x = s.get<Vec2>(geosph::field::position);
+    auto XX = s.get<Vec2>(geosph::field::ref_position);
+    double sum = 0;
+    int n = 0;
+    for (Index i = 0; i < s.size(); ++i)
+      if (XX[i].x() > L - d) {
+        sum += x[i].x() - XX[i].x();
+        ++n;
+      }
+    return sum / n;
+  };
+  double t = 0, u_prev = end_displacement();
+  int crossings = 0;
+  while (t < 1.5 * T) {
+    solid->step(dt);
+    t += double(dt);
+    const double u = end_displacement();
+    if (t > 0.1 * T && ((u_prev < 0) != (u < 0))) {
+      if (++crossings == 2) {
+        const double t_cross = t - double(dt) * u / (u - u_prev);  // linear interpolation
+        return t_cross / T;
+      }
+    }
+    u_prev = u;
+  }
+  return 0;
+}
+
+}  // namespace
+
+TEST(TLSolid, RigidRotationLeavesNoStress2D) { check_rigid_rotation<2>(); }
+TEST(TLSolid, RigidRotationLeavesNoStress3D) { check_rigid_rotation<3>(); }
+TEST(TLSolid, HomogeneousStretchIsExactEverywhere2D) { check_homogeneous_stretch<2>(); }
+TEST(TLSolid, HomogeneousStretchIsExactEverywhere3D) { check_homogeneous_stretch<3>(); }
+TEST(TLSolid, PairwiseForcesConserveMomentum2D) { check_momentum_conservation<2>(); }
+TEST(TLSolid, PairwiseForcesConserveMomentum3D) { check_momentum_conservation<3>(); }
+
+TEST(TLSolid, FreeBarPeriodWithinThreePercent) {
+  // validation.md V5 at CI resolution (40 particles along the bar); the convergence table in
+  // docs/solid.md comes from bench-free runs of the same function at 20, 40 and 80.
+  const double r = bar_period_ratio(40, 0.1);
+  EXPECT_NEAR(r, 1.0, 0.03) << "measured period / 2L/c";
+}
+
+TEST(TLSolid, FreeBarPeriodConvergesWithResolution) {
+  // The period error must not grow as d falls (V5 "converging with d"); the values are printed
+  // for the table in docs/solid.md.
+  const double e20 = std::abs(bar_period_ratio(20, 0.1) - 1), e40 = std::abs(bar_period_ratio(40, 0.1) - 1),
+               e80 = std::abs(bar_period_ratio(80, 0.1) - 1);
+  std::printf("free bar period error: L/d=20 %.4f  40 %.4f  80 %.4f\n", e20, e40, e80);
+  std::printf("without hourglass control: L/d=40 %.4f\n", std::abs(bar_period_ratio(40, 0.0) - 1));
+  EXPECT_LE(e80, e20);
+  EXPECT_LT(e80, 0.03);
+}
