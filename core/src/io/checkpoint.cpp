@@ -1,0 +1,175 @@
+#include "geosph/core/io/checkpoint.hpp"
+
+#include <limits>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "geosph/core/io/atomic_file.hpp"
+#include "h5.hpp"
+
+namespace geosph::io {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* format_name = "geosph-checkpoint";
+constexpr int format_version = 1;
+
+// Reads dataset `name` of group `fields` into an OwnedField, checking it against its attributes.
+// Errors name the dataset; the caller adds the file.
+OwnedField read_field(hid_t fields, const std::string& name, int& stored_real_bytes) {
+  const std::string where = fmt::format("dataset 'fields/{}'", name);
+  h5::Handle set(h5::check(H5Dopen2(fields, name.c_str(), H5P_DEFAULT), "cannot open " + where), H5Dclose);
+
+  OwnedField f;
+  f.name = name;
+  const std::int64_t n = h5::read_int_attribute(set, "n");
+  const std::int64_t components = h5::read_int_attribute(set, "components");
+  if (n < 0 || n > std::numeric_limits<Index>::max() || components < 1 || components > 1024)
+    throw std::runtime_error(fmt::format("{}: implausible n = {} or components = {}", where, n, components));
+  f.n = Index(n);
+  f.components = int(components);
+
+  h5::Handle space(h5::check(H5Dget_space(set), "cannot read the shape of " + where), H5Sclose);
+  hsize_t dims[2] = {0, 0};
+  const int rank = H5Sget_simple_extent_ndims(space);
+  if (rank < 1 || rank > 2) throw std::runtime_error(fmt::format("{}: rank {} (expected 1 or 2)", where, rank));
+  h5::check_status(H5Sget_simple_extent_dims(space, dims, nullptr), "cannot read the shape of " + where);
+  const hsize_t width = rank == 1 ? 1 : dims[1];
+  if (dims[0] != hsize_t(n) || width != hsize_t(components) || (rank == 1) != (components == 1))
+    throw std::runtime_error(fmt::format("{}: stored shape {}{} does not match n = {}, components = {}", where,
+                                         dims[0], rank == 2 ? fmt::format(" x {}", dims[1]) : "", n, components));
+
+  h5::Handle type(h5::check(H5Dget_type(set), "cannot read the type of " + where), H5Tclose);
+  const H5T_class_t cls = H5Tget_class(type);
+  const std::size_t bytes = H5Tget_size(type);
+  const std::size_t count = std::size_t(n) * std::size_t(components);
+  const std::string what = "cannot read " + where;
+  if (cls == H5T_FLOAT && (bytes == 4 || bytes == 8)) {
+    f.type = FieldRef::Type::real;
+    f.real.resize(count);
+    if (bytes != sizeof(Real)) stored_real_bytes = int(bytes);
+    if (count == 0) return f;
+    if (bytes == sizeof(Real)) {
+      // Same type in file and memory: HDF5 copies the bytes, so NaN payloads and -0 survive.
+      h5::check_status(H5Dread(set, h5::real_type(), H5S_ALL, H5S_ALL, H5P_DEFAULT, f.real.data()), what);
+    } else if (bytes == 8) {
+      std::vector<double> stored(count);
+      h5::check_status(H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, stored.data()), what);
+      for (std::size_t i = 0; i < count; ++i) f.real[i] = static_cast<Real>(stored[i]);
+    } else {
+      std::vector<float> stored(count);
+      h5::check_status(H5Dread(set, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, stored.data()), what);
+      for (std::size_t i = 0; i < count; ++i) f.real[i] = static_cast<Real>(stored[i]);
+    }
+  } else if (cls == H5T_INTEGER && bytes == 4 && H5Tget_sign(type) == H5T_SGN_2) {
+    f.type = FieldRef::Type::index;
+    f.index.resize(count);
+    if (count > 0)
+      h5::check_status(H5Dread(set, h5::index_type(), H5S_ALL, H5S_ALL, H5P_DEFAULT, f.index.data()), what);
+  } else {
+    throw std::runtime_error(fmt::format("{}: unsupported element type (class {}, {} bytes)", where, int(cls), bytes));
+  }
+  return f;
+}
+
+}  // namespace
+
+FieldRef OwnedField::ref() const {
+  if (type == FieldRef::Type::real) return real_field(name, real.data(), n, components);
+  return index_field(name, index.data(), n, components);
+}
+
+const OwnedField* Checkpoint::find(const std::string& name) const {
+  for (const OwnedField& f : fields)
+    if (f.name == name) return &f;
+  return nullptr;
+}
+
+const OwnedField& Checkpoint::field(const std::string& name) const {
+  if (const OwnedField* f = find(name)) return *f;
+  throw std::out_of_range(fmt::format("checkpoint has no field '{}'", name));
+}
+
+void write_checkpoint(const fs::path& path, double time, std::int64_t step, int dimension,
+                      const std::vector<FieldRef>& fields, const std::map<std::string, std::string>& metadata) {
+  const std::string context = fmt::format("checkpoint '{}'", path.string());
+  if (dimension != 2 && dimension != 3)
+    throw std::invalid_argument(fmt::format("{}: dimension {} (must be 2 or 3)", context, dimension));
+  detail::check_fields(fields, context);
+  for (const auto& [key, value] : metadata)
+    if (key.empty()) throw std::invalid_argument(fmt::format("{}: empty metadata key", context));
+
+  std::uint64_t raw_bytes = 0;
+  for (const FieldRef& f : fields)
+    raw_bytes += std::uint64_t(f.n) * std::uint64_t(f.components) *
+                 (f.type == FieldRef::Type::real ? sizeof(Real) : sizeof(Index));
+  for (const auto& [key, value] : metadata) raw_bytes += 2 * (key.size() + value.size()) + 64;
+
+  h5::QuietErrors quiet;
+  write_atomically(
+      path,
+      [&](const fs::path& partial) {
+        h5::WriteFile file(partial);
+        file.reserve(h5::file_size_estimate(raw_bytes, fields.size() + metadata.size() + 2));
+        h5::write_attribute(file, "format", std::string(format_name));
+        h5::write_attribute(file, "format_version", format_version);
+        h5::write_attribute(file, "time", time);
+        h5::write_attribute(file, "step", step);
+        h5::write_attribute(file, "dimension", dimension);
+        h5::write_attribute(file, "real_bytes", int(sizeof(Real)));
+        {
+          h5::Handle group = h5::create_group(file, "fields", /*track_order=*/true);
+          for (const FieldRef& f : fields) {
+            // Stored unpadded; the "n" and "components" attributes next to the shape let the
+            // reader tell a damaged dataset from a valid one.
+            h5::write_dataset(group, f.name, h5::type_of(f.type), hsize_t(f.n), f.components, f.components, f.data);
+          }
+          h5::Handle meta = h5::create_group(file, "metadata");
+          for (const auto& [key, value] : metadata) h5::write_attribute(meta, key, value);
+        }
+        file.close(fmt::format("cannot close '{}'", partial.string()));
+      },
+      Durability::fsync);
+}
+
+Checkpoint read_checkpoint(const fs::path& path) {
+  h5::QuietErrors quiet;
+  try {
+    h5::Handle file = h5::open_file_read(path);
+    if (!h5::has_attribute(file, "format") || h5::read_string_attribute(file, "format") != format_name)
+      throw std::runtime_error("not a geosph checkpoint (no format = \"geosph-checkpoint\" attribute)");
+    const std::int64_t version = h5::read_int_attribute(file, "format_version");
+    if (version < 1 || version > format_version)
+      throw std::runtime_error(
+          fmt::format("format version {} (this build reads up to {})", version, format_version));
+
+    Checkpoint c;
+    c.time = h5::read_double_attribute(file, "time");
+    c.step = h5::read_int_attribute(file, "step");
+    c.dimension = int(h5::read_int_attribute(file, "dimension"));
+    if (c.dimension != 2 && c.dimension != 3) throw std::runtime_error(fmt::format("dimension {}", c.dimension));
+
+    h5::Handle fields = h5::open_group(file, "fields");
+    for (const std::string& name : h5::link_names(fields)) c.fields.push_back(read_field(fields, name, c.stored_real_bytes));
+    h5::Handle meta = h5::open_group(file, "metadata");
+    for (const std::string& key : h5::attribute_names(meta)) c.metadata[key] = h5::read_string_attribute(meta, key);
+
+    if (c.stored_real_bytes != int(sizeof(Real))) {
+      auto precision = [](std::size_t bytes) { return bytes == 8 ? "double (8 bytes)" : "float (4 bytes)"; };
+      c.conversion_note = fmt::format(
+          "checkpoint '{}' stores real fields in {}, this build's Real is {}: {}", path.string(),
+          precision(std::size_t(c.stored_real_bytes)), precision(sizeof(Real)),
+          sizeof(Real) < std::size_t(c.stored_real_bytes)
+              ? "values were rounded to nearest, so the restart is not bit-exact"
+              : "values were converted exactly, but carry only float precision");
+    }
+    return c;
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(fmt::format("cannot read checkpoint '{}': {}", path.string(), e.what()));
+  }
+}
+
+}  // namespace geosph::io
