@@ -48,9 +48,11 @@ GEOSPH_HD Mat<D> moment_matrix(Index i, const Row<D>& row, const CubicSpline<D>&
   return M;
 }
 
-/// Inverse of a 2x2 or 3x3 matrix by cofactors; returns the determinant (0 when singular).
+/// Inverse of a 2x2 or 3x3 matrix by cofactors; returns the determinant (0 when singular, and
+/// then inv is zero).
 template <int D>
 GEOSPH_HD Real invert_small(const Mat<D>& A, Mat<D>& inv) {
+  inv = Mat<D>::Zero();
   if constexpr (D == 2) {
     const Real det = A(0, 0) * A(1, 1) - A(0, 1) * A(1, 0);
     if (det == 0) return 0;
