@@ -9,7 +9,10 @@
 // ~800 eps; polar factors with kappa(F) <= 10 ~100 eps. One tolerance, 4096 eps (9.1e-13 in
 // double, 4.9e-4 in float), covers all of them. Eigenvectors of (near-)repeated eigenvalues are
 // not unique and a rounding difference may pick another basis: only the reconstruction
-// Q diag(lambda) Q^T is compared for those.
+// Q diag(lambda) Q^T is compared for those. Emulating the device on the host (the same inputs,
+// g++ -march=haswell -ffp-contract=fast against -ffp-contract=off) gave differences of at most
+// 1.2 eps (eigenvalues), 28 eps (eigenvectors), 4.7 eps (log), 3.4 eps (R), 2.9 eps (U), and an
+// FMA reconstruction error of 2.9 eps (checked against 16 eps below).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -17,8 +17,14 @@ using namespace geosph::solid;
 namespace {
 template <int D>
 ParticleSet<D> moving_block(unsigned seed) {
-  Vec<D> hi = Vec<D>::Constant(Real(0.1));
-  auto ps = generate_bodies<D>({{shapes::Box<D>{Vec<D>::Zero(), hi}, Real(2000), 0, "b"}}, Real(0.01));
+  // Two bodies 3 d apart with random velocities: they meet, so the U set and the collision
+  // stress run too.
+  Vec<D> hi = Vec<D>::Constant(Real(0.1)), lo2 = Vec<D>::Zero(), hi2 = hi;
+  lo2[0] = Real(0.12);
+  hi2[0] = Real(0.22);
+  auto ps = generate_bodies<D>({{shapes::Box<D>{Vec<D>::Zero(), hi}, Real(2000), 0, "a"},
+                                {shapes::Box<D>{lo2, hi2}, Real(2000), 1, "b"}},
+                               Real(0.01));
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);
   auto v = ps.template get<Vec<D>>(geosph::field::velocity);
@@ -32,6 +38,7 @@ void compare(const Model& model) {
   if (!exec::cuda_available()) GTEST_SKIP() << "no CUDA device";
   const auto ps = moving_block<D>(D);
   SolidParams p{Real(0.01)};
+  p.eps_limit = Real(0.05);
   auto cpu = make_tl_solid<D, exec::Serial>(ps, model, p);
   auto gpu = make_tl_solid<D, exec::Cuda>(ps, model, p);
   const Real dt = cpu->stable_dt(Real(0.3));
@@ -57,3 +64,9 @@ void compare(const Model& model) {
 
 TEST(TLSolidGpu, ElasticMatchesHost2D) { compare<2>(ElasticOnly{Elastic::from_E_nu(Real(1e7), Real(0.3))}); }
 TEST(TLSolidGpu, ElasticMatchesHost3D) { compare<3>(ElasticOnly{Elastic::from_E_nu(Real(1e7), Real(0.3))}); }
+// Elastic stresses stay far from the Mohr-Coulomb surface here (c = 1 MPa), so no return-mode
+// switch can amplify round-off differences; the return-mapping code paths are still compiled
+// and run for the device.
+TEST(TLSolidGpu, MohrCoulombMatchesHost3D) {
+  compare<3>(MohrCoulomb::make(Elastic::from_E_nu(Real(1e7), Real(0.3)), Real(1e6), Real(0.5), Real(0.1)));
+}

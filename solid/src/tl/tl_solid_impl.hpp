@@ -17,35 +17,43 @@ class TLSolid final : public SolidStepper<D> {
  public:
   TLSolid(const ParticleSet<D>& host, const Model& model, const SolidParams& p)
       : ps_(host.copy_to(Space::memory)), model_(model), params_(p),
-        w_(CubicSpline<D>::from_spacing(p.spacing, p.radius_factor)) {
+        w_(CubicSpline<D>::from_spacing(p.spacing, p.radius_factor)),
+        ul_(w_.radius(), p.skin_factor * p.spacing) {
     if (!(p.spacing > 0)) throw std::invalid_argument("solid: particle spacing must be > 0");
     add_fields();
     auto X = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::ref_position));
+    auto body = exec::View<const Index>(ps_.template get<Index>(geosph::field::body));
     nbr::CellList<D> cells;
     nbr::build_cell_list<D>(Space{}, X, w_.radius(), cells);
-    nbr::build_neighbour_list<D>(Space{}, X, w_.radius(),
-                                 nbr::SameBody{ps_.template get<Index>(geosph::field::body)}, cells, tl_);
-    update_stress();
+    nbr::build_neighbour_list<D>(Space{}, X, w_.radius(), nbr::SameBody{body}, cells, tl_);
+    // Contact only where the scene can have it: several bodies, or damage that detaches.
+    contact_ = p.eps_limit > 0 || (ps_.size() > 0 && exec::reduce_max(Space{}, body) > 0);
+    stress_pass(0);
   }
 
   // Public only because nvcc's extended lambdas may not live in private member functions.
-  void update_stress() override {
+  void stress_pass(Real dt) {
+    if (contact_)
+      ul_.update(Space{}, exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position)), nbr::AllPairs{});
     const TLState<D> s = state();
     const Model model = model_;
-    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { deformation_and_stress<D>(i, s, model); });
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { deformation_and_stress<D>(i, s, model, dt); });
+    if (params_.eps_limit > 0) exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { update_damage<D>(i, s); });
   }
 
+  void update_stress() override { stress_pass(0); }
+
   void step(Real dt) override {
-    update_stress();
+    stress_pass(dt);
     const TLState<D> s = state();
     auto a = ps_.template get<Vec<D>>(field::acceleration);
     auto v = ps_.template get<Vec<D>>(geosph::field::velocity);
     auto x = ps_.template get<Vec<D>>(geosph::field::position);
-    const Real alpha = params_.hourglass, E = model_.el.E();
+    const Real alpha = params_.hourglass;
     Vec<D> g;
     for (int k = 0; k < D; ++k) g[k] = params_.gravity[k];
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
-      a[i] = internal_force<D>(i, s, alpha, E) / s.m[i] + g;
+      a[i] = internal_force<D>(i, s, alpha) / s.m[i] + g;
     });
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
       v[i] += dt * a[i];
@@ -75,6 +83,8 @@ class TLSolid final : public SolidStepper<D> {
     return ps_.size() - Index(exec::count_nonzero(Space{}, c));
   }
   std::int64_t tl_entries() const override { return tl_.entries; }
+  bool has_contact() const override { return contact_; }
+  std::int64_t ul_builds() const override { return ul_.builds(); }
 
   void add_fields() {
     auto ensure_mat = [&](const char* name, bool identity) {
@@ -95,6 +105,10 @@ class TLSolid final : public SolidStepper<D> {
     if (!ps_.has(field::plastic_strain)) ps_.template add<Real>(field::plastic_strain);
     if (!ps_.has(field::corrected)) ps_.template add<Index>(field::corrected);
     if (!ps_.has(field::acceleration)) ps_.template add<Vec<D>>(field::acceleration);
+    if (!ps_.has(field::damage)) ps_.template add<Real>(field::damage);
+    ensure_mat(field::contact_left_cauchy_green, true);
+    ensure_mat(field::collision_stress, false);
+    ensure_mat(field::contact_correction, true);
   }
 
   TLState<D> state() {
@@ -116,6 +130,20 @@ class TLSolid final : public SolidStepper<D> {
     }
     s.eps_p = ps_.template get<Real>(field::plastic_strain);
     s.corrected = ps_.template get<Index>(field::corrected);
+    s.v = ps_.template get<Vec<D>>(geosph::field::velocity);
+    s.body = ps_.template get<Index>(geosph::field::body);
+    s.damage = ps_.template get<Real>(field::damage);
+    s.eps_limit = params_.eps_limit;
+    s.contact = contact_;
+    if (contact_) {
+      s.ul_offsets = ul_.list().offsets_view();
+      s.ul_neighbours = ul_.list().indices_view();
+    }
+    s.Lc = ps_.template get<Mat<D>>(field::contact_correction);
+    s.Bc = ps_.template get<Mat<D>>(field::contact_left_cauchy_green);
+    s.tau_c = ps_.template get<Mat<D>>(field::collision_stress);
+    s.touch_distance = Real(1.5) * params_.spacing;
+    s.el = model_.el;
     s.w = w_;
     return s;
   }
@@ -126,6 +154,8 @@ class TLSolid final : public SolidStepper<D> {
   SolidParams params_;
   CubicSpline<D> w_;
   nbr::NeighbourList tl_;
+  nbr::VerletList<D> ul_;
+  bool contact_ = false;
 };
 
 template <int D, class Space, class Model>

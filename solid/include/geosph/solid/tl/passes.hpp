@@ -1,75 +1,164 @@
 #pragma once
-// Pointwise physics of the total-Lagrangian solid passes (method.md §3–4), one particle at a
-// time over its reference-configuration neighbour row T_i. No loops over particles and no memory
-// management here: the drivers in solid/src/tl call these from exec::for_each on every backend.
+// Pointwise physics of the solid passes (method.md §2–5), one particle at a time over its
+// neighbour rows. No loops over particles and no memory management here: the drivers in
+// solid/src/tl call these from exec::for_each on every backend.
 //
-//   deformation_and_stress:  L_i, F_i = <grad0 x>_i (F from positions: exactly orthogonal for a
-//                            rigid rotation, so objectivity holds to round-off; it equals the
-//                            incremental F^n + dt <grad0 v^{n+1}> because the operator is linear),
-//                            dF = F^{n+1} (F^n)^-1, B_e^trial = dF B_e dF^T, return mapping,
-//                            nominal stress P = tau F^-T
-//   internal_force:          f_i = sum_j V0_i V0_j (P_i L_i + P_j L_j) gradW0_ij  (equal and
-//                            opposite pair forces) + Ganzenmüller's hourglass force
+//   deformation_and_stress:  TL: L_i, F_i = <grad0 x>_i, dF = F^{n+1} (F^n)^-1,
+//                            B_e^trial = dF B_e dF^T, return mapping, P = tau F^-T.
+//                            UL: the mixed correction Lc_i (T and U moments, seed eq. 5), the
+//                            contact velocity gradient and the collision stress.
+//   update_damage:           D_i = min(1, eps_p / eps_limit), after the stress pass.
+//   internal_force:          TL pair forces sum_j V0_i V0_j (P_i L_i + P_j L_j) gradW0_ij, the
+//                            hourglass force, and UL contact forces
+//                            sum_j V0_i V0_j (tau_c,i Lc_i + tau_c,j Lc_j) gradW_ij: all in equal
+//                            and opposite pairs.
+//
+// Decisions (docs/solid.md): F is the TL gradient of the current positions (exactly orthogonal
+// under rigid rotation, equal to F^n + dt <grad0 v^{n+1}> in exact arithmetic), and the TL
+// operators use the correction of the T set alone, L_i = M_T^-1, so what touches a body does not
+// change its internal deformation measure; the UL (contact) operators use the mixed Lc_i.
 #include "geosph/core/exec/memory.hpp"
 #include "geosph/core/kernel/cubic_spline.hpp"
 #include "geosph/solid/constitutive/stress_update.hpp"
+#include "geosph/solid/contact/collision_stress.hpp"
 #include "geosph/solid/operators/corrected_gradient.hpp"
 
 namespace geosph::solid {
 
-/// Views of the solid state used by the TL passes (trivially copyable: captured by kernels).
+/// Views of the solid state used by the passes (trivially copyable: captured by kernels).
 template <int D>
 struct TLState {
-  exec::View<const Index> offsets, neighbours;  // T lists (CSR)
-  exec::View<const Vec<D>> X, x;
+  exec::View<const Index> offsets, neighbours;  // T lists (CSR, reference configuration)
+  exec::View<const Vec<D>> X, x, v;
   exec::View<const Real> V0, m;
+  exec::View<const Index> body;
   exec::View<Mat<D>> L, F, Be, tau, P;
-  exec::View<Real> Be_zz, tau_zz, eps_p;  // Be_zz, tau_zz: 2D plane strain only
-  exec::View<Index> corrected;            // 1 where L_i = M_i^-1, 0 where it fell back to I
+  exec::View<Real> Be_zz, tau_zz, eps_p, damage;  // Be_zz, tau_zz: 2D plane strain only
+  exec::View<Index> corrected;                    // 1 where L_i = M_i^-1, 0 where it fell back
+  Real eps_limit = 0;                             // damage D = min(1, eps_p / eps_limit); 0: off
+  // Contact (U set): a Verlet list over current positions; pairs are filtered by ContactPair.
+  bool contact = false;
+  exec::View<const Index> ul_offsets, ul_neighbours;
+  exec::View<Mat<D>> Lc, Bc, tau_c;
+  Real touch_distance = 0;  // 1.5 d: no U neighbour this close resets the collision strain
+  Elastic el;
   CubicSpline<D> w;
 };
 
-/// Correction matrix, deformation gradient, stress update and nominal stress of particle i.
+/// Pairs of the T set still joined: neither particle fully damaged (method.md §2).
+struct Intact {
+  exec::View<const Real> damage;
+  GEOSPH_HD bool operator()(Index i, Index j) const { return damage[i] < 1 && damage[j] < 1; }
+};
+
+/// Pairs of the U set: within the kernel radius now, and of different bodies, or with a fully
+/// damaged particle, or of one body but more than 2 h_inf apart in the reference configuration
+/// (self-contact of parts that were far apart). A pair is never in both sets.
+template <int D>
+struct ContactPair {
+  exec::View<const Vec<D>> X, x;
+  exec::View<const Index> body;
+  exec::View<const Real> damage;
+  Real radius2, far2;
+  GEOSPH_HD bool operator()(Index i, Index j) const {
+    if ((x[i] - x[j]).squaredNorm() >= radius2) return false;
+    return body[i] != body[j] || damage[i] >= 1 || damage[j] >= 1 || (X[i] - X[j]).squaredNorm() > far2;
+  }
+};
+
+template <int D>
+GEOSPH_HD ContactPair<D> contact_pairs(const TLState<D>& s) {
+  const Real h = s.w.radius();
+  return {s.X, s.x, s.body, s.damage, h * h, 4 * h * h};
+}
+
+/// Everything per particle i that needs only its own rows: corrections, F, stress, damage,
+/// collision stress. `dt` drives the collision strain (the internal stress needs none: F comes
+/// from positions).
 template <int D, class Model>
-GEOSPH_HD void deformation_and_stress(Index i, const TLState<D>& s, const Model& model) {
+GEOSPH_HD void deformation_and_stress(Index i, const TLState<D>& s, const Model& model, Real dt) {
+  const Intact intact{s.damage};
   const Row<D> row{s.neighbours.data(), s.offsets[i], s.offsets[i + 1], s.X, s.V0};
+  const Mat<D> M_T = moment_matrix<D>(i, row, s.w, intact);
   Mat<D> L;
-  s.corrected[i] = correction_from_moment<D>(moment_matrix<D>(i, row, s.w), L) ? 1 : 0;
-  const Mat<D> F_new = vector_gradient<D>(i, row, s.x, L, s.w);
+  const bool corrected = correction_from_moment<D>(M_T, L);
+  const Mat<D> F_new = vector_gradient<D>(i, row, s.x, L, s.w, intact);
   Mat<D> F_old_inv, F_new_inv;
   invert_small<D>(s.F[i], F_old_inv);
   const Real J = invert_small<D>(F_new, F_new_inv);
-  const Mat<D> dF = F_new * F_old_inv;
-  const Mat<D> Be_trial = dF * s.Be[i] * dF.transpose();
-  StressUpdate<D> u;
-  if constexpr (D == 2)
-    u = stress_update(model, Be_trial, s.Be_zz[i], s.eps_p[i]);  // plane strain: F_zz = 1
-  else
-    u = stress_update(model, Be_trial, s.eps_p[i]);
-  s.L[i] = L;
-  s.F[i] = F_new;
-  s.Be[i] = u.Be;
-  s.tau[i] = u.tau;
-  s.eps_p[i] = u.eps_p;
-  if constexpr (D == 2) {
-    s.Be_zz[i] = u.Be_zz;
-    s.tau_zz[i] = u.tau_zz;
+  if (s.damage[i] < 1 && J > 0) {
+    s.corrected[i] = corrected ? 1 : 0;
+    const Mat<D> dF = F_new * F_old_inv;
+    const Mat<D> Be_trial = dF * s.Be[i] * dF.transpose();
+    StressUpdate<D> u;
+    if constexpr (D == 2)
+      u = stress_update(model, Be_trial, s.Be_zz[i], s.eps_p[i]);  // plane strain: F_zz = 1
+    else
+      u = stress_update(model, Be_trial, s.eps_p[i]);
+    s.L[i] = L;
+    s.F[i] = F_new;
+    s.Be[i] = u.Be;
+    s.tau[i] = u.tau;
+    s.eps_p[i] = u.eps_p;
+    if constexpr (D == 2) {
+      s.Be_zz[i] = u.Be_zz;
+      s.tau_zz[i] = u.tau_zz;
+    }
+    s.P[i] = u.tau * F_new_inv.transpose();
+  } else {
+    // Detached (D = 1), or no measurable deformation: a particle without intact T neighbours
+    // (isolated, or its neighbours all detached) or one whose F collapsed (J <= 0). It carries no
+    // internal stress; F and B_e keep their last values (output, and a later recovery of J).
+    s.corrected[i] = 0;
+    s.L[i] = Mat<D>::Identity();
+    s.tau[i] = Mat<D>::Zero();
+    s.P[i] = Mat<D>::Zero();
+    if constexpr (D == 2) s.tau_zz[i] = 0;
   }
-  // An inverted or collapsed particle (J <= 0) carries no nominal stress rather than NaN; the
-  // watchdog reports the run if that spreads.
-  s.P[i] = J > 0 ? Mat<D>(u.tau * F_new_inv.transpose()) : Mat<D>(Mat<D>::Zero());
+  if (!s.contact) return;
+  const ContactPair<D> cp = contact_pairs(s);
+  const Row<D> urow{s.ul_neighbours.data(), s.ul_offsets[i], s.ul_offsets[i + 1], s.x, s.V0};
+  Mat<D> Lc;
+  correction_from_moment<D>(M_T + moment_matrix<D>(i, urow, s.w, cp), Lc);
+  s.Lc[i] = Lc;
+  bool touching = false;
+  const Real touch2 = s.touch_distance * s.touch_distance;
+  for (Index k = urow.begin; k < urow.end && !touching; ++k) {
+    const Index j = urow.nb[k];
+    touching = cp(i, j) && (s.x[i] - s.x[j]).squaredNorm() < touch2;
+  }
+  if (!touching) {
+    s.Bc[i] = Mat<D>::Identity();
+    s.tau_c[i] = Mat<D>::Zero();
+    return;
+  }
+  const Mat<D> grad_v = vector_gradient<D>(i, urow, s.v, Lc, s.w, cp);
+  const CollisionUpdate<D> c = collision_stress_update<D>(s.Bc[i], grad_v, dt, s.el);
+  s.Bc[i] = c.Bc;
+  s.tau_c[i] = c.tau_c;
 }
 
-/// Internal force on particle i from its T neighbours, with hourglass control of strength
-/// `hourglass` (Ganzenmüller, CMAME 286, 2015, eq. 23; E the Young's modulus).
+/// Damage from the accumulated plastic strain, D = min(1, eps_p / eps_limit) (seed §4.2). A
+/// pass of its own after deformation_and_stress: that pass reads the damage of neighbours to
+/// decide which pairs are joined, so nothing may change it while the pass runs.
 template <int D>
-GEOSPH_HD Vec<D> internal_force(Index i, const TLState<D>& s, Real hourglass, Real E) {
+GEOSPH_HD void update_damage(Index i, const TLState<D>& s) {
+  if (s.eps_limit > 0) s.damage[i] = s.eps_p[i] >= s.eps_limit ? Real(1) : s.eps_p[i] / s.eps_limit;
+}
+
+/// Force on particle i: TL internal force with hourglass control of strength `hourglass`
+/// (Ganzenmüller, CMAME 286, 2015, eq. 23; E the Young's modulus) and UL contact force.
+template <int D>
+GEOSPH_HD Vec<D> internal_force(Index i, const TLState<D>& s, Real hourglass) {
   Vec<D> f = Vec<D>::Zero();
+  const Intact intact{s.damage};
   const Vec<D> Xi = s.X[i], xi = s.x[i];
   const Mat<D> PLi = s.P[i] * s.L[i];
   const Mat<D> Fi = s.F[i];
+  const Real E = s.el.E();
   for (Index k = s.offsets[i]; k < s.offsets[i + 1]; ++k) {
     const Index j = s.neighbours[k];
+    if (!intact(i, j)) continue;
     const Vec<D> X_ij = s.X[j] - Xi;  // reference separation, from i to j
     const Real R = X_ij.norm();
     if (R <= 0) continue;
@@ -87,6 +176,14 @@ GEOSPH_HD Vec<D> internal_force(Index i, const TLState<D>& s, Real hourglass, Re
         f -= Real(0.5) * hourglass * VV * s.w.value(R) * E / (R * R) * delta * e;
       }
     }
+  }
+  if (!s.contact) return f;
+  const ContactPair<D> cp = contact_pairs(s);
+  const Mat<D> TLc_i = s.tau_c[i] * s.Lc[i];
+  for (Index k = s.ul_offsets[i]; k < s.ul_offsets[i + 1]; ++k) {
+    const Index j = s.ul_neighbours[k];
+    if (!cp(i, j)) continue;
+    f += s.V0[i] * s.V0[j] * (TLc_i + s.tau_c[j] * s.Lc[j]) * s.w.gradient(xi - s.x[j]);
   }
   return f;
 }

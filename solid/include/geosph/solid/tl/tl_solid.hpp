@@ -1,7 +1,8 @@
 #pragma once
-// The total-Lagrangian elastoplastic solid on one backend: the state (particle fields), the T
-// lists, and the step (stress pass, force pass, symplectic Euler). Contact (the U set), damage
-// and tools come next (issue: solid module).
+// The mixed TL/UL elastoplastic solid on one backend: the state (particle fields), the T lists
+// (built once), the U list (Verlet, current positions), and the step (stress pass, force pass,
+// symplectic Euler). The U set and the collision stress exist only when the scene needs them:
+// several bodies, or damage (eps_limit > 0). Tools and membranes come next.
 #include <memory>
 
 #include "geosph/core/particles/particle_set.hpp"
@@ -13,6 +14,8 @@ struct SolidParams {
   Real radius_factor = Real(1.99);
   Real hourglass = Real(0.1);       // Ganzenmüller's alpha; 0 switches hourglass control off
   Vec3 gravity = Vec3::Zero();      // m/s^2 (first D components used)
+  Real eps_limit = 0;               // damage D = min(1, eps_p / eps_limit); 0: no damage
+  Real skin_factor = Real(0.25);    // Verlet skin of the contact (U) list, in units of d
 };
 
 /// Fields the solid adds to a particle set (besides x, X, v, m, V0, body).
@@ -27,6 +30,10 @@ inline constexpr const char* correction = "L";
 inline constexpr const char* plastic_strain = "eps_p";
 inline constexpr const char* corrected = "corrected";
 inline constexpr const char* acceleration = "a";
+inline constexpr const char* damage = "damage";
+inline constexpr const char* contact_left_cauchy_green = "Bc";
+inline constexpr const char* collision_stress = "tau_c";
+inline constexpr const char* contact_correction = "Lc";
 }  // namespace field
 
 template <int D>
@@ -45,6 +52,9 @@ class SolidStepper {
   /// Particles whose correction matrix fell back to the identity in the last stress pass.
   virtual Index uncorrected_count() const = 0;
   virtual std::int64_t tl_entries() const = 0;
+  /// Whether the U set (contact) was built for this scene.
+  virtual bool has_contact() const = 0;
+  virtual std::int64_t ul_builds() const = 0;
 };
 
 /// `host` holds x, X, v, m, V0, body; the solid adds its fields (F = I, Be = I, zero stress)
