@@ -65,7 +65,7 @@ shapes::Shape<D> read_shape(const Node& s) {
 }
 
 template <int D>
-std::vector<BodySpec<D>> read_bodies(const Node& root) {
+std::vector<BodySpec<D>> read_bodies(const Node& root, std::vector<BodyExtra>& extra) {
   std::vector<BodySpec<D>> out;
   const auto bodies = root.tables("bodies");
   if (bodies.empty()) root.fail("bodies", "a case needs at least one [[bodies]] table");
@@ -76,6 +76,11 @@ std::vector<BodySpec<D>> read_bodies(const Node& root) {
     spec.density = Real(b.get<double>("density", Bound<double>::positive()));
     spec.shape = read_shape<D>(b.table("shape"));
     spec.id = id++;
+    BodyExtra e;
+    e.tool = b.get_or<bool>("tool", false);
+    e.velocity = b.get_or<std::vector<double>>("velocity", std::vector<double>(D, 0.0));
+    if (e.velocity.size() != std::size_t(D)) b.fail("velocity", "expected " + std::to_string(D) + " numbers");
+    extra.push_back(e);
     out.push_back(std::move(spec));
   }
   return out;
@@ -108,8 +113,35 @@ CaseSpec read_case(const config::Document& doc) {
     }
   }
 
+  if (auto m = root.optional_table("material")) {
+    auto& mat = c.solid.material;
+    c.solid.enabled = true;
+    mat.model = m->get_choice("model", {"elastic", "rankine", "mohr_coulomb", "drucker_prager"});
+    mat.E = m->get<double>("E", Bound<double>::positive());
+    mat.nu = m->get<double>("nu", Bound<double>::in_open(-1.0, 0.5));
+    if (mat.model == "rankine") mat.tensile_strength = m->get<double>("tensile_strength", Bound<double>::non_negative());
+    if (mat.model == "mohr_coulomb" || mat.model == "drucker_prager") {
+      mat.cohesion = m->get<double>("cohesion", Bound<double>::non_negative());
+      mat.friction_deg = m->get<double>("friction_angle", Bound<double>::in(0.0, 89.0));
+      mat.dilatancy_deg = m->get_or<double>("dilatancy_angle", 0.0, Bound<double>::in(0.0, mat.friction_deg));
+    }
+    if (mat.model != "elastic") {
+      mat.softening = m->get_or<double>("softening", 0.0);
+      mat.residual = m->get_or<double>("residual_strength", 0.0, Bound<double>::non_negative());
+      mat.eps_limit = m->get_or<double>("eps_limit", 0.0, Bound<double>::non_negative());
+    }
+    const auto sol = root.optional_table("solid");
+    c.solid.hourglass = sol ? sol->get_or<double>("hourglass", 0.1, Bound<double>::in(0.0, 10.0)) : 0.1;
+    c.solid.cfl = sol ? sol->get_or<double>("cfl", 0.3, Bound<double>::in_open(0.0, 1.0)) : 0.3;
+    c.solid.gravity = sol ? sol->get_or<std::vector<double>>("gravity", std::vector<double>(std::size_t(c.dimension), 0.0))
+                          : std::vector<double>(std::size_t(c.dimension), 0.0);
+    if (c.solid.gravity.size() != std::size_t(c.dimension)) sol->fail("gravity", "expected " + std::to_string(c.dimension) + " numbers");
+  }
+
   const Node time = root.table("time");
-  c.time.dt = time.get<double>("dt", Bound<double>::positive());
+  c.solid.dt_given = !c.solid.enabled || time.has("dt");
+  c.time.dt = c.solid.dt_given ? time.get<double>("dt", Bound<double>::positive()) : 0.0;
+  if (c.solid.enabled) c.solid.force_dt = time.get_or<bool>("force_dt", false);
   c.time.steps = time.get<std::int64_t>("steps", Bound<std::int64_t>::at_least(0));
 
   if (auto out = root.optional_table("output")) {
@@ -120,9 +152,9 @@ CaseSpec read_case(const config::Document& doc) {
   }
 
   if (c.dimension == 2)
-    c.bodies2 = read_bodies<2>(root);
+    c.bodies2 = read_bodies<2>(root, c.body_extra);
   else
-    c.bodies3 = read_bodies<3>(root);
+    c.bodies3 = read_bodies<3>(root, c.body_extra);
   doc.check_no_unknown_keys();
   return c;
 }

@@ -15,6 +15,7 @@
 #include "geosph/core/io/snapshot.hpp"
 #include "geosph/core/particles/particle_io.hpp"
 #include "geosph/core/particles/reorder.hpp"
+#include "solid_case.hpp"
 
 namespace geosph::app {
 
@@ -57,6 +58,74 @@ const std::vector<BodySpec<D>>& bodies_of(const CaseSpec& c) {
 struct Failure : std::runtime_error {
   int code;
   Failure(int c, const std::string& m) : std::runtime_error(m), code(c) {}
+};
+
+/// What the run loop needs of a case, whatever physics it has.
+template <int D>
+struct Runnable {
+  virtual ~Runnable() = default;
+  virtual void step(double dt) = 0;
+  virtual ParticleSet<D> host_copy() const = 0;
+  virtual bool all_finite() = 0;
+  virtual Index size() const = 0;
+  virtual std::vector<std::string> probe_columns() const = 0;
+  virtual std::vector<double> probe_values() = 0;  // without time and step
+  virtual void record(io::RunJson& info) const = 0;
+};
+
+template <int D>
+struct DemoRun final : Runnable<D> {
+  std::unique_ptr<DemoStepper<D>> s;
+  void step(double dt) override { s->step(dt); }
+  ParticleSet<D> host_copy() const override { return s->host_copy(); }
+  bool all_finite() override { return s->all_finite(); }
+  Index size() const override { return s->size(); }
+  std::vector<std::string> probe_columns() const override {
+    return {"neighbour_builds", "neighbour_entries", "density_min", "density_mean", "density_max"};
+  }
+  std::vector<double> probe_values() override {
+    const auto st = s->density_stats();
+    return {double(s->neighbour_builds()), double(s->neighbour_entries()), st.min, st.mean, st.max};
+  }
+  void record(io::RunJson& info) const override {
+    info.set("run.modules_built", std::string("core (particles, neighbours, io); demo kinematics"));
+    info.set("performance.phases.neighbours", s->times().neighbours);
+    info.set("performance.phases.motion", s->times().motion);
+    info.set("performance.phases.gather", s->times().gather);
+    info.set("neighbours.builds", s->neighbour_builds());
+    info.set("neighbours.entries", s->neighbour_entries());
+  }
+};
+
+template <int D>
+struct SolidRun final : Runnable<D> {
+  SolidCase<D> c;
+  void step(double dt) override { c.stepper->step(Real(dt)); }
+  ParticleSet<D> host_copy() const override { return c.stepper->host_copy(); }
+  // Kinetic energy is a sum over every velocity: NaN or inf anywhere shows in it.
+  bool all_finite() override { return std::isfinite(c.stepper->kinetic_energy()); }
+  Index size() const override { return c.stepper->particles().size(); }
+  std::vector<std::string> probe_columns() const override {
+    std::vector<std::string> cols{"kinetic_energy", "uncorrected_particles"};
+    const char* axis[] = {"x", "y", "z"};
+    for (const auto& t : c.tools)
+      for (int k = 0; k < D; ++k) cols.push_back(t.first + "_f" + axis[k]);
+    return cols;
+  }
+  std::vector<double> probe_values() override {
+    std::vector<double> v{c.stepper->kinetic_energy(), double(c.stepper->uncorrected_count())};
+    for (const auto& t : c.tools) {
+      const auto f = c.stepper->body_force(t.second);
+      for (int k = 0; k < D; ++k) v.push_back(double(f[k]));
+    }
+    return v;
+  }
+  void record(io::RunJson& info) const override {
+    info.set("run.modules_built", std::string("core; solid (TL") + (c.stepper->has_contact() ? " + UL contact" : "") + ")");
+    info.set("run.stable_dt", double(c.stable_dt));
+    info.set("neighbours.tl_entries", c.stepper->tl_entries());
+    info.set("neighbours.ul_builds", c.stepper->ul_builds());
+  }
 };
 
 template <int D>
@@ -114,8 +183,30 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
 
   double time = 0;
   std::int64_t step = 0;
-  const ParticleSet<D> host0 = initial_particles<D>(spec, opt, time, step);
-  auto stepper = make_stepper<D>(opt.backend, host0, spec.demo);
+  ParticleSet<D> host0 = initial_particles<D>(spec, opt, time, step);
+  std::unique_ptr<Runnable<D>> stepper;
+  double dt = spec.time.dt;
+  if (spec.solid.enabled) {
+    auto r = std::make_unique<SolidRun<D>>();
+    try {
+      r->c = make_solid_case<D>(spec, host0, opt.backend);
+    } catch (const std::invalid_argument& e) {
+      throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
+    }
+    const double bound = double(r->c.stable_dt);
+    if (!spec.solid.dt_given) {
+      dt = bound;
+    } else if (dt > bound && !spec.solid.force_dt) {
+      throw Failure(exit_bad_input, fmt::format("{}: time.dt = {:g} s exceeds the stable bound {:g} s (cfl {:g} * d / c_p); "
+                                                "lower it, or set time.force_dt = true to run anyway",
+                                                opt.case_file.string(), dt, bound, spec.solid.cfl));
+    }
+    stepper = std::move(r);
+  } else {
+    auto r = std::make_unique<DemoRun<D>>();
+    r->s = make_stepper<D>(opt.backend, host0, spec.demo);
+    stepper = std::move(r);
+  }
   const Index n = stepper->size();
 
   // Output fields are checked before the first step, so a typo costs nothing.
@@ -134,8 +225,9 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   }
 
   io::SnapshotSeries snapshots(opt.out_dir, D);
-  io::ProbeCsv probes(opt.out_dir / "probes.csv",
-                      {"time", "step", "neighbour_builds", "neighbour_entries", "density_min", "density_mean", "density_max"});
+  std::vector<std::string> columns{"time", "step"};
+  for (const auto& c : stepper->probe_columns()) columns.push_back(c);
+  io::ProbeCsv probes(opt.out_dir / "probes.csv", columns);
   io::RunJson info;
   info.set("geosph.version", build_info::version);
   info.set("geosph.git_revision", build_info::git_revision);
@@ -147,8 +239,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   info.set("run.device", exec::to_string(opt.backend));
   info.set("run.threads", opt.backend == exec::Backend::cuda ? 0 : omp_get_max_threads());
   info.set("run.particles", n);
-  info.set("run.dt", spec.time.dt);
-  info.set("run.modules_built", std::string("core (particles, neighbours, io); demo kinematics"));
+  info.set("run.dt", dt);
   info.set("run.status", std::string("running"));
   if (opt.resume) info.set("run.resumed_from", opt.resume->string());
   info.write(opt.out_dir / "run.json");
@@ -162,9 +253,9 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   };
   auto write_probe = [&] {
     const auto t0 = clock_type::now();
-    const auto s = stepper->density_stats();
-    probes.row({time, double(step), double(stepper->neighbour_builds()), double(stepper->neighbour_entries()),
-                s.min, s.mean, s.max});
+    std::vector<double> row{time, double(step)};
+    for (double v : stepper->probe_values()) row.push_back(v);
+    probes.row(row);
     t_output += since(t0);
   };
   auto write_checkpoint = [&] {
@@ -185,8 +276,8 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   std::string status = "completed";
   int code = exit_ok;
   while (step < spec.time.steps) {
-    stepper->step(spec.time.dt);
-    time += spec.time.dt;
+    stepper->step(dt);
+    time += dt;
     ++step;
     const bool last = step == spec.time.steps;
     if (step % spec.output.probe_every == 0 || last) {
@@ -214,7 +305,6 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
 
   const double wall = since(t_start), loop = since(t_loop);
   const std::int64_t steps_run = step - first_step;
-  const auto& pt = stepper->times();
   info.set("run.steps", steps_run);
   info.set("run.final_step", step);
   info.set("run.final_time", time);
@@ -223,12 +313,8 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   info.set("performance.mips", steps_run > 0 ? n * double(steps_run) / wall / 1e6 : 0.0);
   info.set("performance.mips_time_loop", steps_run > 0 ? n * double(steps_run) / loop / 1e6 : 0.0);
   info.set("performance.phases.setup", setup);
-  info.set("performance.phases.neighbours", pt.neighbours);
-  info.set("performance.phases.motion", pt.motion);
-  info.set("performance.phases.gather", pt.gather);
   info.set("performance.phases.output", t_output);
-  info.set("neighbours.builds", stepper->neighbour_builds());
-  info.set("neighbours.entries", stepper->neighbour_entries());
+  stepper->record(info);
   info.write(opt.out_dir / "run.json");
   if (code != exit_ok) fmt::print(stderr, "geosph: {}\n", status);
   if (!opt.quiet)

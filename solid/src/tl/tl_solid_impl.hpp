@@ -55,10 +55,37 @@ class TLSolid final : public SolidStepper<D> {
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
       a[i] = internal_force<D>(i, s, alpha) / s.m[i] + g;
     });
+    auto kin = exec::View<const Index>(ps_.template get<Index>(field::kinematic));
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
-      v[i] += dt * a[i];
+      if (!kin[i]) v[i] += dt * a[i];  // tools keep their prescribed velocity
       x[i] += dt * v[i];
     });
+  }
+
+  Vec<D> body_force(Index b) override {
+    const Index n = ps_.size();
+    if (work_.size() != n) work_ = exec::Array<Real>(Space::memory, n, "solid reductions");
+    auto w = work_.view();
+    auto a = ps_.template get<Vec<D>>(field::acceleration);
+    auto m = ps_.template get<Real>(geosph::field::mass);
+    auto body = ps_.template get<Index>(geosph::field::body);
+    Vec<D> g, f;
+    for (int k = 0; k < D; ++k) g[k] = params_.gravity[k];
+    for (int k = 0; k < D; ++k) {
+      exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { w[i] = body[i] == b ? m[i] * (a[i][k] - g[k]) : Real(0); });
+      f[k] = exec::reduce_sum(Space{}, exec::View<const Real>(w));
+    }
+    return f;
+  }
+
+  double kinetic_energy() override {
+    const Index n = ps_.size();
+    if (work_.size() != n) work_ = exec::Array<Real>(Space::memory, n, "solid reductions");
+    auto w = work_.view();
+    auto v = ps_.template get<Vec<D>>(geosph::field::velocity);
+    auto m = ps_.template get<Real>(geosph::field::mass);
+    exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { w[i] = Real(0.5) * m[i] * v[i].squaredNorm(); });
+    return exec::reduce_sum(Space{}, exec::View<const Real>(w));
   }
 
   ParticleSet<D>& particles() override { return ps_; }
@@ -106,6 +133,7 @@ class TLSolid final : public SolidStepper<D> {
     if (!ps_.has(field::corrected)) ps_.template add<Index>(field::corrected);
     if (!ps_.has(field::acceleration)) ps_.template add<Vec<D>>(field::acceleration);
     if (!ps_.has(field::damage)) ps_.template add<Real>(field::damage);
+    if (!ps_.has(field::kinematic)) ps_.template add<Index>(field::kinematic);
     ensure_mat(field::contact_left_cauchy_green, true);
     ensure_mat(field::collision_stress, false);
     ensure_mat(field::contact_correction, true);
@@ -132,6 +160,7 @@ class TLSolid final : public SolidStepper<D> {
     s.corrected = ps_.template get<Index>(field::corrected);
     s.v = ps_.template get<Vec<D>>(geosph::field::velocity);
     s.body = ps_.template get<Index>(geosph::field::body);
+    s.kinematic = ps_.template get<Index>(field::kinematic);
     s.damage = ps_.template get<Real>(field::damage);
     s.eps_limit = params_.eps_limit;
     s.contact = contact_;
@@ -156,6 +185,7 @@ class TLSolid final : public SolidStepper<D> {
   nbr::NeighbourList tl_;
   nbr::VerletList<D> ul_;
   bool contact_ = false;
+  exec::Array<Real> work_;
 };
 
 template <int D, class Space, class Model>

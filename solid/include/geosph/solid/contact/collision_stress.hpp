@@ -44,8 +44,13 @@ GEOSPH_HD CollisionUpdate<D> collision_stress_update(const Mat<D>& Bc, const Mat
     ps = principal_state(Bt, Real(1));
   else
     ps = principal_state(Bt);
+  // A fast approach within one step can make B_c^trial nearly singular (log -> -inf): the
+  // contact strain is capped at -1 (stretch 1/e), far beyond any physical contact strain, so
+  // the stress stays finite and the particles are pushed apart hard.
+  Vec3 eps_trial = ps.eps;
+  for (int k = 0; k < 3; ++k) eps_trial[k] = eps_trial[k] > Real(-1) ? eps_trial[k] : Real(-1);
   Vec3 eps;
-  const Vec3 tau = remove_tension(ps.eps, el, eps);
+  const Vec3 tau = remove_tension(eps_trial, el, eps);
   return {Be_from_principal<Real, D>(eps, ps.Q), tensor_from_principal<Real, D>(tau, ps.Q)};
 }
 

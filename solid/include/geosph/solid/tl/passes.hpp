@@ -31,7 +31,7 @@ struct TLState {
   exec::View<const Index> offsets, neighbours;  // T lists (CSR, reference configuration)
   exec::View<const Vec<D>> X, x, v;
   exec::View<const Real> V0, m;
-  exec::View<const Index> body;
+  exec::View<const Index> body, kinematic;  // kinematic = 1: rigid tool particle
   exec::View<Mat<D>> L, F, Be, tau, P;
   exec::View<Real> Be_zz, tau_zz, eps_p, damage;  // Be_zz, tau_zz: 2D plane strain only
   exec::View<Index> corrected;                    // 1 where L_i = M_i^-1, 0 where it fell back
@@ -86,7 +86,10 @@ GEOSPH_HD void deformation_and_stress(Index i, const TLState<D>& s, const Model&
   Mat<D> F_old_inv, F_new_inv;
   invert_small<D>(s.F[i], F_old_inv);
   const Real J = invert_small<D>(F_new, F_new_inv);
-  if (s.damage[i] < 1 && J > 0) {
+  // An uncorrected TL gradient over a few neighbours is not a deformation gradient (a particle
+  // left with one or two joined neighbours is about to detach): such a particle carries no
+  // internal stress rather than a meaningless one. Contact still uses the L = I fallback.
+  if (s.damage[i] < 1 && J > 0 && corrected && !s.kinematic[i]) {
     s.corrected[i] = corrected ? 1 : 0;
     const Mat<D> dF = F_new * F_old_inv;
     const Mat<D> Be_trial = dF * s.Be[i] * dF.transpose();
@@ -106,7 +109,8 @@ GEOSPH_HD void deformation_and_stress(Index i, const TLState<D>& s, const Model&
     }
     s.P[i] = u.tau * F_new_inv.transpose();
   } else {
-    // Detached (D = 1), or no measurable deformation: a particle without intact T neighbours
+    // Detached (D = 1), a rigid tool particle, or no measurable deformation (ill-conditioned T
+    // moments): a particle without intact T neighbours
     // (isolated, or its neighbours all detached) or one whose F collapsed (J <= 0). It carries no
     // internal stress; F and B_e keep their last values (output, and a later recovery of J).
     s.corrected[i] = 0;

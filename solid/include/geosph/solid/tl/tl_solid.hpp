@@ -34,6 +34,7 @@ inline constexpr const char* damage = "damage";
 inline constexpr const char* contact_left_cauchy_green = "Bc";
 inline constexpr const char* collision_stress = "tau_c";
 inline constexpr const char* contact_correction = "Lc";
+inline constexpr const char* kinematic = "kinematic";  // 1: rigid tool with prescribed velocity
 }  // namespace field
 
 template <int D>
@@ -55,10 +56,17 @@ class SolidStepper {
   /// Whether the U set (contact) was built for this scene.
   virtual bool has_contact() const = 0;
   virtual std::int64_t ul_builds() const = 0;
+  /// Sum of the forces (internal + contact, without gravity) on the particles of one body: the
+  /// load a rigid tool feels. Device reductions, no copy of the particle set.
+  virtual Vec<D> body_force(Index body) = 0;
+  /// Total kinetic energy (watchdog, stability checks).
+  virtual double kinetic_energy() = 0;
 };
 
 /// `host` holds x, X, v, m, V0, body; the solid adds its fields (F = I, Be = I, zero stress)
-/// unless they are present (restart). Instantiated for the host spaces and Cuda, and for the
+/// unless they are present (restart). Particles with kinematic = 1 belong to rigid tools: they
+/// keep their velocity (the prescribed one), carry no internal stress, and meet the other bodies
+/// only through the U set, so a tool's load is the contact force on its particles. Instantiated for the host spaces and Cuda, and for the
 /// models ElasticOnly, Rankine, MohrCoulomb and DruckerPrager.
 template <int D, class Space, class Model>
 std::unique_ptr<SolidStepper<D>> make_tl_solid(const ParticleSet<D>& host, const Model& model,

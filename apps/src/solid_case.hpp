@@ -1,0 +1,25 @@
+#pragma once
+// A solid case as the run driver sees it: the solid module's stepper for the case's material
+// model and backend, plus the tool probes.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "case_file.hpp"
+#include "geosph/solid/tl/tl_solid.hpp"
+
+namespace geosph::app {
+
+template <int D>
+struct SolidCase {
+  std::unique_ptr<solid::SolidStepper<D>> stepper;
+  Real stable_dt = 0;  // at the case's cfl
+  std::vector<std::pair<std::string, Index>> tools;  // name, body id
+};
+
+/// Builds the stepper for `host` (generated bodies, with tool flags and velocities applied).
+/// Throws std::invalid_argument for a dt above the stable bound unless time.force_dt.
+template <int D>
+SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::Backend backend);
+
+}  // namespace geosph::app
