@@ -276,13 +276,22 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   std::string status = "completed";
   int code = exit_ok;
   while (step < spec.time.steps) {
-    stepper->step(dt);
+    try {
+      stepper->step(dt);
+    } catch (const std::runtime_error& e) {
+      // A state gone bad inside a pass (e.g. a non-finite position reaching the neighbour
+      // search) stops the run like the watchdog does: message, last snapshot, exit code 1.
+      status = fmt::format("stopped at step {} (t = {:g} s): {}", step + 1, time + dt, e.what());
+      code = exit_run_failed;
+      write_snapshot();
+      break;
+    }
     time += dt;
     ++step;
     const bool last = step == spec.time.steps;
     if (step % spec.output.probe_every == 0 || last) {
       if (!stepper->all_finite()) {
-        status = fmt::format("stopped: non-finite position or density at step {} (t = {:g} s)", step, time);
+        status = fmt::format("stopped: non-finite state (positions, velocities or gathered fields) at step {} (t = {:g} s)", step, time);
         code = exit_run_failed;
         write_snapshot();  // the failing state, for diagnosis
         break;

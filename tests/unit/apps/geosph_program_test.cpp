@@ -213,3 +213,75 @@ TEST_F(ProgramTest, CheckAndInfo) {
   for (const char* s : {"geosph 0.1.0", "openmp: yes", "Eigen: 3.", "HDF5: 1.", "toml++: 3."})
     EXPECT_NE(info.output.find(s), std::string::npos) << s << " in " << info.output;
 }
+
+namespace {
+const char* solid_case = R"([case]
+name = "squeeze"
+dimension = 2
+[particles]
+spacing = 0.002
+[material]
+model = "elastic"
+E = 1e8
+nu = 0.3
+[[bodies]]
+name = "block"
+density = 2000.0
+shape = { type = "box", min = [0.0, 0.0], max = [0.02, 0.02] }
+[[bodies]]
+name = "plate"
+density = 2000.0
+tool = true
+velocity = [0.0, -0.5]
+shape = { type = "box", min = [0.0, 0.021], max = [0.02, 0.025] }
+[[bodies]]
+name = "base"
+density = 2000.0
+tool = true
+shape = { type = "box", min = [0.0, -0.005], max = [0.02, -0.001] }
+[time]
+steps = 200
+[output]
+probe_every = 20
+)";
+}  // namespace
+
+TEST_F(ProgramTest, SolidCaseRunsAndTheToolFeelsTheLoad) {
+  const auto c = write_case(solid_case);
+  const auto r = run("run " + c.string() + " --out " + (dir / "s").string() + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream probes(dir / "s" / "probes.csv");
+  std::string header, line, last;
+  std::getline(probes, header);
+  EXPECT_NE(header.find("plate_fy"), std::string::npos) << header;
+  while (std::getline(probes, line)) last = line;
+  // Columns: time, step, kinetic_energy, uncorrected, plate_fx, plate_fy, base_fx, base_fy.
+  // The plate squeezes the block onto the fixed base: the block pushes the plate up and the
+  // base down, never pulls.
+  std::vector<double> v;
+  std::stringstream ls(last);
+  for (std::string cell; std::getline(ls, cell, ',');) v.push_back(std::stod(cell));
+  ASSERT_EQ(v.size(), 8u) << last;
+  EXPECT_GT(v[5], 0.0) << last;
+  EXPECT_LT(v[7], 0.0) << last;
+  const auto j = nlohmann::json::parse(std::ifstream(dir / "s" / "run.json"));
+  EXPECT_NE(j["run"]["modules_built"].get<std::string>().find("UL contact"), std::string::npos);
+  EXPECT_GT(j["run"]["stable_dt"].get<double>(), 0.0);
+}
+
+TEST_F(ProgramTest, TimeStepAboveTheStableBoundIsRefusedUnlessForced) {
+  const auto c = write_case(solid_case);
+  // c_p = sqrt((K + 4G/3) / rho) = 259 m/s: the bound at cfl 0.3, d = 2 mm is 2.3e-6 s.
+  const auto refused = run("run " + c.string() + " --out " + (dir / "r").string() + " --quiet --set time.dt=1e-5");
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.output.find("exceeds the stable bound"), std::string::npos) << refused.output;
+  EXPECT_FALSE(fs::exists(dir / "r" / "run.json"));
+  const auto ok = run("run " + c.string() + " --out " + (dir / "f").string() +
+                      " --quiet --set time.dt=2e-6 --set time.steps=10");
+  EXPECT_EQ(ok.code, 0) << ok.output;
+  // Forced far beyond the bound, the run blows up and the watchdog stops it with exit code 1.
+  const auto forced = run("run " + c.string() + " --out " + (dir / "x").string() +
+                          " --quiet --set time.dt=2e-4 --set time.force_dt=true --set time.steps=2000");
+  EXPECT_EQ(forced.code, 1) << forced.output;
+  EXPECT_NE(forced.output.find("non-finite"), std::string::npos) << forced.output;
+}

@@ -77,6 +77,7 @@ void build_cell_list(Space space, exec::View<const Vec<D>> x, Real radius, CellL
     // Bounding box, one component at a time through the backend's max-reduction.
     exec::Array<Real> tmp(mem, n, "cell-list bounds");
     auto t = tmp.view();
+    double extent[D];
     for (int k = 0; k < D; ++k) {
       exec::for_each(space, n, [=] GEOSPH_HD(Index i) { t[i] = x[i][k]; });
       // max() drops NaN, a sum does not: this is the check that no position is NaN or inf.
@@ -86,20 +87,20 @@ void build_cell_list(Space space, exec::View<const Vec<D>> x, Real radius, CellL
       exec::for_each(space, n, [=] GEOSPH_HD(Index i) { t[i] = -x[i][k]; });
       const Real lo = -exec::reduce_max(space, exec::View<const Real>(t));
       g.origin[k] = lo;
-      g.dims[k] = Index(std::floor((hi - lo) / radius)) + 1;
+      extent[k] = double(hi) - double(lo);
     }
-    // Particles spread far apart (fragments thrown off a sample) would make a dense grid huge:
-    // enlarge the cells instead. Cells only grow, so the 3^D stencil still covers the radius.
+    // Particles spread far apart (fragments thrown off a sample, a run blowing up) would make a
+    // dense grid huge: enlarge the cells instead, so that there are at most ~4n + 65536 cells and
+    // at most 2^20 per axis. Cells only grow, so the 3^D stencil still covers the radius.
     const double limit = 4.0 * n + 65536.0;
-    double cells_count = double(g.cells());
-    if (cells_count > limit) {
-      const double f = std::pow(cells_count / limit, 1.0 / D);
-      g.cell = Real(radius * f * 1.0001);
-      for (int k = 0; k < D; ++k) {
-        const double extent = double(g.dims[k]) * radius;
-        g.dims[k] = Index(std::floor(extent / g.cell)) + 1;
-      }
+    double cell = radius, count = 1;
+    for (int k = 0; k < D; ++k) {
+      cell = std::max(cell, extent[k] / double(1 << 20));
     }
+    for (int k = 0; k < D; ++k) count *= std::floor(extent[k] / cell) + 1;
+    if (count > limit) cell *= std::pow(count / limit, 1.0 / D) * 1.0001;
+    g.cell = Real(cell);
+    for (int k = 0; k < D; ++k) g.dims[k] = Index(std::floor(extent[k] / cell)) + 1;
   }
   cells.grid = g;
   const auto ncell = Index(g.cells());
