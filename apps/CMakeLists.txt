@@ -3,6 +3,9 @@
 execute_process(COMMAND git describe --always --dirty --abbrev=10
                 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE GEOSPH_GIT_REVISION
                 OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT GEOSPH_GIT_REVISION AND DEFINED ENV{GEOSPH_GIT_REVISION})
+  set(GEOSPH_GIT_REVISION "$ENV{GEOSPH_GIT_REVISION}")  # trees without .git (the GPU machine)
+endif()
 if(NOT GEOSPH_GIT_REVISION)
   set(GEOSPH_GIT_REVISION "unknown")
 endif()
