@@ -123,6 +123,11 @@ struct SolidRun final : Runnable<D> {
   void record(io::RunJson& info) const override {
     info.set("run.modules_built", std::string("core; solid (TL") + (c.stepper->has_contact() ? " + UL contact" : "") + ")");
     info.set("run.stable_dt", double(c.stable_dt));
+    const auto& t = c.stepper->times();
+    info.set("performance.phases.neighbours", t.neighbours);
+    info.set("performance.phases.stress_pass", t.stress);
+    info.set("performance.phases.force_pass", t.forces);
+    info.set("performance.phases.integrate", t.integrate);
     info.set("neighbours.tl_entries", c.stepper->tl_entries());
     info.set("neighbours.ul_builds", c.stepper->ul_builds());
   }

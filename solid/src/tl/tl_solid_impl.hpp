@@ -1,5 +1,6 @@
 #pragma once
 // Drivers of the TL solid, written once for every space; the physics is in tl/passes.hpp.
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
@@ -33,13 +34,26 @@ class TLSolid final : public SolidStepper<D> {
 
   // Public only because nvcc's extended lambdas may not live in private member functions.
   void stress_pass(Real dt) {
-    if (contact_)
+    auto t0 = std::chrono::steady_clock::now();
+    if (contact_) {
       ul_.update(Space{}, exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position)), nbr::AllPairs{});
+      t0 = lap(times_.neighbours, t0);
+    }
     const TLState<D> s = state();
     const Model model = model_;
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { deformation_and_stress<D>(i, s, model, dt); });
     if (params_.eps_limit > 0) exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { update_damage<D>(i, s); });
+    lap(times_.stress, t0);
   }
+
+  /// Adds the time since t0 (after a fence) to `acc`; returns now.
+  static std::chrono::steady_clock::time_point lap(double& acc, std::chrono::steady_clock::time_point t0) {
+    exec::fence(Space{});
+    const auto t1 = std::chrono::steady_clock::now();
+    acc += std::chrono::duration<double>(t1 - t0).count();
+    return t1;
+  }
+  const SolidPhaseTimes& times() const override { return times_; }
 
   void update_stress() override { stress_pass(0); }
 
@@ -52,14 +66,17 @@ class TLSolid final : public SolidStepper<D> {
     const Real alpha = params_.hourglass;
     Vec<D> g;
     for (int k = 0; k < D; ++k) g[k] = params_.gravity[k];
+    auto t0 = std::chrono::steady_clock::now();
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
       a[i] = internal_force<D>(i, s, alpha) / s.m[i] + g;
     });
+    t0 = lap(times_.forces, t0);
     auto kin = exec::View<const Index>(ps_.template get<Index>(field::kinematic));
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
       if (!kin[i]) v[i] += dt * a[i];  // tools keep their prescribed velocity
       x[i] += dt * v[i];
     });
+    lap(times_.integrate, t0);
   }
 
   Vec<D> body_force(Index b) override {
@@ -186,6 +203,7 @@ class TLSolid final : public SolidStepper<D> {
   nbr::VerletList<D> ul_;
   bool contact_ = false;
   exec::Array<Real> work_;
+  SolidPhaseTimes times_;
 };
 
 template <int D, class Space, class Model>

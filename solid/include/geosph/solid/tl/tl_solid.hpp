@@ -37,6 +37,14 @@ inline constexpr const char* contact_correction = "Lc";
 inline constexpr const char* kinematic = "kinematic";  // 1: rigid tool with prescribed velocity
 }  // namespace field
 
+/// Seconds spent per phase since construction (each phase ends with a fence of the space).
+struct SolidPhaseTimes {
+  double neighbours = 0;  // U-list (Verlet) updates
+  double stress = 0;      // corrections, F, return mapping, collision stress, damage
+  double forces = 0;      // TL + UL pair forces
+  double integrate = 0;   // symplectic Euler
+};
+
 template <int D>
 class SolidStepper {
  public:
@@ -61,6 +69,7 @@ class SolidStepper {
   virtual Vec<D> body_force(Index body) = 0;
   /// Total kinetic energy (watchdog, stability checks).
   virtual double kinetic_energy() = 0;
+  virtual const SolidPhaseTimes& times() const = 0;
 };
 
 /// `host` holds x, X, v, m, V0, body; the solid adds its fields (F = I, Be = I, zero stress)
