@@ -344,13 +344,37 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
   // Verlet list, its offsets, cell keys and order (12 bytes).
   const double reach = 2 * (spec.demo.radius_factor + spec.demo.skin_factor);
   const double entries = std::pow(reach, D) * (D == 3 ? 3.14159265 / 6 : 3.14159265 / 4);
-  const double bytes = double(host.bytes()) + host.size() * (entries * 4 + 16 + sizeof(Real));
+  double bytes = double(host.bytes()) + host.size() * (entries * 4 + 16 + sizeof(Real));
+  // The solid's own fields: F, Be, tau, P, L, Bc, tau_c, Lc (D x D each), a, eps_p, damage,
+  // Be_zz, tau_zz, flags, and the T list (~h_inf^D neighbours of 4 bytes).
+  if (spec.solid.enabled) bytes += host.size() * ((8.0 * D * D + D + 6) * sizeof(Real) + 8 + entries * 4);
   fmt::print("case '{}' ({}D) from {}\n", spec.name, D, opt.case_file.string());
   for (const auto& b : bodies_of<D>(spec)) fmt::print("  body '{}': density {:g} kg/m^3\n", b.name, double(b.density));
   fmt::print("particles: {}\n", host.size());
   fmt::print("memory estimate: {:.1f} MiB\n", bytes / (1 << 20));
-  fmt::print("steps: {} of dt = {:g} s (end time {:g} s)\n", spec.time.steps, spec.time.dt, spec.time.dt * spec.time.steps);
-  fmt::print("stable dt bound: n/a (this case has no solid physics: prescribed kinematics only)\n");
+  if (spec.solid.dt_given)
+    fmt::print("steps: {} of dt = {:g} s (end time {:g} s)\n", spec.time.steps, spec.time.dt, spec.time.dt * spec.time.steps);
+  else
+    fmt::print("steps: {} of dt = the stable bound\n", spec.time.steps);
+  if (spec.solid.enabled) {
+    // Same bound as the solid's stable_dt: cfl d / c_p with the lightest non-tool body.
+    const auto& m = spec.solid.material;
+    const double K = m.E / (3 * (1 - 2 * m.nu)), G = m.E / (2 * (1 + m.nu));
+    double rho = 0;
+    const auto& bodies = bodies_of<D>(spec);
+    for (std::size_t b = 0; b < bodies.size(); ++b)
+      if (!spec.body_extra[b].tool && (rho == 0 || bodies[b].density < rho)) rho = bodies[b].density;
+    if (rho == 0) rho = bodies.front().density;
+    const double bound = spec.solid.cfl * spec.demo.spacing / std::sqrt((K + 4 * G / 3) / rho);
+    fmt::print("material: {} (E = {:g} Pa, nu = {:g}); contact (U set): {}\n", m.model, m.E, m.nu,
+               bodies.size() > 1 || m.eps_limit > 0 ? "yes" : "no");
+    fmt::print("stable dt bound: {:.4g} s (cfl {:g} * d / c_p, c_p = {:.4g} m/s)\n", bound, spec.solid.cfl,
+               std::sqrt((K + 4 * G / 3) / rho));
+    if (spec.solid.dt_given && spec.time.dt > bound)
+      fmt::print("time.dt = {:g} s is ABOVE the bound: `run` refuses it unless time.force_dt = true\n", spec.time.dt);
+  } else {
+    fmt::print("stable dt bound: n/a (kinematic demo case: no solid physics)\n");
+  }
   return exit_ok;
 }
 }  // namespace
