@@ -64,6 +64,9 @@ int main(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     fmt::print(stderr, "geosph: error: {}\n", e.what());
     return exit_bad_input;
+  } catch (const std::logic_error& e) {
+    fmt::print(stderr, "geosph: internal error (please report it): {}\n", e.what());
+    return exit_internal;
   } catch (const std::exception& e) {
     fmt::print(stderr, "geosph: error: {}\n", e.what());
     return exit_run_failed;
