@@ -27,6 +27,12 @@ GEOSPH_HD inline float m_log1p(float x) { return ::log1pf(x); }
 GEOSPH_HD inline double m_log1p(double x) { return ::log1p(x); }
 GEOSPH_HD inline float m_exp(float x) { return ::expf(x); }
 GEOSPH_HD inline double m_exp(double x) { return ::exp(x); }
+GEOSPH_HD inline float m_sin(float x) { return ::sinf(x); }
+GEOSPH_HD inline double m_sin(double x) { return ::sin(x); }
+GEOSPH_HD inline float m_cos(float x) { return ::cosf(x); }
+GEOSPH_HD inline double m_cos(double x) { return ::cos(x); }
+GEOSPH_HD inline float m_tan(float x) { return ::tanf(x); }
+GEOSPH_HD inline double m_tan(double x) { return ::tan(x); }
 GEOSPH_HD inline float m_copysign(float x, float y) { return ::copysignf(x, y); }
 GEOSPH_HD inline double m_copysign(double x, double y) { return ::copysign(x, y); }
 

@@ -78,13 +78,11 @@ using LinearHardening = LinearHardeningT<Real>;
 
 namespace detail {
 
-GEOSPH_HD inline float c_sin(float x) { return ::sinf(x); }
-GEOSPH_HD inline double c_sin(double x) { return ::sin(x); }
-GEOSPH_HD inline float c_cos(float x) { return ::cosf(x); }
-GEOSPH_HD inline double c_cos(double x) { return ::cos(x); }
-GEOSPH_HD inline float c_tan(float x) { return ::tanf(x); }
-GEOSPH_HD inline double c_tan(double x) { return ::tan(x); }
+// Host/device scalar functions come from core/math (one set of float/double overloads).
+using math::detail::m_cos;
 using math::detail::m_fabs;
+using math::detail::m_sin;
+using math::detail::m_tan;
 using math::detail::m_sqrt;
 
 template <class T>

@@ -34,9 +34,9 @@ struct DruckerPragerT {
   /// eta (or eta_bar) of a fit for the angle a (radians).
   GEOSPH_HD static T fit_eta(T a, DPFit fit) {
     const T s3 = T(1.7320508075688772935274463415058723669428);
-    const T sa = detail::c_sin(a);
+    const T sa = detail::m_sin(a);
     if (fit == DPFit::PlaneStrain) {
-      const T ta = detail::c_tan(a);
+      const T ta = detail::m_tan(a);
       return T(3) * ta / detail::m_sqrt(T(9) + T(12) * ta * ta);
     }
     if (fit == DPFit::OuterCone) return T(6) * sa / (s3 * (T(3) - sa));
@@ -45,9 +45,9 @@ struct DruckerPragerT {
   /// xi of a fit for the friction angle phi (radians).
   GEOSPH_HD static T fit_xi(T phi, DPFit fit) {
     const T s3 = T(1.7320508075688772935274463415058723669428);
-    const T sa = detail::c_sin(phi), ca = detail::c_cos(phi);
+    const T sa = detail::m_sin(phi), ca = detail::m_cos(phi);
     if (fit == DPFit::PlaneStrain) {
-      const T ta = detail::c_tan(phi);
+      const T ta = detail::m_tan(phi);
       return T(3) / detail::m_sqrt(T(9) + T(12) * ta * ta);
     }
     if (fit == DPFit::OuterCone) return T(6) * ca / (s3 * (T(3) - sa));

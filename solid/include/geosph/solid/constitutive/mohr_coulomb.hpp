@@ -42,7 +42,7 @@ struct MohrCoulombT {
   /// Angles in radians.
   GEOSPH_HD static MohrCoulombT make(const ElasticT<T>& el, T c0, T phi, T psi, T H = T(0),
                                      T c_r = T(0)) {
-    return MohrCoulombT{el, detail::c_sin(phi), detail::c_cos(phi), detail::c_sin(psi),
+    return MohrCoulombT{el, detail::m_sin(phi), detail::m_cos(phi), detail::m_sin(psi),
                         LinearHardeningT<T>{c0, H, c_r}};
   }
 
