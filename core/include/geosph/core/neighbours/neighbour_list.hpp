@@ -38,6 +38,7 @@ struct CellList {
   exec::Array<Index> cell_end;      // one past the last slot (== start for an empty cell)
   exec::Array<Vec<D>> sorted_x;     // positions in slot order: candidate reads within a cell are
                                     // contiguous instead of scattered over the whole set
+  exec::Array<Real> scratch;        // bounding-box reductions (kept: no allocation per rebuild)
 };
 
 struct NeighbourList {

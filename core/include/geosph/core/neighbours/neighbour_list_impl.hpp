@@ -75,8 +75,8 @@ void build_cell_list(Space space, exec::View<const Vec<D>> x, Real radius, CellL
   g.cell = radius;
   if (n > 0) {
     // Bounding box, one component at a time through the backend's max-reduction.
-    exec::Array<Real> tmp(mem, n, "cell-list bounds");
-    auto t = tmp.view();
+    detail::ensure(cells.scratch, mem, n, "cell-list bounds");
+    auto t = exec::View<Real>{cells.scratch.data(), n};
     double extent[D];
     for (int k = 0; k < D; ++k) {
       exec::for_each(space, n, [=] GEOSPH_HD(Index i) { t[i] = x[i][k]; });
