@@ -15,7 +15,9 @@
 #include "geosph/core/io/snapshot.hpp"
 #include "geosph/core/particles/particle_io.hpp"
 #include "geosph/core/particles/reorder.hpp"
+#include "geosph/solid/constitutive/elastic.hpp"
 #include "solid_case.hpp"
+#include "with_backend.hpp"
 
 namespace geosph::app {
 
@@ -30,21 +32,6 @@ std::string hms(double s) {
   if (!(s >= 0) || s > 1e7) return "--:--:--";
   const long t = long(s + 0.5);
   return fmt::format("{:02d}:{:02d}:{:02d}", t / 3600, (t / 60) % 60, t % 60);
-}
-
-template <int D>
-std::unique_ptr<DemoStepper<D>> make_stepper(exec::Backend b, const ParticleSet<D>& host, const DemoParams& p) {
-  switch (b) {
-    case exec::Backend::serial: return make_demo_stepper<D, exec::Serial>(host, p);
-    case exec::Backend::openmp: return make_demo_stepper<D, exec::OpenMP>(host, p);
-    case exec::Backend::cuda:
-#if defined(GEOSPH_HAVE_CUDA)
-      return make_demo_stepper<D, exec::Cuda>(host, p);
-#else
-      break;
-#endif
-  }
-  throw std::logic_error("backend not built");
 }
 
 template <int D>
@@ -209,7 +196,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     stepper = std::move(r);
   } else {
     auto r = std::make_unique<DemoRun<D>>();
-    r->s = make_stepper<D>(opt.backend, host0, spec.demo);
+    r->s = with_backend(opt.backend, [&](auto space) { return make_demo_stepper<D, decltype(space)>(host0, spec.demo); });
     stepper = std::move(r);
   }
   const Index n = stepper->size();
@@ -359,17 +346,16 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
   if (spec.solid.enabled) {
     // Same bound as the solid's stable_dt: cfl d / c_p with the lightest non-tool body.
     const auto& m = spec.solid.material;
-    const double K = m.E / (3 * (1 - 2 * m.nu)), G = m.E / (2 * (1 + m.nu));
+    const double M = solid::Elastic::from_E_nu(Real(m.E), Real(m.nu)).p_modulus();  // K + 4G/3
     double rho = 0;
     const auto& bodies = bodies_of<D>(spec);
     for (std::size_t b = 0; b < bodies.size(); ++b)
       if (!spec.body_extra[b].tool && (rho == 0 || bodies[b].density < rho)) rho = bodies[b].density;
     if (rho == 0) rho = bodies.front().density;
-    const double bound = spec.solid.cfl * spec.demo.spacing / std::sqrt((K + 4 * G / 3) / rho);
+    const double c_p = std::sqrt(M / rho), bound = spec.solid.cfl * spec.demo.spacing / c_p;
     fmt::print("material: {} (E = {:g} Pa, nu = {:g}); contact (U set): {}\n", m.model, m.E, m.nu,
                bodies.size() > 1 || m.eps_limit > 0 ? "yes" : "no");
-    fmt::print("stable dt bound: {:.4g} s (cfl {:g} * d / c_p, c_p = {:.4g} m/s)\n", bound, spec.solid.cfl,
-               std::sqrt((K + 4 * G / 3) / rho));
+    fmt::print("stable dt bound: {:.4g} s (cfl {:g} * d / c_p, c_p = {:.4g} m/s)\n", bound, spec.solid.cfl, c_p);
     if (spec.solid.dt_given && spec.time.dt > bound)
       fmt::print("time.dt = {:g} s is ABOVE the bound: `run` refuses it unless time.force_dt = true\n", spec.time.dt);
   } else {

@@ -5,31 +5,17 @@
 #include <fmt/format.h>
 
 #include "geosph/solid/constitutive/constitutive.hpp"
+#include "with_backend.hpp"
 
 namespace geosph::app {
 
 namespace {
 constexpr double deg = 3.14159265358979323846 / 180.0;
 
-template <int D, class Space, class Model>
-std::unique_ptr<solid::SolidStepper<D>> with_model(const ParticleSet<D>& host, const Model& m, const solid::SolidParams& p) {
-  return solid::make_tl_solid<D, Space, Model>(host, m, p);
-}
-
 template <int D, class Model>
 std::unique_ptr<solid::SolidStepper<D>> with_space(exec::Backend b, const ParticleSet<D>& host, const Model& m,
                                                     const solid::SolidParams& p) {
-  switch (b) {
-    case exec::Backend::serial: return with_model<D, exec::Serial>(host, m, p);
-    case exec::Backend::openmp: return with_model<D, exec::OpenMP>(host, m, p);
-    case exec::Backend::cuda:
-#if defined(GEOSPH_HAVE_CUDA)
-      return with_model<D, exec::Cuda>(host, m, p);
-#else
-      break;
-#endif
-  }
-  throw std::logic_error("backend not built");
+  return with_backend(b, [&](auto space) { return solid::make_tl_solid<D, decltype(space), Model>(host, m, p); });
 }
 }  // namespace
 

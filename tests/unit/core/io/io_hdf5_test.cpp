@@ -18,6 +18,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include "geosph_test/temp_dir.hpp"
+
 #include "geosph/core/io/atomic_file.hpp"
 #include "geosph/core/io/checkpoint.hpp"
 #include "geosph/core/io/snapshot.hpp"
@@ -35,24 +37,7 @@ namespace {
 // ---- fixtures -----------------------------------------------------------------------------------
 
 // A fresh directory per test, removed afterwards.
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::random_device rd;
-    path_ = fs::temp_directory_path() /
-            (std::string("geosph_io_") + info->test_suite_name() + "_" + info->name() + "_" + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using geosph_test::TempDir;
 
 // Lowers the file size limit so that writes fail with EFBIG, as on a full disk.
 class FileSizeLimit {

@@ -34,7 +34,7 @@ struct TLState {
   exec::View<const Index> body, kinematic;  // kinematic = 1: rigid tool particle
   exec::View<Mat<D>> L, F, Be, tau, P;
   exec::View<Real> Be_zz, tau_zz, eps_p, damage;  // Be_zz, tau_zz: 2D plane strain only
-  exec::View<Index> corrected;                    // 1 where L_i = M_i^-1, 0 where it fell back
+  exec::View<Index> corrected;  // 1: L_i = M_i^-1; 0: fell back to I; -1: no TL (detached, tool)
   Real eps_limit = 0;                             // damage D = min(1, eps_p / eps_limit); 0: off
   // Contact (U set): a Verlet list over current positions; pairs are filtered by ContactPair.
   bool contact = false;
@@ -113,7 +113,7 @@ GEOSPH_HD void deformation_and_stress(Index i, const TLState<D>& s, const Model&
     // moments): a particle without intact T neighbours
     // (isolated, or its neighbours all detached) or one whose F collapsed (J <= 0). It carries no
     // internal stress; F and B_e keep their last values (output, and a later recovery of J).
-    s.corrected[i] = 0;
+    s.corrected[i] = (s.damage[i] >= 1 || s.kinematic[i]) ? -1 : 0;
     s.L[i] = Mat<D>::Identity();
     s.tau[i] = Mat<D>::Zero();
     s.P[i] = Mat<D>::Zero();
