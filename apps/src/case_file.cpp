@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "geosph/solid/tl/materials.hpp"
+
 namespace geosph::app {
 
 namespace {
@@ -64,8 +66,28 @@ shapes::Shape<D> read_shape(const Node& s) {
   return shape;
 }
 
+MaterialSpec read_material(const Node& m, std::string name) {
+  MaterialSpec mat;
+  mat.name = std::move(name);
+  mat.model = m.get_choice("model", {"elastic", "rankine", "mohr_coulomb", "drucker_prager"});
+  mat.E = m.get<double>("E", Bound<double>::positive());
+  mat.nu = m.get<double>("nu", Bound<double>::in_open(-1.0, 0.5));
+  if (mat.model == "rankine") mat.tensile_strength = m.get<double>("tensile_strength", Bound<double>::non_negative());
+  if (mat.model == "mohr_coulomb" || mat.model == "drucker_prager") {
+    mat.cohesion = m.get<double>("cohesion", Bound<double>::non_negative());
+    mat.friction_deg = m.get<double>("friction_angle", Bound<double>::in(0.0, 89.0));
+    mat.dilatancy_deg = m.get_or<double>("dilatancy_angle", 0.0, Bound<double>::in(0.0, mat.friction_deg));
+  }
+  if (mat.model != "elastic") {
+    mat.softening = m.get_or<double>("softening", 0.0);
+    mat.residual = m.get_or<double>("residual_strength", 0.0, Bound<double>::non_negative());
+    mat.eps_limit = m.get_or<double>("eps_limit", 0.0, Bound<double>::non_negative());
+  }
+  return mat;
+}
+
 template <int D>
-std::vector<BodySpec<D>> read_bodies(const Node& root, std::vector<BodyExtra>& extra) {
+std::vector<BodySpec<D>> read_bodies(const Node& root, const SolidSpec& solid, std::vector<BodyExtra>& extra) {
   std::vector<BodySpec<D>> out;
   const auto bodies = root.tables("bodies");
   if (bodies.empty()) root.fail("bodies", "a case needs at least one [[bodies]] table");
@@ -73,15 +95,70 @@ std::vector<BodySpec<D>> read_bodies(const Node& root, std::vector<BodyExtra>& e
   for (const auto& b : bodies) {
     BodySpec<D> spec;
     spec.name = b.get<std::string>("name");
+    for (const auto& o : out)
+      if (o.name == spec.name) b.fail("name", "body '" + spec.name + "' is defined twice");
     spec.density = Real(b.get<double>("density", Bound<double>::positive()));
     spec.shape = read_shape<D>(b.table("shape"));
     spec.id = id++;
     BodyExtra e;
-    e.tool = b.get_or<bool>("tool", false);
+    // kind = "sample" (deformable, the default), "tool" or "membrane"; `tool = true` is the
+    // older spelling of kind = "tool".
+    const bool tool_flag = b.get_or<bool>("tool", false);
+    const std::string kind = b.get_choice_or("kind", tool_flag ? "tool" : "sample", {"sample", "tool", "membrane"});
+    if (tool_flag && kind != "tool") b.fail("tool", "tool = true contradicts kind = \"" + kind + "\"");
+    e.tool = kind == "tool";
+    e.membrane = kind == "membrane";
+    if (e.membrane) e.membrane_pressure = b.get<double>("pressure", Bound<double>::non_negative());
     e.velocity = b.get_or<std::vector<double>>("velocity", std::vector<double>(D, 0.0));
     if (e.velocity.size() != std::size_t(D)) b.fail("velocity", "expected " + std::to_string(D) + " numbers");
+    if (b.has("material")) {
+      if (!solid.enabled) b.fail("material", "the case defines no [material] or [[materials]]");
+      const auto name = b.get<std::string>("material");
+      Index k = -1;
+      for (std::size_t m = 0; m < solid.materials.size(); ++m)
+        if (solid.materials[m].name == name) k = Index(m);
+      if (k < 0) {
+        std::string names;
+        for (const auto& m : solid.materials) names += (names.empty() ? "" : ", ") + m.name;
+        b.fail("material", "no material named '" + name + "' (defined: " + names + ")");
+      }
+      e.material = k;
+    }
+    if (b.has("initial_stress")) {
+      if (kind != "sample") b.fail("initial_stress", "only a sample body has an initial stress");
+      e.initial_stress = b.get<std::vector<double>>("initial_stress");
+      if (e.initial_stress.size() != 3)
+        b.fail("initial_stress", "expected 3 numbers: the Cauchy stress xx, yy, zz in Pa (tension positive; zz is the "
+                                 "out-of-plane stress in 2D)");
+    }
     extra.push_back(e);
     out.push_back(std::move(spec));
+  }
+  return out;
+}
+
+template <int D>
+std::vector<ConstraintSpec<D>> read_constraints(const Node& root, const std::vector<BodySpec<D>>& bodies,
+                                                const std::vector<BodyExtra>& extra) {
+  std::vector<ConstraintSpec<D>> out;
+  for (const auto& t : root.tables("constraints")) {
+    ConstraintSpec<D> c;
+    const auto name = t.get<std::string>("body");
+    c.body = -1;
+    for (const auto& b : bodies)
+      if (b.name == name) c.body = b.id;
+    if (c.body < 0) t.fail("body", "no body named '" + name + "'");
+    if (extra[std::size_t(c.body)].tool || extra[std::size_t(c.body)].membrane)
+      t.fail("body", "constraints hold velocity components of a sample body; '" + name + "' is a tool or membrane");
+    c.region = read_shape<D>(t.table("region"));
+    const auto fix = t.get<std::vector<std::string>>("fix");
+    if (fix.empty()) t.fail("fix", "expected at least one of \"x\", \"y\"" + std::string(D == 3 ? ", \"z\"" : ""));
+    for (const auto& a : fix) {
+      const int k = a == "x" ? 0 : a == "y" ? 1 : a == "z" ? 2 : -1;
+      if (k < 0 || k >= D) t.fail("fix", "unknown component '" + a + "' (expected x, y" + (D == 3 ? ", z" : "") + ")");
+      c.mask |= Index(1) << k;
+    }
+    out.push_back(std::move(c));
   }
   return out;
 }
@@ -113,23 +190,24 @@ CaseSpec read_case(const config::Document& doc) {
     }
   }
 
-  if (auto m = root.optional_table("material")) {
-    auto& mat = c.solid.material;
+  const auto single = root.optional_table("material");
+  const auto many = root.tables("materials");
+  if (single && !many.empty()) root.fail("materials", "give either one [material] table or [[materials]] tables, not both");
+  if (single) c.solid.materials.push_back(read_material(*single, "default"));
+  for (const auto& m : many) {
+    auto mat = read_material(m, m.get<std::string>("name"));
+    for (const auto& o : c.solid.materials)
+      if (o.name == mat.name) m.fail("name", "material '" + mat.name + "' is defined twice");
+    if (!c.solid.materials.empty() && mat.model != c.solid.materials.front().model)
+      m.fail("model", "every material of a case uses one model family (here '" + c.solid.materials.front().model +
+                          "'); an elastic part can be a '" + c.solid.materials.front().model +
+                          "' material that never yields");
+    c.solid.materials.push_back(std::move(mat));
+  }
+  if (int(c.solid.materials.size()) > solid::max_materials)
+    root.fail("materials", "at most " + std::to_string(solid::max_materials) + " materials per case");
+  if (!c.solid.materials.empty()) {
     c.solid.enabled = true;
-    mat.model = m->get_choice("model", {"elastic", "rankine", "mohr_coulomb", "drucker_prager"});
-    mat.E = m->get<double>("E", Bound<double>::positive());
-    mat.nu = m->get<double>("nu", Bound<double>::in_open(-1.0, 0.5));
-    if (mat.model == "rankine") mat.tensile_strength = m->get<double>("tensile_strength", Bound<double>::non_negative());
-    if (mat.model == "mohr_coulomb" || mat.model == "drucker_prager") {
-      mat.cohesion = m->get<double>("cohesion", Bound<double>::non_negative());
-      mat.friction_deg = m->get<double>("friction_angle", Bound<double>::in(0.0, 89.0));
-      mat.dilatancy_deg = m->get_or<double>("dilatancy_angle", 0.0, Bound<double>::in(0.0, mat.friction_deg));
-    }
-    if (mat.model != "elastic") {
-      mat.softening = m->get_or<double>("softening", 0.0);
-      mat.residual = m->get_or<double>("residual_strength", 0.0, Bound<double>::non_negative());
-      mat.eps_limit = m->get_or<double>("eps_limit", 0.0, Bound<double>::non_negative());
-    }
     const auto sol = root.optional_table("solid");
     c.solid.hourglass = sol ? sol->get_or<double>("hourglass", 0.1, Bound<double>::in(0.0, 10.0)) : 0.1;
     c.solid.cfl = sol ? sol->get_or<double>("cfl", 0.3, Bound<double>::in_open(0.0, 1.0)) : 0.3;
@@ -151,10 +229,18 @@ CaseSpec read_case(const config::Document& doc) {
     c.output.checkpoint_every = out->get_or<std::int64_t>("checkpoint_every", 0, Bound<std::int64_t>::at_least(0));
   }
 
-  if (c.dimension == 2)
-    c.bodies2 = read_bodies<2>(root, c.body_extra);
-  else
-    c.bodies3 = read_bodies<3>(root, c.body_extra);
+  if (c.dimension == 2) {
+    c.bodies2 = read_bodies<2>(root, c.solid, c.body_extra);
+    c.constraints2 = read_constraints<2>(root, c.bodies2, c.body_extra);
+  } else {
+    c.bodies3 = read_bodies<3>(root, c.solid, c.body_extra);
+    c.constraints3 = read_constraints<3>(root, c.bodies3, c.body_extra);
+  }
+  if (c.solid.enabled) {
+    bool sample = false;
+    for (const auto& e : c.body_extra) sample = sample || (!e.tool && !e.membrane);
+    if (!sample) root.fail("bodies", "a solid case needs at least one sample body (kind = \"sample\")");
+  }
   doc.check_no_unknown_keys();
   return c;
 }

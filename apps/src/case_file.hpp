@@ -22,9 +22,10 @@ struct OutputSpec {
   std::int64_t checkpoint_every = 0;  // steps between checkpoints (0: last only)
 };
 
-/// The sample material (one per case for now) and the solid's numerical parameters. Present
-/// only when the case file has a [material] table; without it the case is the kinematic demo.
+/// A material ([material], or each of [[materials]]) and the solid's numerical parameters.
+/// Present only when the case file has materials; without them the case is the kinematic demo.
 struct MaterialSpec {
+  std::string name;   // "default" for a single [material] table
   std::string model;  // elastic, rankine, mohr_coulomb, drucker_prager
   double E = 0, nu = 0;
   double tensile_strength = 0;          // rankine
@@ -35,7 +36,14 @@ struct MaterialSpec {
 
 struct SolidSpec {
   bool enabled = false;
-  MaterialSpec material;
+  std::vector<MaterialSpec> materials;  // one model family per case (docs/solid.md)
+  /// The family every material shares: the first material's model.
+  const std::string& model() const { return materials.front().model; }
+  bool any_damage() const {
+    for (const auto& m : materials)
+      if (m.eps_limit > 0) return true;
+    return false;
+  }
   double hourglass = 0.1, cfl = 0.3;
   std::vector<double> gravity;
   bool force_dt = false;
@@ -43,8 +51,21 @@ struct SolidSpec {
 };
 
 struct BodyExtra {
-  bool tool = false;
-  std::vector<double> velocity;  // initial (sample) or prescribed (tool)
+  bool tool = false;       // kind = "tool": rigid, prescribed velocity
+  bool membrane = false;   // kind = "membrane": ghosts at a fixed collision stress
+  double membrane_pressure = 0;   // p0 [Pa] of a membrane (compression positive)
+  Index material = 0;             // index into SolidSpec::materials
+  std::vector<double> velocity;   // initial (sample) or prescribed (tool)
+  std::vector<double> initial_stress;  // Cauchy stress along the axes [Pa] (xx, yy, zz), or empty
+};
+
+/// Velocity components held at zero for the deformable particles of a body inside a region
+/// (supports, rollers): [[constraints]].
+template <int D>
+struct ConstraintSpec {
+  Index body = 0;
+  shapes::Shape<D> region;
+  Index mask = 0;  // bit k: component k fixed
 };
 
 struct CaseSpec {
@@ -56,6 +77,8 @@ struct CaseSpec {
   std::vector<BodySpec<2>> bodies2;  // dimension == 2
   std::vector<BodySpec<3>> bodies3;  // dimension == 3
   std::vector<BodyExtra> body_extra;  // per body, in order
+  std::vector<ConstraintSpec<2>> constraints2;
+  std::vector<ConstraintSpec<3>> constraints3;
   SolidSpec solid;
 };
 

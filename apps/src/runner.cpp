@@ -344,17 +344,20 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
   else
     fmt::print("steps: {} of dt = the stable bound\n", spec.time.steps);
   if (spec.solid.enabled) {
-    // Same bound as the solid's stable_dt: cfl d / c_p with the lightest non-tool body.
-    const auto& m = spec.solid.material;
-    const double M = solid::Elastic::from_E_nu(Real(m.E), Real(m.nu)).p_modulus();  // K + 4G/3
-    double rho = 0;
+    // Same bound as the solid's stable_dt: cfl d / c_p, the fastest wave over the sample bodies.
     const auto& bodies = bodies_of<D>(spec);
-    for (std::size_t b = 0; b < bodies.size(); ++b)
-      if (!spec.body_extra[b].tool && (rho == 0 || bodies[b].density < rho)) rho = bodies[b].density;
-    if (rho == 0) rho = bodies.front().density;
-    const double c_p = std::sqrt(M / rho), bound = spec.solid.cfl * spec.demo.spacing / c_p;
-    fmt::print("material: {} (E = {:g} Pa, nu = {:g}); contact (U set): {}\n", m.model, m.E, m.nu,
-               bodies.size() > 1 || m.eps_limit > 0 ? "yes" : "no");
+    double c_p = 0;
+    for (std::size_t b = 0; b < bodies.size(); ++b) {
+      const auto& e = spec.body_extra[b];
+      if (e.tool || e.membrane) continue;
+      const auto& m = spec.solid.materials[std::size_t(e.material)];
+      const double M = solid::Elastic::from_E_nu(Real(m.E), Real(m.nu)).p_modulus();  // K + 4G/3
+      c_p = std::max(c_p, std::sqrt(M / bodies[b].density));
+    }
+    const double bound = spec.solid.cfl * spec.demo.spacing / c_p;
+    for (const auto& m : spec.solid.materials)
+      fmt::print("material '{}': {} (E = {:g} Pa, nu = {:g}, eps_limit = {:g})\n", m.name, m.model, m.E, m.nu, m.eps_limit);
+    fmt::print("contact (U set): {}\n", bodies.size() > 1 || spec.solid.any_damage() ? "yes" : "no");
     fmt::print("stable dt bound: {:.4g} s (cfl {:g} * d / c_p, c_p = {:.4g} m/s)\n", bound, spec.solid.cfl, c_p);
     if (spec.solid.dt_given && spec.time.dt > bound)
       fmt::print("time.dt = {:g} s is ABOVE the bound: `run` refuses it unless time.force_dt = true\n", spec.time.dt);

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "geosph/solid/constitutive/constitutive.hpp"
+#include "geosph/solid/tl/passes.hpp"
 #include "with_backend.hpp"
 
 namespace geosph::app {
@@ -13,51 +14,119 @@ namespace {
 constexpr double deg = 3.14159265358979323846 / 180.0;
 
 template <int D, class Model>
-std::unique_ptr<solid::SolidStepper<D>> with_space(exec::Backend b, const ParticleSet<D>& host, const Model& m,
+std::unique_ptr<solid::SolidStepper<D>> with_space(exec::Backend b, const ParticleSet<D>& host,
+                                                    const std::vector<solid::Material<Model>>& m,
                                                     const solid::SolidParams& p) {
   return with_backend(b, [&](auto space) { return solid::make_tl_solid<D, decltype(space), Model>(host, m, p); });
+}
+
+/// The case's materials as one model family, in case-file order.
+template <class Model, class Make>
+std::vector<solid::Material<Model>> materials(const SolidSpec& s, Make make) {
+  std::vector<solid::Material<Model>> out;
+  for (const auto& m : s.materials) out.push_back({make(m, solid::Elastic::from_E_nu(Real(m.E), Real(m.nu))), Real(m.eps_limit)});
+  return out;
+}
+
+/// Elastic state of a body at rest under a Cauchy stress sigma (principal along the axes, tension
+/// positive, zz out of plane in 2D): with F = I, tau = sigma, so eps_e = C^-1 sigma and
+/// B_e = exp(2 eps_e). The stress must lie inside the yield surface (it is not checked here: the
+/// first stress pass returns it if it does not).
+template <int D>
+void set_initial_stress(ParticleSet<D>& host, Index i, const std::vector<double>& sigma, const solid::Elastic& el) {
+  const Vec3 t{Real(sigma[0]), Real(sigma[1]), Real(sigma[2])};
+  const Vec3 e = solid::hencky_principal_strain<Real>(t, el);
+  auto Be = host.template get<Mat<D>>(solid::field::elastic_left_cauchy_green);
+  auto tau = host.template get<Mat<D>>(solid::field::kirchhoff_stress);
+  Be[i] = Mat<D>::Zero();
+  tau[i] = Mat<D>::Zero();
+  for (int k = 0; k < D; ++k) {
+    Be[i](k, k) = std::exp(2 * e[k]);
+    tau[i](k, k) = t[k];
+  }
+  if constexpr (D == 2) {
+    host.template get<Real>(solid::field::elastic_left_cauchy_green_zz)[i] = std::exp(2 * e[2]);
+    host.template get<Real>(solid::field::kirchhoff_stress_zz)[i] = t[2];
+  }
 }
 }  // namespace
 
 template <int D>
 SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::Backend backend) {
-  // Tools and initial velocities.
+  using solid::ParticleKind;
   auto kin = host.template add<Index>(solid::field::kinematic);
+  auto mat = host.template add<Index>(solid::field::material);
+  auto fixed = host.template add<Index>(solid::field::fixed);
   auto v = host.template get<Vec<D>>(geosph::field::velocity);
   auto body = host.template get<Index>(geosph::field::body);
+  const auto x = host.template get<Vec<D>>(geosph::field::position);
   SolidCase<D> c;
   const auto& bodies = [&]() -> const auto& {
     if constexpr (D == 2) return spec.bodies2; else return spec.bodies3;
   }();
-  for (std::size_t b = 0; b < bodies.size(); ++b)
+  const auto& constraints = [&]() -> const auto& {
+    if constexpr (D == 2) return spec.constraints2; else return spec.constraints3;
+  }();
+  bool any_initial_stress = false, any_membrane = false;
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
     if (spec.body_extra[b].tool) c.tools.emplace_back(bodies[b].name, bodies[b].id);
+    any_initial_stress = any_initial_stress || !spec.body_extra[b].initial_stress.empty();
+    any_membrane = any_membrane || spec.body_extra[b].membrane;
+  }
+  if (any_initial_stress) {
+    // The solid keeps fields that are present: set B_e and tau before it is made.
+    auto Be = host.template add<Mat<D>>(solid::field::elastic_left_cauchy_green);
+    host.template add<Mat<D>>(solid::field::kirchhoff_stress);
+    for (Index i = 0; i < host.size(); ++i) Be[i] = Mat<D>::Identity();
+    if constexpr (D == 2) {
+      auto bzz = host.template add<Real>(solid::field::elastic_left_cauchy_green_zz);
+      host.template add<Real>(solid::field::kirchhoff_stress_zz);
+      for (Index i = 0; i < host.size(); ++i) bzz[i] = 1;
+    }
+  }
+  if (any_membrane) host.template add<Mat<D>>(solid::field::collision_stress);
   for (Index i = 0; i < host.size(); ++i) {
     const auto& e = spec.body_extra[std::size_t(body[i])];
-    kin[i] = e.tool ? 1 : 0;
+    kin[i] = e.tool ? ParticleKind::tool : e.membrane ? ParticleKind::membrane : ParticleKind::deformable;
+    mat[i] = e.material;
     for (int k = 0; k < D; ++k) v[i][k] = Real(e.velocity[std::size_t(k)]);
+    if (!e.initial_stress.empty()) {
+      const auto& m = spec.solid.materials[std::size_t(e.material)];
+      set_initial_stress<D>(host, i, e.initial_stress, solid::Elastic::from_E_nu(Real(m.E), Real(m.nu)));
+    }
+    if (e.membrane)  // prescribed collision stress -p0 I (tension positive)
+      host.template get<Mat<D>>(solid::field::collision_stress)[i] = -Real(e.membrane_pressure) * Mat<D>::Identity();
+    for (const auto& con : constraints)
+      if (con.body == body[i] && shapes::contains(con.region, x[i])) fixed[i] |= con.mask;
   }
 
-  const auto& mat = spec.solid.material;
   solid::SolidParams p;
   p.spacing = Real(spec.demo.spacing);
   p.radius_factor = Real(spec.demo.radius_factor);
   p.skin_factor = Real(spec.demo.skin_factor);
   p.hourglass = Real(spec.solid.hourglass);
-  p.eps_limit = Real(mat.eps_limit);
   for (int k = 0; k < D; ++k) p.gravity[k] = Real(spec.solid.gravity[std::size_t(k)]);
-  const auto el = solid::Elastic::from_E_nu(Real(mat.E), Real(mat.nu));
-  if (mat.model == "elastic")
-    c.stepper = with_space<D>(backend, host, solid::ElasticOnly{el}, p);
-  else if (mat.model == "rankine")
-    c.stepper = with_space<D>(backend, host, solid::Rankine::make(el, Real(mat.tensile_strength), Real(mat.softening), Real(mat.residual)), p);
-  else if (mat.model == "mohr_coulomb")
-    c.stepper = with_space<D>(backend, host,
-                              solid::MohrCoulomb::make(el, Real(mat.cohesion), Real(mat.friction_deg * deg),
-                                                       Real(mat.dilatancy_deg * deg), Real(mat.softening), Real(mat.residual)), p);
-  else
-    c.stepper = with_space<D>(backend, host,
-                              solid::DruckerPrager::from_mohr_coulomb(el, Real(mat.cohesion), Real(mat.friction_deg * deg),
-                                                                      Real(mat.dilatancy_deg * deg), Real(mat.softening), Real(mat.residual)), p);
+  const auto& s = spec.solid;
+  const std::string& family = s.model();
+  if (family == "elastic") {
+    c.stepper = with_space<D>(backend, host, materials<solid::ElasticOnly>(s, [](const MaterialSpec&, solid::Elastic el) {
+      return solid::ElasticOnly{el};
+    }), p);
+  } else if (family == "rankine") {
+    c.stepper = with_space<D>(backend, host, materials<solid::Rankine>(s, [](const MaterialSpec& m, solid::Elastic el) {
+      return solid::Rankine::make(el, Real(m.tensile_strength), Real(m.softening), Real(m.residual));
+    }), p);
+  } else if (family == "mohr_coulomb") {
+    c.stepper = with_space<D>(backend, host, materials<solid::MohrCoulomb>(s, [](const MaterialSpec& m, solid::Elastic el) {
+      return solid::MohrCoulomb::make(el, Real(m.cohesion), Real(m.friction_deg * deg), Real(m.dilatancy_deg * deg),
+                                      Real(m.softening), Real(m.residual));
+    }), p);
+  } else {
+    c.stepper = with_space<D>(backend, host, materials<solid::DruckerPrager>(s, [](const MaterialSpec& m, solid::Elastic el) {
+      return solid::DruckerPrager::from_mohr_coulomb(el, Real(m.cohesion), Real(m.friction_deg * deg),
+                                                     Real(m.dilatancy_deg * deg), Real(m.softening), Real(m.residual));
+    }), p);
+  }
   c.stable_dt = c.stepper->stable_dt(Real(spec.solid.cfl));
   return c;
 }

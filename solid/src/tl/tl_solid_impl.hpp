@@ -16,19 +16,23 @@ namespace geosph::solid {
 template <int D, class Space, class Model>
 class TLSolid final : public SolidStepper<D> {
  public:
-  TLSolid(const ParticleSet<D>& host, const Model& model, const SolidParams& p)
-      : ps_(host.copy_to(Space::memory)), model_(model), params_(p),
+  TLSolid(const ParticleSet<D>& host, const std::vector<Material<Model>>& materials, const SolidParams& p)
+      : ps_(host.copy_to(Space::memory)), mt_(MaterialTable<Model>::from(materials)), params_(p),
         w_(CubicSpline<D>::from_spacing(p.spacing, p.radius_factor)),
         ul_(w_.radius(), p.skin_factor * p.spacing) {
     if (!(p.spacing > 0)) throw std::invalid_argument("solid: particle spacing must be > 0");
     add_fields();
+    const Index nmat = ps_.size() > 0 ? exec::reduce_max(Space{}, exec::View<const Index>(ps_.template get<Index>(field::material))) : 0;
+    if (nmat >= mt_.count)
+      throw std::invalid_argument("solid: a particle has material index " + std::to_string(nmat) + " but only " +
+                                  std::to_string(mt_.count) + " material(s) are defined");
     auto X = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::ref_position));
     auto body = exec::View<const Index>(ps_.template get<Index>(geosph::field::body));
     nbr::CellList<D> cells;
     nbr::build_cell_list<D>(Space{}, X, w_.radius(), cells);
     nbr::build_neighbour_list<D>(Space{}, X, w_.radius(), nbr::SameBody{body}, cells, tl_);
     // Contact only where the scene can have it: several bodies, or damage that detaches.
-    contact_ = p.eps_limit > 0 || (ps_.size() > 0 && exec::reduce_max(Space{}, body) > 0);
+    contact_ = mt_.any_damage() || (ps_.size() > 0 && exec::reduce_max(Space{}, body) > 0);
     stress_pass(0);
   }
 
@@ -40,9 +44,9 @@ class TLSolid final : public SolidStepper<D> {
       t0 = lap(times_.neighbours, t0);
     }
     const TLState<D> s = state();
-    const Model model = model_;
-    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { deformation_and_stress<D>(i, s, model, dt); });
-    if (params_.eps_limit > 0) exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { update_damage<D>(i, s); });
+    const MaterialTable<Model> mt = mt_;
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { deformation_and_stress<D>(i, s, mt, dt); });
+    if (s.damage_on) exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { update_damage<D>(i, s); });
     lap(times_.stress, t0);
   }
 
@@ -58,24 +62,51 @@ class TLSolid final : public SolidStepper<D> {
   void update_stress() override { stress_pass(0); }
 
   void step(Real dt) override {
+    compute_acceleration(dt);
+    kick(dt);
+    drift(dt);
+  }
+
+  void compute_acceleration(Real dt) override {
     stress_pass(dt);
     const TLState<D> s = state();
     auto a = ps_.template get<Vec<D>>(field::acceleration);
-    auto v = ps_.template get<Vec<D>>(geosph::field::velocity);
-    auto x = ps_.template get<Vec<D>>(geosph::field::position);
     const Real alpha = params_.hourglass;
     Vec<D> g;
     for (int k = 0; k < D; ++k) g[k] = params_.gravity[k];
+    const bool has_ext = ps_.has(field::external_force);
+    exec::View<const Vec<D>> f_ext;
+    if (has_ext) f_ext = ps_.template get<Vec<D>>(field::external_force);
     auto t0 = std::chrono::steady_clock::now();
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
-      a[i] = internal_force<D>(i, s, alpha) / s.m[i] + g;
+      Vec<D> f = internal_force<D>(i, s, alpha);
+      if (has_ext) f += f_ext[i];
+      a[i] = f / s.m[i] + g;
     });
-    t0 = lap(times_.forces, t0);
-    auto kin = exec::View<const Index>(ps_.template get<Index>(field::kinematic));
+    lap(times_.forces, t0);
+  }
+
+  void kick(Real dt) override {
+    const TLState<D> s = state();
+    auto a = ps_.template get<Vec<D>>(field::acceleration);
+    auto v = ps_.template get<Vec<D>>(geosph::field::velocity);
+    auto fixed = exec::View<const Index>(ps_.template get<Index>(field::fixed));
+    auto t0 = std::chrono::steady_clock::now();
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
-      if (!kin[i]) v[i] += dt * a[i];  // tools keep their prescribed velocity
-      x[i] += dt * v[i];
+      if (s.kinematic[i] != deformable) return;  // tools and ghosts: velocity from outside
+      v[i] += dt * a[i];
+      for (int k = 0; k < D; ++k)
+        if (fixed[i] >> k & 1) v[i][k] = 0;
     });
+    if (has_membranes_) exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { follow_sample<D>(i, s, v); });
+    lap(times_.integrate, t0);
+  }
+
+  void drift(Real dt) override {
+    auto v = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::velocity));
+    auto x = ps_.template get<Vec<D>>(geosph::field::position);
+    auto t0 = std::chrono::steady_clock::now();
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { x[i] += dt * v[i]; });
     lap(times_.integrate, t0);
   }
 
@@ -112,14 +143,20 @@ class TLSolid final : public SolidStepper<D> {
     // Lightest particle per volume = smallest rho0 gives the fastest wave.
     const Index n = ps_.size();
     if (n == 0) return Real(INFINITY);
-    exec::Array<Real> rho(Space::memory, n, "rho0");
-    auto r = rho.view();
+    // The fastest wave over the deformable particles: c_i^2 = M_i / rho0_i with M the P-wave
+    // modulus of the particle's material (tools and ghosts integrate no forces).
+    exec::Array<Real> c2(Space::memory, n, "c_p^2");
+    auto c = c2.view();
     auto m = ps_.template get<Real>(geosph::field::mass);
     auto V0 = ps_.template get<Real>(geosph::field::ref_volume);
-    exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { r[i] = -m[i] / V0[i]; });
-    const Real rho_min = -exec::reduce_max(Space{}, exec::View<const Real>(r));
-    const Real c = std::sqrt(model_.el.p_modulus() / rho_min);
-    return cfl * params_.spacing / c;
+    auto mat = ps_.template get<Index>(field::material);
+    auto kin = ps_.template get<Index>(field::kinematic);
+    const ElasticTable et = ElasticTable::from(mt_);
+    exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) {
+      c[i] = kin[i] == deformable ? et.el[mat[i]].p_modulus() * V0[i] / m[i] : Real(0);
+    });
+    const Real c_max = std::sqrt(exec::reduce_max(Space{}, exec::View<const Real>(c)));
+    return c_max > 0 ? cfl * params_.spacing / c_max : Real(INFINITY);
   }
 
   Index uncorrected_count() const override {
@@ -151,9 +188,15 @@ class TLSolid final : public SolidStepper<D> {
     if (!ps_.has(field::acceleration)) ps_.template add<Vec<D>>(field::acceleration);
     if (!ps_.has(field::damage)) ps_.template add<Real>(field::damage);
     if (!ps_.has(field::kinematic)) ps_.template add<Index>(field::kinematic);
+    if (!ps_.has(field::material)) ps_.template add<Index>(field::material);
+    if (!ps_.has(field::fixed)) ps_.template add<Index>(field::fixed);
     ensure_mat(field::contact_left_cauchy_green, true);
     ensure_mat(field::collision_stress, false);
     ensure_mat(field::contact_correction, true);
+    if (ps_.size() > 0) {
+      auto kin = exec::View<const Index>(ps_.template get<Index>(field::kinematic));
+      has_membranes_ = exec::reduce_max(Space{}, kin) >= membrane;
+    }
   }
 
   TLState<D> state() {
@@ -178,8 +221,9 @@ class TLSolid final : public SolidStepper<D> {
     s.v = ps_.template get<Vec<D>>(geosph::field::velocity);
     s.body = ps_.template get<Index>(geosph::field::body);
     s.kinematic = ps_.template get<Index>(field::kinematic);
+    s.material = ps_.template get<Index>(field::material);
     s.damage = ps_.template get<Real>(field::damage);
-    s.eps_limit = params_.eps_limit;
+    s.damage_on = mt_.any_damage();
     s.contact = contact_;
     if (contact_) {
       s.ul_offsets = ul_.list().offsets_view();
@@ -189,35 +233,38 @@ class TLSolid final : public SolidStepper<D> {
     s.Bc = ps_.template get<Mat<D>>(field::contact_left_cauchy_green);
     s.tau_c = ps_.template get<Mat<D>>(field::collision_stress);
     s.touch_distance = Real(1.5) * params_.spacing;
-    s.el = model_.el;
+    s.mats = ElasticTable::from(mt_);
     s.w = w_;
     return s;
   }
 
  private:
   ParticleSet<D> ps_;
-  Model model_;
+  MaterialTable<Model> mt_;
   SolidParams params_;
   CubicSpline<D> w_;
   nbr::NeighbourList tl_;
   nbr::VerletList<D> ul_;
   bool contact_ = false;
+  bool has_membranes_ = false;
   exec::Array<Real> work_;
   SolidPhaseTimes times_;
 };
 
 template <int D, class Space, class Model>
-std::unique_ptr<SolidStepper<D>> make_tl_solid(const ParticleSet<D>& host, const Model& model,
+std::unique_ptr<SolidStepper<D>> make_tl_solid(const ParticleSet<D>& host,
+                                               const std::vector<Material<Model>>& materials,
                                                const SolidParams& params) {
-  return std::make_unique<TLSolid<D, Space, Model>>(host, model, params);
+  return std::make_unique<TLSolid<D, Space, Model>>(host, materials, params);
 }
 
 }  // namespace geosph::solid
 
 #define GEOSPH_INSTANTIATE_TL_SOLID_MODEL(SPACE, D, MODEL)                                        \
   template std::unique_ptr<geosph::solid::SolidStepper<D>>                                      \
-  geosph::solid::make_tl_solid<D, SPACE, MODEL>(const geosph::ParticleSet<D>&, const MODEL&,    \
-                                                const geosph::solid::SolidParams&);
+  geosph::solid::make_tl_solid<D, SPACE, MODEL>(                                                \
+      const geosph::ParticleSet<D>&, const std::vector<geosph::solid::Material<MODEL>>&,         \
+      const geosph::solid::SolidParams&);
 #define GEOSPH_INSTANTIATE_TL_SOLID(SPACE, D)                                          \
   GEOSPH_INSTANTIATE_TL_SOLID_MODEL(SPACE, D, geosph::solid::ElasticOnly)              \
   GEOSPH_INSTANTIATE_TL_SOLID_MODEL(SPACE, D, geosph::solid::Rankine)                  \

@@ -8,6 +8,8 @@
 //                            UL: the mixed correction Lc_i (T and U moments, seed eq. 5), the
 //                            contact velocity gradient and the collision stress.
 //   update_damage:           D_i = min(1, eps_p / eps_limit), after the stress pass.
+//   follow_sample:           a membrane ghost takes the velocity of its nearest sample
+//                            particle (seed §5.2).
 //   internal_force:          TL pair forces sum_j V0_i V0_j (P_i L_i + P_j L_j) gradW0_ij, the
 //                            hourglass force, and UL contact forces
 //                            sum_j V0_i V0_j (tau_c,i Lc_i + tau_c,j Lc_j) gradW_ij: all in equal
@@ -22,8 +24,17 @@
 #include "geosph/solid/constitutive/stress_update.hpp"
 #include "geosph/solid/contact/collision_stress.hpp"
 #include "geosph/solid/operators/corrected_gradient.hpp"
+#include "geosph/solid/tl/materials.hpp"
 
 namespace geosph::solid {
+
+/// What a particle is (field `kinematic`). Deformable particles carry TL stress and move by
+/// their forces; the others carry no internal stress and keep a velocity given from outside.
+enum ParticleKind : Index {
+  deformable = 0,
+  tool = 1,      // rigid tool: prescribed velocity; its load is the contact force on it
+  membrane = 2,  // membrane ghost: prescribed collision stress tau_c (-p0 I), follows the sample
+};
 
 /// Views of the solid state used by the passes (trivially copyable: captured by kernels).
 template <int D>
@@ -31,18 +42,19 @@ struct TLState {
   exec::View<const Index> offsets, neighbours;  // T lists (CSR, reference configuration)
   exec::View<const Vec<D>> X, x, v;
   exec::View<const Real> V0, m;
-  exec::View<const Index> body, kinematic;  // kinematic = 1: rigid tool particle
+  exec::View<const Index> body, kinematic, material;  // kinematic: a ParticleKind
   exec::View<Mat<D>> L, F, Be, tau, P;
   exec::View<Real> Be_zz, tau_zz, eps_p, damage;  // Be_zz, tau_zz: 2D plane strain only
   exec::View<Index> corrected;  // 1: L_i = M_i^-1; 0: fell back to I; -1: no TL (detached, tool)
-  Real eps_limit = 0;                             // damage D = min(1, eps_p / eps_limit); 0: off
+  bool damage_on = false;                         // some material has eps_limit > 0
   // Contact (U set): a Verlet list over current positions; pairs are filtered by ContactPair.
   bool contact = false;
   exec::View<const Index> ul_offsets, ul_neighbours;
   exec::View<Mat<D>> Lc, Bc, tau_c;
   Real touch_distance = 0;  // 1.5 d: no U neighbour this close resets the collision strain
-  Elastic el;
+  ElasticTable mats;  // elastic moduli and eps_limit per material
   CubicSpline<D> w;
+  GEOSPH_HD const Elastic& el(Index i) const { return mats.el[material[i]]; }
 };
 
 /// Pairs of the T set still joined: neither particle fully damaged (method.md §2).
@@ -76,7 +88,7 @@ GEOSPH_HD ContactPair<D> contact_pairs(const TLState<D>& s) {
 /// collision stress. `dt` drives the collision strain (the internal stress needs none: F comes
 /// from positions).
 template <int D, class Model>
-GEOSPH_HD void deformation_and_stress(Index i, const TLState<D>& s, const Model& model, Real dt) {
+GEOSPH_HD void deformation_and_stress(Index i, const TLState<D>& s, const MaterialTable<Model>& mt, Real dt) {
   const Intact intact{s.damage};
   const Row<D> row{s.neighbours.data(), s.offsets[i], s.offsets[i + 1], s.X, s.V0};
   const Mat<D> M_T = moment_matrix<D>(i, row, s.w, intact);
@@ -93,6 +105,7 @@ GEOSPH_HD void deformation_and_stress(Index i, const TLState<D>& s, const Model&
     s.corrected[i] = corrected ? 1 : 0;
     const Mat<D> dF = F_new * F_old_inv;
     const Mat<D> Be_trial = dF * s.Be[i] * dF.transpose();
+    const Model& model = mt.model[s.material[i]];
     StressUpdate<D> u;
     if constexpr (D == 2)
       u = stress_update(model, Be_trial, s.Be_zz[i], s.eps_p[i]);  // plane strain: F_zz = 1
@@ -125,6 +138,7 @@ GEOSPH_HD void deformation_and_stress(Index i, const TLState<D>& s, const Model&
   Mat<D> Lc;
   correction_from_moment<D>(M_T + moment_matrix<D>(i, urow, s.w, cp), Lc);
   s.Lc[i] = Lc;
+  if (s.kinematic[i] == membrane) return;  // its collision stress is prescribed (-p0 I)
   bool touching = false;
   const Real touch2 = s.touch_distance * s.touch_distance;
   for (Index k = urow.begin; k < urow.end && !touching; ++k) {
@@ -137,7 +151,7 @@ GEOSPH_HD void deformation_and_stress(Index i, const TLState<D>& s, const Model&
     return;
   }
   const Mat<D> grad_v = vector_gradient<D>(i, urow, s.v, Lc, s.w, cp);
-  const CollisionUpdate<D> c = collision_stress_update<D>(s.Bc[i], grad_v, dt, s.el);
+  const CollisionUpdate<D> c = collision_stress_update<D>(s.Bc[i], grad_v, dt, s.el(i));
   s.Bc[i] = c.Bc;
   s.tau_c[i] = c.tau_c;
 }
@@ -147,7 +161,28 @@ GEOSPH_HD void deformation_and_stress(Index i, const TLState<D>& s, const Model&
 /// decide which pairs are joined, so nothing may change it while the pass runs.
 template <int D>
 GEOSPH_HD void update_damage(Index i, const TLState<D>& s) {
-  if (s.eps_limit > 0) s.damage[i] = s.eps_p[i] >= s.eps_limit ? Real(1) : s.eps_p[i] / s.eps_limit;
+  const Real limit = s.mats.eps_limit[s.material[i]];
+  if (limit > 0 && s.kinematic[i] == deformable) s.damage[i] = s.eps_p[i] >= limit ? Real(1) : s.eps_p[i] / limit;
+}
+
+/// A membrane ghost moves with the velocity of the closest sample (deformable) particle among
+/// its U neighbours (seed §5.2); without one in reach it keeps its velocity. Reads only
+/// deformable particles' velocities and writes only ghosts', so the pass has no race.
+template <int D>
+GEOSPH_HD void follow_sample(Index i, const TLState<D>& s, exec::View<Vec<D>> v) {
+  if (s.kinematic[i] != membrane || !s.contact) return;
+  Real best = Real(INFINITY);
+  Index nearest = -1;
+  for (Index k = s.ul_offsets[i]; k < s.ul_offsets[i + 1]; ++k) {
+    const Index j = s.ul_neighbours[k];
+    if (s.kinematic[j] != deformable) continue;
+    const Real r2 = (s.x[j] - s.x[i]).squaredNorm();
+    if (r2 < best) {
+      best = r2;
+      nearest = j;
+    }
+  }
+  if (nearest >= 0) v[i] = v[nearest];
 }
 
 /// Force on particle i: TL internal force with hourglass control of strength `hourglass`
@@ -159,7 +194,7 @@ GEOSPH_HD Vec<D> internal_force(Index i, const TLState<D>& s, Real hourglass) {
   const Vec<D> Xi = s.X[i], xi = s.x[i];
   const Mat<D> PLi = s.P[i] * s.L[i];
   const Mat<D> Fi = s.F[i];
-  const Real E = s.el.E();
+  const Real E_i = s.el(i).E();
   for (Index k = s.offsets[i]; k < s.offsets[i + 1]; ++k) {
     const Index j = s.neighbours[k];
     if (!intact(i, j)) continue;
@@ -177,6 +212,7 @@ GEOSPH_HD Vec<D> internal_force(Index i, const TLState<D>& s, Real hourglass) {
       if (r > 0) {
         const Vec<D> e = x_ij / r;
         const Real delta = ((Fi + s.F[j]) * X_ij - 2 * x_ij).dot(e);
+        const Real E = Real(0.5) * (E_i + s.el(j).E());  // pairs across strata: the mean
         f -= Real(0.5) * hourglass * VV * s.w.value(R) * E / (R * R) * delta * e;
       }
     }

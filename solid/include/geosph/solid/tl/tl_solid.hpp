@@ -2,10 +2,17 @@
 // The mixed TL/UL elastoplastic solid on one backend: the state (particle fields), the T lists
 // (built once), the U list (Verlet, current positions), and the step (stress pass, force pass,
 // symplectic Euler). The U set and the collision stress exist only when the scene needs them:
-// several bodies, or damage (eps_limit > 0). Tools and membranes come next.
+// several bodies, or damage (eps_limit > 0).
+//
+// Particle kinds (field `kinematic`, tl/passes.hpp ParticleKind): deformable, rigid tool
+// (prescribed velocity), membrane ghost (prescribed collision stress, follows the sample).
+// Deformable particles may have velocity components held at zero (field `fixed`, bit k for
+// component k): supports and rollers of a body that still carry its stress.
 #include <memory>
+#include <vector>
 
 #include "geosph/core/particles/particle_set.hpp"
+#include "geosph/solid/tl/materials.hpp"
 
 namespace geosph::solid {
 
@@ -14,7 +21,7 @@ struct SolidParams {
   Real radius_factor = Real(1.99);
   Real hourglass = Real(0.1);       // Ganzenmüller's alpha; 0 switches hourglass control off
   Vec3 gravity = Vec3::Zero();      // m/s^2 (first D components used)
-  Real eps_limit = 0;               // damage D = min(1, eps_p / eps_limit); 0: no damage
+  Real eps_limit = 0;               // single-material overload only: the material's damage limit
   Real skin_factor = Real(0.25);    // Verlet skin of the contact (U) list, in units of d
 };
 
@@ -34,7 +41,12 @@ inline constexpr const char* damage = "damage";
 inline constexpr const char* contact_left_cauchy_green = "Bc";
 inline constexpr const char* collision_stress = "tau_c";
 inline constexpr const char* contact_correction = "Lc";
-inline constexpr const char* kinematic = "kinematic";  // 1: rigid tool with prescribed velocity
+inline constexpr const char* kinematic = "kinematic";  // ParticleKind: 0 deformable, 1 tool, 2 membrane
+inline constexpr const char* material = "material";    // index into the solid's material table
+inline constexpr const char* fixed = "fixed";          // bit k: velocity component k held at zero
+/// Optional force per particle [N] added to the internal force (seepage force, pore-pressure
+/// gradient, an external model's load): present only when a caller adds it.
+inline constexpr const char* external_force = "f_ext";
 }  // namespace field
 
 /// Seconds spent per phase since construction (each phase ends with a fence of the space).
@@ -50,7 +62,15 @@ class SolidStepper {
  public:
   virtual ~SolidStepper() = default;
   /// One step of dt: stress at x^n, forces, v^{n+1} = v^n + dt a, x^{n+1} = x^n + dt v^{n+1}.
+  /// The same as compute_acceleration(dt); kick(dt); drift(dt).
   virtual void step(Real dt) = 0;
+  /// The first half of a step, for couplings that change the velocity between the parts:
+  /// stress pass at x^n, then a = (f_int + f_contact + f_ext) / m + g in field `a`.
+  virtual void compute_acceleration(Real dt) = 0;
+  /// v += dt a for deformable particles (fixed components stay zero); ghosts follow the sample.
+  virtual void kick(Real dt) = 0;
+  /// x += dt v for every particle.
+  virtual void drift(Real dt) = 0;
   /// The stress pass alone at the current positions (prescribed-motion tests, output).
   virtual void update_stress() = 0;
   /// The particle fields, in the stepper's memory space.
@@ -73,13 +93,22 @@ class SolidStepper {
   virtual const SolidPhaseTimes& times() const = 0;
 };
 
-/// `host` holds x, X, v, m, V0, body; the solid adds its fields (F = I, Be = I, zero stress)
-/// unless they are present (restart). Particles with kinematic = 1 belong to rigid tools: they
+/// `host` holds x, X, v, m, V0, body (and optionally material, kinematic, fixed); the solid
+/// adds its fields (F = I, Be = I, zero stress) unless they are present (restart, or an
+/// initial stress set by the caller). Particles with kinematic = 1 belong to rigid tools: they
 /// keep their velocity (the prescribed one), carry no internal stress, and meet the other bodies
 /// only through the U set, so a tool's load is the contact force on its particles. Instantiated for the host spaces and Cuda, and for the
 /// models ElasticOnly, Rankine, MohrCoulomb and DruckerPrager.
 template <int D, class Space, class Model>
-std::unique_ptr<SolidStepper<D>> make_tl_solid(const ParticleSet<D>& host, const Model& model,
+std::unique_ptr<SolidStepper<D>> make_tl_solid(const ParticleSet<D>& host,
+                                               const std::vector<Material<Model>>& materials,
                                                const SolidParams& params);
+
+/// One material for every particle, damage limit params.eps_limit.
+template <int D, class Space, class Model>
+std::unique_ptr<SolidStepper<D>> make_tl_solid(const ParticleSet<D>& host, const Model& model,
+                                               const SolidParams& params) {
+  return make_tl_solid<D, Space, Model>(host, std::vector<Material<Model>>{{model, params.eps_limit}}, params);
+}
 
 }  // namespace geosph::solid
