@@ -83,6 +83,7 @@ MaterialSpec read_material(const Node& m, std::string name) {
     mat.residual = m.get_or<double>("residual_strength", 0.0, Bound<double>::non_negative());
     mat.eps_limit = m.get_or<double>("eps_limit", 0.0, Bound<double>::non_negative());
   }
+  mat.ambient_pressure = m.get_or<double>("ambient_pressure", 0.0, Bound<double>::non_negative());
   return mat;
 }
 

@@ -32,6 +32,7 @@ struct MaterialSpec {
   double cohesion = 0, friction_deg = 0, dilatancy_deg = 0;  // mohr_coulomb, drucker_prager
   double softening = 0, residual = 0;   // H and the floor of the softened strength
   double eps_limit = 0;                 // damage; 0: none
+  double ambient_pressure = 0;          // confining pressure of the medium around the body [Pa]
 };
 
 struct SolidSpec {

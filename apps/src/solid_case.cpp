@@ -24,7 +24,8 @@ std::unique_ptr<solid::SolidStepper<D>> with_space(exec::Backend b, const Partic
 template <class Model, class Make>
 std::vector<solid::Material<Model>> materials(const SolidSpec& s, Make make) {
   std::vector<solid::Material<Model>> out;
-  for (const auto& m : s.materials) out.push_back({make(m, solid::Elastic::from_E_nu(Real(m.E), Real(m.nu))), Real(m.eps_limit)});
+  for (const auto& m : s.materials)
+    out.push_back({make(m, solid::Elastic::from_E_nu(Real(m.E), Real(m.nu))), Real(m.eps_limit), Real(m.ambient_pressure)});
   return out;
 }
 

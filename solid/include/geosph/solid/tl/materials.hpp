@@ -13,10 +13,16 @@ namespace geosph::solid {
 
 /// One material: its constitutive model and damage limit (D = min(1, eps_p / eps_limit); 0: no
 /// damage).
+///
+/// ambient_pressure p_a [Pa] (compression positive) is the pressure of the medium around the
+/// body, a triaxial cell's confining pressure: the internal force is computed from the stress
+/// relative to -p_a I, so the body's free surface carries the traction -p_a n (on the deformed
+/// surface: Nanson's J F^-T) and a body at sigma = -p_a I is in equilibrium exactly (docs/solid.md).
 template <class Model>
 struct Material {
   Model model;
   Real eps_limit = 0;
+  Real ambient_pressure = 0;
 };
 
 inline constexpr int max_materials = 8;
@@ -25,6 +31,7 @@ template <class Model>
 struct MaterialTable {
   Model model[max_materials];
   Real eps_limit[max_materials];
+  Real ambient_pressure[max_materials];
   int count = 0;
 
   static MaterialTable from(const std::vector<Material<Model>>& m) {
@@ -36,6 +43,7 @@ struct MaterialTable {
     for (int k = 0; k < t.count; ++k) {
       t.model[k] = m[std::size_t(k)].model;
       t.eps_limit[k] = m[std::size_t(k)].eps_limit;
+      t.ambient_pressure[k] = m[std::size_t(k)].ambient_pressure;
     }
     return t;
   }

@@ -120,7 +120,10 @@ GEOSPH_HD void deformation_and_stress(Index i, const TLState<D>& s, const Materi
       s.Be_zz[i] = u.Be_zz;
       s.tau_zz[i] = u.tau_zz;
     }
-    s.P[i] = u.tau * F_new_inv.transpose();
+    // Nominal stress relative to the ambient pressure p_a: P = (tau + p_a J I) F^-T (the
+    // Kirchhoff form of sigma + p_a I). tau keeps the true stress.
+    const Real p_a = mt.ambient_pressure[s.material[i]];
+    s.P[i] = (u.tau + p_a * J * Mat<D>::Identity()) * F_new_inv.transpose();
   } else {
     // Detached (D = 1), a rigid tool particle, or no measurable deformation (ill-conditioned T
     // moments): a particle without intact T neighbours
@@ -223,7 +226,8 @@ GEOSPH_HD Vec<D> internal_force(Index i, const TLState<D>& s, Real hourglass) {
   for (Index k = s.ul_offsets[i]; k < s.ul_offsets[i + 1]; ++k) {
     const Index j = s.ul_neighbours[k];
     if (!cp(i, j)) continue;
-    f += s.V0[i] * s.V0[j] * (TLc_i + s.tau_c[j] * s.Lc[j]) * s.w.gradient(xi - s.x[j]);
+    const Mat<D> Ti = s.kinematic[j] == membrane ? Mat<D>(s.tau_c[j] * s.Lc[i]) : TLc_i;
+    f += s.V0[i] * s.V0[j] * (Ti + s.tau_c[j] * s.Lc[j]) * s.w.gradient(xi - s.x[j]);
   }
   return f;
 }
