@@ -9,6 +9,7 @@
 #include "geosph/core/exec/spaces.hpp"
 #include "geosph/core/particles/generate.hpp"
 #include "geosph/solid/constitutive/constitutive.hpp"
+#include "geosph/solid/tl/passes.hpp"
 #include "geosph/solid/tl/tl_solid.hpp"
 
 using namespace geosph;
@@ -31,6 +32,77 @@ ParticleSet<D> moving_block(unsigned seed) {
   for (Index i = 0; i < ps.size(); ++i)
     for (int k = 0; k < D; ++k) v[i][k] = Real(0.5 * u(rng));
   return ps;
+}
+
+/// A block of two strata on a fixed base, crushed by a rigid plate from above, with membrane
+/// ghosts on one side and an ambient pressure: tools, kinds, fixed components, several
+/// materials, damage and detachment all run. The weak upper stratum yields and detaches within
+/// the steps compared.
+template <int D>
+ParticleSet<D> crushed_block() {
+  const double d = 0.01;
+  Vec<D> lo = Vec<D>::Zero(), hi = Vec<D>::Constant(Real(0.1));
+  Vec<D> plo = lo, phi = hi, glo = lo, ghi = hi;
+  plo[1] = Real(0.1 + 0.015);
+  phi[1] = Real(0.1 + 0.035);
+  glo[0] = Real(0.1);
+  ghi[0] = Real(0.12);
+  auto ps = generate_bodies<D>({{shapes::Box<D>{lo, hi}, Real(2000), 0, "block"},
+                                {shapes::Box<D>{plo, phi}, Real(2000), 1, "plate"},
+                                {shapes::Box<D>{glo, ghi}, Real(2000), 2, "ghosts"}},
+                               Real(d));
+  auto kin = ps.template add<Index>(solid::field::kinematic);
+  auto mat = ps.template add<Index>(solid::field::material);
+  auto fixed = ps.template add<Index>(solid::field::fixed);
+  auto tc = ps.template add<Mat<D>>(solid::field::collision_stress);
+  auto body = ps.template get<Index>(geosph::field::body);
+  auto X = ps.template get<Vec<D>>(geosph::field::ref_position);
+  auto v = ps.template get<Vec<D>>(geosph::field::velocity);
+  for (Index i = 0; i < ps.size(); ++i) {
+    kin[i] = body[i] == 1 ? ParticleKind::tool : body[i] == 2 ? ParticleKind::membrane : ParticleKind::deformable;
+    mat[i] = X[i][1] > Real(0.05) ? 1 : 0;
+    if (body[i] == 0 && X[i][1] < Real(0.02)) fixed[i] = (1 << D) - 1;
+    if (body[i] == 1) v[i][1] = Real(-2.0);
+    if (body[i] == 2) tc[i] = Real(-5e4) * Mat<D>::Identity();
+  }
+  return ps;
+}
+
+template <int D, class Model>
+void compare_solids(const ParticleSet<D>& ps, const std::vector<Material<Model>>& mats, int steps,
+                    Index expect_detached_at_least) {
+  if (!exec::cuda_available()) GTEST_SKIP() << "no CUDA device";
+  SolidParams p{Real(0.01)};
+  auto cpu = make_tl_solid<D, exec::Serial, Model>(ps, mats, p);
+  auto gpu = make_tl_solid<D, exec::Cuda, Model>(ps, mats, p);
+  const Real dt = cpu->stable_dt(Real(0.3));
+  EXPECT_EQ(dt, gpu->stable_dt(Real(0.3)));
+  for (int k = 0; k < steps; ++k) {
+    cpu->step(dt);
+    gpu->step(dt);
+  }
+  const auto a = cpu->host_copy(), b = gpu->host_copy();
+  Index detached = 0;
+  const auto dmg = a.template get<Real>(solid::field::damage);
+  for (Index i = 0; i < a.size(); ++i) detached += dmg[i] >= 1;
+  EXPECT_GE(detached, expect_detached_at_least) << "the scene should detach particles within the steps compared";
+  for (const auto& f : a.fields()) {
+    if (f.type == FieldType::index) {
+      const auto& ia = a.raw(f.name).indices;
+      const auto& ib = b.raw(f.name).indices;
+      for (Index k = 0; k < ia.size(); ++k) ASSERT_EQ(ia.host(k), ib.host(k)) << f.name << "[" << k << "]";
+      continue;
+    }
+    if (f.type != FieldType::real) continue;
+    const auto& ra = a.raw(f.name).reals;
+    const auto& rb = b.raw(f.name).reals;
+    double scale = 0, diff = 0;
+    for (Index k = 0; k < ra.size(); ++k) {
+      scale = std::max(scale, std::abs(double(ra.host(k))));
+      diff = std::max(diff, std::abs(double(ra.host(k)) - double(rb.host(k))));
+    }
+    EXPECT_LE(diff, 1e-9 * scale + 1e-300) << f.name << ": max diff " << diff << " of " << scale;
+  }
 }
 
 template <int D, class Model>
@@ -69,4 +141,24 @@ TEST(TLSolidGpu, ElasticMatchesHost3D) { compare<3>(ElasticOnly{Elastic::from_E_
 // and run for the device.
 TEST(TLSolidGpu, MohrCoulombMatchesHost3D) {
   compare<3>(MohrCoulomb::make(Elastic::from_E_nu(Real(1e7), Real(0.3)), Real(1e6), Real(0.5), Real(0.1)));
+}
+
+// Tools, ghosts, fixed supports, two strata, ambient pressure, damage and detachment on the GPU
+// against the host. Both strata are Mohr-Coulomb; the upper one is weak (c = 2 kPa) and damages
+// at eps_limit = 1e-3 under the plate. The fields must agree as above and every index field
+// (kinds, materials, corrected flags) exactly: a damage state that flipped between the two would
+// show as a mismatch of `corrected`.
+TEST(TLSolidGpu, CrushedStrataWithToolsGhostsAndDamageMatchHost2D) {
+  const auto el = Elastic::from_E_nu(Real(1e7), Real(0.3));
+  compare_solids<2, MohrCoulomb>(crushed_block<2>(),
+                                 {{MohrCoulomb::make(el, Real(1e6), Real(0.5), Real(0)), 0, Real(5e4)},
+                                  {MohrCoulomb::make(el, Real(2e3), Real(0.5), Real(0)), Real(1e-3), Real(5e4)}},
+                                 300, 1);
+}
+TEST(TLSolidGpu, CrushedStrataWithToolsGhostsAndDamageMatchHost3D) {
+  const auto el = Elastic::from_E_nu(Real(1e7), Real(0.3));
+  compare_solids<3, MohrCoulomb>(crushed_block<3>(),
+                                 {{MohrCoulomb::make(el, Real(1e6), Real(0.5), Real(0)), 0, Real(5e4)},
+                                  {MohrCoulomb::make(el, Real(2e3), Real(0.5), Real(0)), Real(1e-3), Real(5e4)}},
+                                 150, 1);
 }
