@@ -1,4 +1,11 @@
-# geosph::coupling — the time loop and the seepage-model interface. Empty until the coupling issue.
-add_library(geosph_coupling INTERFACE)
+# geosph::coupling — the coupled time loop (include/geosph/coupling/coupled_stepper.hpp) and the
+# seepage-model interface (seepage.hpp): the built-in u–w–p module or an external model.
+file(GLOB GEOSPH_COUPLING_CXX CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(geosph_coupling ${GEOSPH_COUPLING_CXX})
+if(GEOSPH_HAVE_CUDA)
+  file(GLOB GEOSPH_COUPLING_CU CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cu)
+  target_sources(geosph_coupling PRIVATE ${GEOSPH_COUPLING_CU})
+endif()
 add_library(geosph::coupling ALIAS geosph_coupling)
-target_link_libraries(geosph_coupling INTERFACE geosph::solid geosph::fluid geosph::linalg)
+target_include_directories(geosph_coupling PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(geosph_coupling PUBLIC geosph::solid geosph::fluid geosph::linalg)

@@ -1,4 +1,12 @@
-# geosph::fluid — u–w–p pore water (issue: soil–water coupling). Empty until that lands.
-add_library(geosph_fluid INTERFACE)
+# geosph::fluid — u–w–p pore water (method.md §6): pointwise physics (header-only GEOSPH_HD
+# functions in include/geosph/fluid/uwp.hpp), drivers per space (src/water_*), and the host PPE
+# adapter (src/ppe_adapter.cpp, Eigen CG) that linalg's PoissonSolver will replace.
+file(GLOB GEOSPH_FLUID_CXX CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(geosph_fluid ${GEOSPH_FLUID_CXX})
+if(GEOSPH_HAVE_CUDA)
+  file(GLOB GEOSPH_FLUID_CU CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cu)
+  target_sources(geosph_fluid PRIVATE ${GEOSPH_FLUID_CU})
+endif()
 add_library(geosph::fluid ALIAS geosph_fluid)
-target_link_libraries(geosph_fluid INTERFACE geosph::core)
+target_include_directories(geosph_fluid PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(geosph_fluid PUBLIC geosph::core)

@@ -1,0 +1,257 @@
+#pragma once
+// Pointwise physics of the u–w–p pore water (method.md §6, after Morikawa & Asai 2022), one
+// particle at a time. No loops over particles and no memory management: the drivers in
+// fluid/src call these from exec::for_each on every backend; the unit tests call them directly.
+//
+// Unknowns carried on the soil particles: porosity n, water velocity v_w, pressure p. The skeleton
+// velocity v is the solid's. Grains and water are incompressible. Per particle (all divided by the
+// phase densities, per unit volume of the phase):
+//
+//   solid  (1-n) rho_s (v^{n+1} - v*)   / dt = -(1-n) grad p + R^{n+1}
+//   water     n  rho_w (v_w^{n+1} - v_w*) / dt = -  n   grad p - R^{n+1},   R = n^2 rho_w g / k (v_w - v)
+//
+// with v* = v^n + dt (g + div sigma' / ((1-n) rho_s)) (the solid's kick) and v_w* from
+// water_predictor. Solving the 2x2 system per particle gives the corrector (`correct`), with
+//
+//   a = dt n^2 rho_w g / ((1-n) rho_s k),   b = dt n g / k           (drag_coefficients)
+//
+// and the continuity condition div((1-n) v^{n+1} + n v_w^{n+1}) = 0 gives the PPE
+//
+//   div( K grad p ) = div q*,   q* = ((1-n+b) v* + (n+a) v_w*) / (1+a+b),   K = C / (1+a+b),
+//   C = dt ((1-n+b)/rho_s + (n+a)/rho_w)
+//
+// which is method.md's  lap p = ((1-n+b)/C) div v* + ((n+a)/C) div v_w*  wherever n, a, b are
+// uniform (multiply by (1+a+b)/C); the flux form keeps the mixture-flux balance across strata of
+// different k or n (docs/fluid.md, "PPE in flux form").
+#include "geosph/core/kernel/cubic_spline.hpp"
+#include "geosph/core/math/scalar.hpp"
+#include "geosph/core/types.hpp"
+
+namespace geosph::fluid {
+
+/// The implicit-drag coefficients of one particle for one step (method.md §6).
+struct DragCoefficients {
+  Real a = 0;  // dt n^2 rho_w g / ((1-n) rho_s k): drag on the skeleton, per its inertia
+  Real b = 0;  // dt n g / k: drag on the water, per its inertia
+  Real C = 0;  // dt ((1-n+b)/rho_s + (n+a)/rho_w): the PPE's coefficient of lap p
+  Real K = 0;  // C / (1+a+b): the PPE diffusivity in flux form, [s m^3 / kg]
+  Real ws = 0; // (1-n+b)/(1+a+b): weight of v* in the mixture flux q*
+  Real ww = 0; // (n+a)/(1+a+b): weight of v_w* in q*
+};
+
+/// a, b, C for porosity n, grain density rho_s, water density rho_w, hydraulic conductivity k
+/// [m/s], the reference gravity g of the conductivity (9.81 m/s^2 whatever the scene's body
+/// force) and the step dt. k = 0 (impermeable) is the limit a, b -> infinity with a/b fixed: the
+/// phases move together, handled without dividing by zero.
+GEOSPH_HD inline DragCoefficients drag_coefficients(Real n, Real rho_s, Real rho_w, Real k, Real g, Real dt) {
+  DragCoefficients c;
+  if (k > 0) {
+    c.a = dt * n * n * rho_w * g / ((1 - n) * rho_s * k);
+    c.b = dt * n * g / k;
+    c.C = dt * ((1 - n + c.b) / rho_s + (n + c.a) / rho_w);
+    const Real s = 1 / (1 + c.a + c.b);
+    c.K = c.C * s;
+    c.ws = (1 - n + c.b) * s;
+    c.ww = (n + c.a) * s;
+  } else {
+    // a = beta b with beta = n rho_w / ((1-n) rho_s); b -> infinity.
+    const Real beta = n * rho_w / ((1 - n) * rho_s);
+    c.a = Real(INFINITY);
+    c.b = Real(INFINITY);
+    c.C = Real(INFINITY);
+    c.K = dt * (1 / rho_s + beta / rho_w) / (1 + beta);
+    c.ws = 1 / (1 + beta);
+    c.ww = beta / (1 + beta);
+  }
+  return c;
+}
+
+/// Water predictor (method.md §6, drag not included): v_w* = v_w + dt (g - ((v_w - v) . grad) v_w).
+/// grad_vw is the corrected gradient G_ab = d v_w,a / d x_b. **Decision:** the convective term uses
+/// the water velocity relative to the particles (which move with the skeleton): the rate of v_w
+/// seen on a particle is dv_w/dt + (v . grad) v_w, so the water's material acceleration needs
+/// ((v_w - v) . grad) v_w. method.md writes (v . grad) v_w (docs/fluid.md).
+template <int D>
+GEOSPH_HD Vec<D> water_predictor(const Vec<D>& vw, const Vec<D>& v, const Mat<D>& grad_vw, const Vec<D>& g, Real dt) {
+  return vw + dt * (g - grad_vw * (vw - v));
+}
+
+/// The predicted mixture volume flux whose divergence drives the PPE: q* = ws v* + ww v_w*.
+template <int D>
+GEOSPH_HD Vec<D> mixture_flux(const DragCoefficients& c, const Vec<D>& v_star, const Vec<D>& vw_star) {
+  return c.ws * v_star + c.ww * vw_star;
+}
+
+template <int D>
+struct Corrected {
+  Vec<D> v, vw;
+};
+
+/// Corrector (method.md §6):
+///   v^{n+1}   = [ (1+b) v* + a v_w* - dt ((1+b)/rho_s + a/rho_w) grad p ] / (1+a+b)
+///   v_w^{n+1} = [ b v* + (1+a) v_w* - dt (b/rho_s + (1+a)/rho_w) grad p ] / (1+a+b)
+/// Written with s = 1/(1+a+b) so that k = 0 (a = b = infinity) gives the common velocity
+/// (b v* + a v_w*)/(a+b) - dt (b/rho_s + a/rho_w)/(a+b) grad p without NaN.
+template <int D>
+GEOSPH_HD Corrected<D> correct(const DragCoefficients& c, Real n, Real rho_s, Real rho_w, const Vec<D>& v_star,
+                               const Vec<D>& vw_star, const Vec<D>& grad_p, Real dt) {
+  Real sa, sb, s1;  // a s, b s, s
+  if (c.b < Real(INFINITY)) {
+    s1 = 1 / (1 + c.a + c.b);
+    sa = c.a * s1;
+    sb = c.b * s1;
+  } else {
+    const Real beta = n * rho_w / ((1 - n) * rho_s);  // a / b
+    s1 = 0;
+    sa = beta / (1 + beta);
+    sb = 1 / (1 + beta);
+  }
+  Corrected<D> r;
+  r.v = (s1 + sb) * v_star + sa * vw_star - dt * ((s1 + sb) / rho_s + sa / rho_w) * grad_p;
+  r.vw = sb * v_star + (s1 + sa) * vw_star - dt * (sb / rho_s + (s1 + sa) / rho_w) * grad_p;
+  return r;
+}
+
+/// Explicit-drag update of the same step (for the stability comparison only): the drag from the
+/// old relative velocity, R^n, added to the predictors with the same pressure gradient.
+/// v^{n+1} = v* - dt grad p / rho_s + a (v_w^n - v^n),  v_w^{n+1} = v_w* - dt grad p / rho_w - b (v_w^n - v^n).
+/// Its amplification of the relative velocity is 1 - a - b: unstable once a + b > 2.
+template <int D>
+GEOSPH_HD Corrected<D> correct_explicit_drag(const DragCoefficients& c, Real rho_s, Real rho_w, const Vec<D>& v_n,
+                                             const Vec<D>& vw_n, const Vec<D>& v_star, const Vec<D>& vw_star,
+                                             const Vec<D>& grad_p, Real dt) {
+  Corrected<D> r;
+  r.v = v_star - dt / rho_s * grad_p + c.a * (vw_n - v_n);
+  r.vw = vw_star - dt / rho_w * grad_p - c.b * (vw_n - v_n);
+  return r;
+}
+
+/// Porosity from the grain-mass balance along the skeleton: (1-n) J = (1-n0), J = det F. This is
+/// the exact integral of Dn/Dt = (1-n) div v (method.md writes div((1-n) v), the same up to the
+/// convective v . grad n of the Eulerian form); it has no time-integration drift. J <= 0
+/// (collapsed particle) keeps n0.
+GEOSPH_HD inline Real porosity_from_J(Real n0, Real J) {
+  if (!(J > 0)) return n0;
+  const Real n = 1 - (1 - n0) / J;
+  return n < 0 ? Real(0) : (n > Real(0.999) ? Real(0.999) : n);
+}
+
+/// One explicit step of the rate form Dn/Dt = (1-n) div v (tests compare it with porosity_from_J).
+GEOSPH_HD inline Real porosity_rate_step(Real n, Real div_v, Real dt) { return n + dt * (1 - n) * div_v; }
+
+/// Mixture momentum change of one corrector step per unit volume:
+/// (1-n) rho_s (v - v*) + n rho_w (v_w - v_w*); it must equal -dt grad p (the drag cancels).
+template <int D>
+GEOSPH_HD Vec<D> mixture_momentum_change(Real n, Real rho_s, Real rho_w, const Corrected<D>& c, const Vec<D>& v_star,
+                                         const Vec<D>& vw_star) {
+  return (1 - n) * rho_s * (c.v - v_star) + n * rho_w * (c.vw - vw_star);
+}
+
+// ---- the particle operators of the PPE ---------------------------------------------------------
+
+/// Morris pair weight F(r) = -r W'(r) / (r^2 + eta^2) >= 0 (the same as linalg/laplacian_pair.hpp).
+template <int D>
+GEOSPH_HD Real morris_weight(const CubicSpline<D>& w, Real r2, Real eta2) {
+  const Real r = math::detail::m_sqrt(r2);
+  return -w.derivative(r) * r / (r2 + eta2);
+}
+
+/// Divergence of a vector field in the pair form of the Morris Laplacian, normalised by `norm`:
+///   D_i(q) = norm sum_j V_j F_ij (q_i + q_j) . (x_j - x_i).
+/// The Laplacian's pair flux is norm V_j F_ij (K_i + K_j)(p_j - p_i); for K grad p = q uniform
+/// the two agree pair by pair, so a hydrostatic field solves the discrete PPE exactly at every
+/// particle, those next to a wall (where both sums are truncated alike) included (docs/fluid.md).
+/// On a full lattice with norm = 1/m_lat it is the divergence of a linear field.
+template <int D>
+GEOSPH_HD Real pair_divergence_term(const Vec<D>& xi, const Vec<D>& xj, const Vec<D>& qi, const Vec<D>& qj, Real Vj,
+                                    const CubicSpline<D>& w, Real eta2) {
+  const Vec<D> x_ji = xj - xi;
+  return Vj * morris_weight<D>(w, x_ji.squaredNorm(), eta2) * (qi + qj).dot(x_ji);
+}
+
+/// Zero the components whose bit is set in `mask`.
+template <int D>
+GEOSPH_HD void hold_components_mask(Vec<D>& u, Index mask) {
+  for (int k = 0; k < D; ++k)
+    if (mask >> k & 1) u[k] = 0;
+}
+
+// ---- free surface ------------------------------------------------------------------------------
+
+/// Free-surface test by neighbour count: a particle with fewer than `fraction` of the full-lattice
+/// neighbour count within the kernel radius is at the surface (p = 0). On a lattice at
+/// h_inf = 1.99 d the full count is 8 (2D) / 26 (3D); a flat surface row has 5 / 17.
+GEOSPH_HD inline bool surface_by_count(Index count, Index full_count, Real fraction) {
+  return Real(count) < fraction * Real(full_count);
+}
+
+/// Divergence of position, div r_i = -sum_j V_j (x_i - x_j) . grad_i W_ij (D inside a full
+/// support, smaller at a surface): one term of the sum.
+template <int D>
+GEOSPH_HD Real position_divergence_term(const Vec<D>& xi, const Vec<D>& xj, Real Vj, const CubicSpline<D>& w) {
+  const Vec<D> r_ij = xi - xj;
+  return -Vj * r_ij.dot(w.gradient(r_ij));
+}
+
+/// Free-surface test used by the driver: the kernel-weighted centre of the neighbourhood,
+///   c_i = sum_j V_j W_ij (x_j - x_i) / sum_j V_j W_ij   (self included, every particle counted),
+/// is 0 inside a full support and points away from a surface. Components held by an impermeable
+/// wall (mask bits) are removed first, so a particle missing neighbours only because of a wall is
+/// not at the surface, while a corner of wall and surface is. Surface if |c'| > threshold d
+/// (a flat surface row at h_inf = 1.99 d gives 0.19 d in 2D).
+template <int D>
+GEOSPH_HD bool surface_by_shift(Vec<D> c, Index wall_mask, Real threshold_d) {
+  hold_components_mask<D>(c, wall_mask);
+  return c.squaredNorm() > threshold_d * threshold_d;
+}
+
+// ---- boundary conditions -----------------------------------------------------------------------
+
+/// Impermeable wall, v_w . n = 0 along the axes: water-velocity components whose bit is set in
+/// `mask` (bit k: component k) are held at zero.
+template <int D>
+GEOSPH_HD void hold_components(Vec<D>& u, Index mask) {
+  hold_components_mask<D>(u, mask);
+}
+
+/// Impermeable wall of any orientation: removes the component along the unit normal nrm.
+template <int D>
+GEOSPH_HD Vec<D> remove_normal(const Vec<D>& u, const Vec<D>& nrm) {
+  return u - u.dot(nrm) * nrm;
+}
+
+/// A pressure time table: values[k] from times[k] on, stepwise (recharge steps) or linear in
+/// between; before times[0] the first value. Plain data, captured by kernels.
+struct TimeTable {
+  static constexpr int capacity = 16;
+  int count = 0;
+  bool linear = false;
+  Real times[capacity] = {};
+  Real values[capacity] = {};
+  GEOSPH_HD Real at(Real t) const {
+    if (count == 0) return 0;
+    if (t <= times[0]) return values[0];
+    for (int k = 0; k + 1 < count; ++k) {
+      if (t < times[k + 1]) {
+        if (!linear) return values[k];
+        const Real s = (t - times[k]) / (times[k + 1] - times[k]);
+        return values[k] + s * (values[k + 1] - values[k]);
+      }
+    }
+    return values[count - 1];
+  }
+};
+
+/// A Dirichlet pressure zone: wet particles inside the box [lo, hi] hold p = table(t).
+template <int D>
+struct PressureZone {
+  Vec<D> lo = Vec<D>::Zero(), hi = Vec<D>::Zero();
+  TimeTable table;
+  GEOSPH_HD bool contains(const Vec<D>& x) const {
+    for (int k = 0; k < D; ++k)
+      if (x[k] < lo[k] || x[k] > hi[k]) return false;
+    return true;
+  }
+};
+
+}  // namespace geosph::fluid

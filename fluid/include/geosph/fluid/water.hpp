@@ -1,0 +1,123 @@
+#pragma once
+// The u–w–p pore-water module on one backend (method.md §6). It lives on the solid's particle
+// set: the soil particles carry n, v_w and p; the skeleton velocity v, positions x, F, material,
+// fixed and kinematic are the solid's fields, read and written by name (fluid does not include
+// solid). Built only when a scene has water.
+//
+// One step, in the order coupling/ calls it (coupling/coupled_stepper.hpp):
+//   begin_step(t)  porosity n = 1 - (1-n0)/J, current volume V = V0 J, U list, free surface and
+//                  Dirichlet zones -> PPE boundary kind and value
+//   predict(dt)    v_w* = v_w + dt (g - ((v_w - v) . grad) v_w)       (before the solid's kick)
+//   project(dt)    with v = v* (after the kick): q*, K, PPE div(K grad p) = div q*, corrector
+//                  for v and v_w, held components (solid `fixed`, water `vw_fixed`)
+//
+// Mass of a wet soil particle: the grains only, m = (1 - n0) rho_s V0, so the solid's
+// a = f_int / m + g is g + div sigma' / ((1-n) rho_s), the skeleton predictor of method.md §6.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "geosph/core/particles/particle_set.hpp"
+#include "geosph/fluid/uwp.hpp"
+
+namespace geosph::fluid {
+
+namespace field {
+inline constexpr const char* wet = "wet";                  // Index: 1 carries pore water
+inline constexpr const char* porosity = "n";
+inline constexpr const char* porosity0 = "n0";
+inline constexpr const char* water_velocity = "vw";
+inline constexpr const char* pressure = "p";
+inline constexpr const char* water_fixed = "vw_fixed";     // Index, bit k: v_w component k held at 0
+inline constexpr const char* ppe_kind = "ppe_kind";        // Index: 0 unknown, 1 Dirichlet, 2 not in the PPE
+inline constexpr const char* ppe_value = "ppe_value";      // Dirichlet value
+inline constexpr const char* water_velocity_star = "vw_star";
+inline constexpr const char* volume = "V";                 // current volume V0 J
+inline constexpr const char* velocity_old = "v_old";       // v^n (explicit-drag comparison)
+inline constexpr const char* water_velocity_old = "vw_old";
+inline constexpr const char* ppe_diffusivity = "ppe_K";
+inline constexpr const char* ppe_flux = "q_star";
+inline constexpr const char* ppe_source = "ppe_f";
+inline constexpr const char* pressure_gradient = "grad_p";
+// Fields of the solid read by name.
+inline constexpr const char* deformation_gradient = "F";
+inline constexpr const char* material = "material";
+inline constexpr const char* kinematic = "kinematic";
+inline constexpr const char* fixed = "fixed";
+inline constexpr const char* external_force = "f_ext";
+}  // namespace field
+
+struct WaterMaterial {
+  Real rho_s = 2650;  // grain density [kg/m^3]
+  Real k = 1e-5;      // hydraulic conductivity [m/s]; 0: impermeable
+};
+
+struct PpeOptions {
+  double rtol = 1e-10;
+  int max_iterations = 2000;
+};
+
+template <int D>
+struct WaterParams {
+  Real spacing = 0;
+  Real radius_factor = Real(1.99);
+  Real skin_factor = Real(0.25);
+  Real rho_w = 1000;
+  Real g_ref = Real(9.81);           // gravity in the definition of k (whatever the body force)
+  Vec3 gravity = Vec3::Zero();       // body force on the water (the solid's gravity)
+  std::vector<WaterMaterial> materials;  // by the solid's material index
+  Real surface_shift = Real(0.1);        // free surface: kernel-centre shift above this x d (uwp.hpp)
+  bool detect_surface = true;
+  std::vector<PressureZone<D>> zones;
+  Real eta_factor = Real(0.1);       // Morris eta = 0.1 h
+  bool explicit_drag = false;        // stability comparison only (unstable once a + b > 2)
+  PpeOptions ppe;
+};
+
+struct PpeReport {
+  int iterations = 0;
+  double relative_residual = 0;
+  bool converged = false;
+  Index unknowns = 0;
+  Index dirichlet = 0;
+};
+
+/// Add the water fields to a (host) particle set: wet (1 for every deformable particle unless
+/// present), n0 = n = porosity, v_w = 0, p = 0, vw_fixed = 0. Call before the solid is made so
+/// that the fields travel with it, or on the stepper's set afterwards (make_water adds what is
+/// missing).
+template <int D>
+void add_water_fields(ParticleSet<D>& ps, Real porosity);
+
+template <int D>
+class PoreWater {
+ public:
+  virtual ~PoreWater() = default;
+  virtual void begin_step(double t) = 0;
+  virtual void predict(Real dt) = 0;
+  virtual PpeReport project(Real dt) = 0;
+  /// Particles flagged free surface in the last begin_step.
+  virtual Index surface_count() const = 0;
+  /// Sets v_w = v (water at rest relative to the skeleton), e.g. after a geostatic stage.
+  virtual void zero_relative_velocity() = 0;
+  virtual const WaterParams<D>& params() const = 0;
+};
+
+/// The module on `ps` (the solid stepper's particles, in Space's memory; it must outlive the
+/// module). Missing water fields are added. Instantiated for Serial, OpenMP and Cuda, 2D and 3D.
+template <int D, class Space>
+std::unique_ptr<PoreWater<D>> make_pore_water(ParticleSet<D>& ps, const WaterParams<D>& params);
+
+/// Force of a given pore-pressure field on the skeleton, f_ext = -V grad p (V = V0 J), for
+/// external seepage models (coupling/seepage.hpp). `apply(true)` uses the field grad_p the model
+/// wrote; `apply(false)` takes the corrected gradient of p over the wet neighbours.
+template <int D>
+class PressureForce {
+ public:
+  virtual ~PressureForce() = default;
+  virtual void apply(bool gradient_given) = 0;
+};
+template <int D, class Space>
+std::unique_ptr<PressureForce<D>> make_pressure_force(ParticleSet<D>& ps, Real spacing, Real radius_factor);
+
+}  // namespace geosph::fluid

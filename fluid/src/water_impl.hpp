@@ -1,0 +1,411 @@
+#pragma once
+// Drivers of the u–w–p pore water, written once for every space; the physics is in
+// fluid/uwp.hpp and fluid/operators.hpp. Instantiated in water_host.cpp and water_cuda.cu.
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "geosph/core/exec/algorithms.hpp"
+#include "geosph/core/exec/for_each.hpp"
+#include "geosph/core/neighbours/neighbour_list.hpp"
+#include "geosph/fluid/operators.hpp"
+#include "geosph/fluid/ppe_adapter.hpp"
+#include "geosph/fluid/water.hpp"
+
+namespace geosph::fluid {
+
+namespace detail {
+
+/// Per-material water constants, plain data for kernels.
+struct WaterTable {
+  static constexpr int capacity = 16;
+  int count = 0;
+  Real rho_s[capacity] = {};
+  Real k[capacity] = {};
+};
+
+template <int D>
+struct ZoneTable {
+  static constexpr int capacity = 8;
+  int count = 0;
+  PressureZone<D> zone[capacity];
+};
+
+template <int D>
+GEOSPH_HD Real det_small(const Mat<D>& F) {
+  if constexpr (D == 2) return F(0, 0) * F(1, 1) - F(0, 1) * F(1, 0);
+  else
+    return F(0, 0) * (F(1, 1) * F(2, 2) - F(1, 2) * F(2, 1)) - F(0, 1) * (F(1, 0) * F(2, 2) - F(1, 2) * F(2, 0)) +
+           F(0, 2) * (F(1, 0) * F(2, 1) - F(1, 1) * F(2, 0));
+}
+
+/// Host pointer to an array's data: the array itself for host memory, else a fresh host copy.
+template <class T>
+struct HostData {
+  exec::Array<T> copy;
+  const T* ptr = nullptr;
+  HostData(const exec::Array<T>& a, Index count) {
+    if (a.space() == exec::MemorySpace::host) {
+      ptr = a.data();
+    } else {
+      copy = exec::Array<T>(exec::MemorySpace::host, count, a.label() + " (host)");
+      if (count > 0) exec::copy_bytes(exec::MemorySpace::host, copy.data(), a.space(), a.data(), sizeof(T) * std::size_t(count));
+      ptr = copy.data();
+    }
+  }
+};
+
+}  // namespace detail
+
+template <int D>
+void ensure_water_fields(ParticleSet<D>& ps) {
+  auto add_r = [&](const char* n) { if (!ps.has(n)) ps.template add<Real>(n); };
+  auto add_i = [&](const char* n) { if (!ps.has(n)) ps.template add<Index>(n); };
+  auto add_v = [&](const char* n) { if (!ps.has(n)) ps.template add<Vec<D>>(n); };
+  if (!ps.has(field::wet) || !ps.has(field::porosity0))
+    throw std::invalid_argument("water: the particle set has no wet/n0 fields (call add_water_fields before the solid is made)");
+  add_r(field::porosity);
+  add_v(field::water_velocity);
+  add_r(field::pressure);
+  add_i(field::water_fixed);
+  add_i(field::ppe_kind);
+  add_r(field::ppe_value);
+  add_v(field::water_velocity_star);
+  add_r(field::volume);
+  add_v(field::velocity_old);
+  add_v(field::water_velocity_old);
+  add_r(field::ppe_diffusivity);
+  add_v(field::ppe_flux);
+  add_r(field::ppe_source);
+  add_v(field::pressure_gradient);
+}
+
+template <int D, class Space>
+class UwpWater final : public PoreWater<D> {
+ public:
+  UwpWater(ParticleSet<D>& ps, const WaterParams<D>& p)
+      : ps_(ps), p_(p), w_(CubicSpline<D>::from_spacing(p.spacing, p.radius_factor)),
+        ul_(w_.radius(), p.skin_factor * p.spacing), active_(Space::memory, ps.size(), "water active") {
+    if (!(p.spacing > 0)) throw std::invalid_argument("water: particle spacing must be > 0");
+    if (p.materials.empty()) throw std::invalid_argument("water: no water material (rho_s, k) given");
+    if (int(p.materials.size()) > detail::WaterTable::capacity) throw std::invalid_argument("water: too many materials");
+    if (int(p.zones.size()) > detail::ZoneTable<D>::capacity) throw std::invalid_argument("water: too many pressure zones");
+    for (const auto& m : p.materials)
+      if (!(m.rho_s > 0) || !(m.k >= 0)) throw std::invalid_argument("water: rho_s must be > 0 and k >= 0");
+    for (const char* f : {field::deformation_gradient, field::material, field::kinematic, field::fixed})
+      if (!ps.has(f)) throw std::invalid_argument(std::string("water: the particle set has no solid field '") + f + "'");
+    ensure_water_fields(ps_);
+    tab_.count = int(p.materials.size());
+    for (int m = 0; m < tab_.count; ++m) {
+      tab_.rho_s[m] = p.materials[std::size_t(m)].rho_s;
+      tab_.k[m] = p.materials[std::size_t(m)].k;
+    }
+    zones_.count = int(p.zones.size());
+    for (int z = 0; z < zones_.count; ++z) zones_.zone[z] = p.zones[std::size_t(z)];
+    eta2_ = (p.eta_factor * w_.h) * (p.eta_factor * w_.h);
+    norm_ = 1 / lattice_second_moment<D>(w_, p.spacing, eta2_);
+    const Index nmat = ps.size() > 0 ? exec::reduce_max(Space{}, exec::View<const Index>(ps_.template get<Index>(field::material))) : 0;
+    if (nmat >= tab_.count)
+      throw std::invalid_argument("water: a particle has material " + std::to_string(nmat) + " but only " +
+                                  std::to_string(tab_.count) + " water material(s) are given");
+  }
+
+  const WaterParams<D>& params() const override { return p_; }
+  Index surface_count() const override { return surface_; }
+
+  // ---- public only because nvcc's extended lambdas may not live in private member functions ----
+  void begin_step(double t) override {
+    auto x = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position));
+    ul_.update(Space{}, x, nbr::AllPairs{});
+    const auto offs = ul_.list().offsets_view();
+    const auto nb = ul_.list().indices_view();
+    auto F = exec::View<const Mat<D>>(ps_.template get<Mat<D>>(field::deformation_gradient));
+    auto V0 = exec::View<const Real>(ps_.template get<Real>(geosph::field::ref_volume));
+    auto n0 = exec::View<const Real>(ps_.template get<Real>(field::porosity0));
+    auto wet = exec::View<const Index>(ps_.template get<Index>(field::wet));
+    auto kin = exec::View<const Index>(ps_.template get<Index>(field::kinematic));
+    auto vwf = exec::View<const Index>(ps_.template get<Index>(field::water_fixed));
+    auto n = ps_.template get<Real>(field::porosity);
+    auto V = ps_.template get<Real>(field::volume);
+    auto kind = ps_.template get<Index>(field::ppe_kind);
+    auto val = ps_.template get<Real>(field::ppe_value);
+    auto active = active_.view();
+    const auto zones = zones_;
+    const bool detect = p_.detect_surface;
+    const Real shift = p_.surface_shift, dsp = p_.spacing, r2max = w_.radius() * w_.radius();
+    const CubicSpline<D> w = w_;
+    const Real tt = Real(t);
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
+      const Real J = detail::det_small<D>(F[i]);
+      n[i] = porosity_from_J(n0[i], J);
+      V[i] = V0[i] * (J > 0 ? J : Real(1));
+      active[i] = wet[i] && kin[i] == 0 ? 1 : 0;
+      val[i] = 0;
+      if (!active[i]) {
+        kind[i] = 2;
+        return;
+      }
+      kind[i] = 0;
+      for (int z = 0; z < zones.count; ++z)
+        if (zones.zone[z].contains(x[i])) {
+          kind[i] = 1;
+          val[i] = zones.zone[z].table.at(tt);
+          return;
+        }
+      if (!detect) return;
+      Vec<D> c = Vec<D>::Zero();
+      Real sw = V0[i] * w.value(0);
+      for (Index k = offs[i]; k < offs[i + 1]; ++k) {
+        const Index j = nb[k];
+        const Vec<D> r = x[j] - x[i];
+        if (r.squaredNorm() >= r2max) continue;
+        const Real wj = V0[j] * w.value(r.norm());
+        c += wj * r;
+        sw += wj;
+      }
+      if (surface_by_shift<D>(c / sw, vwf[i], shift * dsp)) kind[i] = 1;
+    });
+    // Dirichlet rows counted (surface and zones)
+    exec::Array<Index> flag(Space::memory, ps_.size(), "dirichlet flag");
+    auto fl = flag.view();
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { fl[i] = kind[i] == 1 ? 1 : 0; });
+    surface_ = Index(exec::count_nonzero(Space{}, exec::View<const Index>(fl)));
+  }
+
+
+  void predict(Real dt) override {
+    const auto offs = ul_.list().offsets_view();
+    const auto nb = ul_.list().indices_view();
+    auto x = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position));
+    auto V = exec::View<const Real>(ps_.template get<Real>(field::volume));
+    auto v = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::velocity));
+    auto vw = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(field::water_velocity));
+    auto v_old = ps_.template get<Vec<D>>(field::velocity_old);
+    auto vw_old = ps_.template get<Vec<D>>(field::water_velocity_old);
+    auto vws = ps_.template get<Vec<D>>(field::water_velocity_star);
+    auto active = exec::View<const Index>(active_.view());
+    const CubicSpline<D> w = w_;
+    Vec<D> g;
+    for (int k = 0; k < D; ++k) g[k] = p_.gravity[k];
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
+      v_old[i] = v[i];
+      vw_old[i] = vw[i];
+      if (!active[i]) {
+        vws[i] = Vec<D>::Zero();
+        return;
+      }
+      const WetRow<D> r{nb.data(), offs[i], offs[i + 1], x, V, active};
+      const Mat<D> L = wet_correction<D>(i, r, w);
+      const Mat<D> G = wet_vector_gradient<D>(i, r, vw, L, w);
+      vws[i] = water_predictor<D>(vw[i], v[i], G, g, dt);
+    });
+  }
+
+  PpeReport project(Real dt) override {
+    const Index np = ps_.size();
+    const auto offs = ul_.list().offsets_view();
+    const auto nb = ul_.list().indices_view();
+    auto x = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position));
+    auto V = exec::View<const Real>(ps_.template get<Real>(field::volume));
+    auto n = exec::View<const Real>(ps_.template get<Real>(field::porosity));
+    auto mat = exec::View<const Index>(ps_.template get<Index>(field::material));
+    auto kind = exec::View<const Index>(ps_.template get<Index>(field::ppe_kind));
+    auto v = ps_.template get<Vec<D>>(geosph::field::velocity);
+    auto vw = ps_.template get<Vec<D>>(field::water_velocity);
+    auto vws = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(field::water_velocity_star));
+    auto v_old = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(field::velocity_old));
+    auto vw_old = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(field::water_velocity_old));
+    auto K = ps_.template get<Real>(field::ppe_diffusivity);
+    auto q = ps_.template get<Vec<D>>(field::ppe_flux);
+    auto f = ps_.template get<Real>(field::ppe_source);
+    auto gp = ps_.template get<Vec<D>>(field::pressure_gradient);
+    auto fixed = exec::View<const Index>(ps_.template get<Index>(field::fixed));
+    auto vwf = exec::View<const Index>(ps_.template get<Index>(field::water_fixed));
+    auto active = exec::View<const Index>(active_.view());
+    const detail::WaterTable tab = tab_;
+    const Real rho_w = p_.rho_w, gref = p_.g_ref, eta2 = eta2_, norm = norm_, r2max = w_.radius() * w_.radius();
+    const bool expl = p_.explicit_drag;
+    const CubicSpline<D> w = w_;
+    // 1. mixture flux q* and PPE diffusivity K
+    exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
+      if (!active[i]) {
+        K[i] = 0;
+        q[i] = Vec<D>::Zero();
+        return;
+      }
+      const Real rs = tab.rho_s[mat[i]];
+      const DragCoefficients c = drag_coefficients(n[i], rs, rho_w, tab.k[mat[i]], gref, dt);
+      if (expl) {
+        const Vec<D> wr = vw_old[i] - v_old[i];
+        q[i] = (1 - n[i]) * (v[i] + c.a * wr) + n[i] * (vws[i] - c.b * wr);
+        K[i] = dt * ((1 - n[i]) / rs + n[i] / rho_w);
+      } else {
+        q[i] = mixture_flux<D>(c, v[i], vws[i]);
+        K[i] = c.K;
+      }
+    });
+    // 2. source f = div q* in the Laplacian's pair form
+    auto qc = exec::View<const Vec<D>>(q);
+    exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
+      Real s = 0;
+      if (active[i]) {
+        for (Index k = offs[i]; k < offs[i + 1]; ++k) {
+          const Index j = nb[k];
+          if (!active[j] || (x[i] - x[j]).squaredNorm() >= r2max) continue;
+          s += pair_divergence_term<D>(x[i], x[j], qc[i], qc[j], V[j], w, eta2);
+        }
+      }
+      f[i] = norm * s;
+    });
+    // 3. the solve (host adapter; linalg's PoissonSolver when it lands)
+    exec::fence(Space{});
+    PpeReport rep = solve_on_host(np);
+    // 4. corrector
+    auto p = exec::View<const Real>(ps_.template get<Real>(field::pressure));
+    auto kin = exec::View<const Index>(ps_.template get<Index>(field::kinematic));
+    exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
+      if (!active[i]) {
+        gp[i] = Vec<D>::Zero();
+        if (kin[i] == 0) vw[i] = Vec<D>::Zero();
+        return;
+      }
+      const WetRow<D> r{nb.data(), offs[i], offs[i + 1], x, V, active};
+      const Mat<D> L = wet_correction<D>(i, r, w);
+      const Vec<D> g_p = wet_scalar_gradient<D>(i, r, p, L, w);
+      gp[i] = g_p;
+      const Real rs = tab.rho_s[mat[i]];
+      const DragCoefficients c = drag_coefficients(n[i], rs, rho_w, tab.k[mat[i]], gref, dt);
+      const Corrected<D> u = expl ? correct_explicit_drag<D>(c, rs, rho_w, v_old[i], vw_old[i], v[i], vws[i], g_p, dt)
+                                  : correct<D>(c, n[i], rs, rho_w, v[i], vws[i], g_p, dt);
+      Vec<D> vn = u.v, vwn = u.vw;
+      hold_components<D>(vn, fixed[i]);
+      hold_components<D>(vwn, vwf[i]);
+      v[i] = vn;
+      vw[i] = vwn;
+    });
+    (void)kind;
+    return rep;
+  }
+
+  PpeReport solve_on_host(Index np) {
+    const auto& list = ul_.list();
+    detail::HostData<Index> offs(list.offsets, np + 1);
+    const Index entries = np > 0 ? Index(list.entries) : 0;
+    detail::HostData<Index> idx(list.indices, entries);
+    detail::HostData<Real> xr(ps_.raw(geosph::field::position).reals, np * D);
+    detail::HostData<Real> V(ps_.raw(field::volume).reals, np);
+    detail::HostData<Real> K(ps_.raw(field::ppe_diffusivity).reals, np);
+    detail::HostData<Index> kind(ps_.raw(field::ppe_kind).indices, np);
+    detail::HostData<Real> val(ps_.raw(field::ppe_value).reals, np);
+    detail::HostData<Real> f(ps_.raw(field::ppe_source).reals, np);
+    auto& parr = ps_.raw(field::pressure).reals;
+    exec::Array<Real> ph(exec::MemorySpace::host, np, "p (host)");
+    if (np > 0) exec::copy_bytes(exec::MemorySpace::host, ph.data(), parr.space(), parr.data(), sizeof(Real) * std::size_t(np));
+    PpeHostProblem<D> prob;
+    prob.n = np;
+    prob.offsets = offs.ptr;
+    prob.indices = idx.ptr;
+    prob.x = reinterpret_cast<const Vec<D>*>(xr.ptr);
+    prob.V = V.ptr;
+    prob.K = K.ptr;
+    prob.kind = kind.ptr;
+    prob.value = val.ptr;
+    prob.f = f.ptr;
+    prob.w = w_;
+    prob.eta2 = eta2_;
+    prob.norm = norm_;
+    PpeReport rep = solve_ppe_host<D>(prob, p_.ppe, ph.data());
+    if (np > 0) exec::copy_bytes(parr.space(), parr.data(), exec::MemorySpace::host, ph.data(), sizeof(Real) * std::size_t(np));
+    return rep;
+  }
+
+  void zero_relative_velocity() override {
+    auto v = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::velocity));
+    auto vw = ps_.template get<Vec<D>>(field::water_velocity);
+    auto wet = exec::View<const Index>(ps_.template get<Index>(field::wet));
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { vw[i] = wet[i] ? v[i] : Vec<D>::Zero(); });
+  }
+
+ private:
+  ParticleSet<D>& ps_;
+  WaterParams<D> p_;
+  CubicSpline<D> w_;
+  nbr::VerletList<D> ul_;
+  exec::Array<Index> active_;
+  detail::WaterTable tab_;
+  detail::ZoneTable<D> zones_;
+  Real eta2_ = 0, norm_ = 1;
+  Index surface_ = 0;
+};
+
+template <int D, class Space>
+class PressureForceImpl final : public PressureForce<D> {
+ public:
+  PressureForceImpl(ParticleSet<D>& ps, Real spacing, Real radius_factor)
+      : ps_(ps), w_(CubicSpline<D>::from_spacing(spacing, radius_factor)), ul_(w_.radius(), Real(0.25) * spacing),
+        active_(Space::memory, ps.size(), "pressure-force active") {
+    for (const char* f : {field::deformation_gradient, field::kinematic, field::wet, field::pressure})
+      if (!ps.has(f)) throw std::invalid_argument(std::string("pressure force: the particle set has no field '") + f + "'");
+    if (!ps.has(field::volume)) ps.template add<Real>(field::volume);
+    if (!ps.has(field::pressure_gradient)) ps.template add<Vec<D>>(field::pressure_gradient);
+    if (!ps.has(field::external_force)) ps.template add<Vec<D>>(field::external_force);
+  }
+
+  void apply(bool given) override {
+    auto x = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position));
+    auto F = exec::View<const Mat<D>>(ps_.template get<Mat<D>>(field::deformation_gradient));
+    auto V0 = exec::View<const Real>(ps_.template get<Real>(geosph::field::ref_volume));
+    auto wet = exec::View<const Index>(ps_.template get<Index>(field::wet));
+    auto kin = exec::View<const Index>(ps_.template get<Index>(field::kinematic));
+    auto p = exec::View<const Real>(ps_.template get<Real>(field::pressure));
+    auto V = ps_.template get<Real>(field::volume);
+    auto gp = ps_.template get<Vec<D>>(field::pressure_gradient);
+    auto fe = ps_.template get<Vec<D>>(field::external_force);
+    auto active = active_.view();
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
+      const Real J = detail::det_small<D>(F[i]);
+      V[i] = V0[i] * (J > 0 ? J : Real(1));
+      active[i] = wet[i] && kin[i] == 0 ? 1 : 0;
+    });
+    if (!given) ul_.update(Space{}, x, nbr::AllPairs{});
+    const auto offs = given ? exec::View<const Index>{} : ul_.list().offsets_view();
+    const auto nb = given ? exec::View<const Index>{} : ul_.list().indices_view();
+    const CubicSpline<D> w = w_;
+    auto act = exec::View<const Index>(active);
+    auto Vc = exec::View<const Real>(V);
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
+      if (!act[i]) {
+        fe[i] = Vec<D>::Zero();
+        return;
+      }
+      if (!given) {
+        const WetRow<D> r{nb.data(), offs[i], offs[i + 1], x, Vc, act};
+        gp[i] = wet_scalar_gradient<D>(i, r, p, wet_correction<D>(i, r, w), w);
+      }
+      fe[i] = -Vc[i] * gp[i];
+    });
+  }
+
+ private:
+  ParticleSet<D>& ps_;
+  CubicSpline<D> w_;
+  nbr::VerletList<D> ul_;
+  exec::Array<Index> active_;
+};
+
+template <int D, class Space>
+std::unique_ptr<PoreWater<D>> make_pore_water(ParticleSet<D>& ps, const WaterParams<D>& params) {
+  return std::make_unique<UwpWater<D, Space>>(ps, params);
+}
+template <int D, class Space>
+std::unique_ptr<PressureForce<D>> make_pressure_force(ParticleSet<D>& ps, Real spacing, Real radius_factor) {
+  return std::make_unique<PressureForceImpl<D, Space>>(ps, spacing, radius_factor);
+}
+
+}  // namespace geosph::fluid
+
+#define GEOSPH_INSTANTIATE_WATER(SPACE, D)                                                                   \
+  template std::unique_ptr<geosph::fluid::PoreWater<D>> geosph::fluid::make_pore_water<D, SPACE>(             \
+      geosph::ParticleSet<D>&, const geosph::fluid::WaterParams<D>&);                                       \
+  template std::unique_ptr<geosph::fluid::PressureForce<D>> geosph::fluid::make_pressure_force<D, SPACE>(    \
+      geosph::ParticleSet<D>&, geosph::Real, geosph::Real);

@@ -1,0 +1,95 @@
+#pragma once
+// A saturated soil column for the coupling tests (oedometric: x held everywhere, z too in 3D;
+// two dry support rows below y = 0, held in y). The wet particles carry water with v_w,x held
+// (lateral impermeable walls); the bottom of the wet region is impermeable by the PPE's natural
+// (zero-flux) condition and v_w,y = 0 is not imposed on it.
+#include <cmath>
+#include <memory>
+
+#include "geosph/core/particles/generate.hpp"
+#include "geosph/coupling/coupled_stepper.hpp"
+#include "geosph/fluid/water.hpp"
+#include "geosph/solid/constitutive/constitutive.hpp"
+#include "geosph/solid/tl/passes.hpp"
+#include "geosph/solid/tl/tl_solid.hpp"
+
+namespace soil_column {
+using namespace geosph;
+
+struct Spec {
+  double d = 0.01, H = 0.3, width_cells = 4, depth_cells = 2;
+  double E = 5e7, nu = 0.3, rho_s = 2650, n0 = 0.4, rho_w = 1000, g = 9.81;
+  bool gravity = true;
+  /// Particle density: grains only (u–w–p) or saturated (external model: water moves along).
+  bool saturated_mass = false;
+  /// Initial effective stress: 0 none, 1 buoyant geostatic (K0 = nu/(1-nu)).
+  int initial_stress = 0;
+  double rho_sat() const { return (1 - n0) * rho_s + n0 * rho_w; }
+};
+
+template <int D>
+Vec<D> vec(double x, double y, double z = 0) {
+  Vec<D> v;
+  v[0] = Real(x);
+  v[1] = Real(y);
+  if constexpr (D == 3) v[2] = Real(z);
+  return v;
+}
+
+template <int D>
+ParticleSet<D> make_particles(const Spec& s) {
+  const double rho = s.saturated_mass ? s.rho_sat() : (1 - s.n0) * s.rho_s;
+  auto ps = generate_bodies<D>({{shapes::Box<D>{vec<D>(0, -2 * s.d, 0), vec<D>(s.width_cells * s.d, s.H, s.depth_cells * s.d)},
+                                 Real(rho), 0, "column"}},
+                               Real(s.d));
+  auto Be = ps.template add<Mat<D>>(solid::field::elastic_left_cauchy_green);
+  for (Index i = 0; i < ps.size(); ++i) Be[i] = Mat<D>::Identity();
+  if constexpr (D == 2) {
+    auto bzz = ps.template add<Real>(solid::field::elastic_left_cauchy_green_zz);
+    for (Index i = 0; i < ps.size(); ++i) bzz[i] = 1;
+  }
+  auto fixed = ps.template add<Index>(solid::field::fixed);
+  ps.template add<Index>(solid::field::material);
+  fluid::add_water_fields<D>(ps, Real(s.n0));
+  auto wet = ps.template get<Index>(fluid::field::wet);
+  auto vwf = ps.template get<Index>(fluid::field::water_fixed);
+  auto X = ps.template get<Vec<D>>(geosph::field::ref_position);
+  const auto el = solid::Elastic::from_E_nu(Real(s.E), Real(s.nu));
+  for (Index i = 0; i < ps.size(); ++i) {
+    fixed[i] = D == 3 ? 1 | 4 : 1;
+    vwf[i] = fixed[i];
+    const bool support = X[i][1] < 0;
+    if (support) fixed[i] |= 2;
+    wet[i] = support ? 0 : 1;
+    if (s.initial_stress == 1) {
+      const double syy = -(s.rho_sat() - s.rho_w) * s.g * (s.H - double(X[i][1]));
+      const double sh = s.nu / (1 - s.nu) * syy;
+      const Vec3 e = solid::hencky_principal_strain<Real>(Vec3(Real(sh), Real(syy), Real(sh)), el);
+      Be[i] = Mat<D>::Zero();
+      for (int k = 0; k < D; ++k) Be[i](k, k) = std::exp(2 * e[k]);
+      if constexpr (D == 2) ps.template get<Real>(solid::field::elastic_left_cauchy_green_zz)[i] = std::exp(2 * e[2]);
+    }
+  }
+  return ps;
+}
+
+template <int D, class Space>
+std::unique_ptr<solid::SolidStepper<D>> make_solid(const ParticleSet<D>& ps, const Spec& s) {
+  solid::SolidParams p{Real(s.d)};
+  if (s.gravity) p.gravity = Vec3(0, Real(-s.g), 0);
+  return solid::make_tl_solid<D, Space, solid::ElasticOnly>(
+      ps, {{solid::ElasticOnly{solid::Elastic::from_E_nu(Real(s.E), Real(s.nu))}, 0}}, p);
+}
+
+template <int D>
+fluid::WaterParams<D> water_params(const Spec& s, double k) {
+  fluid::WaterParams<D> w;
+  w.spacing = Real(s.d);
+  w.rho_w = Real(s.rho_w);
+  w.g_ref = Real(s.g);
+  if (s.gravity) w.gravity = Vec3(0, Real(-s.g), 0);
+  w.materials = {{Real(s.rho_s), Real(k)}};
+  return w;
+}
+
+}  // namespace soil_column
