@@ -1,9 +1,14 @@
 #!/usr/bin/env python3
 """Plot a Brazilian-test run: load P on the plates against the nominal strain eps = closing
 displacement / D, and damage at the first snapshot, at the peak and at the end.
-Usage: plot_brazilian.py OUT_DIR [--diameter 0.05] [--closing-speed 0.1]"""
+Usage: plot_brazilian.py OUT_DIR [--diameter 0.05] [--closing-speed V]
+The closing speed (sum of both plate speeds) is read from the run's effective case in run.json
+unless given. For the disc and ring series and the checks B1-B5 see scripts/run_brazilian_rings
+and scripts/brazilian_analysis.py."""
 import argparse
 import csv
+import json
+import tomllib
 from pathlib import Path
 
 import h5py
@@ -18,9 +23,14 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("out", type=Path)
     ap.add_argument("--diameter", type=float, default=0.05)
-    ap.add_argument("--closing-speed", type=float, default=0.1, help="sum of both plate speeds [m/s]")
+    ap.add_argument("--closing-speed", type=float, default=None,
+                    help="sum of both plate speeds [m/s] (default: from run.json)")
     ap.add_argument("--tensile-strength", type=float, default=6e6)
     a = ap.parse_args()
+    if a.closing_speed is None:
+        cfg = tomllib.loads(json.loads((a.out / "run.json").read_text())["case"]["effective_config"])
+        vy = [b["velocity"][1] for b in cfg["bodies"] if b.get("tool", False)]
+        a.closing_speed = max(vy) - min(vy)
     rows = list(csv.DictReader(open(a.out / "probes.csv")))
     t = np.array([float(r["time"]) for r in rows])
     # Compression on the bottom plate pushes it down: P = -f_y (per unit thickness in 2D).
