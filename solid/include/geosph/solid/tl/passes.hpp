@@ -23,7 +23,7 @@
 #include "geosph/core/kernel/cubic_spline.hpp"
 #include "geosph/solid/constitutive/stress_update.hpp"
 #include "geosph/solid/contact/collision_stress.hpp"
-#include "geosph/solid/operators/corrected_gradient.hpp"
+#include "geosph/core/operators/corrected_gradient.hpp"
 #include "geosph/solid/tl/materials.hpp"
 
 namespace geosph::solid {

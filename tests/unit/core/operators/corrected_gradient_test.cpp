@@ -2,7 +2,7 @@
 // set alone, the UL set alone and the two mixed in one correction matrix, on regular and jittered
 // particles, 2D and 3D, at every particle whose correction matrix is invertible (boundary ones
 // included: that is the point of the correction).
-#include "geosph/solid/operators/corrected_gradient.hpp"
+#include "geosph/core/operators/corrected_gradient.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,7 +14,6 @@
 #include "geosph/core/neighbours/neighbour_list.hpp"
 
 using namespace geosph;
-using namespace geosph::solid;
 
 namespace {
 

@@ -13,11 +13,12 @@
 // Convention: for a vector field f the gradient returned is G_ab = d f_a / d X_b, so the TL
 // velocity gradient is directly dF/dt (the seed writes (grad0 v)^T with the other index order).
 // For a linear field f = A X + b the sum <grad0 f> + <grad f> equals A to round-off wherever L_i
-// is invertible (patch test, tests/unit/solid/operators).
+// is invertible (patch test, tests/unit/core/operators). Shared by the solid (T and U sets) and
+// the pore water (wet neighbours).
 #include "geosph/core/exec/memory.hpp"
 #include "geosph/core/kernel/cubic_spline.hpp"
 
-namespace geosph::solid {
+namespace geosph {
 
 /// One neighbour row of a CSR list, with the positions and volumes it is summed with.
 template <int D>
@@ -28,7 +29,8 @@ struct Row {
   exec::View<const Real> vol;    // V0 for the T set, V for the U set
 };
 
-/// Accept every neighbour of a row (masks for damage and set membership come with the solid).
+/// Accept every neighbour of a row (masks for damage, set membership or wetness come with the
+/// module that sums).
 struct EveryNeighbour {
   GEOSPH_HD bool operator()(Index, Index) const { return true; }
 };
@@ -128,4 +130,4 @@ GEOSPH_HD Vec<D> scalar_gradient(Index i, const Row<D>& row, exec::View<const Re
   return g;
 }
 
-}  // namespace geosph::solid
+}  // namespace geosph

@@ -1,0 +1,217 @@
+// petsc backend: Mat (AIJ from our CSR), Vec, KSP CG + PCHYPRE BoomerAMG, options database.
+//
+// PETSc is initialised once per process (PetscRuntime, on first use; it initialises MPI unless the
+// program already did) and finalised at exit, after the last solver is gone. Each solver has a
+// private options database: our defaults, then everything in the global database (PETSC_OPTIONS,
+// a program's command line), then SolverOptions::petsc_options, all under the prefix, so two
+// solvers never see each other's options and the user's string overrides the rest.
+#include <petscksp.h>
+
+#include <cstring>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "backends.hpp"
+
+namespace geosph::linalg::detail {
+
+static_assert(std::is_same_v<PetscInt, Index> && std::is_same_v<PetscInt, GlobalIndex>,
+              "geosph passes its 32-bit CSR arrays to PETSc directly: PETSc must use 32-bit indices");
+static_assert(std::is_same_v<PetscScalar, Real>, "PETSc's scalar must be geosph's Real");
+
+namespace {
+
+[[noreturn]] void petsc_fail(PetscErrorCode ierr, const char* call) {
+  const char* text = nullptr;
+  char* specific = nullptr;
+  PetscErrorMessage(ierr, &text, &specific);
+  std::string msg = std::string("geosph linalg (petsc): ") + call + " failed: " + (text ? text : "error");
+  if (specific && *specific) msg += ": " + std::string(specific);
+  throw std::runtime_error(msg);
+}
+
+#define GEOSPH_PETSC(call)                       \
+  do {                                           \
+    PetscErrorCode ierr_ = (call);               \
+    if (ierr_) petsc_fail(ierr_, #call);         \
+  } while (0)
+
+class PetscRuntime {
+ public:
+  PetscRuntime() {
+    PetscBool done = PETSC_FALSE;
+    PetscInitialized(&done);
+    if (!done) {
+      PetscErrorCode ierr = PetscInitializeNoArguments();
+      if (ierr) throw std::runtime_error("geosph linalg (petsc): PetscInitialize failed (" + std::to_string(ierr) + ")");
+      owner_ = true;
+    }
+    // Errors come back as codes (turned into exceptions above) instead of tracebacks on stderr.
+    PetscPushErrorHandler(PetscIgnoreErrorHandler, nullptr);
+  }
+  ~PetscRuntime() {
+    PetscPopErrorHandler();
+    if (owner_) PetscFinalize();
+  }
+  static std::shared_ptr<PetscRuntime> get() {
+    static std::shared_ptr<PetscRuntime> rt = std::make_shared<PetscRuntime>();
+    return rt;
+  }
+
+ private:
+  bool owner_ = false;
+};
+
+std::string hypre_defaults(const SolverOptions& o) {
+  // Host BoomerAMG defaults as in the hypre backend's host settings (docs/linalg.md).
+  std::string s = "-ksp_type cg -pc_type hypre -pc_hypre_type boomeramg -ksp_norm_type unpreconditioned";
+  s += " -pc_hypre_boomeramg_coarsen_type HMIS -pc_hypre_boomeramg_interp_type ext+i";
+  s += " -pc_hypre_boomeramg_P_max " + std::to_string(o.amg_pmax > 0 ? o.amg_pmax : 4);
+  s += " -pc_hypre_boomeramg_strong_threshold " + std::to_string(o.amg_strong_threshold);
+  if (o.verbosity >= 2) s += " -ksp_monitor";
+  return s;
+}
+
+class PetscSolver final : public PoissonSolver {
+ public:
+  explicit PetscSolver(const SolverOptions& o) : PoissonSolver(o), rt_(PetscRuntime::get()) {
+    GEOSPH_PETSC(PetscOptionsCreate(&db_));
+    const std::string pre = o.petsc_prefix;
+    GEOSPH_PETSC(PetscOptionsPrefixPush(db_, pre.c_str()));
+    GEOSPH_PETSC(PetscOptionsInsertString(db_, hypre_defaults(o).c_str()));
+    GEOSPH_PETSC(PetscOptionsPrefixPop(db_));
+    char* global = nullptr;
+    GEOSPH_PETSC(PetscOptionsGetAll(nullptr, &global));
+    if (global && *global) GEOSPH_PETSC(PetscOptionsInsertString(db_, global));
+    PetscFree(global);
+    if (!o.petsc_options.empty()) {
+      GEOSPH_PETSC(PetscOptionsPrefixPush(db_, pre.c_str()));
+      const PetscErrorCode e = PetscOptionsInsertString(db_, o.petsc_options.c_str());
+      PetscOptionsPrefixPop(db_);
+      if (e) petsc_fail(e, ("reading the options '" + o.petsc_options + "'").c_str());
+    }
+    GEOSPH_PETSC(KSPCreate(PETSC_COMM_WORLD, &ksp_));
+    GEOSPH_PETSC(PetscObjectSetOptions(reinterpret_cast<PetscObject>(ksp_), db_));
+    GEOSPH_PETSC(KSPSetOptionsPrefix(ksp_, pre.c_str()));
+    GEOSPH_PETSC(KSPSetTolerances(ksp_, o.rtol, o.atol, PETSC_DEFAULT, o.max_iterations));
+    GEOSPH_PETSC(KSPSetInitialGuessNonzero(ksp_, PETSC_TRUE));
+    PC pc;
+    GEOSPH_PETSC(KSPGetPC(ksp_, &pc));
+    GEOSPH_PETSC(PetscObjectSetOptions(reinterpret_cast<PetscObject>(pc), db_));
+  }
+  ~PetscSolver() override {
+    if (ksp_) KSPDestroy(&ksp_);
+    if (A_) MatDestroy(&A_);
+    if (b_) VecDestroy(&b_);
+    if (x_) VecDestroy(&x_);
+    if (db_) PetscOptionsDestroy(&db_);
+  }
+  std::string name() const override { return "petsc"; }
+
+ protected:
+  void do_set_matrix(const CsrMatrix& A0) override {
+    const CsrMatrix hcopy = A0.space() == exec::MemorySpace::host ? CsrMatrix{} : copy_to(A0, exec::MemorySpace::host);
+    const CsrMatrix& A = A0.space() == exec::MemorySpace::host ? A0 : hcopy;
+    const PetscInt m = A.rows.local, M = A.rows.global;
+    if (A_ && A.structure_revision == structure_ && m == m_) {
+      GEOSPH_PETSC(MatUpdateMPIAIJWithArrays(A_, m, m, M, M, A.offsets.data(), A.cols.data(), A.values.data()));
+    } else {
+      if (A_) GEOSPH_PETSC(MatDestroy(&A_));
+      GEOSPH_PETSC(MatCreateMPIAIJWithArrays(PETSC_COMM_WORLD, m, m, M, M, A.offsets.data(), A.cols.data(),
+                                             A.values.data(), &A_));
+      if (m != m_) {
+        if (b_) VecDestroy(&b_);
+        if (x_) VecDestroy(&x_);
+        GEOSPH_PETSC(MatCreateVecs(A_, &x_, &b_));
+      }
+      structure_ = A.structure_revision;
+      m_ = m;
+    }
+    GEOSPH_PETSC(KSPSetOperators(ksp_, A_, A_));
+    if (!configured_) {
+      const PetscErrorCode e = KSPSetFromOptions(ksp_);
+      if (e) petsc_fail(e, ("KSPSetFromOptions with '" + opts_.petsc_options + "'").c_str());
+      configured_ = true;
+    }
+  }
+
+  void do_setup() override {
+    GEOSPH_PETSC(KSPSetReusePreconditioner(ksp_, PETSC_FALSE));
+    GEOSPH_PETSC(KSPSetUp(ksp_));
+    PC pc;
+    GEOSPH_PETSC(KSPGetPC(ksp_, &pc));
+    GEOSPH_PETSC(PCSetUp(pc));
+    // Later matrices keep this preconditioner until the next setup.
+    GEOSPH_PETSC(KSPSetReusePreconditioner(ksp_, PETSC_TRUE));
+  }
+
+  void do_solve(const exec::Array<Real>& b, exec::Array<Real>& x, SolveReport& r) override {
+    put(b_, b);
+    put(x_, x);
+    PetscReal bn = 0;
+    GEOSPH_PETSC(VecNorm(b_, NORM_2, &bn));
+    r.rhs_norm = bn;
+    PetscInt maxit = 0;
+    GEOSPH_PETSC(KSPGetTolerances(ksp_, nullptr, nullptr, nullptr, &maxit));
+    GEOSPH_PETSC(KSPSetResidualHistory(ksp_, nullptr, maxit + 1, PETSC_TRUE));
+    const PetscErrorCode e = KSPSolve(ksp_, b_, x_);
+    if (e) petsc_fail(e, "KSPSolve");
+    KSPConvergedReason reason;
+    GEOSPH_PETSC(KSPGetConvergedReason(ksp_, &reason));
+    PetscInt its = 0;
+    GEOSPH_PETSC(KSPGetIterationNumber(ksp_, &its));
+    r.iterations = int(its);
+    const PetscReal* h = nullptr;
+    PetscInt nh = 0;
+    GEOSPH_PETSC(KSPGetResidualHistory(ksp_, &h, &nh));
+    if (opts_.record_history) r.history.assign(h, h + nh);
+    r.initial_residual = nh > 0 ? h[0] : 0;
+    // The true residual |b - A x| (not the recursive one; the norm type may have been changed).
+    ::Vec t;
+    GEOSPH_PETSC(VecDuplicate(b_, &t));
+    GEOSPH_PETSC(MatMult(A_, x_, t));
+    GEOSPH_PETSC(VecAYPX(t, -1.0, b_));
+    PetscReal rn = 0;
+    GEOSPH_PETSC(VecNorm(t, NORM_2, &rn));
+    VecDestroy(&t);
+    r.final_residual = rn;
+    if (nh == 0) r.initial_residual = rn;
+    r.converged = reason > 0;
+    r.reason = std::string(reason > 0 ? "" : "PETSc: ") + KSPConvergedReasons[reason];
+    if (reason == KSP_DIVERGED_INDEFINITE_MAT || reason == KSP_DIVERGED_INDEFINITE_PC)
+      r.reason += " (the matrix or the preconditioner is not positive definite)";
+    get(x_, x);
+  }
+
+ private:
+  void put(::Vec v, const exec::Array<Real>& a) {
+    PetscScalar* p = nullptr;
+    GEOSPH_PETSC(VecGetArray(v, &p));
+    exec::copy_bytes(exec::MemorySpace::host, p, a.space(), a.data(), sizeof(Real) * std::size_t(a.size()));
+    GEOSPH_PETSC(VecRestoreArray(v, &p));
+  }
+  void get(::Vec v, exec::Array<Real>& a) {
+    const PetscScalar* p = nullptr;
+    GEOSPH_PETSC(VecGetArrayRead(v, &p));
+    exec::copy_bytes(a.space(), a.data(), exec::MemorySpace::host, p, sizeof(Real) * std::size_t(a.size()));
+    GEOSPH_PETSC(VecRestoreArrayRead(v, &p));
+  }
+
+  std::shared_ptr<PetscRuntime> rt_;
+  PetscOptions db_ = nullptr;
+  KSP ksp_ = nullptr;
+  ::Mat A_ = nullptr;
+  ::Vec b_ = nullptr, x_ = nullptr;
+  PetscInt m_ = -1;
+  std::uint64_t structure_ = 0;
+  bool configured_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<PoissonSolver> make_petsc_solver(const SolverOptions& o) { return std::make_unique<PetscSolver>(o); }
+
+}  // namespace geosph::linalg::detail
