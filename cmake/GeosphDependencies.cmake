@@ -75,6 +75,15 @@ target_compile_definitions(geosph_thrust INTERFACE THRUST_HOST_SYSTEM=THRUST_HOS
 
 # ---- PETSc and hypre (switchable) -----------------------------------------------------------
 set(GEOSPH_HAVE_PETSC OFF)
+# Debian's PETSc and hypre (and the CUDA hypre we build) use double scalars; a float build of
+# geosph leaves the petsc and hypre Poisson backends out (eigen-cg remains, in float) rather than
+# converting every PPE each step. docs/linalg.md.
+if(GEOSPH_REAL STREQUAL "float" AND (GEOSPH_PETSC OR GEOSPH_HYPRE OR GEOSPH_HYPRE_CUDA_ROOT))
+  message(STATUS "geosph: GEOSPH_REAL=float: the petsc and hypre Poisson backends are left out (their scalar is double)")
+  set(GEOSPH_PETSC OFF)
+  set(GEOSPH_HYPRE OFF)
+  set(GEOSPH_HYPRE_CUDA_ROOT "")
+endif()
 if(GEOSPH_PETSC)
   find_package(PkgConfig QUIET)
   if(PkgConfig_FOUND)
