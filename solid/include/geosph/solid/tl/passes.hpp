@@ -78,6 +78,14 @@ struct ContactPair {
   }
 };
 
+/// U pairs that strain a particle's contact: every contact pair but those with a membrane ghost.
+template <int D>
+struct SampleContactPair {
+  ContactPair<D> cp;
+  exec::View<const Index> kinematic;
+  GEOSPH_HD bool operator()(Index i, Index j) const { return kinematic[j] != membrane && cp(i, j); }
+};
+
 template <int D>
 GEOSPH_HD ContactPair<D> contact_pairs(const TLState<D>& s) {
   const Real h = s.w.radius();
@@ -140,20 +148,28 @@ GEOSPH_HD void deformation_and_stress(Index i, const TLState<D>& s, const Materi
   const Row<D> urow{s.ul_neighbours.data(), s.ul_offsets[i], s.ul_offsets[i + 1], s.x, s.V0};
   Mat<D> Lc;
   correction_from_moment<D>(M_T + moment_matrix<D>(i, urow, s.w, cp), Lc);
+  // A debris particle with a few U neighbours can have well-conditioned but small moments, whose
+  // inverse would multiply its contact force several times over (a blow-up of detached pairs in
+  // the 3D triaxial). A full neighbourhood gives |Lc|_F ~ sqrt(D); beyond 3 sqrt(D) the
+  // uncorrected form is used (docs/solid.md).
+  if (Lc.squaredNorm() > Real(9 * D)) Lc = Mat<D>::Identity();
   s.Lc[i] = Lc;
   if (s.kinematic[i] == membrane) return;  // its collision stress is prescribed (-p0 I)
+  // The collision strain of a particle is driven by the bodies it meets, not by membrane ghosts:
+  // a ghost copies a sample velocity, and that copy must not strain the sample's contact.
+  const SampleContactPair<D> scp{cp, s.kinematic};
   bool touching = false;
   const Real touch2 = s.touch_distance * s.touch_distance;
   for (Index k = urow.begin; k < urow.end && !touching; ++k) {
     const Index j = urow.nb[k];
-    touching = cp(i, j) && (s.x[i] - s.x[j]).squaredNorm() < touch2;
+    touching = scp(i, j) && (s.x[i] - s.x[j]).squaredNorm() < touch2;
   }
   if (!touching) {
     s.Bc[i] = Mat<D>::Identity();
     s.tau_c[i] = Mat<D>::Zero();
     return;
   }
-  const Mat<D> grad_v = vector_gradient<D>(i, urow, s.v, Lc, s.w, cp);
+  const Mat<D> grad_v = vector_gradient<D>(i, urow, s.v, Lc, s.w, scp);
   const CollisionUpdate<D> c = collision_stress_update<D>(s.Bc[i], grad_v, dt, s.el(i));
   s.Bc[i] = c.Bc;
   s.tau_c[i] = c.tau_c;
