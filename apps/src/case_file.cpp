@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "geosph/fluid/uwp.hpp"
+#include "geosph/fluid/water.hpp"
 #include "geosph/solid/tl/materials.hpp"
 
 namespace geosph::app {
@@ -163,6 +165,136 @@ std::vector<ConstraintSpec<D>> read_constraints(const Node& root, const std::vec
   }
   return out;
 }
+Index axes_mask(const Node& t, std::string_view key, int D) {
+  const auto fix = t.get<std::vector<std::string>>(key);
+  if (fix.empty()) t.fail(key, "expected at least one of \"x\", \"y\"" + std::string(D == 3 ? ", \"z\"" : ""));
+  Index mask = 0;
+  for (const auto& a : fix) {
+    const int k = a == "x" ? 0 : a == "y" ? 1 : a == "z" ? 2 : -1;
+    if (k < 0 || k >= D) t.fail(key, "unknown component '" + a + "' (expected x, y" + (D == 3 ? ", z" : "") + ")");
+    mask |= Index(1) << k;
+  }
+  return mask;
+}
+
+Index body_index(const Node& t, std::string_view key, const std::vector<std::string>& names) {
+  const auto name = t.get<std::string>(key);
+  for (std::size_t b = 0; b < names.size(); ++b)
+    if (names[b] == name) return Index(b);
+  t.fail(key, "no body named '" + name + "'");
+  return -1;
+}
+
+template <int D>
+std::vector<MaterialRegionSpec<D>> read_material_regions(const Node& root, const SolidSpec& solid,
+                                                         const std::vector<BodySpec<D>>& bodies,
+                                                         const std::vector<BodyExtra>& extra) {
+  std::vector<MaterialRegionSpec<D>> out;
+  std::vector<std::string> names;
+  for (const auto& b : bodies) names.push_back(b.name);
+  for (const auto& t : root.tables("material_regions")) {
+    if (!solid.enabled) t.fail("material", "the case defines no [material] or [[materials]]");
+    MaterialRegionSpec<D> r;
+    r.body = body_index(t, "body", names);
+    if (extra[std::size_t(r.body)].tool || extra[std::size_t(r.body)].membrane)
+      t.fail("body", "material regions apply to sample bodies");
+    const auto name = t.get<std::string>("material");
+    r.material = -1;
+    for (std::size_t m = 0; m < solid.materials.size(); ++m)
+      if (solid.materials[m].name == name) r.material = Index(m);
+    if (r.material < 0) t.fail("material", "no material named '" + name + "'");
+    r.region = read_shape<D>(t.table("region"));
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+/// [water] and its sub-tables, [[excavation]], [[probes]] (docs/case-file.md "Pore water").
+template <int D>
+void read_water(const Node& root, CaseSpec& c, const std::vector<BodySpec<D>>& bodies, std::vector<PressureZoneSpec<D>>& zones,
+                std::vector<WallSpec<D>>& walls, std::vector<ExcavationSpec<D>>& exc, std::vector<PointProbeSpec<D>>& probes) {
+  std::vector<std::string> names;
+  for (const auto& b : bodies) names.push_back(b.name);
+  for (const auto& t : root.tables("excavation")) exc.push_back({read_shape<D>(t.table("region"))});
+  for (const auto& t : root.tables("probes")) {
+    PointProbeSpec<D> p;
+    p.name = t.get<std::string>("name");
+    for (const auto& o : probes)
+      if (o.name == p.name) t.fail("name", "probe '" + p.name + "' is defined twice");
+    p.point = vec<D>(t, "point");
+    probes.push_back(std::move(p));
+  }
+  const auto wt = root.optional_table("water");
+  auto& w = c.water;
+  if (!wt) {
+    if (!exc.empty() && !c.solid.enabled) root.fail("excavation", "excavation needs a solid case");
+    return;
+  }
+  if (!c.solid.enabled) wt->fail("rho_w", "[water] needs a solid case ([material] or [[materials]])");
+  w.enabled = true;
+  w.rho_w = wt->get_or<double>("rho_w", 1000.0, Bound<double>::positive());
+  double g = 0;
+  for (double v : c.solid.gravity) g += v * v;
+  w.g_ref = wt->get_or<double>("g_ref", g > 0 ? std::sqrt(g) : 9.81, Bound<double>::positive());
+  // n0 in [0, 1): 0 is a dry skeleton in the mixture sense, 1 no skeleton at all.
+  w.porosity = wt->get<double>("porosity", Bound<double>::in_open(0.0, 1.0));
+  w.permeability = wt->get<double>("permeability", Bound<double>::non_negative());
+  w.free_surface = wt->get_or<bool>("free_surface", true);
+  w.surface_shift = wt->get_or<double>("surface_shift", 0.1, Bound<double>::in_open(0.0, 1.0));
+  w.geostatic_iterations = wt->get_or<std::int64_t>("geostatic_iterations", 0, Bound<std::int64_t>::at_least(0));
+  w.geostatic_damping = wt->get_or<double>("geostatic_damping", 0.02, Bound<double>::in(0.0, 1.0));
+  w.excavation_relaxation_iterations =
+      wt->get_or<std::int64_t>("excavation_relaxation_iterations", 0, Bound<std::int64_t>::at_least(0));
+  if (wt->has("geostatic_permeability"))
+    w.geostatic_permeability = wt->get<double>("geostatic_permeability", Bound<double>::positive());
+  w.material_porosity.assign(c.solid.materials.size(), w.porosity);
+  w.material_permeability.assign(c.solid.materials.size(), w.permeability);
+  w.body_porosity.assign(bodies.size(), -1.0);
+  w.body_dry.assign(bodies.size(), false);
+  for (std::size_t b = 0; b < bodies.size(); ++b) w.body_dry[b] = c.body_extra[b].tool || c.body_extra[b].membrane;
+  for (const auto& m : wt->tables("materials")) {
+    const auto name = m.get<std::string>("name");
+    std::size_t k = c.solid.materials.size();
+    for (std::size_t j = 0; j < c.solid.materials.size(); ++j)
+      if (c.solid.materials[j].name == name) k = j;
+    if (k == c.solid.materials.size()) m.fail("name", "no material named '" + name + "'");
+    if (m.has("porosity")) w.material_porosity[k] = m.get<double>("porosity", Bound<double>::in_open(0.0, 1.0));
+    if (m.has("permeability")) w.material_permeability[k] = m.get<double>("permeability", Bound<double>::non_negative());
+  }
+  for (const auto& t : wt->tables("bodies")) {
+    const Index b = body_index(t, "name", names);
+    w.body_dry[std::size_t(b)] = t.get_or<bool>("dry", w.body_dry[std::size_t(b)]);
+    if (t.has("porosity")) w.body_porosity[std::size_t(b)] = t.get<double>("porosity", Bound<double>::in_open(0.0, 1.0));
+  }
+  if (auto p = wt->optional_table("ppe")) {
+    w.ppe_solver = p->get_choice_or("solver", "default", {"default", "petsc", "hypre", "eigen-cg"});
+    if (w.ppe_solver == "default") w.ppe_solver.clear();
+    w.ppe_options = p->get_or<std::string>("options", "");
+    w.ppe_rtol = p->get_or<double>("rtol", fluid::PpeOptions{}.rtol, Bound<double>::in_open(0.0, 1.0));
+    w.ppe_max_iterations = p->get_or<std::int64_t>("max_iterations", 2000, Bound<std::int64_t>::at_least(1));
+    w.ppe_setup_interval = p->get_or<std::int64_t>("setup_interval", 1, Bound<std::int64_t>::at_least(1));
+    w.ppe_warm_start = p->get_or<bool>("warm_start", true);
+  }
+  for (const auto& z : wt->tables("zones")) {
+    PressureZoneSpec<D> s;
+    s.lo = vec<D>(z, "min");
+    s.hi = vec<D>(z, "max");
+    for (int k = 0; k < D; ++k)
+      if (!(s.hi[k] > s.lo[k])) z.fail("max", "must exceed min in every component");
+    s.times = z.get<std::vector<double>>("times");
+    s.pressures = z.get<std::vector<double>>("pressures");
+    if (s.times.empty() || s.times.size() != s.pressures.size())
+      z.fail("pressures", "expected as many pressures as times (at least one)");
+    if (s.times.size() > std::size_t(fluid::TimeTable::capacity))
+      z.fail("times", "at most " + std::to_string(fluid::TimeTable::capacity) + " entries");
+    for (std::size_t k = 1; k < s.times.size(); ++k)
+      if (!(s.times[k] > s.times[k - 1])) z.fail("times", "must increase strictly");
+    s.linear = z.get_choice_or("interpolation", "step", {"step", "linear"}) == "linear";
+    zones.push_back(std::move(s));
+  }
+  if (zones.size() > 8) wt->fail("zones", "at most 8 pressure zones");
+  for (const auto& t : wt->tables("walls")) walls.push_back({read_shape<D>(t.table("region")), axes_mask(t, "hold", D)});
+}
 }  // namespace
 
 CaseSpec read_case(const config::Document& doc) {
@@ -233,9 +365,13 @@ CaseSpec read_case(const config::Document& doc) {
   if (c.dimension == 2) {
     c.bodies2 = read_bodies<2>(root, c.solid, c.body_extra);
     c.constraints2 = read_constraints<2>(root, c.bodies2, c.body_extra);
+    c.material_regions2 = read_material_regions<2>(root, c.solid, c.bodies2, c.body_extra);
+    read_water<2>(root, c, c.bodies2, c.zones2, c.walls2, c.excavation2, c.probes2);
   } else {
     c.bodies3 = read_bodies<3>(root, c.solid, c.body_extra);
     c.constraints3 = read_constraints<3>(root, c.bodies3, c.body_extra);
+    c.material_regions3 = read_material_regions<3>(root, c.solid, c.bodies3, c.body_extra);
+    read_water<3>(root, c, c.bodies3, c.zones3, c.walls3, c.excavation3, c.probes3);
   }
   if (c.solid.enabled) {
     bool sample = false;

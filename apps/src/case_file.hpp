@@ -69,6 +69,68 @@ struct ConstraintSpec {
   Index mask = 0;  // bit k: component k fixed
 };
 
+/// Deformable particles of a body inside a region take another material (strata within one
+/// body, bonded by the TL list): [[material_regions]], applied in order (later wins).
+template <int D>
+struct MaterialRegionSpec {
+  Index body = 0;
+  shapes::Shape<D> region;
+  Index material = 0;
+};
+
+/// A Dirichlet pressure zone of the pore water: wet particles in the box hold p = table(t).
+template <int D>
+struct PressureZoneSpec {
+  Vec<D> lo, hi;
+  std::vector<double> times, pressures;
+  bool linear = false;
+};
+
+/// Wet particles in a region get water-velocity components held (impermeable walls, v_w . n = 0).
+template <int D>
+struct WallSpec {
+  shapes::Shape<D> region;
+  Index mask = 0;
+};
+
+/// Particles removed after the geostatic stage (excavation).
+template <int D>
+struct ExcavationSpec {
+  shapes::Shape<D> region;
+};
+
+/// A point probe: the particle nearest to the point at the start (followed by index).
+template <int D>
+struct PointProbeSpec {
+  std::string name;
+  Vec<D> point;
+};
+
+/// [water]: the pore water (u-w-p, docs/fluid.md) and the coupled run. Absent: no water.
+struct WaterSpec {
+  bool enabled = false;
+  double rho_w = 1000;
+  double g_ref = 9.81;
+  double porosity = 0;                  // default n0
+  double permeability = 0;              // default k [m/s]
+  std::vector<double> material_porosity;     // per SolidSpec::materials (filled with the default)
+  std::vector<double> material_permeability;
+  std::vector<double> body_porosity;         // per body (-1: the material's)
+  std::vector<bool> body_dry;                // per body: no pore water (supports)
+  bool free_surface = true;
+  double surface_shift = 0.1;
+  std::int64_t geostatic_iterations = 0;     // I_init
+  double geostatic_damping = 0.02;
+  double geostatic_permeability = -1;        // k of every material during the stage (-1: their own)
+  std::int64_t excavation_relaxation_iterations = 0;  // damped steps after the excavation (own k, no zones)
+  std::string ppe_solver;                    // empty: the build's default
+  std::string ppe_options;
+  double ppe_rtol = 1e-10;                   // default: fluid::PpeOptions{}.rtol (1e-5 in a float build)
+  std::int64_t ppe_max_iterations = 2000;
+  std::int64_t ppe_setup_interval = 1;
+  bool ppe_warm_start = true;
+};
+
 struct CaseSpec {
   std::string name;
   int dimension = 3;
@@ -81,6 +143,17 @@ struct CaseSpec {
   std::vector<ConstraintSpec<2>> constraints2;
   std::vector<ConstraintSpec<3>> constraints3;
   SolidSpec solid;
+  std::vector<MaterialRegionSpec<2>> material_regions2;
+  std::vector<MaterialRegionSpec<3>> material_regions3;
+  WaterSpec water;
+  std::vector<PressureZoneSpec<2>> zones2;
+  std::vector<PressureZoneSpec<3>> zones3;
+  std::vector<WallSpec<2>> walls2;
+  std::vector<WallSpec<3>> walls3;
+  std::vector<ExcavationSpec<2>> excavation2;
+  std::vector<ExcavationSpec<3>> excavation3;
+  std::vector<PointProbeSpec<2>> probes2;
+  std::vector<PointProbeSpec<3>> probes3;
 };
 
 /// Reads the whole case; every unknown key, wrong type, missing key or out-of-range value is a

@@ -17,6 +17,8 @@
 #include "geosph/core/particles/reorder.hpp"
 #include "geosph/solid/constitutive/elastic.hpp"
 #include "solid_case.hpp"
+#include "water_case.hpp"
+#include "geosph/fluid/ppe.hpp"
 #include "with_backend.hpp"
 
 namespace geosph::app {
@@ -120,6 +122,85 @@ struct SolidRun final : Runnable<D> {
   }
 };
 
+/// A coupled soil-water case ([water]): the u-w-p pore water on the solid's particles.
+template <int D>
+struct WaterRun final : Runnable<D> {
+  WaterCase<D> c;
+  void step(double dt) override { c.step(Real(dt)); }
+  ParticleSet<D> host_copy() const override { return c.solid.stepper->host_copy(); }
+  bool all_finite() override {
+    return std::isfinite(c.solid.stepper->kinetic_energy()) && std::isfinite(c.last.relative_residual);
+  }
+  Index size() const override { return c.solid.stepper->particles().size(); }
+  std::vector<std::string> probe_columns() const override {
+    std::vector<std::string> cols{"kinetic_energy", "uncorrected_particles", "ppe_iterations", "ppe_relative_residual",
+                                  "ppe_dirichlet_rows", "p_max", "displacement_max"};
+    for (const auto& n : c.probe_names)
+      for (const char* q : {"_p", "_sxx_eff", "_syy_eff", "_ux", "_uy"}) cols.push_back(n + q);
+    return cols;
+  }
+  std::vector<double> probe_values() override {
+    std::vector<double> v{c.solid.stepper->kinetic_energy(), double(c.solid.stepper->uncorrected_count()),
+                          double(c.last.iterations), c.last.relative_residual, double(c.last.dirichlet)};
+    const auto h = c.solid.stepper->host_copy();
+    const auto p = h.template get<Real>(fluid::field::pressure);
+    const auto x = h.template get<Vec<D>>(field::position);
+    const auto X = h.template get<Vec<D>>(field::ref_position);
+    const auto tau = h.template get<Mat<D>>(solid::field::kirchhoff_stress);
+    const auto F = h.template get<Mat<D>>(solid::field::deformation_gradient);
+    double pmax = 0, umax = 0;
+    for (Index i = 0; i < h.size(); ++i) {
+      pmax = std::max(pmax, double(p[i]));
+      umax = std::max(umax, double((x[i] - X[i]).norm()));
+    }
+    v.push_back(pmax);
+    v.push_back(umax);
+    for (Index i : c.probe_index) {
+      if (i < 0) {  // excavated
+        for (int k = 0; k < 5; ++k) v.push_back(std::nan(""));
+        continue;
+      }
+      const auto& f = F[i];
+      double J;
+      if constexpr (D == 2) J = double(f(0, 0) * f(1, 1) - f(0, 1) * f(1, 0));
+      else
+        J = double(f(0, 0) * (f(1, 1) * f(2, 2) - f(1, 2) * f(2, 1)) - f(0, 1) * (f(1, 0) * f(2, 2) - f(1, 2) * f(2, 0)) +
+                   f(0, 2) * (f(1, 0) * f(2, 1) - f(1, 1) * f(2, 0)));
+      v.push_back(double(p[i]));
+      v.push_back(double(tau[i](0, 0)) / J);  // effective Cauchy stress sigma' = tau / J
+      v.push_back(double(tau[i](D - 1, D - 1)) / J);
+      v.push_back(double(x[i][0] - X[i][0]));
+      v.push_back(double(x[i][D - 1] - X[i][D - 1]));
+    }
+    return v;
+  }
+  void record(io::RunJson& info) const override {
+    const auto& s = *c.solid.stepper;
+    info.set("run.modules_built", std::string("core; solid (TL") + (s.has_contact() ? " + UL contact" : "") +
+                                      "); fluid (u-w-p, PPE '" + fluid::ppe_backend(c.params.ppe, c.backend == exec::Backend::cuda) +
+                                      "' via linalg); coupling");
+    info.set("run.stable_dt", double(c.solid.stable_dt));
+    info.set("water.ppe_solver", fluid::ppe_backend(c.params.ppe, c.backend == exec::Backend::cuda));
+    info.set("water.geostatic_steps", c.geostatic_steps);
+    info.set("water.excavated_particles", c.removed);
+    info.set("water.ppe_solves", c.ppe_solves);
+    info.set("water.ppe_amg_setups", c.ppe_setups);
+    info.set("water.ppe_iterations_mean", c.ppe_solves > 0 ? double(c.ppe_iterations) / double(c.ppe_solves) : 0.0);
+    const auto& t = s.times();
+    info.set("performance.phases.neighbours", t.neighbours);
+    info.set("performance.phases.stress_pass", t.stress);
+    info.set("performance.phases.force_pass", t.forces);
+    info.set("performance.phases.integrate", t.integrate);
+    info.set("performance.phases.ppe_assembly", c.ppe_assembly);
+    info.set("performance.phases.amg_setup", c.ppe_setup);
+    info.set("performance.phases.ppe_solve", c.ppe_solve);
+    info.set("performance.phases.geostatic_stage", c.geostatic_seconds);
+    info.set("performance.phases.excavation", c.excavation_seconds);
+    info.set("neighbours.tl_entries", s.tl_entries());
+    info.set("neighbours.ul_builds", s.ul_builds());
+  }
+};
+
 template <int D>
 ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, double& time, std::int64_t& step) {
   time = 0;
@@ -178,7 +259,36 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   ParticleSet<D> host0 = initial_particles<D>(spec, opt, time, step);
   std::unique_ptr<Runnable<D>> stepper;
   double dt = spec.time.dt;
-  if (spec.solid.enabled) {
+  double geostatic_wall = 0;
+  if (spec.water.enabled) {
+    if (opt.resume) throw Failure(exit_bad_input, opt.case_file.string() + ": --resume of a [water] case is not supported yet");
+    auto r = std::make_unique<WaterRun<D>>();
+    try {
+      r->c = make_water_case<D>(spec, host0, opt.backend);
+    } catch (const std::invalid_argument& e) {
+      throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
+    }
+    const double bound = double(r->c.solid.stable_dt);
+    if (!spec.solid.dt_given) {
+      dt = bound;
+    } else if (dt > bound && !spec.solid.force_dt) {
+      throw Failure(exit_bad_input, fmt::format("{}: time.dt = {:g} s exceeds the stable bound {:g} s (cfl {:g} * d / c_p); "
+                                                "lower it, or set time.force_dt = true to run anyway",
+                                                opt.case_file.string(), dt, bound, spec.solid.cfl));
+    }
+    // Geostatic stage (no simulated time) and excavation, before the first output.
+    const auto t_geo = clock_type::now();
+    try {
+      const Index removed = geostatic_and_excavate<D>(spec, r->c, Real(dt));
+      if (!opt.quiet)
+        fmt::print(stderr, "geosph: geostatic stage {} iterations in {:.1f} s; {} particles excavated\n",
+                   spec.water.geostatic_iterations, since(t_geo), removed);
+    } catch (const std::runtime_error& e) {
+      throw Failure(exit_run_failed, std::string("geostatic stage / excavation: ") + e.what());
+    }
+    geostatic_wall = since(t_geo);
+    stepper = std::move(r);
+  } else if (spec.solid.enabled) {
     auto r = std::make_unique<SolidRun<D>>();
     try {
       r->c = make_solid_case<D>(spec, host0, opt.backend);
@@ -232,6 +342,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   info.set("run.threads", opt.backend == exec::Backend::cuda ? 0 : omp_get_max_threads());
   info.set("run.particles", n);
   info.set("run.dt", dt);
+  if (spec.water.enabled) info.set("performance.geostatic_wall_seconds", geostatic_wall);
   info.set("run.status", std::string("running"));
   if (opt.resume) info.set("run.resumed_from", opt.resume->string());
   info.write(opt.out_dir / "run.json");

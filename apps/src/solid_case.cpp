@@ -53,6 +53,39 @@ void set_initial_stress(ParticleSet<D>& host, Index i, const std::vector<double>
 }  // namespace
 
 template <int D>
+std::unique_ptr<solid::SolidStepper<D>> make_solid_stepper(const CaseSpec& spec, const ParticleSet<D>& host, exec::Backend backend) {
+  std::unique_ptr<solid::SolidStepper<D>> out;
+  solid::SolidParams p;
+  p.spacing = Real(spec.demo.spacing);
+  p.radius_factor = Real(spec.demo.radius_factor);
+  p.skin_factor = Real(spec.demo.skin_factor);
+  p.hourglass = Real(spec.solid.hourglass);
+  for (int k = 0; k < D; ++k) p.gravity[k] = Real(spec.solid.gravity[std::size_t(k)]);
+  const auto& s = spec.solid;
+  const std::string& family = s.model();
+  if (family == "elastic") {
+    out = with_space<D>(backend, host, materials<solid::ElasticOnly>(s, [](const MaterialSpec&, solid::Elastic el) {
+      return solid::ElasticOnly{el};
+    }), p);
+  } else if (family == "rankine") {
+    out = with_space<D>(backend, host, materials<solid::Rankine>(s, [](const MaterialSpec& m, solid::Elastic el) {
+      return solid::Rankine::make(el, Real(m.tensile_strength), Real(m.softening), Real(m.residual));
+    }), p);
+  } else if (family == "mohr_coulomb") {
+    out = with_space<D>(backend, host, materials<solid::MohrCoulomb>(s, [](const MaterialSpec& m, solid::Elastic el) {
+      return solid::MohrCoulomb::make(el, Real(m.cohesion), Real(m.friction_deg * deg), Real(m.dilatancy_deg * deg),
+                                      Real(m.softening), Real(m.residual));
+    }), p);
+  } else {
+    out = with_space<D>(backend, host, materials<solid::DruckerPrager>(s, [](const MaterialSpec& m, solid::Elastic el) {
+      return solid::DruckerPrager::from_mohr_coulomb(el, Real(m.cohesion), Real(m.friction_deg * deg),
+                                                     Real(m.dilatancy_deg * deg), Real(m.softening), Real(m.residual));
+    }), p);
+  }
+  return out;
+}
+
+template <int D>
 SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::Backend backend) {
   using solid::ParticleKind;
   auto kin = host.template add<Index>(solid::field::kinematic);
@@ -67,6 +100,9 @@ SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
   }();
   const auto& constraints = [&]() -> const auto& {
     if constexpr (D == 2) return spec.constraints2; else return spec.constraints3;
+  }();
+  const auto& material_regions = [&]() -> const auto& {
+    if constexpr (D == 2) return spec.material_regions2; else return spec.material_regions3;
   }();
   bool any_initial_stress = false, any_membrane = false;
   for (std::size_t b = 0; b < bodies.size(); ++b) {
@@ -90,6 +126,8 @@ SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
     const auto& e = spec.body_extra[std::size_t(body[i])];
     kin[i] = e.tool ? ParticleKind::tool : e.membrane ? ParticleKind::membrane : ParticleKind::deformable;
     mat[i] = e.material;
+    for (const auto& r : material_regions)
+      if (r.body == body[i] && shapes::contains(r.region, x[i])) mat[i] = r.material;
     for (int k = 0; k < D; ++k) v[i][k] = Real(e.velocity[std::size_t(k)]);
     if (!e.initial_stress.empty()) {
       const auto& m = spec.solid.materials[std::size_t(e.material)];
@@ -101,37 +139,13 @@ SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
       if (con.body == body[i] && shapes::contains(con.region, x[i])) fixed[i] |= con.mask;
   }
 
-  solid::SolidParams p;
-  p.spacing = Real(spec.demo.spacing);
-  p.radius_factor = Real(spec.demo.radius_factor);
-  p.skin_factor = Real(spec.demo.skin_factor);
-  p.hourglass = Real(spec.solid.hourglass);
-  for (int k = 0; k < D; ++k) p.gravity[k] = Real(spec.solid.gravity[std::size_t(k)]);
-  const auto& s = spec.solid;
-  const std::string& family = s.model();
-  if (family == "elastic") {
-    c.stepper = with_space<D>(backend, host, materials<solid::ElasticOnly>(s, [](const MaterialSpec&, solid::Elastic el) {
-      return solid::ElasticOnly{el};
-    }), p);
-  } else if (family == "rankine") {
-    c.stepper = with_space<D>(backend, host, materials<solid::Rankine>(s, [](const MaterialSpec& m, solid::Elastic el) {
-      return solid::Rankine::make(el, Real(m.tensile_strength), Real(m.softening), Real(m.residual));
-    }), p);
-  } else if (family == "mohr_coulomb") {
-    c.stepper = with_space<D>(backend, host, materials<solid::MohrCoulomb>(s, [](const MaterialSpec& m, solid::Elastic el) {
-      return solid::MohrCoulomb::make(el, Real(m.cohesion), Real(m.friction_deg * deg), Real(m.dilatancy_deg * deg),
-                                      Real(m.softening), Real(m.residual));
-    }), p);
-  } else {
-    c.stepper = with_space<D>(backend, host, materials<solid::DruckerPrager>(s, [](const MaterialSpec& m, solid::Elastic el) {
-      return solid::DruckerPrager::from_mohr_coulomb(el, Real(m.cohesion), Real(m.friction_deg * deg),
-                                                     Real(m.dilatancy_deg * deg), Real(m.softening), Real(m.residual));
-    }), p);
-  }
+  c.stepper = make_solid_stepper<D>(spec, host, backend);
   c.stable_dt = c.stepper->stable_dt(Real(spec.solid.cfl));
   return c;
 }
 
+template std::unique_ptr<solid::SolidStepper<2>> make_solid_stepper(const CaseSpec&, const ParticleSet<2>&, exec::Backend);
+template std::unique_ptr<solid::SolidStepper<3>> make_solid_stepper(const CaseSpec&, const ParticleSet<3>&, exec::Backend);
 template SolidCase<2> make_solid_case(const CaseSpec&, ParticleSet<2>&, exec::Backend);
 template SolidCase<3> make_solid_case(const CaseSpec&, ParticleSet<3>&, exec::Backend);
 

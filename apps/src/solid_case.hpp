@@ -22,4 +22,10 @@ struct SolidCase {
 template <int D>
 SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::Backend backend);
 
+/// The stepper for a prepared host set (fields kind/material/fixed present): what make_solid_case
+/// ends with, and how a set is rebuilt after particles were removed (excavation). Every field of
+/// `host` is kept by the solid (stresses, F, plastic state).
+template <int D>
+std::unique_ptr<solid::SolidStepper<D>> make_solid_stepper(const CaseSpec& spec, const ParticleSet<D>& host, exec::Backend backend);
+
 }  // namespace geosph::app

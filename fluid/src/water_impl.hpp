@@ -1,15 +1,18 @@
 #pragma once
 // Drivers of the u–w–p pore water, written once for every space; the physics is in
 // fluid/uwp.hpp and fluid/operators.hpp. Instantiated in water_host.cpp and water_cuda.cu.
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "geosph/core/exec/algorithms.hpp"
 #include "geosph/core/exec/for_each.hpp"
 #include "geosph/core/neighbours/neighbour_list.hpp"
 #include "geosph/fluid/operators.hpp"
-#include "geosph/fluid/ppe_adapter.hpp"
+#include "geosph/fluid/ppe.hpp"
+#include "geosph/linalg/laplacian.hpp"
 #include "geosph/fluid/water.hpp"
 
 namespace geosph::fluid {
@@ -103,7 +106,10 @@ class UwpWater final : public PoreWater<D> {
     zones_.count = int(p.zones.size());
     for (int z = 0; z < zones_.count; ++z) zones_.zone[z] = p.zones[std::size_t(z)];
     eta2_ = (p.eta_factor * w_.h) * (p.eta_factor * w_.h);
-    norm_ = 1 / lattice_second_moment<D>(w_, p.spacing, eta2_);
+    // The source's normalisation is the operator's: linalg's lattice moment (morris_lattice_normalised).
+    norm_ = 1 / linalg::lattice_second_moment<D>(w_, p.spacing, p.eta_factor);
+    backend_ = ppe_backend(p.ppe, Space::memory != exec::MemorySpace::host);
+    solver_ = linalg::make_poisson_solver(backend_, ppe_solver_options(p.ppe, backend_));
     const Index nmat = ps.size() > 0 ? exec::reduce_max(Space{}, exec::View<const Index>(ps_.template get<Index>(field::material))) : 0;
     if (nmat >= tab_.count)
       throw std::invalid_argument("water: a particle has material " + std::to_string(nmat) + " but only " +
@@ -257,9 +263,9 @@ class UwpWater final : public PoreWater<D> {
       }
       f[i] = norm * s;
     });
-    // 3. the solve (host adapter; linalg's PoissonSolver when it lands)
+    // 3. the solve: linalg's Laplacian over the wet pairs, PoissonSolver (petsc / hypre / eigen-cg)
     exec::fence(Space{});
-    PpeReport rep = solve_on_host(np);
+    PpeReport rep = solve_ppe(np);
     // 4. corrector
     auto p = exec::View<const Real>(ps_.template get<Real>(field::pressure));
     auto kin = exec::View<const Index>(ps_.template get<Index>(field::kinematic));
@@ -287,35 +293,118 @@ class UwpWater final : public PoreWater<D> {
     return rep;
   }
 
-  PpeReport solve_on_host(Index np) {
+  /// The rows of the PPE hold only pairs where both particles are wet and free (active) and
+  /// closer than the kernel radius: the U list filtered per step (count, scan, fill on the space). Dry particles (supports, tools,
+  /// wet = 0) keep an empty row and become isolated Dirichlet rows with p = 0, so they neither
+  /// couple to the water nor act as a free surface. linalg's kinds: fluid kind 0 -> interior,
+  /// 1 -> dirichlet (value), 2 -> dirichlet (0, isolated).
+  void filter_wet_pairs(Index np) {
     const auto& list = ul_.list();
-    detail::HostData<Index> offs(list.offsets, np + 1);
-    const Index entries = np > 0 ? Index(list.entries) : 0;
-    detail::HostData<Index> idx(list.indices, entries);
-    detail::HostData<Real> xr(ps_.raw(geosph::field::position).reals, np * D);
-    detail::HostData<Real> V(ps_.raw(field::volume).reals, np);
-    detail::HostData<Real> K(ps_.raw(field::ppe_diffusivity).reals, np);
-    detail::HostData<Index> kind(ps_.raw(field::ppe_kind).indices, np);
-    detail::HostData<Real> val(ps_.raw(field::ppe_value).reals, np);
-    detail::HostData<Real> f(ps_.raw(field::ppe_source).reals, np);
-    auto& parr = ps_.raw(field::pressure).reals;
-    exec::Array<Real> ph(exec::MemorySpace::host, np, "p (host)");
-    if (np > 0) exec::copy_bytes(exec::MemorySpace::host, ph.data(), parr.space(), parr.data(), sizeof(Real) * std::size_t(np));
-    PpeHostProblem<D> prob;
-    prob.n = np;
-    prob.offsets = offs.ptr;
-    prob.indices = idx.ptr;
-    prob.x = reinterpret_cast<const Vec<D>*>(xr.ptr);
-    prob.V = V.ptr;
-    prob.K = K.ptr;
-    prob.kind = kind.ptr;
-    prob.value = val.ptr;
-    prob.f = f.ptr;
-    prob.w = w_;
-    prob.eta2 = eta2_;
-    prob.norm = norm_;
-    PpeReport rep = solve_ppe_host<D>(prob, p_.ppe, ph.data());
-    if (np > 0) exec::copy_bytes(parr.space(), parr.data(), exec::MemorySpace::host, ph.data(), sizeof(Real) * std::size_t(np));
+    const auto offs = list.offsets_view();
+    const auto nb = list.indices_view();
+    auto active = exec::View<const Index>(active_.view());
+    const auto mem = Space::memory;
+    if (wet_.offsets.size() != np + 1 || wet_.offsets.space() != mem) wet_.offsets = exec::Array<Index>(mem, np + 1, "PPE wet offsets");
+    if (count_.size() != np || count_.space() != mem) count_ = exec::Array<Index>(mem, np, "PPE wet count");
+    auto cnt = count_.view();
+    // Pairs beyond the kernel radius (the Verlet skin) are left out: a row of only such pairs
+    // would be an interior row with a zero diagonal; with them out it is empty (Dirichlet 0 below).
+    auto x = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position));
+    const Real r2max = w_.radius() * w_.radius();
+    exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
+      Index c = 0;
+      if (active[i])
+        for (Index k = offs[i]; k < offs[i + 1]; ++k) c += active[nb[k]] && (x[i] - x[nb[k]]).squaredNorm() < r2max ? 1 : 0;
+      cnt[i] = c;
+    });
+    auto wo = wet_.offsets.view();
+    const std::int64_t total = np > 0 ? exec::exclusive_scan(Space{}, exec::View<const Index>(cnt), exec::View<Index>{wo.ptr, np}) : 0;
+    const Index tot = Index(total);
+    exec::for_each(Space{}, 1, [=] GEOSPH_HD(Index) { wo[np] = tot; });
+    if (wet_.indices.size() < tot || wet_.indices.space() != mem)
+      wet_.indices = exec::Array<Index>(mem, tot + tot / 4 + 16, "PPE wet indices");
+    auto wi = wet_.indices.view();
+    auto wo_c = exec::View<const Index>(wo);
+    exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
+      if (!active[i]) return;
+      Index e = wo_c[i];
+      for (Index k = offs[i]; k < offs[i + 1]; ++k)
+        if (active[nb[k]] && (x[i] - x[nb[k]]).squaredNorm() < r2max) wi[e++] = nb[k];
+    });
+    wet_.n = np;
+    wet_.entries = total;
+  }
+
+  PpeReport solve_ppe(Index np) {
+    using clock = std::chrono::steady_clock;
+    const auto t0 = clock::now();
+    PpeReport rep;
+    rep.backend = backend_;
+    const auto mem = Space::memory;
+    filter_wet_pairs(np);
+    if (lkind_.size() != np || lkind_.space() != mem) {
+      lkind_ = exec::Array<Index>(mem, np, "PPE linalg kind");
+      b_ = exec::Array<Real>(mem, np, "PPE rhs");
+      flag_ = exec::Array<Index>(mem, np, "PPE flags");
+    }
+    auto kind_w = ps_.template get<Index>(field::ppe_kind);
+    auto val = ps_.template get<Real>(field::ppe_value);
+    auto cnt = exec::View<const Index>(count_.view());
+    // A wet unknown without wet neighbours (a detached particle) has an empty row: p = 0 there.
+    exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
+      if (kind_w[i] == 0 && cnt[i] == 0) {
+        kind_w[i] = 1;
+        val[i] = 0;
+      }
+    });
+    auto kind = exec::View<const Index>(kind_w);
+    auto lk = lkind_.view();
+    auto fl = flag_.view();
+    auto p = ps_.template get<Real>(field::pressure);
+    const bool warm = p_.ppe.warm_start;
+    exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
+      lk[i] = kind[i] == 0 ? Index(linalg::BoundaryKind::interior) : Index(linalg::BoundaryKind::dirichlet);
+      if (kind[i] == 2) val[i] = 0;
+      fl[i] = kind[i] == 0 ? 1 : 0;
+      if (!warm && kind[i] == 0) p[i] = 0;
+    });
+    rep.unknowns = Index(exec::count_nonzero(Space{}, exec::View<const Index>(fl)));
+    exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { fl[i] = kind[i] == 1 ? 1 : 0; });
+    rep.dirichlet = Index(exec::count_nonzero(Space{}, exec::View<const Index>(fl)));
+    if (rep.unknowns == 0) {
+      exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { p[i] = kind[i] == 1 ? val[i] : Real(0); });
+      rep.converged = true;
+      return rep;
+    }
+    linalg::LaplacianInputs<D> in;
+    in.x = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position));
+    in.volume = exec::View<const Real>(ps_.template get<Real>(field::volume));
+    in.kappa = exec::View<const Real>(ps_.template get<Real>(field::ppe_diffusivity));
+    in.kind = exec::View<const Index>(lk);
+    in.dirichlet_value = exec::View<const Real>(val);
+    in.neighbours = &wet_;
+    in.kernel = w_;
+    in.eta_factor = p_.eta_factor;
+    in.form = linalg::LaplacianForm::morris_lattice_normalised;
+    in.spacing = p_.spacing;
+    linalg::assemble_laplacian<D>(Space{}, in, sys_);
+    linalg::build_rhs(Space{}, sys_, exec::View<const Real>(ps_.template get<Real>(field::ppe_source)), b_.view());
+    exec::fence(Space{});
+    const auto t1 = clock::now();
+    solver_->set_matrix(sys_.A);
+    const linalg::SolveReport r = solver_->solve(b_, ps_.raw(field::pressure).reals);
+    const auto t2 = clock::now();
+    rep.iterations = r.iterations;
+    rep.relative_residual = r.relative_residual();
+    rep.converged = r.converged;
+    rep.setup_done = r.setup_done;
+    rep.assembly_seconds = std::chrono::duration<double>(t1 - t0).count();
+    rep.setup_seconds = r.setup_seconds;
+    rep.solve_seconds = std::chrono::duration<double>(t2 - t1).count() - r.setup_seconds;
+    // Dirichlet rows hold g to the solver tolerance: set them exactly (dry rows 0).
+    exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
+      if (kind[i] != 0) p[i] = kind[i] == 1 ? val[i] : Real(0);
+    });
     return rep;
   }
 
@@ -336,6 +425,13 @@ class UwpWater final : public PoreWater<D> {
   detail::ZoneTable<D> zones_;
   Real eta2_ = 0, norm_ = 1;
   Index surface_ = 0;
+  // PPE (linalg)
+  std::string backend_;
+  std::unique_ptr<linalg::PoissonSolver> solver_;
+  nbr::NeighbourList wet_;
+  exec::Array<Index> count_, lkind_, flag_;
+  exec::Array<Real> b_;
+  linalg::PoissonSystem sys_;
 };
 
 template <int D, class Space>

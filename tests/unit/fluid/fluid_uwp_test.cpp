@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "geosph/fluid/ppe_adapter.hpp"
+#include "geosph/linalg/laplacian.hpp"
 #include "geosph/fluid/uwp.hpp"
 
 using namespace geosph;
@@ -209,7 +209,7 @@ TEST(FluidUwp, PairDivergenceOfLinearFieldOnLattice) {
   const Real d = Real(0.05);
   const CubicSpline<2> w = CubicSpline<2>::from_spacing(d);
   const Real eta2 = Real(0.01) * w.h * w.h;
-  const Real norm = 1 / lattice_second_moment<2>(w, d, eta2);
+  const Real norm = 1 / linalg::lattice_second_moment<2>(w, d, Real(0.1));  // eta = 0.1 h
   Mat2 A;
   A << 2, 0.5, -1, 3;  // q = A x + q0, div q = 5
   const Vec2 q0(1, -2), xi(0.3, 0.7);

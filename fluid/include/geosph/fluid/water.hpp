@@ -52,10 +52,28 @@ struct WaterMaterial {
   Real k = 1e-5;      // hydraulic conductivity [m/s]; 0: impermeable
 };
 
+/// The PPE solve through linalg's PoissonSolver (docs/linalg.md, docs/fluid.md "PPE").
 struct PpeOptions {
-  double rtol = 1e-10;
+  /// linalg backend: "petsc", "hypre", "eigen-cg"; empty: default_ppe_solver(on_device).
+  std::string solver;
+  /// ||b - A p|| <= max(rtol ||b||, atol); a float build solves with eigen-cg in float only
+  /// (cmake/GeosphDependencies.cmake), where 1e-10 is out of reach: 1e-5 there.
+  double rtol = sizeof(Real) == sizeof(float) ? 1e-5 : 1e-10;
+  double atol = 0;
   int max_iterations = 2000;
+  int setup_interval = 1;       // rebuild the AMG hierarchy every k matrices (reuse in between)
+  bool warm_start = true;       // start from the last p (else from 0)
+  /// Backend options string. petsc: an options-database string without the prefix (e.g.
+  /// "-ksp_type cg -pc_hypre_boomeramg_strong_threshold 0.5"). hypre: "-amg_coarsen_type 8
+  /// -amg_interp_type 6 -amg_relax_type 18 -amg_pmax 4 -amg_keep_transpose 1
+  /// -amg_strong_threshold 0.25 -amg_print_level 0". eigen-cg: must be empty.
+  std::string options;
+  int verbosity = 0;
 };
+
+/// "petsc" on the host when built, else "hypre", else "eigen-cg"; on the device "hypre" when
+/// hypre is CUDA-built, else "eigen-cg" (host staging).
+std::string default_ppe_solver(bool on_device);
 
 template <int D>
 struct WaterParams {
@@ -75,11 +93,16 @@ struct WaterParams {
 };
 
 struct PpeReport {
+  std::string backend;
   int iterations = 0;
   double relative_residual = 0;
   bool converged = false;
-  Index unknowns = 0;
-  Index dirichlet = 0;
+  Index unknowns = 0;        // wet particles that are unknowns (not Dirichlet)
+  Index dirichlet = 0;       // wet Dirichlet rows (free surface, zones)
+  bool setup_done = false;   // the AMG hierarchy was rebuilt for this solve
+  double assembly_seconds = 0;  // filtered wet list + Laplacian assembly + rhs
+  double setup_seconds = 0;     // preconditioner setup (0 when reused)
+  double solve_seconds = 0;     // set_matrix + iterations
 };
 
 /// Add the water fields to a (host) particle set: wet (1 for every deformable particle unless

@@ -1,0 +1,279 @@
+#include "water_case.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "geosph/core/particles/select.hpp"
+#include "geosph/solid/tl/tl_solid.hpp"
+#include "with_backend.hpp"
+
+namespace geosph::app {
+
+namespace {
+template <int D>
+const std::vector<BodySpec<D>>& bodies_of(const CaseSpec& c) {
+  if constexpr (D == 2) return c.bodies2; else return c.bodies3;
+}
+template <int D>
+const auto& zones_of(const CaseSpec& c) {
+  if constexpr (D == 2) return c.zones2; else return c.zones3;
+}
+template <int D>
+const auto& walls_of(const CaseSpec& c) {
+  if constexpr (D == 2) return c.walls2; else return c.walls3;
+}
+template <int D>
+const auto& excavation_of(const CaseSpec& c) {
+  if constexpr (D == 2) return c.excavation2; else return c.excavation3;
+}
+template <int D>
+const auto& probes_of(const CaseSpec& c) {
+  if constexpr (D == 2) return c.probes2; else return c.probes3;
+}
+
+template <int D>
+const auto& regions_of(const CaseSpec& c) {
+  if constexpr (D == 2) return c.material_regions2; else return c.material_regions3;
+}
+
+template <int D>
+fluid::WaterParams<D> water_params(const CaseSpec& spec) {
+  const auto& w = spec.water;
+  fluid::WaterParams<D> p;
+  p.spacing = Real(spec.demo.spacing);
+  p.radius_factor = Real(spec.demo.radius_factor);
+  p.skin_factor = Real(spec.demo.skin_factor);
+  p.rho_w = Real(w.rho_w);
+  p.g_ref = Real(w.g_ref);
+  for (int k = 0; k < D; ++k) p.gravity[k] = Real(spec.solid.gravity[std::size_t(k)]);
+  p.detect_surface = w.free_surface;
+  p.surface_shift = Real(w.surface_shift);
+  // rho_s of a material: the density of the sample bodies that use it (they must agree).
+  const auto& bodies = bodies_of<D>(spec);
+  for (std::size_t m = 0; m < spec.solid.materials.size(); ++m) {
+    double rho = -1;
+    for (std::size_t b = 0; b < bodies.size(); ++b) {
+      bool uses = spec.body_extra[b].material == Index(m);
+      for (const auto& r : regions_of<D>(spec)) uses = uses || (r.body == Index(b) && r.material == Index(m));
+      if (!uses || w.body_dry[b]) continue;
+      if (rho > 0 && double(bodies[b].density) != rho)
+        throw std::invalid_argument("water: wet bodies of material '" + spec.solid.materials[m].name +
+                                    "' have different densities (a body's density is its grain density rho_s)");
+      rho = double(bodies[b].density);
+    }
+    p.materials.push_back({Real(rho > 0 ? rho : 2650), Real(w.material_permeability[m])});
+  }
+  for (const auto& z : zones_of<D>(spec)) {
+    fluid::PressureZone<D> pz;
+    pz.lo = z.lo;
+    pz.hi = z.hi;
+    pz.table.count = int(z.times.size());
+    pz.table.linear = z.linear;
+    for (std::size_t k = 0; k < z.times.size(); ++k) {
+      pz.table.times[k] = Real(z.times[k]);
+      pz.table.values[k] = Real(z.pressures[k]);
+    }
+    p.zones.push_back(pz);
+  }
+  p.ppe.solver = w.ppe_solver;
+  p.ppe.options = w.ppe_options;
+  p.ppe.rtol = w.ppe_rtol;
+  p.ppe.max_iterations = int(w.ppe_max_iterations);
+  p.ppe.setup_interval = int(w.ppe_setup_interval);
+  p.ppe.warm_start = w.ppe_warm_start;
+  return p;
+}
+
+template <int D>
+void build_water(WaterCase<D>& c) {
+  auto& ps = c.solid.stepper->particles();
+  c.coupled.reset();
+  c.seepage.reset();
+  c.water.reset();
+  with_backend(c.backend, [&](auto space) {
+    using Space = decltype(space);
+    c.water = fluid::make_pore_water<D, Space>(ps, c.params);
+    c.seepage = std::make_unique<coupling::UwpSeepage<D>>(*c.water);
+    c.coupled = coupling::make_coupled_stepper<D, Space>(*c.solid.stepper, c.seepage.get());
+    return 0;
+  });
+}
+}  // namespace
+
+template <int D>
+void WaterCase<D>::step(Real dt) {
+  coupled->step(dt);
+  last = seepage->last_ppe();
+  ppe_assembly += last.assembly_seconds;
+  ppe_setup += last.setup_seconds;
+  ppe_solve += last.solve_seconds;
+  ppe_iterations += last.iterations;
+  ppe_setups += last.setup_done ? 1 : 0;
+  ++ppe_solves;
+}
+
+template <int D>
+void prepare_water_host(const CaseSpec& spec, ParticleSet<D>& host) {
+  const auto& w = spec.water;
+  fluid::add_water_fields<D>(host, Real(w.porosity));
+  auto wet = host.template get<Index>(fluid::field::wet);
+  auto n0 = host.template get<Real>(fluid::field::porosity0);
+  auto n = host.template get<Real>(fluid::field::porosity);
+  auto vwf = host.template get<Index>(fluid::field::water_fixed);
+  auto m = host.template get<Real>(geosph::field::mass);
+  const auto body = host.template get<Index>(geosph::field::body);
+  const auto x = host.template get<Vec<D>>(geosph::field::position);
+  for (Index i = 0; i < host.size(); ++i) {
+    const std::size_t b = std::size_t(body[i]);
+    const auto& e = spec.body_extra[b];
+    if (w.body_dry[b]) {
+      wet[i] = 0;
+      n0[i] = n[i] = 0;
+      continue;
+    }
+    wet[i] = 1;
+    Index mat = e.material;
+    for (const auto& r : regions_of<D>(spec))
+      if (r.body == Index(b) && shapes::contains(r.region, x[i])) mat = r.material;
+    const double por = w.body_porosity[b] >= 0 ? w.body_porosity[b] : w.material_porosity[std::size_t(mat)];
+    n0[i] = n[i] = Real(por);
+    m[i] *= Real(1 - por);  // grains only: m = (1 - n0) rho_s V0 (docs/fluid.md)
+    for (const auto& wall : walls_of<D>(spec))
+      if (shapes::contains(wall.region, x[i])) vwf[i] |= wall.mask;
+  }
+}
+
+template <int D>
+WaterCase<D> make_water_case(const CaseSpec& spec, ParticleSet<D>& host, exec::Backend backend) {
+  WaterCase<D> c;
+  c.backend = backend;
+  prepare_water_host<D>(spec, host);
+  c.solid = make_solid_case<D>(spec, host, backend);
+  c.params = water_params<D>(spec);
+  build_water<D>(c);
+  const auto x = host.template get<Vec<D>>(geosph::field::position);
+  for (const auto& p : probes_of<D>(spec)) {
+    Index best = -1;
+    Real d2 = std::numeric_limits<Real>::max();
+    for (Index i = 0; i < host.size(); ++i) {
+      const Real r = (x[i] - p.point).squaredNorm();
+      if (r < d2) d2 = r, best = i;
+    }
+    c.probe_names.push_back(p.name);
+    c.probe_index.push_back(best);
+  }
+  return c;
+}
+
+template <int D>
+Index excavate(const CaseSpec& spec, WaterCase<D>& c) {
+  const auto& regions = excavation_of<D>(spec);
+  if (regions.empty()) return 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  ParticleSet<D> h = c.solid.stepper->host_copy();
+  const auto x = h.template get<Vec<D>>(geosph::field::position);
+  std::vector<Index> keep, new_index(std::size_t(h.size()), -1);
+  for (Index i = 0; i < h.size(); ++i) {
+    bool in = false;
+    for (const auto& r : regions) in = in || shapes::contains(r.region, x[i]);
+    if (!in) {
+      new_index[std::size_t(i)] = Index(keep.size());
+      keep.push_back(i);
+    }
+  }
+  const Index removed = h.size() - Index(keep.size());
+  if (removed == 0) return 0;
+  ParticleSet<D> kept = select_particles<D>(h, keep);
+  // Re-reference the kept particles at their current configuration (X = x, F = I, V0 = J V0,
+  // n0 = n): the rebuilt TL list and its kernel corrections then describe no deformation, so the
+  // particles next to the new surface keep their stress (with the old X, their corrected F would
+  // change where neighbours vanished and their stress jump). B_e, tau, eps_p, damage carry over.
+  {
+    auto X = kept.template get<Vec<D>>(geosph::field::ref_position);
+    const auto xk = kept.template get<Vec<D>>(geosph::field::position);
+    auto F = kept.template get<Mat<D>>(solid::field::deformation_gradient);
+    auto V0 = kept.template get<Real>(geosph::field::ref_volume);
+    const bool water = kept.has(fluid::field::porosity0);
+    for (Index i = 0; i < kept.size(); ++i) {
+      const Mat<D>& f = F[i];
+      Real J;
+      if constexpr (D == 2) J = f(0, 0) * f(1, 1) - f(0, 1) * f(1, 0);
+      else
+        J = f(0, 0) * (f(1, 1) * f(2, 2) - f(1, 2) * f(2, 1)) - f(0, 1) * (f(1, 0) * f(2, 2) - f(1, 2) * f(2, 0)) +
+            f(0, 2) * (f(1, 0) * f(2, 1) - f(1, 1) * f(2, 0));
+      if (!(J > 0)) continue;  // a collapsed particle keeps its reference (it carries no stress)
+      X[i] = xk[i];
+      V0[i] *= J;
+      if (water) {
+        auto n0 = kept.template get<Real>(fluid::field::porosity0);
+        n0[i] = 1 - (1 - n0[i]) / J;
+      }
+      F[i] = Mat<D>::Identity();
+    }
+  }
+  c.coupled.reset();
+  c.seepage.reset();
+  c.water.reset();
+  c.solid.stepper = make_solid_stepper<D>(spec, kept, c.backend);
+  build_water<D>(c);
+  for (auto& p : c.probe_index) p = p >= 0 ? new_index[std::size_t(p)] : -1;  // -1: excavated
+  c.removed += removed;
+  c.excavation_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return removed;
+}
+
+template <int D>
+Index geostatic_and_excavate(const CaseSpec& spec, WaterCase<D>& c, Real dt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int it = int(spec.water.geostatic_iterations);
+  if (it > 0) {
+    // A drained stage (geostatic_permeability): the excess pore pressure of the settling skeleton
+    // drains within the stage, so the stage ends at hydrostatic p and the buoyant effective stress.
+    // The pressure zones (recharge) act from t = 0 of the run, not during the stage: the stage
+    // ends at the hydrostatic state under the free surface alone.
+    const bool drained = spec.water.geostatic_permeability > 0;
+    const auto keep = c.params;
+    if (drained)
+      for (auto& m : c.params.materials) m.k = Real(spec.water.geostatic_permeability);
+    c.params.zones.clear();
+    build_water<D>(c);
+    c.params = keep;
+    c.coupled->geostatic(it, dt, Real(spec.water.geostatic_damping));
+    c.water->zero_relative_velocity();
+    c.geostatic_steps += it;
+    build_water<D>(c);  // the materials' own k and the zones from here on (fields are kept)
+  }
+  c.geostatic_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const Index removed = excavate<D>(spec, c);
+  const int relax = int(spec.water.excavation_relaxation_iterations);
+  if (removed > 0 && relax > 0) {
+    // A quasi-static excavation: damped steps at the materials' own k (undrained, as a fast cut
+    // is), zones off, then v = v_w = 0 and the clock reset.
+    const auto t1 = std::chrono::steady_clock::now();
+    const auto keep = c.params;
+    c.params.zones.clear();
+    build_water<D>(c);
+    c.params = keep;
+    c.coupled->geostatic(relax, dt, Real(spec.water.geostatic_damping));
+    c.water->zero_relative_velocity();
+    c.geostatic_steps += relax;
+    build_water<D>(c);
+    c.excavation_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  }
+  return removed;
+}
+
+template struct WaterCase<2>;
+template struct WaterCase<3>;
+template void prepare_water_host(const CaseSpec&, ParticleSet<2>&);
+template void prepare_water_host(const CaseSpec&, ParticleSet<3>&);
+template WaterCase<2> make_water_case(const CaseSpec&, ParticleSet<2>&, exec::Backend);
+template WaterCase<3> make_water_case(const CaseSpec&, ParticleSet<3>&, exec::Backend);
+template Index excavate(const CaseSpec&, WaterCase<2>&);
+template Index excavate(const CaseSpec&, WaterCase<3>&);
+template Index geostatic_and_excavate(const CaseSpec&, WaterCase<2>&, Real);
+template Index geostatic_and_excavate(const CaseSpec&, WaterCase<3>&, Real);
+
+}  // namespace geosph::app

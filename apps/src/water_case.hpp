@@ -1,0 +1,56 @@
+#pragma once
+// A coupled soil-water case as the run driver sees it (docs/case-file.md "Pore water"): the
+// solid case, the built-in u-w-p pore water on its particles, the coupled stepper, the geostatic
+// stage and the excavation after it, and the PPE cost counters.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "case_file.hpp"
+#include "geosph/coupling/coupled_stepper.hpp"
+#include "geosph/coupling/seepage.hpp"
+#include "geosph/fluid/water.hpp"
+#include "solid_case.hpp"
+
+namespace geosph::app {
+
+template <int D>
+struct WaterCase {
+  SolidCase<D> solid;
+  fluid::WaterParams<D> params;
+  std::unique_ptr<fluid::PoreWater<D>> water;
+  std::unique_ptr<coupling::UwpSeepage<D>> seepage;
+  std::unique_ptr<coupling::CoupledStepper<D>> coupled;
+  exec::Backend backend = exec::Backend::serial;
+  std::vector<std::string> probe_names;
+  std::vector<Index> probe_index;  // particle followed by each point probe
+  // counters
+  double ppe_assembly = 0, ppe_setup = 0, ppe_solve = 0, geostatic_seconds = 0, excavation_seconds = 0;
+  std::int64_t ppe_iterations = 0, ppe_setups = 0, ppe_solves = 0, geostatic_steps = 0;
+  Index removed = 0;
+  fluid::PpeReport last;
+
+  void step(Real dt);
+};
+
+/// Sets the water fields of a freshly generated host set (wet, n0 per material/body, water walls)
+/// and scales the wet particles' mass to the grains' (1 - n0) rho_s V0 (body density = rho_s).
+/// Call before make_solid_case.
+template <int D>
+void prepare_water_host(const CaseSpec& spec, ParticleSet<D>& host);
+
+/// Solid case + pore water + coupled stepper on `backend`.
+template <int D>
+WaterCase<D> make_water_case(const CaseSpec& spec, ParticleSet<D>& host, exec::Backend backend);
+
+/// The geostatic stage (water.geostatic_iterations at dt), then the excavation: particles in the
+/// [[excavation]] regions are removed (host copy, select, solid and water rebuilt from it: every
+/// field of the kept particles survives). Returns the number removed.
+template <int D>
+Index geostatic_and_excavate(const CaseSpec& spec, WaterCase<D>& c, Real dt);
+
+/// Removes the particles inside the regions now (what geostatic_and_excavate does after the stage).
+template <int D>
+Index excavate(const CaseSpec& spec, WaterCase<D>& c);
+
+}  // namespace geosph::app

@@ -1,0 +1,67 @@
+// PPE solver selection and options (fluid/ppe.hpp).
+#include "geosph/fluid/ppe.hpp"
+
+#include <sstream>
+#include <stdexcept>
+
+namespace geosph::fluid {
+
+std::string default_ppe_solver(bool on_device) {
+  if (on_device) return linalg::hypre_has_device() ? "hypre" : "eigen-cg";
+  for (const char* s : {"petsc", "hypre"})
+    if (linalg::poisson_solver_available(s)) return s;
+  return "eigen-cg";
+}
+
+std::string ppe_backend(const PpeOptions& o, bool on_device) {
+  const std::string name = o.solver.empty() ? default_ppe_solver(on_device) : o.solver;
+  if (!linalg::poisson_solver_available(name)) {
+    std::string have;
+    for (const auto& s : linalg::available_poisson_solvers()) have += (have.empty() ? "" : ", ") + s;
+    throw std::invalid_argument("water: PPE solver '" + name + "' is not in this build (available: " + have + ")");
+  }
+  return name;
+}
+
+linalg::SolverOptions ppe_solver_options(const PpeOptions& o, const std::string& backend) {
+  linalg::SolverOptions s;
+  s.rtol = o.rtol;
+  s.atol = o.atol;
+  s.max_iterations = o.max_iterations;
+  s.setup_interval = o.setup_interval;
+  s.verbosity = o.verbosity;
+  if (!(o.rtol > 0) && !(o.atol > 0)) throw std::invalid_argument("water: PPE rtol or atol must be > 0");
+  if (o.max_iterations < 1) throw std::invalid_argument("water: PPE max_iterations must be >= 1");
+  if (o.setup_interval < 1) throw std::invalid_argument("water: PPE setup_interval must be >= 1");
+  if (backend == "petsc") {
+    s.petsc_options = o.options;
+  } else if (backend == "hypre") {
+    std::istringstream in(o.options);
+    std::string key, val;
+    while (in >> key) {
+      if (!(in >> val)) throw std::invalid_argument("water: PPE hypre option '" + key + "' has no value");
+      try {
+        if (key == "-amg_coarsen_type") s.amg_coarsen_type = std::stoi(val);
+        else if (key == "-amg_interp_type") s.amg_interp_type = std::stoi(val);
+        else if (key == "-amg_relax_type") s.amg_relax_type = std::stoi(val);
+        else if (key == "-amg_pmax") s.amg_pmax = std::stoi(val);
+        else if (key == "-amg_keep_transpose") s.amg_keep_transpose = std::stoi(val);
+        else if (key == "-amg_strong_threshold") s.amg_strong_threshold = std::stod(val);
+        else if (key == "-amg_print_level") s.amg_print_level = std::stoi(val);
+        else
+          throw std::invalid_argument("water: unknown PPE hypre option '" + key +
+                                      "' (known: -amg_coarsen_type -amg_interp_type -amg_relax_type -amg_pmax "
+                                      "-amg_keep_transpose -amg_strong_threshold -amg_print_level)");
+      } catch (const std::invalid_argument&) {
+        throw;
+      } catch (const std::exception&) {
+        throw std::invalid_argument("water: PPE hypre option '" + key + "' has a bad value '" + val + "'");
+      }
+    }
+  } else if (!o.options.empty()) {
+    throw std::invalid_argument("water: the PPE solver '" + backend + "' takes no options string");
+  }
+  return s;
+}
+
+}  // namespace geosph::fluid

@@ -1,0 +1,266 @@
+// The coupled case from a case file (apps/src/water_case.hpp, docs/case-file.md "Pore water"):
+// [water] keys are validated with file:line errors; the geostatic stage of a column gives the
+// buoyant effective stress; the excavation removes the particles of its region and the kept ones
+// keep every field bit for bit through the rebuild of solid and water; select_particles copies
+// every field; the Selborne case file reads and builds.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "case_file.hpp"
+#include "geosph/core/config/document.hpp"
+#include "geosph/core/particles/select.hpp"
+#include "water_case.hpp"
+
+using namespace geosph;
+
+namespace {
+
+// A 2D saturated column 1 m wide (4 particles at d = 0.25), 6 m deep, on a dry fixed base;
+// walls hold v_w,x on the sides; an excavation box takes the top-left quarter.
+const char* kColumn = R"(
+[case]
+name = "column"
+dimension = 2
+[particles]
+spacing = 0.25
+[[materials]]
+name = "clay"
+model = "mohr_coulomb"
+E = 20e6
+nu = 0.3
+cohesion = 1e6
+friction_angle = 26
+[[materials]]
+name = "base"
+model = "mohr_coulomb"
+E = 20e6
+nu = 0.3
+cohesion = 1e9
+friction_angle = 26
+[solid]
+gravity = [0.0, -9.81]
+[[bodies]]
+name = "soil"
+density = 2000
+material = "clay"
+shape = { type = "box", min = [0.0, 0.0], max = [1.0, 6.0] }
+[[bodies]]
+name = "base"
+density = 2000
+material = "base"
+shape = { type = "box", min = [0.0, -0.5], max = [1.0, 0.0] }
+[[constraints]]
+body = "base"
+region = { type = "box", min = [-1.0, -1.0], max = [2.0, 0.0] }
+fix = ["x", "y"]
+[[constraints]]
+body = "soil"
+region = { type = "box", min = [-1.0, -1.0], max = [2.0, 7.0] }
+fix = ["x"]
+[water]
+porosity = 0.5
+permeability = 1e-8
+geostatic_iterations = 1500
+geostatic_permeability = 0.1
+[[water.bodies]]
+name = "base"
+dry = true
+[[water.walls]]
+region = { type = "box", min = [-1.0, -1.0], max = [2.0, 7.0] }
+hold = ["x"]
+[time]
+steps = 0
+)";
+
+config::Document parse(const std::string& extra, const std::string& base = kColumn) {
+  return config::Document::parse(base + extra, "column.toml");
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    app::read_case(config::Document::parse(text, "column.toml"));
+  } catch (const config::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string replace(std::string s, const std::string& a, const std::string& b) {
+  const auto k = s.find(a);
+  EXPECT_NE(k, std::string::npos) << a;
+  if (k != std::string::npos) s.replace(k, a.size(), b);
+  return s;
+}
+
+}  // namespace
+
+TEST(CouplingCase, WaterKeysAreValidatedWithFileAndLine) {
+  const std::string ok = kColumn;
+  EXPECT_EQ(error_of(ok), "");
+  const auto spec = app::read_case(config::Document::parse(ok, "column.toml"));
+  EXPECT_TRUE(spec.water.enabled);
+  EXPECT_EQ(spec.water.geostatic_iterations, 1500);
+  EXPECT_DOUBLE_EQ(spec.water.g_ref, 9.81);
+  EXPECT_TRUE(spec.water.body_dry[1]);
+  // each: the bad text and what the message must name (file:line of the key)
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {replace(ok, "porosity = 0.5", "porosity = 1.5"), "column.toml:42"},
+      {replace(ok, "permeability = 1e-8", "permeability = -1"), "water.permeability"},
+      {replace(ok, "geostatic_iterations = 1500", "geostatic_iterations = -3"), "water.geostatic_iterations"},
+      {replace(ok, "name = \"base\"\ndry = true", "name = \"rock\"\ndry = true"), "no body named 'rock'"},
+      {replace(ok, "hold = [\"x\"]", "hold = [\"q\"]"), "unknown component 'q'"},
+      {ok + "\n[water.ppe]\nsolver = \"superlu\"\n", "water.ppe.solver"},
+      {ok + "\n[water.ppe]\nsetup_interval = 0\n", "water.ppe.setup_interval"},
+      {ok + "\n[[water.zones]]\nmin = [0.0, 1.0]\nmax = [1.0, 0.5]\ntimes = [0.0]\npressures = [1.0]\n", "must exceed min"},
+      {ok + "\n[[water.zones]]\nmin = [0.0, 1.0]\nmax = [1.0, 2.0]\ntimes = [0.0, 1.0]\npressures = [1.0]\n", "as many pressures as times"},
+      {ok + "\n[[water.zones]]\nmin = [0.0, 1.0]\nmax = [1.0, 2.0]\ntimes = [1.0, 0.5]\npressures = [1.0, 2.0]\n", "increase strictly"},
+      {ok + "\n[[water.materials]]\nname = \"sand\"\nporosity = 0.3\n", "no material named 'sand'"},
+      {ok + "\n[water.ppe]\nfoo = 1\n", "water.ppe.foo"},
+      {ok + "\n[[excavation]]\nregion = { type = \"box\", min = [0.0, 1.0], max = [1.0] }\n", "expected 2 numbers"},
+      {ok + "\n[[probes]]\nname = \"a\"\npoint = [0.5, 1.0]\n[[probes]]\nname = \"a\"\npoint = [0.5, 2.0]\n", "defined twice"},
+      {ok + "\n[[material_regions]]\nbody = \"soil\"\nmaterial = \"granite\"\nregion = { type = \"box\", min = [0.0, 1.0], max = [1.0, 2.0] }\n",
+       "no material named 'granite'"},
+  };
+  for (const auto& [text, want] : bad) {
+    const std::string e = error_of(text);
+    EXPECT_NE(e.find(want), std::string::npos) << "expected '" << want << "' in: " << e;
+    EXPECT_NE(e.find("column.toml:"), std::string::npos) << e;
+  }
+}
+
+// Geostatic stage of the column (drained at k = 0.1 m/s, 1500 iterations), then excavation of the
+// top 1 m: the effective stress at three depths is the buoyant weight (S1's 5%: the surface row
+// holds p = 0 at d/2 below the top, which moves p by rho_w g d/2 = 1.2 kPa against 10-60 kPa here;
+// measured within 2%), and the kept particles' fields are bitwise unchanged by the rebuild.
+TEST(CouplingCase, GeostaticStageAndExcavationKeepStressesExactly) {
+  const auto spec = app::read_case(parse("\n[[excavation]]\nregion = { type = \"box\", min = [-1.0, 5.0], max = [2.0, 7.0] }\n"));
+  auto host = generate_bodies<2>(spec.bodies2, Real(spec.demo.spacing));
+  const Index n0 = host.size();
+  auto c = app::make_water_case<2>(spec, host, exec::Backend::serial);
+  const Real dt = c.solid.stable_dt;
+  // the stage alone first (excavate() separately, to compare the fields around it)
+  auto nox = spec;
+  nox.excavation2.clear();
+  nox.water.geostatic_iterations = 3000;
+  EXPECT_EQ(app::geostatic_and_excavate<2>(nox, c, dt), 0);
+  const ParticleSet<2> before = c.solid.stepper->host_copy();
+  {
+    const auto x = before.get<Vec2>(field::position);
+    const auto tau = before.get<Mat2>("tau");
+    const auto p = before.get<Real>(fluid::field::pressure);
+    const auto wet = before.get<Index>(fluid::field::wet);
+    for (double depth : {1.125, 3.125, 5.125}) {
+      double s = 0, pp = 0;
+      int cnt = 0;
+      for (Index i = 0; i < before.size(); ++i)
+        if (wet[i] && std::abs(double(x[i][1]) - (6 - depth)) < 0.13) {
+          s += tau[i](1, 1);
+          pp += p[i];
+          ++cnt;
+        }
+      ASSERT_GT(cnt, 0);
+      s /= cnt;
+      pp /= cnt;
+      const double ref = -(0.5 * 1000 + 0.5 * 2000 - 1000) * 9.81 * depth;
+      std::printf("[ measured ] depth %.3f m: sigma'_yy %.0f Pa (buoyant weight %.0f, %+.2f%%), p %.0f Pa (rho_w g depth %.0f)\n", depth,
+                  s, ref, 100 * (s / ref - 1), pp, 1000 * 9.81 * depth);
+      EXPECT_NEAR(s / ref, 1.0, 0.05) << depth;
+    }
+  }
+  const Index removed = app::excavate<2>(spec, c);
+  EXPECT_EQ(removed, 4 * 4);  // 4 rows (y > 5) of 4 particles
+  EXPECT_EQ(c.solid.stepper->particles().size(), n0 - removed);
+  const ParticleSet<2> after = c.solid.stepper->host_copy();
+  const auto xb = before.get<Vec2>(field::position);
+  // Bit for bit: everything the rebuild only copies. The stress (tau, Be) passes through the new
+  // solid's first stress pass with F = I + O(eps) (re-referenced at x): equal to within 1e-10 of
+  // the largest stress (F = I only to the conditioning of the corrected gradient: measured
+  // 5e-13); F is I afterwards to 1e-12, X = x exactly.
+  double tau_max = 0, tau_diff = 0;
+  Index k = 0;
+  for (Index i = 0; i < before.size(); ++i) {
+    if (xb[i][1] > 5) continue;  // excavated
+    for (const char* f : {"x", "v", "eps_p", "p", "n", "vw", "material", "wet", "body", "m"}) {
+      if (!before.has(f)) continue;
+      const auto& a = before.raw(f);
+      const auto& b = after.raw(f);
+      const std::size_t c_ = std::size_t(a.info.components);
+      if (a.info.type == FieldType::real)
+        EXPECT_EQ(std::memcmp(a.reals.data() + std::size_t(i) * c_, b.reals.data() + std::size_t(k) * c_, c_ * sizeof(Real)), 0)
+            << f << " of particle " << i;
+      else
+        EXPECT_EQ(std::memcmp(a.indices.data() + std::size_t(i) * c_, b.indices.data() + std::size_t(k) * c_, c_ * sizeof(Index)), 0)
+            << f << " of particle " << i;
+    }
+    const Mat2 ta = before.get<Mat2>("tau")[i], tb = after.get<Mat2>("tau")[k];
+    tau_max = std::max(tau_max, double(ta.cwiseAbs().maxCoeff()));
+    tau_diff = std::max(tau_diff, double((ta - tb).cwiseAbs().maxCoeff()));
+    EXPECT_EQ(after.get<Vec2>("X")[k], xb[i]);
+    EXPECT_LT((after.get<Mat2>("F")[k] - Mat2::Identity()).norm(), 1e-12);
+    ++k;
+  }
+  EXPECT_EQ(k, after.size());
+  EXPECT_LE(tau_diff, 1e-10 * tau_max);
+  std::printf("[ measured ] excavation rebuild: max |tau_after - tau_before| = %.2e of max |tau| (%zu kept)\n", tau_diff / tau_max,
+              std::size_t(k));
+  // and it runs on: 20 steps of the excavated column stay finite with converged PPEs
+  for (int s = 0; s < 20; ++s) c.step(dt);
+  EXPECT_TRUE(std::isfinite(c.solid.stepper->kinetic_energy()));
+  EXPECT_TRUE(c.last.converged);
+}
+
+TEST(CouplingSelect, SelectParticlesCopiesEveryFieldInOrder) {
+  ParticleSet<2> ps(exec::MemorySpace::host, 5);
+  auto x = ps.add<Vec2>("x");
+  auto id = ps.add<Index>("id");
+  auto m = ps.add<Mat2>("M");
+  for (Index i = 0; i < 5; ++i) {
+    x[i] = Vec2(Real(i), Real(-i));
+    id[i] = 10 + i;
+    m[i] = Mat2::Constant(Real(i) / 3);
+  }
+  const auto s = select_particles<2>(ps, {4, 1, 2});
+  ASSERT_EQ(s.size(), 3);
+  EXPECT_EQ(s.get<Index>("id")[0], 14);
+  EXPECT_EQ(s.get<Index>("id")[1], 11);
+  EXPECT_EQ(s.get<Vec2>("x")[2], Vec2(2, -2));
+  EXPECT_EQ(s.get<Mat2>("M")[0], Mat2::Constant(Real(4) / 3));
+  EXPECT_THROW(select_particles<2>(ps, {1, 1}), std::invalid_argument);
+  EXPECT_THROW(select_particles<2>(ps, {5}), std::invalid_argument);
+  EXPECT_EQ(select_particles<2>(ps, {}).size(), 0);
+}
+
+// The case file of cases/selborne reads, builds (4560 particles, 4 materials) and its excavation
+// removes the cut: 9 m at 1:2 above y = 9 for x < 20 and the triangle to the crest (x = 38).
+TEST(SelborneCase, CaseFileReadsBuildsAndExcavatesTheCut) {
+  const auto doc = config::Document::load(std::string(GEOSPH_SOURCE_DIR) + "/cases/selborne/selborne-2d.toml");
+  const auto spec = app::read_case(doc);
+  ASSERT_TRUE(spec.water.enabled);
+  EXPECT_EQ(spec.solid.materials.size(), 4u);
+  EXPECT_EQ(spec.water.geostatic_iterations, 2000);
+  EXPECT_EQ(spec.zones2.size(), 1u);
+  auto host = generate_bodies<2>(spec.bodies2, Real(spec.demo.spacing));
+  EXPECT_EQ(host.size(), 120 * 36 + 120 * 2);
+  auto c = app::make_water_case<2>(spec, host, exec::Backend::serial);
+  // the cut, counted on the lattice (particle centres at 0.25 + 0.5 k): above y = 9 for x < 20
+  // (40 x 18) plus the particles above the slope y = 9 + (x - 20) / 2 for 20 < x < 38
+  Index expect = 40 * 18;
+  for (int i = 40; i < 76; ++i)
+    for (int j = 18; j < 36; ++j) {
+      const double xx = 0.25 + 0.5 * i, yy = 0.25 + 0.5 * j;
+      if (yy > 9 + (xx - 20) / 2) ++expect;
+    }
+  EXPECT_EQ(app::excavate<2>(spec, c), expect);
+  const auto h = c.solid.stepper->host_copy();
+  const auto mat = h.get<Index>("material");
+  const auto x = h.get<Vec2>(field::position);
+  for (Index i = 0; i < h.size(); ++i) {
+    const double y = x[i][1];
+    const Index want = y < 0 ? 3 : y > 16.5 ? 2 : y > 12 ? 1 : 0;
+    ASSERT_EQ(mat[i], want) << "stratum at y = " << y;
+  }
+}

@@ -1,0 +1,138 @@
+// The PPE through linalg's PoissonSolver (docs/fluid.md "PPE"): every backend of this build gives
+// the same pressure on the V6 column (and the hydrostatic one), hierarchy reuse and cold starts
+// change the iterations, not the answer, and the options strings are validated.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "../coupling/soil_column.hpp"
+#include "geosph/coupling/seepage.hpp"
+#include "geosph/fluid/ppe.hpp"
+
+using namespace geosph;
+using namespace soil_column;
+
+namespace {
+
+struct ColumnRun {
+  std::vector<double> p;
+  double p_error = 0;  // max |p - rho_w g (H - d/2 - y)| / (rho_w g H), from the surface row
+  int setups = 0, iterations = 0;
+  std::string backend;
+};
+
+ColumnRun run_column(const fluid::PpeOptions& o, int steps) {
+  using Space = exec::Serial;
+  Spec s;
+  s.initial_stress = 1;
+  s.H = 0.2;
+  s.d = 0.01;
+  auto ps = make_particles<2>(s);
+  auto solid = make_solid<2, Space>(ps, s);
+  auto wp = water_params<2>(s, 1e-5);
+  wp.ppe = o;
+  auto water = fluid::make_pore_water<2, Space>(solid->particles(), wp);
+  coupling::UwpSeepage<2> seep(*water);
+  auto cs = coupling::make_coupled_stepper<2, Space>(*solid, &seep);
+  const Real dt = solid->stable_dt(Real(0.3));
+  ColumnRun r;
+  for (int n = 0; n < steps; ++n) {
+    cs->step(dt);
+    r.setups += seep.last_ppe().setup_done ? 1 : 0;
+    r.iterations += seep.last_ppe().iterations;
+    EXPECT_TRUE(seep.last_ppe().converged);
+  }
+  r.backend = seep.last_ppe().backend;
+  auto h = solid->host_copy();
+  auto p = h.get<Real>(fluid::field::pressure);
+  auto x = h.get<Vec2>(geosph::field::position);
+  auto wet = h.get<Index>(fluid::field::wet);
+  const double scale = s.rho_w * s.g * s.H;
+  for (Index i = 0; i < h.size(); ++i) {
+    r.p.push_back(p[i]);
+    if (!wet[i]) {
+      EXPECT_EQ(p[i], 0) << "a dry support particle is not in the PPE";
+      continue;
+    }
+    r.p_error = std::max(r.p_error, std::abs(p[i] - s.rho_w * s.g * (s.H - s.d / 2 - x[i][1])) / scale);
+  }
+  return r;
+}
+
+double max_diff(const ColumnRun& a, const ColumnRun& b) {
+  double m = 0;
+  for (std::size_t i = 0; i < a.p.size(); ++i) m = std::max(m, std::abs(a.p[i] - b.p[i]));
+  return m / (1000 * 9.81 * 0.2);
+}
+
+}  // namespace
+
+// Tolerances: the solves stop at |r| <= 1e-10 |b|; the column's condition number (~(H/d)^2 =
+// 400) bounds the error of p by ~4e-8 of its scale per step, so backends agree to 1e-6 of
+// rho_w g H after 100 steps. The hydrostatic check is V6's 2% (measured ~1e-5 from the surface row).
+TEST(FluidPpe, EveryBackendGivesTheSameHydrostaticColumn) {
+  fluid::PpeOptions ref_o;
+  ref_o.solver = "eigen-cg";
+  const ColumnRun ref = run_column(ref_o, 100);
+  EXPECT_LT(ref.p_error, 0.02);
+  for (const std::string b : {"petsc", "hypre"}) {
+    if (!linalg::poisson_solver_available(b)) {
+      std::printf("[ measured ] %s not in this build\n", b.c_str());
+      continue;
+    }
+    fluid::PpeOptions o;
+    o.solver = b;
+    const ColumnRun r = run_column(o, 100);
+    EXPECT_EQ(r.backend, b);
+    EXPECT_LT(r.p_error, 0.02) << b;
+    EXPECT_LT(max_diff(r, ref), 1e-6) << b;
+    std::printf("[ measured ] %s: p error %.1e of rho_w g H (surface row), against eigen-cg %.1e, %d PCG iterations in 100 steps\n",
+                b.c_str(), r.p_error, max_diff(r, ref), r.iterations);
+  }
+  EXPECT_EQ(fluid::default_ppe_solver(false), linalg::poisson_solver_available("petsc") ? "petsc"
+                                             : linalg::poisson_solver_available("hypre") ? "hypre" : "eigen-cg");
+}
+
+TEST(FluidPpe, HierarchyReuseAndColdStartChangeIterationsNotTheAnswer) {
+  const std::string b = fluid::default_ppe_solver(false);
+  if (b == "eigen-cg") GTEST_SKIP() << "no AMG backend in this build";
+  fluid::PpeOptions every;
+  every.solver = b;
+  const ColumnRun r1 = run_column(every, 20);
+  EXPECT_EQ(r1.setups, 20);
+  fluid::PpeOptions reuse = every;
+  reuse.setup_interval = 5;
+  const ColumnRun r5 = run_column(reuse, 20);
+  EXPECT_EQ(r5.setups, 4);  // steps 1, 6, 11, 16
+  fluid::PpeOptions cold = every;
+  cold.warm_start = false;
+  const ColumnRun rc = run_column(cold, 20);
+  EXPECT_LT(max_diff(r5, r1), 1e-6);
+  EXPECT_LT(max_diff(rc, r1), 1e-6);
+  EXPECT_GT(rc.iterations, r1.iterations);  // from 0 a solve needs more iterations than from the last p
+  std::printf("[ measured ] %s, 20 steps: iterations %d (setup every step), %d (every 5), %d (cold start)\n", b.c_str(),
+              r1.iterations, r5.iterations, rc.iterations);
+}
+
+TEST(FluidPpe, OptionsStringsAreValidated) {
+  fluid::PpeOptions o;
+  o.options = "-amg_strong_threshold 0.5 -amg_coarsen_type 8";
+  const auto s = fluid::ppe_solver_options(o, "hypre");
+  EXPECT_EQ(s.amg_strong_threshold, 0.5);
+  EXPECT_EQ(s.amg_coarsen_type, 8);
+  o.options = "-amg_strong 0.5";
+  EXPECT_THROW(fluid::ppe_solver_options(o, "hypre"), std::invalid_argument);
+  o.options = "-amg_pmax";
+  EXPECT_THROW(fluid::ppe_solver_options(o, "hypre"), std::invalid_argument);
+  o.options = "-amg_pmax four";
+  EXPECT_THROW(fluid::ppe_solver_options(o, "hypre"), std::invalid_argument);
+  o.options = "-ksp_rtol 1e-9";
+  EXPECT_EQ(fluid::ppe_solver_options(o, "petsc").petsc_options, "-ksp_rtol 1e-9");
+  EXPECT_THROW(fluid::ppe_solver_options(o, "eigen-cg"), std::invalid_argument);
+  o.options.clear();
+  o.solver = "superlu";
+  EXPECT_THROW(fluid::ppe_backend(o, false), std::invalid_argument);
+  o.setup_interval = 0;
+  EXPECT_THROW(fluid::ppe_solver_options(o, "petsc"), std::invalid_argument);
+}
