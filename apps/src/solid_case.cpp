@@ -88,13 +88,26 @@ std::unique_ptr<solid::SolidStepper<D>> make_solid_stepper(const CaseSpec& spec,
 template <int D>
 SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::Backend backend) {
   using solid::ParticleKind;
+  // A particle set from a checkpoint (--resume) already holds kinds, materials, supports,
+  // velocities, stresses and the membranes' collision stress: it is used as it is.
+  const bool restart = host.has(solid::field::kinematic);
+  SolidCase<D> c;
+  if (restart) {
+    const auto& bodies = [&]() -> const auto& {
+      if constexpr (D == 2) return spec.bodies2; else return spec.bodies3;
+    }();
+    for (std::size_t b = 0; b < bodies.size(); ++b)
+      if (spec.body_extra[b].tool) c.tools.emplace_back(bodies[b].name, bodies[b].id);
+    c.stepper = make_solid_stepper<D>(spec, host, backend);
+    c.stable_dt = c.stepper->stable_dt(Real(spec.solid.cfl));
+    return c;
+  }
   auto kin = host.template add<Index>(solid::field::kinematic);
   auto mat = host.template add<Index>(solid::field::material);
   auto fixed = host.template add<Index>(solid::field::fixed);
   auto v = host.template get<Vec<D>>(geosph::field::velocity);
   auto body = host.template get<Index>(geosph::field::body);
   const auto x = host.template get<Vec<D>>(geosph::field::position);
-  SolidCase<D> c;
   const auto& bodies = [&]() -> const auto& {
     if constexpr (D == 2) return spec.bodies2; else return spec.bodies3;
   }();

@@ -143,6 +143,67 @@ TEST_F(ProgramTest, ResumedRunMatchesUninterruptedRun) {
   }
 }
 
+// A solid case (Mohr-Coulomb sample with an initial stress, a supported base, a moving tool)
+// resumed from its step-20 checkpoint ends where the uninterrupted run ends. Not bit-identical:
+// the resumed solid's constructor runs one stress pass at the checkpoint positions, so the next
+// push-forward uses dF = F F^-1, the identity to round-off; every field must agree to 1e-9 of
+// its largest value (a resume that re-applied the initial stress or the velocities would differ
+// at O(1)).
+TEST_F(ProgramTest, ResumedSolidRunMatchesUninterruptedRun) {
+  const auto c = write_case(R"([case]
+name = "solid-resume"
+dimension = 2
+[particles]
+spacing = 0.01
+[material]
+model = "mohr_coulomb"
+E = 1e7
+nu = 0.3
+cohesion = 2e4
+friction_angle = 30.0
+eps_limit = 0.05
+[[bodies]]
+name = "sample"
+density = 2000.0
+initial_stress = [-1e4, -1e4, -1e4]
+shape = { type = "box", min = [0.0, 0.0], max = [0.1, 0.1] }
+[[bodies]]
+name = "plate"
+density = 2000.0
+kind = "tool"
+velocity = [0.0, -1.0]
+shape = { type = "box", min = [-0.01, 0.115], max = [0.11, 0.135] }
+[[constraints]]
+body = "sample"
+region = { type = "box", min = [0.0, 0.0], max = [0.1, 0.015] }
+fix = ["x", "y"]
+[time]
+steps = 60
+[output]
+checkpoint_every = 0
+)");
+  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "full").string() + " --quiet --device serial").code, 0);
+  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "half").string() + " --quiet --device serial --set time.steps=30").code, 0);
+  const auto r = run("run " + c.string() + " --out " + (dir / "rest").string() + " --quiet --device serial --resume " +
+                     (dir / "half" / "checkpoint.h5").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto a = geosph::io::read_checkpoint(dir / "full" / "checkpoint.h5");
+  const auto b = geosph::io::read_checkpoint(dir / "rest" / "checkpoint.h5");
+  EXPECT_EQ(b.step, 60);
+  ASSERT_EQ(a.fields.size(), b.fields.size());
+  for (std::size_t k = 0; k < a.fields.size(); ++k) {
+    ASSERT_EQ(a.fields[k].name, b.fields[k].name);
+    EXPECT_EQ(a.fields[k].index, b.fields[k].index) << a.fields[k].name;
+    ASSERT_EQ(a.fields[k].real.size(), b.fields[k].real.size());
+    double scale = 0, diff = 0;
+    for (std::size_t j = 0; j < a.fields[k].real.size(); ++j) {
+      scale = std::max(scale, std::abs(a.fields[k].real[j]));
+      diff = std::max(diff, std::abs(a.fields[k].real[j] - b.fields[k].real[j]));
+    }
+    EXPECT_LE(diff, 1e-9 * scale) << a.fields[k].name;
+  }
+}
+
 TEST_F(ProgramTest, OpenMPAndSerialAgree) {
   const auto c = write_case(small_case);
   ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "s").string() + " --quiet --device serial").code, 0);
