@@ -22,6 +22,8 @@
 // with numpy and h5py (Debian python3-numpy, python3-h5py); the tests fail, saying so, when they
 // are missing.
 #include <gtest/gtest.h>
+
+#include "geosph_test/case_driver.hpp"
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -37,37 +39,15 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-const fs::path source = GEOSPH_SOURCE_DIR;
-const fs::path program = fs::path(GEOSPH_BINARY_DIR) / "apps" / "geosph";
+const fs::path source = geosph_test::source_dir;
+const fs::path program = geosph_test::geosph_program;
 
-struct Shell {
-  int code;
-  std::string output;
-};
-
-Shell shell(const std::string& cmd) {
-  std::string out;
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return {-1, "popen failed"};
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, p)) out += buf;
-  const int status = ::pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using geosph_test::shell;
+using geosph_test::Shell;
 
 /// Runs the listed confining pressures [kPa] with the driver; returns the analysis' rows, sorted by p0.
 json run_triaxial(const fs::path& out, const std::string& p0s, const std::string& extra = "") {
-  const Shell py = shell("/usr/bin/python3 -c 'import numpy, h5py'");
-  if (py.code != 0) {
-    ADD_FAILURE() << "these tests need /usr/bin/python3 with numpy and h5py (Debian: apt-get install python3-numpy "
-                     "python3-h5py):\n"
-                  << py.output;
-    return json::array();
-  }
-  if (!fs::exists(program)) {
-    ADD_FAILURE() << "the geosph program is not built: " << program;
-    return json::array();
-  }
+  if (!geosph_test::case_tools_available()) return json::array();
   const std::string cmd = "OMP_WAIT_POLICY=passive " + (source / "scripts" / "run_triaxial").string() +
                           " --res ci --dim 2 --no-plots --jobs 2 --threads 1 --geosph " + program.string() +
                           " --out " + out.string() + " --p0 '" + p0s + "' " + extra;
