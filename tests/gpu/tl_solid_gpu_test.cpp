@@ -34,6 +34,30 @@ ParticleSet<D> moving_block(unsigned seed) {
   return ps;
 }
 
+/// Every field of the two particle sets agrees: index fields exactly (kinds, materials,
+/// corrected flags: a damage state that flipped would show here), real fields to 1e-9 of their
+/// largest magnitude (same operations; only FMA contraction and library reduction order differ).
+template <int D>
+void expect_same_fields(const ParticleSet<D>& a, const ParticleSet<D>& b) {
+  for (const auto& f : a.fields()) {
+    if (f.type == FieldType::index) {
+      const auto& ia = a.raw(f.name).indices;
+      const auto& ib = b.raw(f.name).indices;
+      for (Index k = 0; k < ia.size(); ++k) ASSERT_EQ(ia.host(k), ib.host(k)) << f.name << "[" << k << "]";
+      continue;
+    }
+    if (f.type != FieldType::real) continue;
+    const auto& ra = a.raw(f.name).reals;
+    const auto& rb = b.raw(f.name).reals;
+    double scale = 0, diff = 0;
+    for (Index k = 0; k < ra.size(); ++k) {
+      scale = std::max(scale, std::abs(double(ra.host(k))));
+      diff = std::max(diff, std::abs(double(ra.host(k)) - double(rb.host(k))));
+    }
+    EXPECT_LE(diff, 1e-9 * scale + 1e-300) << f.name << ": max diff " << diff << " of " << scale;
+  }
+}
+
 /// A block of two strata on a fixed base, crushed by a rigid plate from above, with membrane
 /// ghosts on one side and an ambient pressure: tools, kinds, fixed components, several
 /// materials, damage and detachment all run. The weak upper stratum yields and detaches within
@@ -86,23 +110,7 @@ void compare_solids(const ParticleSet<D>& ps, const std::vector<Material<Model>>
   const auto dmg = a.template get<Real>(solid::field::damage);
   for (Index i = 0; i < a.size(); ++i) detached += dmg[i] >= 1;
   EXPECT_GE(detached, expect_detached_at_least) << "the scene should detach particles within the steps compared";
-  for (const auto& f : a.fields()) {
-    if (f.type == FieldType::index) {
-      const auto& ia = a.raw(f.name).indices;
-      const auto& ib = b.raw(f.name).indices;
-      for (Index k = 0; k < ia.size(); ++k) ASSERT_EQ(ia.host(k), ib.host(k)) << f.name << "[" << k << "]";
-      continue;
-    }
-    if (f.type != FieldType::real) continue;
-    const auto& ra = a.raw(f.name).reals;
-    const auto& rb = b.raw(f.name).reals;
-    double scale = 0, diff = 0;
-    for (Index k = 0; k < ra.size(); ++k) {
-      scale = std::max(scale, std::abs(double(ra.host(k))));
-      diff = std::max(diff, std::abs(double(ra.host(k)) - double(rb.host(k))));
-    }
-    EXPECT_LE(diff, 1e-9 * scale + 1e-300) << f.name << ": max diff " << diff << " of " << scale;
-  }
+  expect_same_fields<D>(a, b);
 }
 
 template <int D, class Model>
@@ -119,18 +127,7 @@ void compare(const Model& model) {
     cpu->step(dt);
     gpu->step(dt);
   }
-  const auto a = cpu->host_copy(), b = gpu->host_copy();
-  for (const auto& f : a.fields()) {
-    if (f.type != FieldType::real) continue;
-    const auto& ra = a.raw(f.name).reals;
-    const auto& rb = b.raw(f.name).reals;
-    double scale = 0, diff = 0;
-    for (Index k = 0; k < ra.size(); ++k) {
-      scale = std::max(scale, std::abs(double(ra.host(k))));
-      diff = std::max(diff, std::abs(double(ra.host(k)) - double(rb.host(k))));
-    }
-    EXPECT_LE(diff, 1e-9 * scale + 1e-300) << f.name << ": max diff " << diff << " of " << scale;
-  }
+  expect_same_fields<D>(cpu->host_copy(), gpu->host_copy());
 }
 }  // namespace
 
