@@ -228,6 +228,18 @@ ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, do
   }
 }
 
+/// The step of a solid or coupled run: the stable bound when the case gives no dt; the case's dt
+/// when it is within the bound or forced; otherwise a bad-input failure (method.md §7).
+double checked_dt(const CaseSpec& spec, const RunOptions& opt, double bound) {
+  if (!spec.solid.dt_given) return bound;
+  const double dt = spec.time.dt;
+  if (dt > bound && !spec.solid.force_dt)
+    throw Failure(exit_bad_input, fmt::format("{}: time.dt = {:g} s exceeds the stable bound {:g} s (cfl {:g} * d / c_p); "
+                                              "lower it, or set time.force_dt = true to run anyway",
+                                              opt.case_file.string(), dt, bound, spec.solid.cfl));
+  return dt;
+}
+
 void check_backend(exec::Backend b) {
   if (b != exec::Backend::cuda) return;
 #if !defined(GEOSPH_HAVE_CUDA)
@@ -269,13 +281,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
       throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
     }
     const double bound = double(r->c.solid.stable_dt);
-    if (!spec.solid.dt_given) {
-      dt = bound;
-    } else if (dt > bound && !spec.solid.force_dt) {
-      throw Failure(exit_bad_input, fmt::format("{}: time.dt = {:g} s exceeds the stable bound {:g} s (cfl {:g} * d / c_p); "
-                                                "lower it, or set time.force_dt = true to run anyway",
-                                                opt.case_file.string(), dt, bound, spec.solid.cfl));
-    }
+    dt = checked_dt(spec, opt, bound);
     // Geostatic stage (no simulated time) and excavation, before the first output.
     const auto t_geo = clock_type::now();
     try {
@@ -296,13 +302,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
       throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
     }
     const double bound = double(r->c.stable_dt);
-    if (!spec.solid.dt_given) {
-      dt = bound;
-    } else if (dt > bound && !spec.solid.force_dt) {
-      throw Failure(exit_bad_input, fmt::format("{}: time.dt = {:g} s exceeds the stable bound {:g} s (cfl {:g} * d / c_p); "
-                                                "lower it, or set time.force_dt = true to run anyway",
-                                                opt.case_file.string(), dt, bound, spec.solid.cfl));
-    }
+    dt = checked_dt(spec, opt, bound);
     stepper = std::move(r);
   } else {
     auto r = std::make_unique<DemoRun<D>>();
