@@ -259,6 +259,24 @@ void prepare_out_dir(const RunOptions& opt) {
   if (ec) throw Failure(exit_io_error, "cannot create output directory '" + opt.out_dir.string() + "': " + ec.message());
 }
 
+// The snapshot fields (position first), checked against the particles the run has: an unknown
+// name is bad input. Called before anything expensive runs (for a water case before the
+// geostatic stage), so a typo costs nothing.
+template <int D>
+std::vector<std::string> output_fields(const CaseSpec& spec, const RunOptions& opt, const ParticleSet<D>& h) {
+  std::vector<std::string> fields{field::position};
+  for (const auto& f : spec.output.fields) {
+    if (!h.has(f)) {
+      std::string known;
+      for (const auto& i : h.fields()) known += (known.empty() ? "" : ", ") + i.name;
+      throw Failure(exit_bad_input, opt.case_file.string() + ": output.fields: no particle field '" + f +
+                                        "' in this case (fields: " + known + ")");
+    }
+    if (f != field::position) fields.push_back(f);
+  }
+  return fields;
+}
+
 template <int D>
 int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   const auto t_start = clock_type::now();
@@ -282,6 +300,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     }
     const double bound = double(r->c.solid.stable_dt);
     dt = checked_dt(spec, opt, bound);
+    output_fields(spec, opt, r->host_copy());
     // Geostatic stage (no simulated time) and excavation, before the first output.
     const auto t_geo = clock_type::now();
     try {
@@ -311,20 +330,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   }
   const Index n = stepper->size();
 
-  // Output fields are checked before the first step, so a typo costs nothing.
-  std::vector<std::string> fields{field::position};
-  {
-    const auto h = stepper->host_copy();
-    for (const auto& f : spec.output.fields) {
-      if (!h.has(f)) {
-        std::string known;
-        for (const auto& i : h.fields()) known += (known.empty() ? "" : ", ") + i.name;
-        throw Failure(exit_bad_input, opt.case_file.string() + ": output.fields: no particle field '" + f +
-                                          "' in this case (fields: " + known + ")");
-      }
-      if (f != field::position) fields.push_back(f);
-    }
-  }
+  const std::vector<std::string> fields = output_fields(spec, opt, stepper->host_copy());
 
   io::SnapshotSeries snapshots(opt.out_dir, D);
   std::vector<std::string> columns{"time", "step"};

@@ -246,6 +246,17 @@ TEST_F(ProgramTest, BadInputIsAClearErrorWithExitCode2) {
   EXPECT_NE(overrides.output.find("--set time.dt=abc"), std::string::npos) << overrides.output;
 }
 
+// A water case checks its output fields before the geostatic stage (2000 iterations on 4560
+// particles for Selborne, ~30 s here), not after it: the stage's progress line must not appear.
+TEST_F(ProgramTest, WaterCaseRejectsUnknownOutputFieldBeforeTheGeostaticStage) {
+  const std::string c = std::string(GEOSPH_SOURCE_DIR) + "/cases/selborne/selborne-2d.toml";
+  const auto r = run("run " + c + " --out " + (dir / "bad").string() + " --set 'output.fields=[\"bogus\"]'");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("output.fields: no particle field 'bogus'"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("geostatic stage"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "bad" / "run.json"));
+}
+
 TEST_F(ProgramTest, EarlierRunIsNotOverwrittenSilently) {
   const auto c = write_case(small_case);
   ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "o").string() + " --quiet --set time.steps=2").code, 0);

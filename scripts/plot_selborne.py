@@ -1,0 +1,111 @@
+#!/usr/bin/env python3
+"""Pictures of a Selborne run (docs/cases/selborne.md): plastic strain, damage, displacement
+since the cut and pore pressure at chosen times, plus the probe histories (kinetic energy,
+crest / mid-slope / toe displacement, recharge steps).
+Usage: plot_selborne.py OUT_DIR [--times 20 30 35 50] [--png PATH] [--summary]
+Needs the snapshot fields eps_p, damage, p and X (the case writes them; X = the configuration
+at the cut, so x - X is the displacement since the excavation). --summary prints, per snapshot,
+the largest displacement, the number of detached particles (damage = 1) and the extent of the
+band of eps_p > 0.05 (a slip surface candidate), for the report's tables."""
+import argparse
+import csv
+from pathlib import Path
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def load(path):
+    with h5py.File(path, "r") as f:
+        d = {k: f[k][...] for k in f.keys() if k != "connectivity"}
+        d["time"] = float(f.attrs["time"])
+    return d
+
+
+def nearest(snaps, t):
+    return min(snaps, key=lambda s: abs(s["time"] - t))
+
+
+def summary(snaps, ground_body=0):
+    print("time_s  max_disp_m  detached  band_particles  band_x_range_m  band_y_range_m  p_min_kPa")
+    for s in snaps:
+        g = s["body"].ravel() == ground_body
+        u = np.linalg.norm(s["x"][g] - s["X"][g], axis=1) if "X" in s else np.zeros(g.sum())
+        e = s["eps_p"].ravel()[g]
+        band = e > 0.05
+        xs = s["x"][g][band]
+        xr = f"{xs[:, 0].min():.1f}-{xs[:, 0].max():.1f}" if band.any() else "-"
+        yr = f"{xs[:, 1].min():.1f}-{xs[:, 1].max():.1f}" if band.any() else "-"
+        print(f"{s['time']:6.1f}  {u.max():10.3f}  {int((s['damage'].ravel()[g] >= 1).sum()):8d}  "
+              f"{int(band.sum()):14d}  {xr:>14}  {yr:>14}  {s['p'].ravel()[g].min() / 1e3:9.1f}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("out", type=Path)
+    ap.add_argument("--times", type=float, nargs="+", default=[20.0, 30.0, 35.0, 50.0])
+    ap.add_argument("--png", type=Path, default=None)
+    ap.add_argument("--summary", action="store_true")
+    a = ap.parse_args()
+    snaps = [load(p) for p in sorted(a.out.glob("particles_*.h5"))]
+    if not snaps:
+        raise SystemExit(f"plot_selborne: no particles_*.h5 in {a.out}")
+    if a.summary:
+        summary(snaps)
+    chosen = [nearest(snaps, t) for t in a.times]
+    rows = list(csv.DictReader(open(a.out / "probes.csv")))
+    t = np.array([float(r["time"]) for r in rows])
+
+    fig = plt.figure(figsize=(18, 3.2 * len(chosen) + 3.5))
+    gs = fig.add_gridspec(len(chosen) + 1, 4, height_ratios=[1.0] * len(chosen) + [1.2])
+    panels = [("eps_p", "plastic strain", "magma_r", 0, 0.1),
+              ("damage", "damage", "inferno_r", 0, 1),
+              ("u", "|x - X| since the cut [m]", "viridis", 0, None),
+              ("p", "pore pressure [kPa]", "coolwarm", None, None)]
+    for row, s in enumerate(chosen):
+        g = s["body"].ravel() == 0
+        x = s["x"][g]
+        for col, (key, title, cmap, lo, hi) in enumerate(panels):
+            ax = fig.add_subplot(gs[row, col])
+            if key == "u":
+                if "X" not in s:
+                    ax.set_axis_off()
+                    continue
+                c = np.linalg.norm(s["x"][g] - s["X"][g], axis=1)
+            elif key == "p":
+                c = s["p"].ravel()[g] / 1e3
+            else:
+                c = s[key].ravel()[g]
+            sc = ax.scatter(x[:, 0], x[:, 1], c=c, s=2.5, cmap=cmap, vmin=lo, vmax=hi, linewidths=0)
+            ax.axhline(12.0, color="k", lw=0.4, ls=":")  # weathered / unweathered interface (case file)
+            ax.set_aspect("equal")
+            ax.set_xlim(0, 60)
+            ax.set_ylim(-0.5, 19)
+            ax.set_title(f"{title}, t = {s['time']:.0f} s", fontsize=9)
+            fig.colorbar(sc, ax=ax, fraction=0.025)
+    ax = fig.add_subplot(gs[-1, :2])
+    for name, style in (("crest", "-"), ("midslope", "--"), ("toe", ":")):
+        if f"{name}_ux" in rows[0]:
+            ux = np.array([float(r[f"{name}_ux"]) for r in rows])
+            uy = np.array([float(r[f"{name}_uy"]) for r in rows])
+            ax.plot(t, np.hypot(ux - ux[0], uy - uy[0]), "k" + style, label=f"{name} |u - u(0)|")
+    ax.set_xlabel("t [s] (0 = first recharge step)")
+    ax.set_ylabel("displacement [m]")
+    ax.set_yscale("symlog", linthresh=1e-3)
+    ax.legend(fontsize=8)
+    ax = fig.add_subplot(gs[-1, 2:])
+    ax.semilogy(t, np.maximum([float(r["kinetic_energy"]) for r in rows], 1e-12), "k-")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("kinetic energy [J/m]")
+    fig.tight_layout()
+    png = a.png or a.out / "selborne.png"
+    fig.savefig(png, dpi=110)
+    print(f"plot_selborne: wrote {png}")
+
+
+if __name__ == "__main__":
+    main()
