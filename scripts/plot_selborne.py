@@ -34,7 +34,7 @@ def summary(snaps, ground_body=0):
     print("time_s  max_disp_m  detached  band_particles  band_x_range_m  band_y_range_m  p_min_kPa")
     for s in snaps:
         g = s["body"].ravel() == ground_body
-        u = np.linalg.norm(s["x"][g] - s["X"][g], axis=1) if "X" in s else np.zeros(g.sum())
+        u = np.linalg.norm(s["x"][g] - s["X"][g][:, :s["x"].shape[1]], axis=1) if "X" in s else np.zeros(g.sum())
         e = s["eps_p"].ravel()[g]
         band = e > 0.05
         xs = s["x"][g][band]
@@ -75,7 +75,7 @@ def main() -> None:
                 if "X" not in s:
                     ax.set_axis_off()
                     continue
-                c = np.linalg.norm(s["x"][g] - s["X"][g], axis=1)
+                c = np.linalg.norm(s["x"][g] - s["X"][g][:, :x.shape[1]], axis=1)
             elif key == "p":
                 c = s["p"].ravel()[g] / 1e3
             else:

@@ -50,6 +50,9 @@ fluid::WaterParams<D> water_params(const CaseSpec& spec) {
   for (int k = 0; k < D; ++k) p.gravity[k] = Real(spec.solid.gravity[std::size_t(k)]);
   p.detect_surface = w.free_surface;
   p.surface_shift = Real(w.surface_shift);
+  p.dirichlet_gradient = w.dirichlet_gradient == "pair_hydrostatic" ? fluid::DirichletGradient::pair_hydrostatic
+                         : w.dirichlet_gradient == "pair"             ? fluid::DirichletGradient::pair
+                                                                      : fluid::DirichletGradient::corrected;
   // rho_s of a material: the density of the sample bodies that use it (they must agree).
   const auto& bodies = bodies_of<D>(spec);
   for (std::size_t m = 0; m < spec.solid.materials.size(); ++m) {

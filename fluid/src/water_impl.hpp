@@ -231,6 +231,9 @@ class UwpWater final : public PoreWater<D> {
     const detail::WaterTable tab = tab_;
     const Real rho_w = p_.rho_w, gref = p_.g_ref, eta2 = eta2_, norm = norm_, r2max = w_.radius() * w_.radius();
     const bool expl = p_.explicit_drag;
+    const DirichletGradient dgrad = p_.dirichlet_gradient;
+    Vec<D> g;
+    for (int k = 0; k < D; ++k) g[k] = p_.gravity[k];
     const CubicSpline<D> w = w_;
     // 1. mixture flux q* and PPE diffusivity K
     exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
@@ -276,8 +279,22 @@ class UwpWater final : public PoreWater<D> {
         return;
       }
       const WetRow<D> r{nb.data(), offs[i], offs[i + 1], x, V, active};
-      const Mat<D> L = wet_correction<D>(i, r, w);
-      const Vec<D> g_p = wet_scalar_gradient<D>(i, r, p, L, w);
+      // Interior rows: the corrected gradient. Dirichlet rows (kind 1: surface, zones): see
+      // DirichletGradient (water.hpp) and docs/fluid.md, "Pressure force at Dirichlet particles".
+      Vec<D> g_p = Vec<D>::Zero();
+      if (kind[i] == 1 && dgrad != DirichletGradient::corrected) {
+        Mat<D> M = Mat<D>::Zero();
+        for (Index k = offs[i]; k < offs[i + 1]; ++k) {
+          const Index j = nb[k];
+          if (!active[j] || (x[j] - x[i]).squaredNorm() >= r2max) continue;
+          g_p += pair_gradient_term<D>(x[i], x[j], p[i], p[j], V[j], w, eta2);
+          M += pair_moment_term<D>(x[i], x[j], V[j], w, eta2);
+        }
+        g_p *= norm;
+        if (dgrad == DirichletGradient::pair_hydrostatic) g_p += missing_hydrostatic_gradient<D>(norm * M, rho_w * g);
+      } else {
+        g_p = wet_scalar_gradient<D>(i, r, p, wet_correction<D>(i, r, w), w);
+      }
       gp[i] = g_p;
       const Real rs = tab.rho_s[mat[i]];
       const DragCoefficients c = drag_coefficients(n[i], rs, rho_w, tab.k[mat[i]], gref, dt);
@@ -289,7 +306,6 @@ class UwpWater final : public PoreWater<D> {
       v[i] = vn;
       vw[i] = vwn;
     });
-    (void)kind;
     return rep;
   }
 

@@ -169,6 +169,37 @@ GEOSPH_HD Real pair_divergence_term(const Vec<D>& xi, const Vec<D>& xj, const Ve
   return Vj * morris_weight<D>(w, x_ji.squaredNorm(), eta2) * (qi + qj).dot(x_ji);
 }
 
+/// Pressure gradient in the pair form that is the negative adjoint of `pair_divergence_term`
+/// (volume-weighted): G_i(p) = norm sum_j V_j F_ij (p_j - p_i) (x_j - x_i), one term here. Then
+/// sum_i V_i u_i . G_i(p) = -sum_i V_i p_i D_i(u) for any u, so the pressure force does no work on a
+/// flow the PPE's divergence sees as solenoidal. On a full lattice with norm = 1/m_lat it is exact
+/// for linear p; on a truncated neighbourhood it is not corrected (no L). Used at the Dirichlet
+/// particles (free surface, pressure zones), where the corrected gradient pumped energy into a
+/// sloped free surface (docs/fluid.md, "Pressure force at Dirichlet particles").
+template <int D>
+GEOSPH_HD Vec<D> pair_gradient_term(const Vec<D>& xi, const Vec<D>& xj, Real pi, Real pj, Real Vj,
+                                    const CubicSpline<D>& w, Real eta2) {
+  const Vec<D> x_ji = xj - xi;
+  return Vj * morris_weight<D>(w, x_ji.squaredNorm(), eta2) * (pj - pi) * x_ji;
+}
+
+/// One term of the pair form's moment matrix M_i = sum_j V_j F_ij x_ji x_ji^T: the pair gradient
+/// of a linear field with gradient a is norm M_i a (= a on a full lattice with norm = 1/m_lat).
+template <int D>
+GEOSPH_HD Mat<D> pair_moment_term(const Vec<D>& xi, const Vec<D>& xj, Real Vj, const CubicSpline<D>& w, Real eta2) {
+  const Vec<D> x_ji = xj - xi;
+  return Vj * morris_weight<D>(w, x_ji.squaredNorm(), eta2) * (x_ji * x_ji.transpose());
+}
+
+/// The part of the hydrostatic gradient rho_w g that the pair gradient misses on a truncated
+/// neighbourhood (a free-surface row): (I - norm M_i) rho_w g, with norm M_i from pair_moment_term.
+/// Added at Dirichlet particles it makes the pair gradient exact for a hydrostatic p, while the
+/// dynamic part of p still acts through the adjoint pair form (docs/fluid.md).
+template <int D>
+GEOSPH_HD Vec<D> missing_hydrostatic_gradient(const Mat<D>& normalised_moment, const Vec<D>& rho_w_g) {
+  return (Mat<D>::Identity() - normalised_moment) * rho_w_g;
+}
+
 /// Zero the components whose bit is set in `mask`.
 template <int D>
 GEOSPH_HD void hold_components_mask(Vec<D>& u, Index mask) {
