@@ -15,6 +15,11 @@ foreach(src ${GEOSPH_HOST_TESTS_LIST})
                                          hdf5::hdf5 nlohmann_json::nlohmann_json)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
 endforeach()
+# The stale-hypre-error test calls hypre itself (Debian's CPU hypre, the one PETSc uses).
+if(TARGET linalg_solver_test AND GEOSPH_HAVE_HYPRE AND NOT GEOSPH_HYPRE_IS_CUDA)
+  target_link_libraries(linalg_solver_test PRIVATE HYPRE::HYPRE MPI::MPI_C)
+  target_compile_definitions(linalg_solver_test PRIVATE GEOSPH_TEST_HYPRE_ERRORS=1 OMPI_SKIP_MPICXX=1)
+endif()
 
 add_library(geosph_test_support INTERFACE)
 target_include_directories(geosph_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)

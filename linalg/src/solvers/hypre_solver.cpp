@@ -88,6 +88,9 @@ std::string hypre_error_text() {
   return buf;
 }
 
+// hypre's error flag is process-wide and sticky (every call returns it until cleared): cleared
+// after each call here, and at the start of each entry point so a flag left by someone else's
+// failed call (PETSc's PCHYPRE, a user's own hypre) is not taken for ours.
 void check(HYPRE_Int e, const char* call) {
   // BoomerAMG as a preconditioner (one cycle, tol 0) reports "not converged": not an error here.
   if (e && !(HYPRE_GetError() == HYPRE_ERROR_CONV)) {
@@ -133,6 +136,7 @@ class HypreSolver final : public PoissonSolver {
 
  protected:
   void do_set_matrix(const CsrMatrix& A) override {
+    HYPRE_ClearAllErrors();  // a stale flag from any earlier hypre call is not ours (check())
     if (!decided_) {
       device_ = opts_.memory == SolverMemory::device ||
                 (opts_.memory == SolverMemory::automatic && A.space() == exec::MemorySpace::device && hypre_device_build());
@@ -170,6 +174,7 @@ class HypreSolver final : public PoissonSolver {
   }
 
   void do_setup() override {
+    HYPRE_ClearAllErrors();  // a stale flag from any earlier hypre call is not ours (check())
     select();
     if (amg_) GEOSPH_HYPRE(HYPRE_BoomerAMGDestroy(amg_));
     GEOSPH_HYPRE(HYPRE_BoomerAMGCreate(&amg_));
@@ -191,6 +196,7 @@ class HypreSolver final : public PoissonSolver {
   }
 
   void do_solve(const exec::Array<Real>& b, exec::Array<Real>& x, SolveReport& r) override {
+    HYPRE_ClearAllErrors();  // a stale flag from any earlier hypre call is not ours (check())
     select();
     upload(b_, b, stage_b_);
     upload(x_, x, stage_x_);

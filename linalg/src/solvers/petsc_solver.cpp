@@ -16,6 +16,16 @@
 
 #include "backends.hpp"
 
+// hypre keeps one process-wide error flag that stays set until it is cleared, and every later
+// hypre call returns it: one failed BoomerAMG setup or solve (a diverging run, say) would make
+// every later PCHYPRE in the process fail at HYPRE_BoomerAMGCreate. PETSc's PCHYPRE does not clear
+// it, so this backend does, before each call into hypre and after a failure. Only where PETSc's
+// hypre is the hypre this library links (the host build: Debian's libHYPRE for both).
+#if defined(PETSC_HAVE_HYPRE) && defined(GEOSPH_LINALG_HYPRE) && !defined(GEOSPH_LINALG_HYPRE_CUDA)
+#include <HYPRE_utilities.h>
+#define GEOSPH_PETSC_CLEARS_HYPRE 1
+#endif
+
 namespace geosph::linalg::detail {
 
 static_assert(std::is_same_v<PetscInt, Index> && std::is_same_v<PetscInt, GlobalIndex>,
@@ -24,7 +34,14 @@ static_assert(std::is_same_v<PetscScalar, Real>, "PETSc's scalar must be geosph'
 
 namespace {
 
+void clear_hypre_errors() {
+#ifdef GEOSPH_PETSC_CLEARS_HYPRE
+  HYPRE_ClearAllErrors();
+#endif
+}
+
 [[noreturn]] void petsc_fail(PetscErrorCode ierr, const char* call) {
+  clear_hypre_errors();
   const char* text = nullptr;
   char* specific = nullptr;
   PetscErrorMessage(ierr, &text, &specific);
@@ -132,6 +149,7 @@ class PetscSolver final : public PoissonSolver {
     }
     GEOSPH_PETSC(KSPSetOperators(ksp_, A_, A_));
     if (!configured_) {
+      clear_hypre_errors();
       const PetscErrorCode e = KSPSetFromOptions(ksp_);
       if (e) petsc_fail(e, ("KSPSetFromOptions with '" + opts_.petsc_options + "'").c_str());
       configured_ = true;
@@ -140,6 +158,7 @@ class PetscSolver final : public PoissonSolver {
 
   void do_setup() override {
     GEOSPH_PETSC(KSPSetReusePreconditioner(ksp_, PETSC_FALSE));
+    clear_hypre_errors();
     GEOSPH_PETSC(KSPSetUp(ksp_));
     PC pc;
     GEOSPH_PETSC(KSPGetPC(ksp_, &pc));
@@ -157,6 +176,7 @@ class PetscSolver final : public PoissonSolver {
     PetscInt maxit = 0;
     GEOSPH_PETSC(KSPGetTolerances(ksp_, nullptr, nullptr, nullptr, &maxit));
     GEOSPH_PETSC(KSPSetResidualHistory(ksp_, nullptr, maxit + 1, PETSC_TRUE));
+    clear_hypre_errors();
     const PetscErrorCode e = KSPSolve(ksp_, b_, x_);
     if (e) petsc_fail(e, "KSPSolve");
     KSPConvergedReason reason;

@@ -9,6 +9,10 @@
 #include "geosph/linalg/laplacian.hpp"
 #include "geosph/linalg/poisson_solver.hpp"
 #include "linalg_problems.hpp"
+#ifdef GEOSPH_TEST_HYPRE_ERRORS
+#include <HYPRE_parcsr_ls.h>
+#include <HYPRE_utilities.h>
+#endif
 
 using namespace geosph;
 using namespace geosph_linalg_test;
@@ -289,3 +293,28 @@ TEST(LinalgSolver, HypreDeviceMemoryNeedsACudaHypre) {
   o.memory = linalg::SolverMemory::device;
   EXPECT_THROW(linalg::make_poisson_solver("hypre", o), std::invalid_argument);
 }
+
+#ifdef GEOSPH_TEST_HYPRE_ERRORS
+// hypre's error flag is process-wide and sticky: once set (by any failed hypre call), every later
+// hypre call returns it until HYPRE_ClearAllErrors. Before this was handled, one diverging
+// explicit-drag column of CouplingV7.ImplicitDragStableWhereExplicitDiverges (a BoomerAMG failure
+// inside PETSc's PCHYPRE) made every later PCHYPRE in the process fail at HYPRE_BoomerAMGCreate.
+// Here the flag is set the simplest way (an argument error) and both hypre-based backends must
+// still set up and solve, twice (after set-up and with the hierarchy reused).
+TEST(LinalgSolver, AStaleHypreErrorDoesNotFailLaterSolves) {
+  Fixture f(6);
+  for (const auto& name : backends()) {
+    if (name == "eigen-cg") continue;
+    SCOPED_TRACE(name);
+    EXPECT_NE(HYPRE_BoomerAMGSetMaxIter(nullptr, 1), 0);
+    ASSERT_NE(HYPRE_GetError(), 0) << "the flag did not stick: this test would show nothing";
+    auto s = linalg::make_poisson_solver(name, tight());
+    s->set_matrix(f.sys.A);
+    auto x = f.zeros();
+    EXPECT_TRUE(s->solve(f.b, x).converged);
+    EXPECT_NE(HYPRE_BoomerAMGSetMaxIter(nullptr, 1), 0);
+    auto y = f.zeros();
+    EXPECT_TRUE(s->solve(f.b, y).converged);
+  }
+}
+#endif
