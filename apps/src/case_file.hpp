@@ -119,7 +119,7 @@ struct WaterSpec {
   std::vector<bool> body_dry;                // per body: no pore water (supports)
   bool free_surface = true;
   double surface_shift = 0.1;
-  std::string dirichlet_gradient = "corrected";  // pressure force at Dirichlet particles (fluid::DirichletGradient)
+  std::string dirichlet_gradient = "pair_hydrostatic";  // pressure force at Dirichlet particles (fluid::DirichletGradient)
   std::int64_t geostatic_iterations = 0;     // I_init
   double geostatic_damping = 0.02;
   double geostatic_permeability = -1;        // k of every material during the stage (-1: their own)

@@ -79,11 +79,9 @@ std::string default_ppe_solver(bool on_device);
 /// "Pressure force at Dirichlet particles": `corrected` = the corrected gradient (exact for linear
 /// p; pumps energy into a sloped free surface), `pair` = the uncorrected pair form (the PPE
 /// divergence's adjoint: stable, but half the hydrostatic support on a flat surface row),
-/// `pair_hydrostatic` = the pair form plus the part of the hydrostatic gradient rho_w g that the
-/// truncated neighbourhood misses (stable on the slope and exact for a hydrostatic p, but the loaded
-/// column without gravity of CouplingV7.ImplicitDragStableWhereExplicitDiverges goes non-finite
-/// with it for k <= 1e-5 m/s, not understood yet: so `corrected` stays the default and the
-/// Selborne case asks for `pair_hydrostatic`).
+/// `pair_hydrostatic` (default) = the pair form plus the part of the hydrostatic gradient rho_w g
+/// that the truncated neighbourhood misses (stable on the slope, exact for a hydrostatic p, V6 and
+/// V7 within their marks).
 enum class DirichletGradient { pair_hydrostatic, pair, corrected };
 
 template <int D>
@@ -100,7 +98,7 @@ struct WaterParams {
   std::vector<PressureZone<D>> zones;
   Real eta_factor = Real(0.1);       // Morris eta = 0.1 h
   bool explicit_drag = false;        // stability comparison only (unstable once a + b > 2)
-  DirichletGradient dirichlet_gradient = DirichletGradient::corrected;
+  DirichletGradient dirichlet_gradient = DirichletGradient::pair_hydrostatic;
   PpeOptions ppe;
 };
 
