@@ -57,7 +57,10 @@ def main() -> None:
     if a.summary:
         summary(snaps)
     chosen = [nearest(snaps, t) for t in a.times]
-    rows = list(csv.DictReader(open(a.out / "probes.csv")))
+    probes = a.out / "probes.csv"
+    if not probes.exists():  # a run still going (or stopped): the history written so far
+        probes = a.out / "probes.csv.partial"
+    rows = list(csv.DictReader(open(probes)))
     t = np.array([float(r["time"]) for r in rows])
 
     fig = plt.figure(figsize=(18, 3.2 * len(chosen) + 3.5))
