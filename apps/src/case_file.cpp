@@ -242,6 +242,10 @@ void read_water(const Node& root, CaseSpec& c, const std::vector<BodySpec<D>>& b
   w.free_surface = wt->get_or<bool>("free_surface", true);
   w.surface_shift = wt->get_or<double>("surface_shift", 0.1, Bound<double>::in_open(0.0, 1.0));
   w.dirichlet_gradient = wt->get_choice_or("dirichlet_gradient", "pair_hydrostatic", {"pair_hydrostatic", "corrected", "pair"});
+  if (wt->has("cavitation_pressure")) {
+    w.cavitation = true;
+    w.cavitation_pressure = wt->get<double>("cavitation_pressure", Bound<double>::less_than(0.0));
+  }
   w.geostatic_iterations = wt->get_or<std::int64_t>("geostatic_iterations", 0, Bound<std::int64_t>::at_least(0));
   w.geostatic_damping = wt->get_or<double>("geostatic_damping", 0.02, Bound<double>::in(0.0, 1.0));
   w.excavation_relaxation_iterations =

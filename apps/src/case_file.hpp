@@ -120,6 +120,8 @@ struct WaterSpec {
   bool free_surface = true;
   double surface_shift = 0.1;
   std::string dirichlet_gradient = "pair_hydrostatic";  // pressure force at Dirichlet particles (fluid::DirichletGradient)
+  bool cavitation = false;                   // water.cavitation_pressure given
+  double cavitation_pressure = -1e5;         // gauge [Pa]: no unknown row ends a step below it
   std::int64_t geostatic_iterations = 0;     // I_init
   double geostatic_damping = 0.02;
   double geostatic_permeability = -1;        // k of every material during the stage (-1: their own)

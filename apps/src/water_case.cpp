@@ -50,6 +50,8 @@ fluid::WaterParams<D> water_params(const CaseSpec& spec) {
   for (int k = 0; k < D; ++k) p.gravity[k] = Real(spec.solid.gravity[std::size_t(k)]);
   p.detect_surface = w.free_surface;
   p.surface_shift = Real(w.surface_shift);
+  p.cavitation = w.cavitation;
+  p.cavitation_pressure = Real(w.cavitation_pressure);
   p.dirichlet_gradient = w.dirichlet_gradient == "pair_hydrostatic" ? fluid::DirichletGradient::pair_hydrostatic
                          : w.dirichlet_gradient == "pair"             ? fluid::DirichletGradient::pair
                                                                       : fluid::DirichletGradient::corrected;

@@ -392,11 +392,54 @@ class UwpWater final : public PoreWater<D> {
       rep.converged = true;
       return rep;
     }
+    assemble_and_solve(np, rep, t0);
+    // Cavitation limit (WaterParams::cavitation_pressure): water cannot carry a gauge pressure
+    // below about -100 kPa. Unknown rows whose solution fell below the limit become Dirichlet rows
+    // at the limit and the system is solved again (an active set that only grows within the step;
+    // a few passes: each releases suction around the rows it fixes). docs/fluid.md, "Cavitation".
+    if (p_.cavitation) {
+      const Real pc = p_.cavitation_pressure;
+      for (int pass = 0; pass < p_.cavitation_passes; ++pass) {
+        exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { fl[i] = kind[i] == 0 && p[i] < pc ? 1 : 0; });
+        const Index nc = Index(exec::count_nonzero(Space{}, exec::View<const Index>(fl)));
+        if (nc == 0) break;
+        exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
+          if (!fl[i]) return;
+          kind_w[i] = 1;
+          val[i] = pc;
+          lk[i] = Index(linalg::BoundaryKind::dirichlet);
+        });
+        rep.cavitated += nc;
+        rep.unknowns -= nc;
+        rep.dirichlet += nc;
+        const int its = rep.iterations;
+        const bool setup = rep.setup_done;
+        const double as = rep.assembly_seconds, ss = rep.setup_seconds, so = rep.solve_seconds;
+        assemble_and_solve(np, rep, clock::now());
+        rep.setup_done = rep.setup_done || setup;
+        rep.iterations += its;
+        rep.assembly_seconds += as;
+        rep.setup_seconds += ss;
+        rep.solve_seconds += so;
+        if (rep.unknowns == 0) break;
+      }
+    }
+    return rep;
+  }
+
+  /// Assemble the Laplacian over the wet pairs with the current kinds, solve into the pressure
+  /// field (warm start), write the Dirichlet rows exactly; fills rep's solve fields.
+  void assemble_and_solve(Index np, PpeReport& rep, std::chrono::steady_clock::time_point t0) {
+    using clock = std::chrono::steady_clock;
+    auto kind = exec::View<const Index>(ps_.template get<Index>(field::ppe_kind));
+    auto val = exec::View<const Real>(ps_.template get<Real>(field::ppe_value));
+    auto p = ps_.template get<Real>(field::pressure);
+    auto lk = exec::View<const Index>(lkind_.view());
     linalg::LaplacianInputs<D> in;
     in.x = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position));
     in.volume = exec::View<const Real>(ps_.template get<Real>(field::volume));
     in.kappa = exec::View<const Real>(ps_.template get<Real>(field::ppe_diffusivity));
-    in.kind = exec::View<const Index>(lk);
+    in.kind = lk;
     in.dirichlet_value = exec::View<const Real>(val);
     in.neighbours = &wet_;
     in.kernel = w_;
@@ -421,7 +464,6 @@ class UwpWater final : public PoreWater<D> {
     exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
       if (kind[i] != 0) p[i] = kind[i] == 1 ? val[i] : Real(0);
     });
-    return rep;
   }
 
   void zero_relative_velocity() override {

@@ -99,6 +99,12 @@ struct WaterParams {
   Real eta_factor = Real(0.1);       // Morris eta = 0.1 h
   bool explicit_drag = false;        // stability comparison only (unstable once a + b > 2)
   DirichletGradient dirichlet_gradient = DirichletGradient::pair_hydrostatic;
+  /// Cavitation limit: when set, no unknown row ends a step below `cavitation_pressure` (gauge, Pa;
+  /// about -1e5 for water at atmospheric pressure): rows below it are made Dirichlet at it and the
+  /// PPE is solved again, at most `cavitation_passes` times (docs/fluid.md, "Cavitation").
+  bool cavitation = false;
+  Real cavitation_pressure = Real(-1e5);
+  int cavitation_passes = 4;
   PpeOptions ppe;
 };
 
@@ -108,7 +114,8 @@ struct PpeReport {
   double relative_residual = 0;
   bool converged = false;
   Index unknowns = 0;        // wet particles that are unknowns (not Dirichlet)
-  Index dirichlet = 0;       // wet Dirichlet rows (free surface, zones)
+  Index dirichlet = 0;       // wet Dirichlet rows (free surface, zones, cavitated)
+  Index cavitated = 0;       // rows held at the cavitation pressure this step
   bool setup_done = false;   // the AMG hierarchy was rebuilt for this solve
   double assembly_seconds = 0;  // filtered wet list + Laplacian assembly + rhs
   double setup_seconds = 0;     // preconditioner setup (0 when reused)
