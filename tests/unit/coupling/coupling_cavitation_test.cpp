@@ -33,23 +33,13 @@ Pulled pull(bool cavitation, double limit_over_p0, int steps) {
   s.nu = 0.3;
   s.n0 = 0.3;
   s.gravity = false;
-  auto ps = make_particles<2>(s);
-  auto solid = make_solid<2, exec::Serial>(ps, s);
-  auto& sp = solid->particles();
-  auto f = sp.template add<Vec<2>>(solid::field::external_force);
-  auto X = sp.template get<Vec<2>>(geosph::field::ref_position);
-  for (Index i = 0; i < sp.size(); ++i)
-    if (X[i][1] > s.H - s.d) f[i] = Vec<2>(0, Real(p0 * s.d));  // upwards: tension
   auto wp = water_params<2>(s, 1e-8);
   wp.cavitation = cavitation;
   wp.cavitation_pressure = Real(limit_over_p0 * p0);
-  auto water = fluid::make_pore_water<2, exec::Serial>(sp, wp);
-  coupling::UwpSeepage<2> seep(*water);
-  auto cs = coupling::make_coupled_stepper<2, exec::Serial>(*solid, &seep);
-  const Real dt = solid->stable_dt(Real(0.3));
-  for (int n = 0; n < steps; ++n) cs->step(dt);
+  LoadedColumn c = make_loaded_column<exec::Serial>(s, +p0, wp);  // pulled upwards: tension
+  for (int n = 0; n < steps; ++n) c.cs->step(c.dt);
   Pulled r;
-  auto h = solid->host_copy();
+  auto h = c.solid->host_copy();
   auto p = h.template get<Real>(fluid::field::pressure);
   auto v = h.template get<Vec<2>>(geosph::field::velocity);
   for (Index i = 0; i < h.size(); ++i) {

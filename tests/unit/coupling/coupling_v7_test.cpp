@@ -43,35 +43,14 @@ Spec v7_spec(double d) {
   return s;
 }
 
-struct Column {
-  Spec s;
-  std::unique_ptr<solid::SolidStepper<2>> solid;
-  std::unique_ptr<fluid::PoreWater<2>> water;
-  std::unique_ptr<coupling::UwpSeepage<2>> seep;
-  std::unique_ptr<coupling::CoupledStepper<2>> cs;
-  Real dt = 0;
-  double p0 = 1e4;
-};
+using Column = LoadedColumn;
 
 template <class Space>
 Column make_column(double d, double k, bool explicit_drag = false) {
-  Column c;
-  c.s = v7_spec(d);
-  auto ps = make_particles<2>(c.s);
-  c.solid = make_solid<2, Space>(ps, c.s);
-  auto& sp = c.solid->particles();
-  // The load on the top row of the skeleton: 10 kPa over its tributary width d (plane strain).
-  auto f = sp.template add<Vec<2>>(solid::field::external_force);
-  auto X = sp.template get<Vec<2>>(geosph::field::ref_position);
-  for (Index i = 0; i < sp.size(); ++i)
-    if (X[i][1] > c.s.H - c.s.d) f[i] = Vec<2>(0, Real(-c.p0 * c.s.d));
-  auto wp = water_params<2>(c.s, k);
+  const Spec s = v7_spec(d);
+  auto wp = water_params<2>(s, k);
   wp.explicit_drag = explicit_drag;
-  c.water = fluid::make_pore_water<2, Space>(sp, wp);
-  c.seep = std::make_unique<coupling::UwpSeepage<2>>(*c.water);
-  c.cs = coupling::make_coupled_stepper<2, Space>(*c.solid, c.seep.get());
-  c.dt = c.solid->stable_dt(Real(0.3));
-  return c;
+  return make_loaded_column<Space>(s, -1e4, wp);  // 10 kPa on the top row
 }
 
 double cv(const Spec& s, double k) {

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <memory>
 
+#include "geosph/coupling/seepage.hpp"
+
 #include "geosph/core/particles/generate.hpp"
 #include "geosph/coupling/coupled_stepper.hpp"
 #include "geosph/fluid/water.hpp"
@@ -90,6 +92,38 @@ fluid::WaterParams<D> water_params(const Spec& s, double k) {
   if (s.gravity) w.gravity = Vec3(0, Real(-s.g), 0);
   w.materials = {{Real(s.rho_s), Real(k)}};
   return w;
+}
+
+/// A 2D column with a vertical traction on its top row of skeleton (traction_y [Pa] over the row's
+/// tributary width d: negative loads it, as V7's 10 kPa; positive pulls it), its u–w–p water with
+/// the given parameters and the coupled stepper; dt at cfl 0.3. Used by V7 and the cavitation test.
+struct LoadedColumn {
+  Spec s;
+  double p0 = 0;  // |traction_y|
+  std::unique_ptr<solid::SolidStepper<2>> solid;
+  std::unique_ptr<fluid::PoreWater<2>> water;
+  std::unique_ptr<coupling::UwpSeepage<2>> seep;
+  std::unique_ptr<coupling::CoupledStepper<2>> cs;
+  Real dt = 0;
+};
+
+template <class Space>
+LoadedColumn make_loaded_column(const Spec& s, double traction_y, const fluid::WaterParams<2>& wp) {
+  LoadedColumn c;
+  c.s = s;
+  c.p0 = std::abs(traction_y);
+  auto ps = make_particles<2>(s);
+  c.solid = make_solid<2, Space>(ps, s);
+  auto& sp = c.solid->particles();
+  auto f = sp.template add<Vec<2>>(solid::field::external_force);
+  auto X = sp.template get<Vec<2>>(geosph::field::ref_position);
+  for (Index i = 0; i < sp.size(); ++i)
+    if (X[i][1] > s.H - s.d) f[i] = Vec<2>(0, Real(traction_y * s.d));
+  c.water = fluid::make_pore_water<2, Space>(sp, wp);
+  c.seep = std::make_unique<coupling::UwpSeepage<2>>(*c.water);
+  c.cs = coupling::make_coupled_stepper<2, Space>(*c.solid, c.seep.get());
+  c.dt = c.solid->stable_dt(Real(0.3));
+  return c;
 }
 
 }  // namespace soil_column
