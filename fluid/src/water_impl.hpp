@@ -448,6 +448,12 @@ class UwpWater final : public PoreWater<D> {
     in.spacing = p_.spacing;
     linalg::assemble_laplacian<D>(Space{}, in, sys_);
     linalg::build_rhs(Space{}, sys_, exec::View<const Real>(ps_.template get<Real>(field::ppe_source)), b_.view());
+    // The warm start takes the Dirichlet values exactly: a row held at a new value (a zone step, a
+    // row just held at the cavitation pressure, MPa below its old p) would otherwise start PCG with
+    // a residual 1e5 x |b| and trip PETSc's divergence test at iteration 0 (seen in Selborne).
+    exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
+      if (kind[i] != 0) p[i] = kind[i] == 1 ? val[i] : Real(0);
+    });
     exec::fence(Space{});
     const auto t1 = clock::now();
     solver_->set_matrix(sys_.A);
