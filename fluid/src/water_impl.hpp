@@ -415,6 +415,9 @@ class UwpWater final : public PoreWater<D> {
         const int its = rep.iterations;
         const bool setup = rep.setup_done;
         const double as = rep.assembly_seconds, ss = rep.setup_seconds, so = rep.solve_seconds;
+        // New Dirichlet rows: a hierarchy kept from before them (setup_interval) made PCG report an
+        // indefinite preconditioner in the Selborne failure; rebuild it for this matrix.
+        solver_->invalidate_setup();
         assemble_and_solve(np, rep, clock::now());
         rep.setup_done = rep.setup_done || setup;
         rep.iterations += its;
