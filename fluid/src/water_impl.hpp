@@ -283,15 +283,16 @@ class UwpWater final : public PoreWater<D> {
       // DirichletGradient (water.hpp) and docs/fluid.md, "Pressure force at Dirichlet particles".
       Vec<D> g_p = Vec<D>::Zero();
       if (kind[i] == 1 && dgrad != DirichletGradient::corrected) {
-        Mat<D> M = Mat<D>::Zero();
+        const bool hydro = dgrad == DirichletGradient::pair_hydrostatic;
+        Mat<D> M = Mat<D>::Zero();  // the pair moment, needed by pair_hydrostatic only
         for (Index k = offs[i]; k < offs[i + 1]; ++k) {
           const Index j = nb[k];
           if (!active[j] || (x[j] - x[i]).squaredNorm() >= r2max) continue;
           g_p += pair_gradient_term<D>(x[i], x[j], p[i], p[j], V[j], w, eta2);
-          M += pair_moment_term<D>(x[i], x[j], V[j], w, eta2);
+          if (hydro) M += pair_moment_term<D>(x[i], x[j], V[j], w, eta2);
         }
         g_p *= norm;
-        if (dgrad == DirichletGradient::pair_hydrostatic) g_p += missing_hydrostatic_gradient<D>(norm * M, rho_w * g);
+        if (hydro) g_p += missing_hydrostatic_gradient<D>(norm * M, rho_w * g);
       } else {
         g_p = wet_scalar_gradient<D>(i, r, p, wet_correction<D>(i, r, w), w);
       }

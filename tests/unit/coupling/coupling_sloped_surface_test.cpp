@@ -3,7 +3,7 @@
 // after a drained geostatic stage, loaded by a Dirichlet zone 10 kPa above hydrostatic under the
 // toe, has no damping but also no energy source: its kinetic energy must not grow. With the
 // corrected gradient at the Dirichlet rows it grows (the instability that broke the Selborne runs,
-// measured: x20 in 20 s); with the default pair gradient plus the missing hydrostatic part it decays.
+// measured: x20 in 20 s); with the pair gradient plus the missing hydrostatic part (the default) it decays.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "geosph_test/case_driver.hpp"
+#include "geosph_test/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 
@@ -115,10 +116,9 @@ Energy run_slope(const fs::path& dir, const std::string& gradient) {
 
 TEST(CouplingSlopedSurface, PressureForceAtTheSurfaceInjectsNoEnergy) {
   ASSERT_TRUE(fs::exists(geosph_test::geosph_program)) << "the geosph program is not built: " << geosph_test::geosph_program;
-  const fs::path dir = fs::temp_directory_path() / ("geosph_slope_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  const Energy ph = run_slope(dir / "pair_hydrostatic", "pair_hydrostatic");
-  const Energy corr = run_slope(dir / "corrected", "corrected");
+  geosph_test::TempDir dir;
+  const Energy ph = run_slope(dir.path() / "pair_hydrostatic", "pair_hydrostatic");
+  const Energy corr = run_slope(dir.path() / "corrected", "corrected");
   std::printf("[ measured ] sloped surface, max kinetic energy [J/m] t<=3 s / t>=17 s: pair_hydrostatic %.3g / %.3g, "
               "corrected %.3g / %.3g\n",
               ph.early, ph.late, corr.early, corr.late);
@@ -128,5 +128,4 @@ TEST(CouplingSlopedSurface, PressureForceAtTheSurfaceInjectsNoEnergy) {
   EXPECT_LT(ph.late, 0.1 * ph.early);
   // The comparison: the corrected gradient at the surface rows pumps energy (measured x20).
   EXPECT_GT(corr.late, 3.0 * corr.early);
-  fs::remove_all(dir);
 }
