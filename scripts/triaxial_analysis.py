@@ -302,12 +302,21 @@ class Run:
             for xi in x[det]:
                 dd = np.sum((xs - xi) ** 2, axis=1)
                 in_contact += int(np.sum(dd < (1.5 * self.d) ** 2) > 1)
-        # particles that left the cell: beyond 5 d of the initial lateral extent, or beyond the
-        # cap / base
+        # isolated: sample particles with no other sample particle within 1.5 d (thrown out of the
+        # mass; C4's "stay in contact" for every particle, intact or not)
+        xs = x[samp]
+        isolated = 0
+        for xi in xs:
+            isolated += int(np.sum(np.sum((xs - xi) ** 2, axis=1) < (1.5 * self.d) ** 2) <= 1)
+        # past the platens: above the cap's lowest particle or below the base's top (d below 0)
         ax, lat = self.ax, [k for k in range(self.dim) if k != self.ax]
         cap_bottom = x[b == self.cap_id][:, ax].min()
-        r = np.sqrt(((x[samp][:, lat] - self.X0[samp][:, lat].mean(axis=0)) ** 2).sum(axis=1))
-        left = (r > self.W0 / 2 + 5 * self.d) | (x[samp][:, ax] > cap_bottom) | (x[samp][:, ax] < -self.d)
+        past = (xs[:, ax] > cap_bottom) | (xs[:, ax] < -self.d)
+        # left the cell: past the platens, or beyond 5 d of the initial lateral extent. A wedge
+        # sliding out along a band at 45-60 deg moves sideways by up to the cap's travel (15 mm at
+        # 15%), so this counts sliding as well as ejection; reported, not a pass mark.
+        r = np.sqrt(((xs[:, lat] - self.X0[samp][:, lat].mean(axis=0)) ** 2).sum(axis=1))
+        left = (r > self.W0 / 2 + 5 * self.d) | past
         W = work[-1]
         return {"status": self.status, "finite": finite, "eps_end": float(self.eps[-1]),
                 "ke_max": float(self.ke.max()), "ke_max_post_peak": float(self.ke[post].max()) if post.any() else None,
@@ -316,7 +325,9 @@ class Run:
                 "ke_max_over_work_post_peak": float((self.ke[post] / np.maximum(work[post], 1e-300)).max()) if post.any() else None,
                 "detached": int(det.sum()), "detached_in_contact": in_contact,
                 "detached_in_contact_fraction": in_contact / det.sum() if det.any() else 1.0,
-                "left_cell": int(left.sum()), "left_cell_fraction": float(left.mean())}
+                "left_cell": int(left.sum()), "left_cell_fraction": float(left.mean()),
+                "isolated": isolated, "past_platens": int(past.sum()),
+                "lateral_growth_max": float(r.max() - self.W0 / 2)}
 
     def summary(self):
         out = {"name": self.name, "dir": str(self.out), "dim": self.dim, "d": self.d, "p0": self.p0,
@@ -348,7 +359,7 @@ def cmd_summary(args):
     if args.json:
         Path(args.json).write_text(text + "\n")
     md = ["| run | p0 [kPa] | C1 slope / ref | C2 first peak q [kPa] | q_f [kPa] | error | C3 band [deg] | "
-          "C4 eps_end, KE_max/W, detached in contact, left cell | wall [s] | Mip/s |",
+          "C4 eps_end, KE_max/W, detached in contact, isolated, past platens, lateral growth [mm] | wall [s] | Mip/s |",
           "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         c1 = f"{r['C1']['slope'] / 1e6:.2f} / {r['C1']['slope_ref'] / 1e6:.2f} MPa ({100 * r['C1']['error']:+.1f}%)" if r["C1"] else "n/a"
@@ -359,7 +370,8 @@ def cmd_summary(args):
         md.append(f"| {r['name']} | {r['p0'] / 1e3:.0f} | {c1} | {pk['q'] / 1e3:.1f} at {100 * pk['eps_a']:.2f}% | "
                   f"{r['q_f'] / 1e3:.1f} | {100 * r['C2']['error_first']:+.1f}% | {c3} | "
                   f"{100 * c4['eps_end']:.1f}%, {kew if kew is None else f'{kew:.3f}'}, "
-                  f"{c4['detached_in_contact']}/{c4['detached']}, {c4['left_cell']} | "
+                  f"{c4['detached_in_contact']}/{c4['detached']}, {c4['isolated']}, {c4['past_platens']}, "
+                  f"{1e3 * c4['lateral_growth_max']:.1f} | "
                   f"{fmt(r['wall_seconds'], '.0f')} | {fmt(r['mips'], '.2f')} |")
     if args.markdown:
         Path(args.markdown).write_text("\n".join(md) + "\n")

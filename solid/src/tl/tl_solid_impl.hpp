@@ -191,6 +191,10 @@ class TLSolid final : public SolidStepper<D> {
     if (!ps_.has(field::material)) ps_.template add<Index>(field::material);
     if (!ps_.has(field::fixed)) ps_.template add<Index>(field::fixed);
     ensure_mat(field::contact_left_cauchy_green, true);
+    if (D == 2 && !ps_.has(field::contact_left_cauchy_green_zz)) {
+      auto bzz = ps_.template add<Real>(field::contact_left_cauchy_green_zz);
+      exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { bzz[i] = 1; });
+    }
     ensure_mat(field::collision_stress, false);
     ensure_mat(field::contact_correction, true);
     if (ps_.size() > 0) {
@@ -232,6 +236,9 @@ class TLSolid final : public SolidStepper<D> {
     s.Lc = ps_.template get<Mat<D>>(field::contact_correction);
     s.Bc = ps_.template get<Mat<D>>(field::contact_left_cauchy_green);
     s.tau_c = ps_.template get<Mat<D>>(field::collision_stress);
+    if constexpr (D == 2) s.Bc_zz = ps_.template get<Real>(field::contact_left_cauchy_green_zz);
+    s.contact_yield = params_.contact_yield;
+    s.detachment_keeps_stress = params_.detachment_keeps_stress;
     s.touch_distance = Real(1.5) * params_.spacing;
     s.mats = ElasticTable::from(mt_);
     s.w = w_;

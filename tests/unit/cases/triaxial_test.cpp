@@ -15,7 +15,7 @@
 //       strain peak is the 3D one.
 //   C3  shear band inclination between Roscoe's 45 + psi/2 = 45 deg and Coulomb's 45 + phi/2 = 60 deg.
 //   C4  finite run to eps_a = 15%, kinetic energy small against the work of the cap; detached
-//       particles in contact (disabled test below: the program does not hold them yet).
+//       particles in contact and none thrown out of the mass.
 //
 // Cost on the shared 2-core development machine: the three confining pressures to 15% 67-105 s
 // (two runs at a time, one thread each), the rate test 27-34 s. Needs bash and /usr/bin/python3
@@ -67,7 +67,7 @@ double q_f(double p0, double c, double phi_deg) {
 }
 }  // namespace
 
-// C1, C2, C3 and the stability part of C4 for p0 = 50, 100, 200 kPa, to eps_a = 15%.
+// C1, C2, C3 and C4 for p0 = 50, 100, 200 kPa, to eps_a = 15%.
 TEST(TriaxialCI2D, SlopePeakBandAndStability) {
   geosph_test::TempDir dir;
   const json rows = run_triaxial(dir.path(), "50 100 200");
@@ -133,8 +133,25 @@ TEST(TriaxialCI2D, SlopePeakBandAndStability) {
     RecordProperty("C4_ke_over_work_p" + std::to_string(int(p0s[k] / 1e3)), std::to_string(c4["ke_max_over_work"].get<double>()));
     EXPECT_LT(c4["ke_max_over_work"].get<double>(), 0.10) << tag << "C4: kinetic energy " << c4["ke_max"]
                                                         << " J/m against the cap's work " << c4["cap_work"];
-    std::cout << "C4 (reported): " << tag << c4["detached"] << " detached, " << c4["detached_in_contact"]
-              << " of them in contact; " << c4["left_cell"] << " particles left the cell\n";
+
+    // C4 (contact part): "detached particles stay in contact via collision stress"
+    // (validation.md). At eps_a = 15% every detached particle has another sample particle within
+    // 1.5 d (the collision stress' reach), no sample particle at all is isolated (none thrown out
+    // of the mass) and none is past the cap or the base. Lateral displacement is not a pass mark:
+    // the wedges of an X band slide out sideways by up to the cap's travel (15 mm at 15%, 7.5 d),
+    // which is the mechanism, not a loss of contact; it is reported.
+    // What holds the debris (docs/solid.md): the contact strain goes through the Mohr-Coulomb
+    // return (debris has friction), a detaching particle starts its contact at its own stress,
+    // detached particles carry their contact stress relative to the ambient pressure, and a TL
+    // correction from a depleted T set is bounded. Without them (p0 = 100 kPa) 319 of 568
+    // detached particles were in contact, 250 particles were isolated and 6 past the platens.
+    EXPECT_GT(c4["detached"].get<int>(), 0) << tag << "nothing detached: the contact part checks nothing";
+    EXPECT_GE(c4["detached_in_contact_fraction"].get<double>(), 0.99) << tag << c4["detached_in_contact"] << " of "
+                                                                       << c4["detached"] << " detached in contact";
+    EXPECT_EQ(c4["isolated"].get<int>(), 0) << tag;
+    EXPECT_EQ(c4["past_platens"].get<int>(), 0) << tag;
+    RecordProperty("C4_lateral_growth_mm_p" + std::to_string(int(p0s[k] / 1e3)),
+                   std::to_string(1e3 * c4["lateral_growth_max"].get<double>()));
   }
   // The peaks rise with p0 (Mohr-Coulomb friction).
   EXPECT_LT(rows[0]["C2"]["first"]["q"].get<double>(), rows[1]["C2"]["first"]["q"].get<double>());
@@ -159,23 +176,4 @@ TEST(TriaxialCI2D, PeakAndSlopeInsensitiveToCapSpeed) {
   RecordProperty("rate_slope_0.05_over_0.1", std::to_string(slope));
   EXPECT_NEAR(peak, 1.0, 0.02);
   EXPECT_NEAR(slope, 1.0, 0.02);
-}
-
-// C4, second half: "detached particles stay in contact via collision stress" (validation.md). At
-// eps_a = 15% every detached particle has another sample particle within 1.5 d (the collision
-// stress' reach) and no particle has left the cell (5 d beyond the initial radius, or past the cap
-// or base). DISABLED: it fails with the current program (p0 = 100 kPa: 124 of 477 detached
-// particles in contact, 528 particles out of the cell): the ambient pressure acts on intact
-// particles only, so once the band detaches nothing confines the debris, which is squeezed out
-// sideways; and the seed's membrane ghosts, which would hold it, put energy into the sample.
-// docs/cases/triaxial.md ("Gaps") says what the program needs; enable this test with it.
-TEST(TriaxialCI2D, DISABLED_DetachedParticlesStayInContact) {
-  geosph_test::TempDir dir;
-  const json rows = run_triaxial(dir.path(), "100");
-  ASSERT_EQ(rows.size(), 1u);
-  const json& c4 = rows[0]["C4"];
-  EXPECT_TRUE(c4["finite"].get<bool>());
-  EXPECT_GT(c4["detached"].get<int>(), 0) << "nothing detached: the test checks nothing";
-  EXPECT_GE(c4["detached_in_contact_fraction"].get<double>(), 0.99);
-  EXPECT_EQ(c4["left_cell"].get<int>(), 0);
 }

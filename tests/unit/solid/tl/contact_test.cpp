@@ -116,6 +116,109 @@ void check_fully_damaged_block_pushes_never_pulls() {
   }
 }
 
+/// A block of debris: every particle detached from the first stress pass on (eps_p >= eps_limit),
+/// Mohr–Coulomb with the ambient pressure pa. `sigma0`: its initial (hydrostatic) stress.
+template <int D>
+std::unique_ptr<SolidStepper<D>> debris_block(Real pa, Real sigma0, bool keeps_stress) {
+  auto ps = generate_bodies<D>({{box<D>(0.0, 0.08, 0.08), Real(2000), 0, "rubble"}}, Real(0.01));
+  auto e = ps.template add<Real>(solid::field::plastic_strain);
+  auto Be = ps.template add<Mat<D>>(solid::field::elastic_left_cauchy_green);
+  const Vec3 eps = hencky_principal_strain<Real>(Vec3::Constant(sigma0), rubberish);
+  for (Index i = 0; i < ps.size(); ++i) {
+    e[i] = Real(1);  // >= eps_limit
+    Be[i] = std::exp(2 * eps[0]) * Mat<D>::Identity();
+  }
+  if constexpr (D == 2) {
+    auto bzz = ps.template add<Real>(solid::field::elastic_left_cauchy_green_zz);
+    for (Index i = 0; i < ps.size(); ++i) bzz[i] = std::exp(2 * eps[2]);
+  }
+  SolidParams p{Real(0.01)};
+  p.detachment_keeps_stress = keeps_stress;
+  const std::vector<Material<MohrCoulomb>> mats{
+      {MohrCoulomb::make(rubberish, Real(1e4), Real(0.5), Real(0)), Real(0.1), pa}};
+  return make_tl_solid<D, exec::Serial>(ps, mats, p);
+}
+
+// Detached particles carry their contact stress relative to the ambient pressure (passes.hpp,
+// internal_force), so debris at zero contact stress feels what a uniform pressure pa on its
+// boundary does to a body. Reference (divergence theorem): sum_i F_i . (x_i - c) =
+// -oint pa n . (x - c) dA = -D pa V. The pair sum gives it exactly wherever Lc_i is the inverse
+// of the moment matrix over the same pairs (true for every particle of a lattice block: the
+// moment matrix of a radial kernel is symmetric, and no correction here reaches the 3 sqrt(D)
+// cap), so the tolerance is round-off, 1e-9. The forces also cancel in sum (equal and opposite
+// pairs). With pa = 0 (the seed's contact) the same block feels nothing.
+template <int D>
+void check_debris_feels_the_ambient_pressure() {
+  const Real pa = Real(1e5);
+  for (const Real p : {pa, Real(0)}) {
+    auto s = debris_block<D>(p, 0, false);
+    ASSERT_TRUE(s->has_contact());
+    s->compute_acceleration(s->stable_dt(Real(0.3)));
+    const auto h = s->host_copy();
+    auto a = h.template get<Vec<D>>(solid::field::acceleration);
+    auto m = h.template get<Real>(geosph::field::mass);
+    auto x = h.template get<Vec<D>>(geosph::field::position);
+    auto V0 = h.template get<Real>(geosph::field::ref_volume);
+    auto dmg = h.template get<Real>(solid::field::damage);
+    Vec<D> c = Vec<D>::Zero();
+    double V = 0;
+    for (Index i = 0; i < h.size(); ++i) c += x[i] / Real(h.size());
+    double virial = 0, scale = 0;
+    Vec<D> total = Vec<D>::Zero();
+    for (Index i = 0; i < h.size(); ++i) {
+      ASSERT_EQ(dmg[i], 1.0);
+      const Vec<D> f = m[i] * a[i];
+      virial += double(f.dot(x[i] - c));
+      total += f;
+      scale += double(f.norm());
+      V += double(V0[i]);
+    }
+    if (p > 0) {
+      EXPECT_NEAR(virial, -D * double(pa) * V, 1e-9 * D * double(pa) * V);
+      EXPECT_LT(double(total.norm()), 1e-12 * scale);
+    } else {
+      EXPECT_EQ(scale, 0.0) << "debris at zero contact stress and no ambient pressure feels a force";
+    }
+  }
+}
+
+// Detachment keeps the compression (SolidParams::detachment_keeps_stress): debris that detaches
+// at sigma = -pa I takes it as its contact stress, which relative to the ambient pressure is
+// zero, so the block stays exactly at rest (its forces are zero to round-off of the Hencky
+// round trip, 1e-9 of E per particle). With the seed's contact reset instead, the contact starts
+// at zero and the block is pressed together (the previous test's -D pa V).
+template <int D>
+void check_debris_at_the_ambient_pressure_rests() {
+  const Real pa = Real(1e5);
+  auto s = debris_block<D>(pa, -pa, true);
+  const Real dt = s->stable_dt(Real(0.3));
+  for (int k = 0; k < 50; ++k) s->step(dt);
+  const auto h = s->host_copy();
+  auto v = h.template get<Vec<D>>(geosph::field::velocity);
+  auto tc = h.template get<Mat<D>>(solid::field::collision_stress);
+  auto dmg = h.template get<Real>(solid::field::damage);
+  // The particle speed behind a pressure wave of amplitude pa, pa / (rho c_p): what an
+  // unbalanced pa at the surface gives (the contrast case below measures 0.98-1.05 of it).
+  const double c_p = std::sqrt(double(rubberish.K + Real(4) / Real(3) * rubberish.G) / 2000.0);
+  const double v_ref = double(pa) / (2000.0 * c_p);
+  double vmax = 0;
+  for (Index i = 0; i < h.size(); ++i) {
+    ASSERT_EQ(dmg[i], 1.0);
+    vmax = std::max(vmax, double(v[i].norm()));
+    EXPECT_LT(double((tc[i] + pa * Mat<D>::Identity()).norm()), 1e-9 * double(rubberish.E())) << i;
+  }
+  ::testing::Test::RecordProperty("vmax_over_vref", std::to_string(vmax / v_ref));
+  EXPECT_LT(vmax, 1e-9 * v_ref);
+  auto s_reset = debris_block<D>(pa, -pa, false);
+  for (int k = 0; k < 50; ++k) s_reset->step(dt);
+  const auto hr = s_reset->host_copy();
+  auto vr = hr.template get<Vec<D>>(geosph::field::velocity);
+  double vmax_reset = 0;
+  for (Index i = 0; i < hr.size(); ++i) vmax_reset = std::max(vmax_reset, double(vr[i].norm()));
+  ::testing::Test::RecordProperty("reset_vmax_over_vref", std::to_string(vmax_reset / v_ref));
+  EXPECT_GT(vmax_reset, 0.5 * v_ref) << "the contrast case does not move: the test checks nothing";
+}
+
 template <int D>
 void check_tiny_systems_stay_finite(int n) {
   // One particle or two in contact range: the correction falls back to L = I, nothing is NaN.
@@ -142,6 +245,10 @@ TEST(Contact, TwoBlocksCollideAndSeparate2D) { check_two_blocks_collide_and_sepa
 TEST(Contact, TwoBlocksCollideAndSeparate3D) { check_two_blocks_collide_and_separate<3>(); }
 TEST(Contact, FullyDamagedBlockNeverPulls2D) { check_fully_damaged_block_pushes_never_pulls<2>(); }
 TEST(Contact, FullyDamagedBlockNeverPulls3D) { check_fully_damaged_block_pushes_never_pulls<3>(); }
+TEST(Contact, DebrisFeelsTheAmbientPressureOnItsBoundary2D) { check_debris_feels_the_ambient_pressure<2>(); }
+TEST(Contact, DebrisFeelsTheAmbientPressureOnItsBoundary3D) { check_debris_feels_the_ambient_pressure<3>(); }
+TEST(Contact, DebrisDetachedAtTheAmbientPressureRests2D) { check_debris_at_the_ambient_pressure_rests<2>(); }
+TEST(Contact, DebrisDetachedAtTheAmbientPressureRests3D) { check_debris_at_the_ambient_pressure_rests<3>(); }
 TEST(Contact, SingleParticleAndPairStayFinite) {
   check_tiny_systems_stay_finite<2>(1);
   check_tiny_systems_stay_finite<2>(2);

@@ -59,12 +59,14 @@ struct MaterialTable {
 struct ElasticTable {
   Elastic el[max_materials];
   Real eps_limit[max_materials];
+  Real ambient_pressure[max_materials];  // the contact force is relative to it too (passes.hpp)
   template <class Model>
   static ElasticTable from(const MaterialTable<Model>& t) {
     ElasticTable e{};
     for (int k = 0; k < t.count; ++k) {
       e.el[k] = t.model[k].el;
       e.eps_limit[k] = t.eps_limit[k];
+      e.ambient_pressure[k] = t.ambient_pressure[k];
     }
     return e;
   }

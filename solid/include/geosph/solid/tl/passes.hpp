@@ -51,7 +51,10 @@ struct TLState {
   bool contact = false;
   exec::View<const Index> ul_offsets, ul_neighbours;
   exec::View<Mat<D>> Lc, Bc, tau_c;
+  exec::View<Real> Bc_zz;   // 2D plane strain only: out-of-plane contact stretch
   Real touch_distance = 0;  // 1.5 d: no U neighbour this close resets the collision strain
+  bool contact_yield = false;          // the contact strain goes through the material's return
+  bool detachment_keeps_stress = false; // a detaching particle's contact starts at its stress
   ElasticTable mats;  // elastic moduli and eps_limit per material
   CubicSpline<D> w;
   GEOSPH_HD const Elastic& el(Index i) const { return mats.el[material[i]]; }
@@ -92,6 +95,23 @@ GEOSPH_HD ContactPair<D> contact_pairs(const TLState<D>& s) {
   return {s.X, s.x, s.body, s.damage, h * h, 4 * h * h};
 }
 
+/// A correction L = M^-1 from a well-conditioned but small moment matrix (a particle left with a
+/// few neighbours: debris in contact, an intact particle whose T set the damage has emptied)
+/// multiplies every pair force of the particle several times over. On a lattice with the cubic
+/// spline at h_inf = 1.99 d, |L|_F / sqrt(D) is 0.99 inside, 1.6 (2D) / 1.5 (3D) on a face, 2.1
+/// on a 3D edge, 2.5 at a 2D corner and 3.0 at a 3D corner. Beyond `limit` sqrt(D) the
+/// correction is not used:
+/// - contact, limit 3: the uncorrected form instead (benign: the 3D triaxial's detached pairs
+///   flew apart at 2.6 km/s without it);
+/// - TL, limit 4 (above a 3D corner, since the fallback takes the particle's stress away): no
+///   internal stress, as for an ill-conditioned M (an intact particle with |L|_F = 4.5 sqrt(2)
+///   beside one it was the last joined neighbour of threw that one out at 48 m/s in the 2D
+///   triaxial). docs/solid.md.
+template <int D>
+GEOSPH_HD bool correction_is_bounded(const Mat<D>& L, Real limit) {
+  return L.squaredNorm() <= limit * limit * Real(D);
+}
+
 /// Everything per particle i that needs only its own rows: corrections, F, stress, damage,
 /// collision stress. `dt` drives the collision strain (the internal stress needs none: F comes
 /// from positions).
@@ -101,7 +121,7 @@ GEOSPH_HD void deformation_and_stress(Index i, const TLState<D>& s, const Materi
   const Row<D> row{s.neighbours.data(), s.offsets[i], s.offsets[i + 1], s.X, s.V0};
   const Mat<D> M_T = moment_matrix<D>(i, row, s.w, intact);
   Mat<D> L;
-  const bool corrected = correction_from_moment<D>(M_T, L);
+  const bool corrected = correction_from_moment<D>(M_T, L) && correction_is_bounded<D>(L, Real(4));
   const Mat<D> F_new = vector_gradient<D>(i, row, s.x, L, s.w, intact);
   Mat<D> F_old_inv, F_new_inv;
   invert_small<D>(s.F[i], F_old_inv);
@@ -148,11 +168,7 @@ GEOSPH_HD void deformation_and_stress(Index i, const TLState<D>& s, const Materi
   const Row<D> urow{s.ul_neighbours.data(), s.ul_offsets[i], s.ul_offsets[i + 1], s.x, s.V0};
   Mat<D> Lc;
   correction_from_moment<D>(M_T + moment_matrix<D>(i, urow, s.w, cp), Lc);
-  // A debris particle with a few U neighbours can have well-conditioned but small moments, whose
-  // inverse would multiply its contact force several times over (a blow-up of detached pairs in
-  // the 3D triaxial). A full neighbourhood gives |Lc|_F ~ sqrt(D); beyond 3 sqrt(D) the
-  // uncorrected form is used (docs/solid.md).
-  if (Lc.squaredNorm() > Real(9 * D)) Lc = Mat<D>::Identity();
+  if (!correction_is_bounded<D>(Lc, Real(3))) Lc = Mat<D>::Identity();
   s.Lc[i] = Lc;
   if (s.kinematic[i] == membrane) return;  // its collision stress is prescribed (-p0 I)
   // The collision strain of a particle is driven by the bodies it meets, not by membrane ghosts:
@@ -166,22 +182,48 @@ GEOSPH_HD void deformation_and_stress(Index i, const TLState<D>& s, const Materi
   }
   if (!touching) {
     s.Bc[i] = Mat<D>::Identity();
+    if constexpr (D == 2) s.Bc_zz[i] = 1;
     s.tau_c[i] = Mat<D>::Zero();
     return;
   }
   const Mat<D> grad_v = vector_gradient<D>(i, urow, s.v, Lc, s.w, scp);
-  const CollisionUpdate<D> c = collision_stress_update<D>(s.Bc[i], grad_v, dt, s.el(i));
+  const Real Bc_zz = D == 2 ? s.Bc_zz[i] : Real(1);
+  CollisionUpdate<D> c;
+  if (s.contact_yield && s.kinematic[i] == deformable) {
+    // Contact yield (collision_stress.hpp): the material's return at the particle's plastic
+    // strain (softening: debris of a softened material is at its residual strength).
+    const Model& model = mt.model[s.material[i]];
+    const Real eps_p = s.eps_p[i];
+    c = collision_stress_update<D>(s.Bc[i], Bc_zz, grad_v, dt, s.el(i),
+                                   [&](const Vec3& e) { return Vec3(model(e, eps_p).eps_e); });
+  } else {
+    c = collision_stress_update<D>(s.Bc[i], Bc_zz, grad_v, dt, s.el(i));
+  }
   s.Bc[i] = c.Bc;
+  if constexpr (D == 2) s.Bc_zz[i] = c.Bc_zz;
   s.tau_c[i] = c.tau_c;
 }
 
 /// Damage from the accumulated plastic strain, D = min(1, eps_p / eps_limit) (seed §4.2). A
 /// pass of its own after deformation_and_stress: that pass reads the damage of neighbours to
 /// decide which pairs are joined, so nothing may change it while the pass runs.
+///
+/// A particle that detaches in this pass takes its elastic state, less its tension, as its
+/// contact state (contact_state_at_detachment), so the compression it carried goes on through
+/// the collision stress: without it each detachment released the whole stress at once and the
+/// release ran through the band as a wave (docs/solid.md "Detachment keeps the compression").
 template <int D>
 GEOSPH_HD void update_damage(Index i, const TLState<D>& s) {
   const Real limit = s.mats.eps_limit[s.material[i]];
-  if (limit > 0 && s.kinematic[i] == deformable) s.damage[i] = s.eps_p[i] >= limit ? Real(1) : s.eps_p[i] / limit;
+  if (!(limit > 0 && s.kinematic[i] == deformable)) return;
+  const Real before = s.damage[i];
+  s.damage[i] = s.eps_p[i] >= limit ? Real(1) : s.eps_p[i] / limit;
+  if (s.detachment_keeps_stress && s.contact && before < 1 && s.damage[i] >= 1) {
+    const CollisionUpdate<D> c = contact_state_at_detachment<D>(s.Be[i], D == 2 ? s.Be_zz[i] : Real(1), s.el(i));
+    s.Bc[i] = c.Bc;
+    if constexpr (D == 2) s.Bc_zz[i] = c.Bc_zz;
+    s.tau_c[i] = c.tau_c;
+  }
 }
 
 /// A membrane ghost moves with the velocity of the closest sample (deformable) particle among
@@ -202,6 +244,14 @@ GEOSPH_HD void follow_sample(Index i, const TLState<D>& s, exec::View<Vec<D>> v)
     }
   }
   if (nearest >= 0) v[i] = v[nearest];
+}
+
+/// The collision stress that enters particle i's contact force: tau_c, relative to the ambient
+/// pressure for a detached deformable particle (internal_force).
+template <int D>
+GEOSPH_HD Mat<D> contact_stress_relative(Index i, const TLState<D>& s) {
+  if (s.kinematic[i] != deformable || s.damage[i] < 1) return s.tau_c[i];
+  return s.tau_c[i] + s.mats.ambient_pressure[s.material[i]] * Mat<D>::Identity();
 }
 
 /// Force on particle i: TL internal force with hourglass control of strength `hourglass`
@@ -238,12 +288,20 @@ GEOSPH_HD Vec<D> internal_force(Index i, const TLState<D>& s, Real hourglass) {
   }
   if (!s.contact) return f;
   const ContactPair<D> cp = contact_pairs(s);
-  const Mat<D> TLc_i = s.tau_c[i] * s.Lc[i];
+  // Detached particles of a material with an ambient pressure carry their contact stress
+  // relative to it, A = (tau_c + p_a I) Lc, as intact ones carry P relative to it: the medium's
+  // pressure then presses debris at the outside back onto the sample (triaxial C4), and two
+  // debris particles at -p_a I are in equilibrium. Intact particles and tools keep the absolute
+  // tau_c: a platen carries the deviator only, as for intact faces, and an intact particle beside
+  // debris feels the debris' stress relative to p_a, the same as through the T pair it lost.
+  // The pair force sums each particle's own A, so it stays equal and opposite.
+  const Mat<D> A_i = contact_stress_relative(i, s) * s.Lc[i];
   for (Index k = s.ul_offsets[i]; k < s.ul_offsets[i + 1]; ++k) {
     const Index j = s.ul_neighbours[k];
     if (!cp(i, j)) continue;
-    const Mat<D> Ti = s.kinematic[j] == membrane ? Mat<D>(s.tau_c[j] * s.Lc[i]) : TLc_i;
-    f += s.V0[i] * s.V0[j] * (Ti + s.tau_c[j] * s.Lc[j]) * s.w.gradient(xi - s.x[j]);
+    // A membrane ghost's prescribed stress stands for both sides of the pair.
+    const Mat<D> Ti = s.kinematic[j] == membrane ? Mat<D>(s.tau_c[j] * s.Lc[i]) : A_i;
+    f += s.V0[i] * s.V0[j] * (Ti + contact_stress_relative(j, s) * s.Lc[j]) * s.w.gradient(xi - s.x[j]);
   }
   return f;
 }

@@ -23,6 +23,12 @@ struct SolidParams {
   Vec3 gravity = Vec3::Zero();      // m/s^2 (first D components used)
   Real eps_limit = 0;               // single-material overload only: the material's damage limit
   Real skin_factor = Real(0.25);    // Verlet skin of the contact (U) list, in units of d
+  // Contact of detached material (docs/solid.md "Contact yield", "Detachment keeps the
+  // compression"), both off by default (the seed's elastic, tension-free contact from zero):
+  // the collision strain goes through the material's return mapping, and a particle that
+  // detaches starts its contact at its own stress less the tension instead of at zero.
+  bool contact_yield = false;
+  bool detachment_keeps_stress = false;
 };
 
 /// Fields the solid adds to a particle set (besides x, X, v, m, V0, body).
@@ -39,6 +45,7 @@ inline constexpr const char* corrected = "corrected";
 inline constexpr const char* acceleration = "a";
 inline constexpr const char* damage = "damage";
 inline constexpr const char* contact_left_cauchy_green = "Bc";
+inline constexpr const char* contact_left_cauchy_green_zz = "Bc_zz";  // 2D plane strain
 inline constexpr const char* collision_stress = "tau_c";
 inline constexpr const char* contact_correction = "Lc";
 inline constexpr const char* kinematic = "kinematic";  // ParticleKind: 0 deformable, 1 tool, 2 membrane
