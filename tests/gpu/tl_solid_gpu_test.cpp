@@ -94,9 +94,11 @@ ParticleSet<D> crushed_block() {
 
 template <int D, class Model>
 void compare_solids(const ParticleSet<D>& ps, const std::vector<Material<Model>>& mats, int steps,
-                    Index expect_detached_at_least) {
+                    Index expect_detached_at_least, bool debris_rules = false) {
   if (!exec::cuda_available()) GTEST_SKIP() << "no CUDA device";
   SolidParams p{Real(0.01)};
+  p.contact_yield = debris_rules;
+  p.detachment_keeps_stress = debris_rules;
   auto cpu = make_tl_solid<D, exec::Serial, Model>(ps, mats, p);
   auto gpu = make_tl_solid<D, exec::Cuda, Model>(ps, mats, p);
   const Real dt = cpu->stable_dt(Real(0.3));
@@ -158,4 +160,21 @@ TEST(TLSolidGpu, CrushedStrataWithToolsGhostsAndDamageMatchHost3D) {
                                  {{MohrCoulomb::make(el, Real(1e6), Real(0.5), Real(0)), 0, Real(5e4)},
                                   {MohrCoulomb::make(el, Real(2e3), Real(0.5), Real(0)), Real(1e-3), Real(5e4)}},
                                  150, 1);
+}
+// The same scenes with the triaxial's debris rules (docs/solid.md "Contact of detached
+// material"): contact yield (the Mohr–Coulomb return on the collision strain, a lambda inside the
+// device pass) and the contact state taken at detachment (B_c and, in 2D, B_c,zz from B_e).
+TEST(TLSolidGpu, CrushedStrataWithDebrisRulesMatchHost2D) {
+  const auto el = Elastic::from_E_nu(Real(1e7), Real(0.3));
+  compare_solids<2, MohrCoulomb>(crushed_block<2>(),
+                                 {{MohrCoulomb::make(el, Real(1e6), Real(0.5), Real(0)), 0, Real(5e4)},
+                                  {MohrCoulomb::make(el, Real(2e3), Real(0.5), Real(0)), Real(1e-3), Real(5e4)}},
+                                 300, 1, true);
+}
+TEST(TLSolidGpu, CrushedStrataWithDebrisRulesMatchHost3D) {
+  const auto el = Elastic::from_E_nu(Real(1e7), Real(0.3));
+  compare_solids<3, MohrCoulomb>(crushed_block<3>(),
+                                 {{MohrCoulomb::make(el, Real(1e6), Real(0.5), Real(0)), 0, Real(5e4)},
+                                  {MohrCoulomb::make(el, Real(2e3), Real(0.5), Real(0)), Real(1e-3), Real(5e4)}},
+                                 150, 1, true);
 }
