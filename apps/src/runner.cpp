@@ -450,8 +450,8 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
   const double entries = std::pow(reach, D) * (D == 3 ? 3.14159265 / 6 : 3.14159265 / 4);
   double bytes = double(host.bytes()) + host.size() * (entries * 4 + 16 + sizeof(Real));
   // The solid's own fields: F, Be, tau, P, L, Bc, tau_c, Lc (D x D each), a, eps_p, damage,
-  // Be_zz, tau_zz, flags, and the T list (~h_inf^D neighbours of 4 bytes).
-  if (spec.solid.enabled) bytes += host.size() * ((8.0 * D * D + D + 6) * sizeof(Real) + 8 + entries * 4);
+  // Be_zz, tau_zz, Bc_zz, flags, and the T list (~h_inf^D neighbours of 4 bytes).
+  if (spec.solid.enabled) bytes += host.size() * ((8.0 * D * D + D + 7) * sizeof(Real) + 8 + entries * 4);
   fmt::print("case '{}' ({}D) from {}\n", spec.name, D, opt.case_file.string());
   for (const auto& b : bodies_of<D>(spec)) fmt::print("  body '{}': density {:g} kg/m^3\n", b.name, double(b.density));
   fmt::print("particles: {}\n", host.size());
