@@ -16,8 +16,9 @@
 //   beyond its strength; without it the 2D triaxial's debris was an elastic packing: 963 of
 //   1250 particles detached and 2 were thrown out, against 273 and none). For Rankine it
 //   moves the first peaks little (the return caps a tension the cut-off then removes;
-//   Brazilian CI under 0.1%), the post-peak more. The seed's sentence can be read as this or as the cut-off alone; docs/solid.md says why it is
-//   not the default yet (the Selborne failure runs out with it).
+//   Brazilian CI under 0.1%), the post-peak more. The seed's sentence can be read as this or
+//   as the cut-off alone; docs/solid.md says why it is not the default yet (the Selborne
+//   failure runs out with it).
 // - The removal is a return mapping too, so B_c is rebuilt from the strains of the returned
 //   stress. B_c therefore never stores a tensile stretch that a later compression would first
 //   have to undo.
