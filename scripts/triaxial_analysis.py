@@ -49,6 +49,24 @@ def q_f_mohr_coulomb(p0, c, phi_deg):
 
 
 # ---------------------------------------------------------------------------------------------
+def count_within(points, queries, r):
+    """For each query point, how many of `points` lie closer than r (a point itself counts).
+    Points are sorted along their longest extent and each query looks only at the slab within r
+    of it: O(N sqrt(N)) for a sample, where the all-pairs loop was O(N^2) (hours for the GPU's
+    3D cylinders)."""
+    ax = int(np.argmax(points.max(axis=0) - points.min(axis=0)))
+    order = np.argsort(points[:, ax])
+    sp = points[order]
+    key = sp[:, ax]
+    lo = np.searchsorted(key, queries[:, ax] - r, side="left")
+    hi = np.searchsorted(key, queries[:, ax] + r, side="right")
+    out = np.empty(len(queries), dtype=int)
+    for k in range(len(queries)):
+        seg = sp[lo[k]:hi[k]]
+        out[k] = int(np.count_nonzero(np.sum((seg - queries[k]) ** 2, axis=1) < r * r))
+    return out
+
+
 class Run:
     def __init__(self, out):
         self.out = Path(out)
@@ -295,19 +313,13 @@ class Run:
         samp = b == self.sample_id
         det = samp & (D >= DETACHED)
         finite = bool(np.all(np.isfinite(x)) and np.all(np.isfinite(self.ke)))
-        # detached particles with another sample particle within 1.5 d (the collision-stress reach)
-        in_contact = 0
-        if det.any():
-            xs = x[samp]
-            for xi in x[det]:
-                dd = np.sum((xs - xi) ** 2, axis=1)
-                in_contact += int(np.sum(dd < (1.5 * self.d) ** 2) > 1)
-        # isolated: sample particles with no other sample particle within 1.5 d (thrown out of the
-        # mass; C4's "stay in contact" for every particle, intact or not)
+        # Sample particles within 1.5 d (the collision stress' reach) of each particle, itself
+        # included: detached ones with another in reach are in contact; a sample particle with
+        # none is isolated (thrown out of the mass: C4's "stay in contact" for every particle).
         xs = x[samp]
-        isolated = 0
-        for xi in xs:
-            isolated += int(np.sum(np.sum((xs - xi) ** 2, axis=1) < (1.5 * self.d) ** 2) <= 1)
+        reach = count_within(xs, xs, 1.5 * self.d)
+        in_contact = int(np.sum(reach[det[samp]] > 1))
+        isolated = int(np.sum(reach <= 1))
         # past the platens: above the cap's lowest particle or below the base's top (d below 0)
         ax, lat = self.ax, [k for k in range(self.dim) if k != self.ax]
         cap_bottom = x[b == self.cap_id][:, ax].min()
