@@ -92,6 +92,14 @@ ParticleSet<D> crushed_block() {
   return ps;
 }
 
+/// The crushed block's strata: a strong lower one and a weak upper one (c = 2 kPa) that damages at
+/// eps_limit = 1e-3, both under the ambient pressure 50 kPa.
+std::vector<Material<MohrCoulomb>> crushed_materials() {
+  const auto el = Elastic::from_E_nu(Real(1e7), Real(0.3));
+  return {{MohrCoulomb::make(el, Real(1e6), Real(0.5), Real(0)), 0, Real(5e4)},
+          {MohrCoulomb::make(el, Real(2e3), Real(0.5), Real(0)), Real(1e-3), Real(5e4)}};
+}
+
 template <int D, class Model>
 void compare_solids(const ParticleSet<D>& ps, const std::vector<Material<Model>>& mats, int steps,
                     Index expect_detached_at_least, bool debris_rules = false) {
@@ -148,33 +156,17 @@ TEST(TLSolidGpu, MohrCoulombMatchesHost3D) {
 // (kinds, materials, corrected flags) exactly: a damage state that flipped between the two would
 // show as a mismatch of `corrected`.
 TEST(TLSolidGpu, CrushedStrataWithToolsGhostsAndDamageMatchHost2D) {
-  const auto el = Elastic::from_E_nu(Real(1e7), Real(0.3));
-  compare_solids<2, MohrCoulomb>(crushed_block<2>(),
-                                 {{MohrCoulomb::make(el, Real(1e6), Real(0.5), Real(0)), 0, Real(5e4)},
-                                  {MohrCoulomb::make(el, Real(2e3), Real(0.5), Real(0)), Real(1e-3), Real(5e4)}},
-                                 300, 1);
+  compare_solids<2, MohrCoulomb>(crushed_block<2>(), crushed_materials(), 300, 1);
 }
 TEST(TLSolidGpu, CrushedStrataWithToolsGhostsAndDamageMatchHost3D) {
-  const auto el = Elastic::from_E_nu(Real(1e7), Real(0.3));
-  compare_solids<3, MohrCoulomb>(crushed_block<3>(),
-                                 {{MohrCoulomb::make(el, Real(1e6), Real(0.5), Real(0)), 0, Real(5e4)},
-                                  {MohrCoulomb::make(el, Real(2e3), Real(0.5), Real(0)), Real(1e-3), Real(5e4)}},
-                                 150, 1);
+  compare_solids<3, MohrCoulomb>(crushed_block<3>(), crushed_materials(), 150, 1);
 }
 // The same scenes with the triaxial's debris rules (docs/solid.md "Contact of detached
 // material"): contact yield (the Mohr–Coulomb return on the collision strain, a lambda inside the
 // device pass) and the contact state taken at detachment (B_c and, in 2D, B_c,zz from B_e).
 TEST(TLSolidGpu, CrushedStrataWithDebrisRulesMatchHost2D) {
-  const auto el = Elastic::from_E_nu(Real(1e7), Real(0.3));
-  compare_solids<2, MohrCoulomb>(crushed_block<2>(),
-                                 {{MohrCoulomb::make(el, Real(1e6), Real(0.5), Real(0)), 0, Real(5e4)},
-                                  {MohrCoulomb::make(el, Real(2e3), Real(0.5), Real(0)), Real(1e-3), Real(5e4)}},
-                                 300, 1, true);
+  compare_solids<2, MohrCoulomb>(crushed_block<2>(), crushed_materials(), 300, 1, true);
 }
 TEST(TLSolidGpu, CrushedStrataWithDebrisRulesMatchHost3D) {
-  const auto el = Elastic::from_E_nu(Real(1e7), Real(0.3));
-  compare_solids<3, MohrCoulomb>(crushed_block<3>(),
-                                 {{MohrCoulomb::make(el, Real(1e6), Real(0.5), Real(0)), 0, Real(5e4)},
-                                  {MohrCoulomb::make(el, Real(2e3), Real(0.5), Real(0)), Real(1e-3), Real(5e4)}},
-                                 150, 1, true);
+  compare_solids<3, MohrCoulomb>(crushed_block<3>(), crushed_materials(), 150, 1, true);
 }
