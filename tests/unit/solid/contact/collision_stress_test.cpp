@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Eigenvalues>
 
@@ -17,6 +18,8 @@ using namespace geosph::solid;
 namespace {
 const Elastic el = Elastic::from_E_nu(Real(1e7), Real(0.3));
 const MohrCoulomb mc = MohrCoulomb::make(el, Real(1e4), Real(30 * M_PI / 180), Real(0));
+// Stress resolution of a state stored as B_e or B_c (elastic.hpp: ~eps_machine K), with margin.
+const Real tol = Real(100) * std::numeric_limits<Real>::epsilon() * el.K;
 
 template <int D>
 Vec3 principal(const Mat<D>& t, Real t_zz) {
@@ -43,31 +46,32 @@ Mat<D> shear_and_squeeze() {
 }  // namespace
 
 // Contact yield: the same trial contact strain gives a stress outside the Mohr–Coulomb surface
-// without it (so the case tests something) and on or inside it with it, to the return's own
-// tolerance (1e-8 of E: the return mapping's closed-form accuracy, mohr_coulomb_test). The cut-off
-// after the return keeps it admissible: removing a positive principal stress lowers f.
+// without it (so the case tests something: f = 1.4e5 Pa) and on or inside it with it. Tolerance
+// 100 eps K: the stress is read back from B_c = exp(2 eps), which resolves it to ~eps K
+// (elastic.hpp); measured |f| = 3e-10 Pa. The cut-off after the return keeps it admissible:
+// removing a positive principal stress lowers f.
 template <int D>
 void check_contact_yield() {
   const Mat<D> g = shear_and_squeeze<D>();
   const Real dt = Real(1e-5);
-  const CollisionUpdate<D> free = collision_stress_update<D>(Mat<D>::Identity(), Real(1), g, dt, el);
-  const CollisionUpdate<D> held = collision_stress_update<D>(Mat<D>::Identity(), Real(1), g, dt, el, MaterialYield{});
+  const CollisionUpdate<D> cut_only = collision_stress_update<D>(Mat<D>::Identity(), Real(1), g, dt, el);
+  const CollisionUpdate<D> yielded = collision_stress_update<D>(Mat<D>::Identity(), Real(1), g, dt, el, MaterialYield{});
   // The out-of-plane stress of the returned state, from its own strains (D = 2).
   auto tau_principal = [](const CollisionUpdate<D>& c) {
     if constexpr (D == 2) {
       Real t_zz = 0;
       const Mat<D> t = hencky_kirchhoff<Real>(c.Bc, c.Bc_zz, el, t_zz);
-      EXPECT_LT((t - c.tau_c).norm(), 1e-6 * el.E()) << "B_c and tau_c disagree";
+      EXPECT_LT((t - c.tau_c).norm(), tol) << "B_c and tau_c disagree";
       return principal<D>(t, t_zz);
     } else {
       const Mat<D> t = hencky_kirchhoff<Real>(c.Bc, el);
-      EXPECT_LT((t - c.tau_c).norm(), 1e-6 * el.E()) << "B_c and tau_c disagree";
+      EXPECT_LT((t - c.tau_c).norm(), tol) << "B_c and tau_c disagree";
       return principal<D>(t, 0);
     }
   };
-  const Vec3 t_free = tau_principal(free), t_held = tau_principal(held);
+  const Vec3 t_free = tau_principal(cut_only), t_held = tau_principal(yielded);
   EXPECT_GT(mc.yield(t_free, 0), Real(0.1) * mc.c.value(0)) << "the trial state is inside the surface: nothing tested";
-  EXPECT_LE(mc.yield(t_held, 0), Real(1e-8) * el.E());
+  EXPECT_LE(mc.yield(t_held, 0), tol);
   for (int k = 0; k < 3; ++k) {
     EXPECT_LE(t_free[k], 0) << "tension";
     EXPECT_LE(t_held[k], 0) << "tension";
@@ -77,7 +81,7 @@ void check_contact_yield() {
 }
 
 // Detachment keeps the compression: a compressive elastic state becomes the same contact stress
-// (Hencky's tau of B_e, to round-off of the eigen-decomposition: 1e-9 of E), and a state with
+// (Hencky's tau of B_e, to the stress resolution of B_e, tol), and a state with
 // one tensile principal stress keeps its compressive ones and loses the tensile one.
 template <int D>
 void check_contact_state_at_detachment() {
@@ -105,18 +109,18 @@ void check_contact_state_at_detachment() {
   } else {
     tau = hencky_kirchhoff<Real>(Be, el);
   }
-  EXPECT_LT((c.tau_c - tau).norm(), 1e-9 * el.E());
+  EXPECT_LT((c.tau_c - tau).norm(), tol);
   const Vec3 p = principal<D>(c.tau_c, 0);
-  EXPECT_NEAR(p.head<D>().minCoeff(), -1.2e5, 1e-9 * el.E());
-  EXPECT_NEAR(p.head<D>().maxCoeff(), -5e4, 1e-9 * el.E());
+  EXPECT_NEAR(p.head<D>().minCoeff(), -1.2e5, tol);
+  EXPECT_NEAR(p.head<D>().maxCoeff(), -5e4, tol);
 
   const Vec3 mixed(Real(2e4), Real(-1.2e5), Real(-8e4));  // tension along the first axis
   state(mixed, Be, Be_zz);
   const CollisionUpdate<D> m = contact_state_at_detachment<D>(Be, Be_zz, el);
   const Vec3 q = principal<D>(m.tau_c, 0);
-  EXPECT_NEAR(q.head<D>().maxCoeff(), 0, 1e-9 * el.E()) << "the tensile principal stress is removed";
-  EXPECT_NEAR(q.head<D>().minCoeff(), -1.2e5, 1e-9 * el.E()) << "the compressive one is kept";
-  if constexpr (D == 3) EXPECT_NEAR(m.tau_c(2, 2), -8e4, 1e-9 * el.E()) << "the out-of-plane one is kept";
+  EXPECT_NEAR(q.head<D>().maxCoeff(), 0, tol) << "the tensile principal stress is removed";
+  EXPECT_NEAR(q.head<D>().minCoeff(), -1.2e5, tol) << "the compressive one is kept";
+  if constexpr (D == 3) EXPECT_NEAR(m.tau_c(2, 2), -8e4, tol) << "the out-of-plane one is kept";
 }
 
 TEST(CollisionStress, ContactYieldKeepsTheContactOnTheSurface2D) { check_contact_yield<2>(); }
