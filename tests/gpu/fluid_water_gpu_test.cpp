@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "../unit/coupling/soil_column.hpp"
+#include "geosph_test/soil_column.hpp"
 #include "geosph/coupling/coupled_stepper.hpp"
 #include "geosph/coupling/seepage.hpp"
 

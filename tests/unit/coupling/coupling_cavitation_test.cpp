@@ -11,7 +11,7 @@
 
 #include "geosph/coupling/coupled_stepper.hpp"
 #include "geosph/coupling/seepage.hpp"
-#include "soil_column.hpp"
+#include "geosph_test/soil_column.hpp"
 
 using namespace geosph;
 using namespace soil_column;

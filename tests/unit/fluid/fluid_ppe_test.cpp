@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "../coupling/soil_column.hpp"
+#include "geosph_test/soil_column.hpp"
 #include "geosph/coupling/seepage.hpp"
 #include "geosph/fluid/ppe.hpp"
 
