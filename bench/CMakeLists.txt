@@ -6,3 +6,7 @@ if(GEOSPH_HAVE_CUDA)
 endif()
 target_link_libraries(geosph_bench_neighbours PRIVATE geosph::app CLI11::CLI11 fmt::fmt)
 add_subdirectory(linalg)
+# Accuracy of the consolidation rate (u–w–p) against the series: cost and error side by side.
+add_executable(geosph_bench_consolidation consolidation/main.cpp)
+target_include_directories(geosph_bench_consolidation PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_link_libraries(geosph_bench_consolidation PRIVATE geosph::app CLI11::CLI11 fmt::fmt)
