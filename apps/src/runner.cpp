@@ -1,5 +1,6 @@
 #include "runner.hpp"
 
+#include <cmath>
 #include <omp.h>
 #include <unistd.h>
 
@@ -462,14 +463,19 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
     fmt::print("steps: {} of dt = the stable bound\n", spec.time.steps);
   if (spec.solid.enabled) {
     // Same bound as the solid's stable_dt: cfl d / c_p, the fastest wave over the sample bodies.
+    // With water the particles carry the grains only, (1 - n0) rho_s (docs/fluid.md), as in the run.
     const auto& bodies = bodies_of<D>(spec);
+    const auto& w = spec.water;
     double c_p = 0;
     for (std::size_t b = 0; b < bodies.size(); ++b) {
       const auto& e = spec.body_extra[b];
       if (e.tool || e.membrane) continue;
       const auto& m = spec.solid.materials[std::size_t(e.material)];
       const double M = solid::Elastic::from_E_nu(Real(m.E), Real(m.nu)).p_modulus();  // K + 4G/3
-      c_p = std::max(c_p, std::sqrt(M / bodies[b].density));
+      double grains = 1;
+      if (w.enabled && !w.body_dry[b])
+        grains = 1 - (w.body_porosity[b] >= 0 ? w.body_porosity[b] : w.material_porosity[std::size_t(e.material)]);
+      c_p = std::max(c_p, std::sqrt(M / (grains * bodies[b].density)));
     }
     const double bound = spec.solid.cfl * spec.demo.spacing / c_p;
     for (const auto& m : spec.solid.materials)
@@ -478,6 +484,34 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
     fmt::print("stable dt bound: {:.4g} s (cfl {:g} * d / c_p, c_p = {:.4g} m/s)\n", bound, spec.solid.cfl, c_p);
     if (spec.solid.dt_given && spec.time.dt > bound)
       fmt::print("time.dt = {:g} s is ABOVE the bound: `run` refuses it unless time.force_dt = true\n", spec.time.dt);
+    if (w.enabled) {
+      // b = dt n g / k: above ~10 the PPE's approximate projection, not k, sets how far a pressure
+      // change spreads (docs/fluid.md, "Consolidation at large b"; bench/consolidation).
+      const double dt = spec.solid.dt_given ? spec.time.dt : bound;
+      const double t_end = dt * double(spec.time.steps);
+      std::vector<bool> wet_material(spec.solid.materials.size(), false);
+      for (std::size_t b = 0; b < bodies.size(); ++b)
+        if (!w.body_dry[b] && !spec.body_extra[b].tool && !spec.body_extra[b].membrane)
+          wet_material[std::size_t(spec.body_extra[b].material)] = true;
+      const auto& regions = [&]() -> const auto& {
+        if constexpr (D == 2) return spec.material_regions2; else return spec.material_regions3;
+      }();
+      for (const auto& r : regions)
+        if (!w.body_dry[std::size_t(r.body)]) wet_material[std::size_t(r.material)] = true;
+      double b_max = 0;
+      for (std::size_t i = 0; i < spec.solid.materials.size(); ++i) {
+        if (!wet_material[i]) continue;
+        const double n = w.material_porosity[i], k = w.material_permeability[i];
+        const double b = k > 0 ? dt * n * w.g_ref / k : INFINITY;
+        b_max = std::max(b_max, b);
+        fmt::print("water, material '{}': n0 = {:g}, k = {:g} m/s, b = dt n g / k = {:.3g}\n", spec.solid.materials[i].name, n,
+                   k, b);
+      }
+      if (b_max > 10)
+        fmt::print("  b >> 1: consolidation is not resolved. Pressure changes spread about 1.9 (dt t)^(1/4) (c_p d)^(1/2) "
+                   "= {:.2g} m by t = {:g} s whatever k is (docs/fluid.md, \"Consolidation at large b\")\n",
+                   1.9 * std::pow(dt * t_end, 0.25) * std::sqrt(c_p * spec.demo.spacing), t_end);
+    }
   } else {
     fmt::print("stable dt bound: n/a (kinematic demo case: no solid physics)\n");
   }

@@ -2,6 +2,8 @@
 // complete, a run resumed from a checkpoint ends bit-identical to an uninterrupted one, and bad
 // input gives a clear message and the documented exit code, with no output directory left behind.
 #include <gtest/gtest.h>
+
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include <cstdlib>
@@ -284,6 +286,27 @@ TEST_F(ProgramTest, CheckAndInfo) {
   EXPECT_EQ(info.code, 0);
   for (const char* s : {"geosph 0.1.0", "openmp: yes", "Eigen: 3.", "HDF5: 1.", "toml++: 3."})
     EXPECT_NE(info.output.find(s), std::string::npos) << s << " in " << info.output;
+}
+
+// `check` of a water case: the stable bound is the one `run` uses (grains-only mass (1 - n0) rho_s,
+// docs/fluid.md), computed here from the case's numbers; b = dt n g / k is printed per wet
+// material, with the large-b warning (docs/fluid.md, "Consolidation at large b"); a dry case
+// gets neither.
+TEST_F(ProgramTest, CheckOfAWaterCaseGivesTheRunsBoundAndWarnsAtLargeB) {
+  const auto chk = run(std::string("check ") + GEOSPH_SOURCE_DIR + "/cases/selborne/selborne-2d.toml");
+  ASSERT_EQ(chk.code, 0) << chk.output;
+  // Selborne: E 20 MPa, nu 0.4, rho_s 2000, n0 0.5, d 0.5, cfl 0.45, dt 1e-3, k 1e-8.
+  const double M = 2e7 * 0.6 / (1.4 * 0.2), bound = 0.45 * 0.5 / std::sqrt(M / (0.5 * 2000));
+  const auto at = chk.output.find("stable dt bound: ");
+  ASSERT_NE(at, std::string::npos) << chk.output;
+  EXPECT_NEAR(std::stod(chk.output.substr(at + 17)), bound, 1e-3 * bound) << chk.output;  // printed to 4 digits
+  EXPECT_NE(chk.output.find("material 'unweathered': n0 = 0.5, k = 1e-08 m/s, b = dt n g / k = 4.91e+05"), std::string::npos)
+      << chk.output;
+  EXPECT_EQ(chk.output.find("material 'support': n0"), std::string::npos) << "the support body is dry\n" << chk.output;
+  EXPECT_NE(chk.output.find("consolidation is not resolved"), std::string::npos) << chk.output;
+  const auto dry = run("check " + write_case(small_case).string());
+  ASSERT_EQ(dry.code, 0) << dry.output;
+  EXPECT_EQ(dry.output.find("b = dt n g / k"), std::string::npos) << dry.output;
 }
 
 namespace {
