@@ -135,7 +135,7 @@ int main(int argc, char** argv) {
         std::sort(prof.begin(), prof.end());
         if (c.profile)
           for (auto [z, pz] : prof) fmt::print("    z {:6.2f} m  p/dp {:7.3f}  series {:7.3f}\n", z, pz / c.dp, series(z, L, T, c.dp) / c.dp);
-        double front_sim = L, p1 = 0;
+        double front_sim = L, p1 = 0;  // p1 stays 0 where the column is shorter than 1 m
         for (auto [z, pz] : prof)
           if (pz < 0.1 * c.dp) {
             front_sim = z;
