@@ -36,8 +36,8 @@ constexpr double pi = 3.14159265358979323846;
 struct Config {
   double E = 2e7, nu = 0.4, rho_s = 2000, n0 = 0.5, k = 1e-8, H = 10, dp = 1e4;
   std::string spacings = "0.5,0.25", dt_factors = "1,0.25", times = "1,10", csv, note;
-  double dt_per_d = 2e-3;
-  bool profile = false;  // Selborne: dt = 1e-3 s at d = 0.5 m, 5e-4 s at 0.25 m
+  double dt_per_d = 2e-3;  // Selborne: dt = 1e-3 s at d = 0.5 m, 5e-4 s at 0.25 m
+  bool profile = false;
 };
 
 std::vector<double> parse_list(const std::string& s) {
