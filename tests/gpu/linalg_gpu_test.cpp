@@ -50,12 +50,22 @@ void check_device_assembly(int n, F form) {
   ASSERT_EQ(d.nnz, host.A.nnz);
   double maxrel = 0;
   for (Index i = 0; i <= P.n; ++i) ASSERT_EQ(d.offsets.host(i), host.A.offsets.host(i));
-  for (Index k = 0; k < Index(d.nnz); ++k) {
-    ASSERT_EQ(d.cols.host(k), host.A.cols.host(k));
-    const double a = d.values.host(k), b = host.A.values.host(k);
-    maxrel = std::max(maxrel, std::abs(a - b) / std::max(1e-300, std::abs(b)));
+  for (Index i = 0; i < P.n; ++i) {
+    double row = 0;  // the row's scale: its largest entry
+    for (Index k = host.A.offsets.host(i); k < host.A.offsets.host(i + 1); ++k)
+      row = std::max(row, std::abs(double(host.A.values.host(k))));
+    for (Index k = host.A.offsets.host(i); k < host.A.offsets.host(i + 1); ++k) {
+      ASSERT_EQ(d.cols.host(k), host.A.cols.host(k));
+      const double a = d.values.host(k), b = host.A.values.host(k);
+      maxrel = std::max(maxrel, std::abs(a - b) / std::max(1e-300, row));
+    }
   }
-  // Same terms in the same order; only FMA contraction in device code may change the last bits.
+  // Same terms in the same order; only FMA contraction in device code changes the last bits. Measured
+  // per entry against the row's largest entry, not against the entry itself: a pair near the kernel
+  // edge has a weight ~ (2 - q)^2 whose (2 - q) loses digits by cancellation, so its own relative
+  // difference grows like eps / (2 - q) (1.8e-11 / 2.1e-11 on an H100, 2D / 3D, for the jittered
+  // lattice here) while its absolute difference stays at rounding level. 1e-12 of the row's scale
+  // is still a few thousand ulps.
   EXPECT_LT(maxrel, 1e-12);
   auto lift = exec::to_host(dev.lift);
   for (Index i = 0; i < P.n; ++i) EXPECT_NEAR(lift.host(i), host.lift.host(i), 1e-12 * std::abs(host.lift.host(i)) + 1e-300);
