@@ -14,6 +14,7 @@
 #include "geosph/solid/constitutive/constitutive.hpp"
 #include "geosph/solid/tl/passes.hpp"
 #include "geosph/solid/tl/tl_solid.hpp"
+#include "geosph_test/vec.hpp"
 
 namespace soil_column {
 using namespace geosph;
@@ -29,14 +30,7 @@ struct Spec {
   double rho_sat() const { return (1 - n0) * rho_s + n0 * rho_w; }
 };
 
-template <int D>
-Vec<D> vec(double x, double y, double z = 0) {
-  Vec<D> v;
-  v[0] = Real(x);
-  v[1] = Real(y);
-  if constexpr (D == 3) v[2] = Real(z);
-  return v;
-}
+using geosph_test::vec;
 
 template <int D>
 ParticleSet<D> make_particles(const Spec& s) {

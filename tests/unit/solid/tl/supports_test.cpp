@@ -10,6 +10,7 @@
 #include "geosph/solid/tl/passes.hpp"
 #include "geosph/solid/tl/tl_solid.hpp"
 #include "geosph_test/backends.hpp"
+#include "geosph_test/vec.hpp"
 
 using namespace geosph;
 using namespace geosph::solid;
@@ -21,14 +22,7 @@ shapes::Box<D> box(const Vec<D>& lo, const Vec<D>& hi) {
   return {lo, hi};
 }
 
-template <int D>
-Vec<D> vec(double x, double y, double z = 0) {
-  Vec<D> v;
-  v[0] = Real(x);
-  v[1] = Real(y);
-  if constexpr (D == 3) v[2] = Real(z);
-  return v;
-}
+using geosph_test::vec;
 
 /// Cauchy = Kirchhoff stress of a particle at F = I with elastic strain eps (principal along the
 /// axes): what set-up code writes as initial stress. Returns B_e.
