@@ -187,6 +187,10 @@ struct WaterRun final : Runnable<D> {
     info.set("water.ppe_solves", c.ppe_solves);
     info.set("water.ppe_amg_setups", c.ppe_setups);
     info.set("water.ppe_iterations_mean", c.ppe_solves > 0 ? double(c.ppe_iterations) / double(c.ppe_solves) : 0.0);
+    info.set("water.projection", c.params.projection == fluid::Projection::exact ? std::string("exact") : std::string("approximate"));
+    if (c.params.projection == fluid::Projection::exact)
+      info.set("water.ppe_outer_iterations_mean",
+               c.ppe_solves > 0 ? double(c.ppe_outer_iterations) / double(c.ppe_solves) : 0.0);
     const auto& t = s.times();
     info.set("performance.phases.neighbours", t.neighbours);
     info.set("performance.phases.stress_pass", t.stress);
@@ -507,9 +511,14 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
         fmt::print("water, material '{}': n0 = {:g}, k = {:g} m/s, b = dt n g / k = {:.3g}\n", spec.solid.materials[i].name, n,
                    k, b);
       }
-      if (b_max > 10)
+      if (b_max > 10 && w.projection == "exact")
+        fmt::print("  b >> 1 with water.projection = \"exact\": a pressure change stays within about 2 h of where it is "
+                   "applied, plus consolidation (docs/fluid.md, \"Exact projection\"); each PPE solve costs about 15 "
+                   "FCG iterations\n");
+      else if (b_max > 10)
         fmt::print("  b >> 1: consolidation is not resolved. Pressure changes spread about 1.9 (dt t)^(1/4) (c_p d)^(1/2) "
-                   "= {:.2g} m by t = {:g} s whatever k is (docs/fluid.md, \"Consolidation at large b\")\n",
+                   "= {:.2g} m by t = {:g} s whatever k is (docs/fluid.md, \"Consolidation at large b\"); "
+                   "water.projection = \"exact\" removes this spread\n",
                    1.9 * std::pow(dt * t_end, 0.25) * std::sqrt(c_p * spec.demo.spacing), t_end);
     }
   } else {

@@ -52,6 +52,9 @@ fluid::WaterParams<D> water_params(const CaseSpec& spec) {
   p.surface_shift = Real(w.surface_shift);
   p.cavitation = w.cavitation;
   p.cavitation_pressure = Real(w.cavitation_pressure);
+  p.projection = w.projection == "exact" ? fluid::Projection::exact : fluid::Projection::approximate;
+  p.projection_stabilisation = Real(w.projection_stabilisation);
+  p.projection_inner_rtol = w.projection_inner_rtol;
   p.dirichlet_gradient = w.dirichlet_gradient == "pair_hydrostatic" ? fluid::DirichletGradient::pair_hydrostatic
                          : w.dirichlet_gradient == "pair"             ? fluid::DirichletGradient::pair
                                                                       : fluid::DirichletGradient::corrected;
@@ -115,6 +118,7 @@ void WaterCase<D>::step(Real dt) {
   ppe_setup += last.setup_seconds;
   ppe_solve += last.solve_seconds;
   ppe_iterations += last.iterations;
+  ppe_outer_iterations += last.outer_iterations;
   ppe_setups += last.setup_done ? 1 : 0;
   ++ppe_solves;
 }

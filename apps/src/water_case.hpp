@@ -27,6 +27,7 @@ struct WaterCase {
   // counters
   double ppe_assembly = 0, ppe_setup = 0, ppe_solve = 0, geostatic_seconds = 0, excavation_seconds = 0;
   std::int64_t ppe_iterations = 0, ppe_setups = 0, ppe_solves = 0, geostatic_steps = 0;
+  std::int64_t ppe_outer_iterations = 0;  // exact projection: FCG iterations
   Index removed = 0;
   fluid::PpeReport last;
 

@@ -38,6 +38,9 @@ struct Config {
   std::string spacings = "0.5,0.25", dt_factors = "1,0.25", times = "1,10", csv, note;
   double dt_per_d = 2e-3;  // Selborne: dt = 1e-3 s at d = 0.5 m, 5e-4 s at 0.25 m
   bool profile = false;
+  std::string projection = "approximate";  // fluid::Projection
+  double beta = 0.2;                       // exact: projection_stabilisation
+  double ramp = 0;                         // the zone reaches dp linearly over this time (0: a step)
 };
 
 std::vector<double> parse_list(const std::string& s) {
@@ -77,6 +80,10 @@ int main(int argc, char** argv) {
   cli.add_option("--dt-per-d", c.dt_per_d, "dt = dt_per_d * d * factor [s/m]");
   cli.add_option("--dt-factors", c.dt_factors, "comma list of factors on dt");
   cli.add_option("--times", c.times, "comma list of times to report [s]");
+  cli.add_option("--projection", c.projection, "approximate (compact Laplacian) or exact (G^T V K G)")
+      ->check(CLI::IsMember({"approximate", "exact"}));
+  cli.add_option("--beta", c.beta, "exact projection: stabilisation weight beta");
+  cli.add_option("--ramp", c.ramp, "zone pressure ramped linearly from 0 to dp over this time [s] (0: a step)");
   cli.add_flag("--profile", c.profile, "print p / dp against the series on every row");
   cli.add_option("--csv", c.csv, "append result rows to this CSV file");
   cli.add_option("--note", c.note, "free text for the CSV (machine, load)");
@@ -84,7 +91,8 @@ int main(int argc, char** argv) {
 
   const double M = c.E * (1 - c.nu) / ((1 + c.nu) * (1 - 2 * c.nu));
   const double rho_w = 1000, g = 9.81, cv = c.k * M / (rho_w * g);
-  fmt::print("c_v = {:.3g} m^2/s (k {:g} m/s, M {:.3g} Pa), precision {}, revision {}\n", cv, c.k, M,
+  fmt::print("c_v = {:.3g} m^2/s (k {:g} m/s, M {:.3g} Pa), {} projection{}, precision {}, revision {}\n", cv, c.k,
+             M, c.projection, c.projection == "exact" ? fmt::format(" (beta {:g})", c.beta) : "",
              app::build_info::precision, app::build_info::git_revision);
   fmt::print("{:>6} {:>9} {:>6} {:>9} {:>15} {:>17} {:>11} {:>7}\n", "d [m]", "dt [s]", "t [s]", "b",
              "front sim/ser", "p(1 m)/dp sim/ser", "int p ratio", "wall s");
@@ -100,12 +108,9 @@ int main(int argc, char** argv) {
       s.n0 = c.n0;
       s.gravity = false;
       auto wp = soil_column::water_params<2>(s, c.k);
-      fluid::PressureZone<2> zone;
-      zone.lo = Vec<2>(-1, 0);
-      zone.hi = Vec<2>(Real(100 * c.H), Real(d));  // the bottom wet row (y = d/2)
-      zone.table.count = 1;
-      zone.table.values[0] = Real(c.dp);
-      wp.zones.push_back(zone);
+      wp.zones.push_back(soil_column::bottom_row_zone(s, c.dp, c.ramp));
+      wp.projection = c.projection == "exact" ? fluid::Projection::exact : fluid::Projection::approximate;
+      wp.projection_stabilisation = Real(c.beta);
       auto col = soil_column::make_loaded_column<exec::Serial>(s, 0.0, wp);
       const Real dt = Real(c.dt_per_d * d * f);
       const Real bound = col.solid->stable_dt(Real(0.45));  // the Selborne case's cfl
@@ -168,12 +173,13 @@ int main(int argc, char** argv) {
     std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
     if (header)
       out << "date,git_revision,device,precision,E,nu,rho_s,n,k,H,d,dt,t,b,front_sim_m,front_series_m,"
-             "p_1m_sim_over_dp,p_1m_series_over_dp,integral_p_ratio,wall_s,note\n";
+             "p_1m_sim_over_dp,p_1m_series_over_dp,integral_p_ratio,wall_s,note,projection,beta\n";
     for (const ResultRow& r : rows)
-      out << fmt::format("{},{},host serial,{},{},{},{},{},{},{},{},{},{},{:.4g},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.2f},\"{}\"\n",
+      out << fmt::format("{},{},host serial,{},{},{},{},{},{},{},{},{},{},{:.4g},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.2f},\"{}\",{},{}\n",
                          date, app::build_info::git_revision, app::build_info::precision, c.E, c.nu, c.rho_s, c.n0,
                          c.k, c.H, r.d, r.dt, r.t, r.b, r.front_sim, r.front_ref, r.p1_sim, r.p1_ref,
-                         r.integral_ratio, r.wall, c.note);
+                         r.integral_ratio, r.wall, c.note, c.projection,
+                         c.projection == "exact" ? fmt::format("{:g}", c.beta) : std::string());
   }
   return 0;
 }

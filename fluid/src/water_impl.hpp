@@ -1,11 +1,13 @@
 #pragma once
 // Drivers of the u–w–p pore water, written once for every space; the physics is in
 // fluid/uwp.hpp and fluid/operators.hpp. Instantiated in water_host.cpp and water_cuda.cu.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 #include "geosph/core/exec/algorithms.hpp"
 #include "geosph/core/exec/for_each.hpp"
@@ -110,6 +112,23 @@ class UwpWater final : public PoreWater<D> {
     norm_ = 1 / linalg::lattice_second_moment<D>(w_, p.spacing, p.eta_factor);
     backend_ = ppe_backend(p.ppe, Space::memory != exec::MemorySpace::host);
     solver_ = linalg::make_poisson_solver(backend_, ppe_solver_options(p.ppe, backend_));
+    if (p.projection == Projection::exact) {
+      if (p.cavitation) throw std::invalid_argument("water: cavitation_pressure works with projection = \"approximate\" only");
+      if (p.explicit_drag) throw std::invalid_argument("water: explicit_drag works with projection = \"approximate\" only");
+      if (!p.ppe.warm_start) throw std::invalid_argument("water: projection = \"exact\" needs ppe.warm_start (the last p is p_old)");
+      if (!(p.projection_stabilisation >= 0)) throw std::invalid_argument("water: projection_stabilisation must be >= 0");
+      if (!(p.projection_inner_rtol > 0 && p.projection_inner_rtol < 1))
+        throw std::invalid_argument("water: projection_inner_rtol must be in (0, 1)");
+      // The preconditioner of the outer FCG: a loose AMG-PCG solve on the compact L (its own
+      // hierarchy, rebuilt with the same interval as the approximate path's).
+      linalg::SolverOptions o = ppe_solver_options(p.ppe, backend_);
+      o.rtol = p.projection_inner_rtol;
+      o.atol = 0;
+      o.max_iterations = 50;
+      o.throw_on_failure = false;
+      o.record_history = false;
+      inner_ = linalg::make_poisson_solver(backend_, o);
+    }
     const Index nmat = ps.size() > 0 ? exec::reduce_max(Space{}, exec::View<const Index>(ps_.template get<Index>(field::material))) : 0;
     if (nmat >= tab_.count)
       throw std::invalid_argument("water: a particle has material " + std::to_string(nmat) + " but only " +
@@ -266,9 +285,11 @@ class UwpWater final : public PoreWater<D> {
       }
       f[i] = norm * s;
     });
-    // 3. the solve: linalg's Laplacian over the wet pairs, PoissonSolver (petsc / hypre / eigen-cg)
+    // 3. the solve: linalg's Laplacian over the wet pairs, PoissonSolver (petsc / hypre / eigen-cg);
+    //    or the exact projection (G^T V K G, matrix-free FCG preconditioned by the same Laplacian)
     exec::fence(Space{});
-    PpeReport rep = solve_ppe(np);
+    const bool exact = p_.projection == Projection::exact;
+    PpeReport rep = exact ? solve_exact_projection(np) : solve_ppe(np);
     // 4. corrector
     auto p = exec::View<const Real>(ps_.template get<Real>(field::pressure));
     auto kin = exec::View<const Index>(ps_.template get<Index>(field::kinematic));
@@ -281,8 +302,9 @@ class UwpWater final : public PoreWater<D> {
       const WetRow<D> r{nb.data(), offs[i], offs[i + 1], x, V, active};
       // Interior rows: the corrected gradient. Dirichlet rows (kind 1: surface, zones): see
       // DirichletGradient (water.hpp) and docs/fluid.md, "Pressure force at Dirichlet particles".
+      // The exact projection needs the operator's G at every row, Dirichlet ones included.
       Vec<D> g_p = Vec<D>::Zero();
-      if (kind[i] == 1 && dgrad != DirichletGradient::corrected) {
+      if (kind[i] == 1 && dgrad != DirichletGradient::corrected && !exact) {
         const bool hydro = dgrad == DirichletGradient::pair_hydrostatic;
         Mat<D> M = Mat<D>::Zero();  // the pair moment, needed by pair_hydrostatic only
         for (Index k = offs[i]; k < offs[i + 1]; ++k) {
@@ -357,6 +379,15 @@ class UwpWater final : public PoreWater<D> {
     const auto t0 = clock::now();
     PpeReport rep;
     rep.backend = backend_;
+    if (!prepare_rows(np, rep)) return rep;
+    assemble_and_solve(np, rep, t0);
+    if (p_.cavitation) cavitation_passes(np, rep);
+    return rep;
+  }
+
+  /// The wet-pair list and the rows' kinds for linalg; p of the Dirichlet rows when there is no
+  /// unknown (returns false: nothing to solve).
+  bool prepare_rows(Index np, PpeReport& rep) {
     const auto mem = Space::memory;
     filter_wet_pairs(np);
     if (lkind_.size() != np || lkind_.space() != mem) {
@@ -391,14 +422,24 @@ class UwpWater final : public PoreWater<D> {
     if (rep.unknowns == 0) {
       exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { p[i] = kind[i] == 1 ? val[i] : Real(0); });
       rep.converged = true;
-      return rep;
+      return false;
     }
-    assemble_and_solve(np, rep, t0);
+    return true;
+  }
+
+  void cavitation_passes(Index np, PpeReport& rep) {
+    using clock = std::chrono::steady_clock;
+    auto kind_w = ps_.template get<Index>(field::ppe_kind);
+    auto val = ps_.template get<Real>(field::ppe_value);
+    auto kind = exec::View<const Index>(kind_w);
+    auto lk = lkind_.view();
+    auto fl = flag_.view();
+    auto p = ps_.template get<Real>(field::pressure);
     // Cavitation limit (WaterParams::cavitation_pressure): water cannot carry a gauge pressure
     // below about -100 kPa. Unknown rows whose solution fell below the limit become Dirichlet rows
     // at the limit and the system is solved again (an active set that only grows within the step;
     // a few passes: each releases suction around the rows it fixes). docs/fluid.md, "Cavitation".
-    if (p_.cavitation) {
+    {
       const Real pc = p_.cavitation_pressure;
       for (int pass = 0; pass < p_.cavitation_passes; ++pass) {
         exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { fl[i] = kind[i] == 0 && p[i] < pc ? 1 : 0; });
@@ -428,16 +469,14 @@ class UwpWater final : public PoreWater<D> {
         if (rep.unknowns == 0) break;
       }
     }
-    return rep;
   }
 
   /// Assemble the Laplacian over the wet pairs with the current kinds, solve into the pressure
   /// field (warm start), write the Dirichlet rows exactly; fills rep's solve fields.
-  void assemble_and_solve(Index np, PpeReport& rep, std::chrono::steady_clock::time_point t0) {
-    using clock = std::chrono::steady_clock;
-    auto kind = exec::View<const Index>(ps_.template get<Index>(field::ppe_kind));
+  /// linalg's Laplacian over the wet pairs with the current kinds into sys_ (the approximate
+  /// projection's matrix; the exact projection's stabilisation and preconditioner).
+  void assemble_laplacian() {
     auto val = exec::View<const Real>(ps_.template get<Real>(field::ppe_value));
-    auto p = ps_.template get<Real>(field::pressure);
     auto lk = exec::View<const Index>(lkind_.view());
     linalg::LaplacianInputs<D> in;
     in.x = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position));
@@ -451,6 +490,14 @@ class UwpWater final : public PoreWater<D> {
     in.form = linalg::LaplacianForm::morris_lattice_normalised;
     in.spacing = p_.spacing;
     linalg::assemble_laplacian<D>(Space{}, in, sys_);
+  }
+
+  void assemble_and_solve(Index np, PpeReport& rep, std::chrono::steady_clock::time_point t0) {
+    using clock = std::chrono::steady_clock;
+    auto kind = exec::View<const Index>(ps_.template get<Index>(field::ppe_kind));
+    auto val = exec::View<const Real>(ps_.template get<Real>(field::ppe_value));
+    auto p = ps_.template get<Real>(field::pressure);
+    assemble_laplacian();
     linalg::build_rhs(Space{}, sys_, exec::View<const Real>(ps_.template get<Real>(field::ppe_source)), b_.view());
     // The warm start takes the Dirichlet values exactly: a row held at a new value (a zone step, a
     // row just held at the cavitation pressure, MPa below its old p) would otherwise start PCG with
@@ -476,6 +523,186 @@ class UwpWater final : public PoreWater<D> {
     });
   }
 
+  // ---- exact projection (WaterParams::projection = exact; docs/fluid.md, "Exact projection") ----
+  // On the unknown rows u, with A = G^T V K G (symmetric, positive semi-definite) and G the
+  // corrected gradient over the wet pairs (the corrector's, at every wet row):
+  //   (A + beta A_L) p_u = G^T V (q* - K G p_D) + beta A_L p_u^old,
+  // i.e. D q^{n+1} = beta (L/V)(p - p_old) with D = -V^-1 G^T V, the divergence adjoint to G (its
+  // sum form). A_L is linalg's compact Laplacian (SPD, Dirichlet columns eliminated): it holds the
+  // modes G does not see (a checkerboard). The adjoint pair makes the projection orthogonal, hence
+  // stable; a consistent (trace-form) D with the same G made an oblique projection whose steps
+  // grew without bound (measured, docs/fluid.md). Flexible CG (Notay 2000, truncation 1),
+  // preconditioned by a loose AMG-PCG solve of A_L z = r (a variable preconditioner).
+
+  /// exw_ = V (s q* - K G d) at every active particle (G with the corrections in exL_).
+  void exact_flux(exec::View<const Real> d, Real s) {
+    const auto offs = wet_.offsets.view();
+    const auto nb = wet_.indices.view();
+    auto x = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position));
+    auto V = exec::View<const Real>(ps_.template get<Real>(field::volume));
+    auto K = exec::View<const Real>(ps_.template get<Real>(field::ppe_diffusivity));
+    auto q = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(field::ppe_flux));
+    auto L = exec::View<const Mat<D>>(exL_.view());
+    auto wv = exw_.view();
+    auto active = exec::View<const Index>(active_.view());
+    const CubicSpline<D> w = w_;
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
+      if (!active[i]) {
+        wv[i] = Vec<D>::Zero();
+        return;
+      }
+      const WetRow<D> r{nb.data(), offs[i], offs[i + 1], x, V, active};
+      wv[i] = V[i] * (s * q[i] - K[i] * wet_scalar_gradient<D>(i, r, d, L[i], w));
+    });
+  }
+
+  /// y = sign G^T exw_ + beta A_L d on the unknown rows, 0 elsewhere (beta = 0: no A_L term).
+  void exact_adjoint(Real sign, exec::View<const Real> d, Real beta, exec::View<Real> y) {
+    const auto offs = wet_.offsets.view();
+    const auto nb = wet_.indices.view();
+    auto x = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position));
+    auto V = exec::View<const Real>(ps_.template get<Real>(field::volume));
+    auto kind = exec::View<const Index>(ps_.template get<Index>(field::ppe_kind));
+    auto L = exec::View<const Mat<D>>(exL_.view());
+    auto wv = exec::View<const Vec<D>>(exw_.view());
+    auto ao = exec::View<const Index>(sys_.A.offsets.view());
+    auto ac = exec::View<const linalg::GlobalIndex>(sys_.A.cols.view());
+    auto av = exec::View<const Real>(sys_.A.values.view());
+    const CubicSpline<D> w = w_;
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
+      if (kind[i] != 0) {
+        y[i] = 0;
+        return;
+      }
+      Real s = 0;
+      for (Index k = offs[i]; k < offs[i + 1]; ++k) {
+        const Index j = nb[k];
+        s += corrected_gradient_adjoint_term<D>(V[i], V[j], L[i], L[j], w.gradient(x[i] - x[j]), wv[i], wv[j]);
+      }
+      s *= sign;
+      if (beta != 0)
+        for (Index k = ao[i]; k < ao[i + 1]; ++k) s += beta * av[k] * d[ac[k]];
+      y[i] = s;
+    });
+  }
+
+  /// y = (A + beta A_L) d.
+  void exact_apply(exec::View<const Real> d, exec::View<Real> y) {
+    exact_flux(d, 0);
+    exact_adjoint(-1, d, p_.projection_stabilisation, y);
+  }
+
+  /// z = (approximately) A_L^-1 r: the inner AMG-PCG from z = 0 to projection_inner_rtol.
+  void exact_precondition(PpeReport& rep) {
+    auto z = exz_.view();
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { z[i] = 0; });
+    const linalg::SolveReport ir = inner_->solve(exr_, exz_);
+    rep.iterations += ir.iterations;
+    rep.setup_done = rep.setup_done || ir.setup_done;
+    rep.setup_seconds += ir.setup_seconds;
+    auto kind = exec::View<const Index>(ps_.template get<Index>(field::ppe_kind));
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
+      if (kind[i] != 0) z[i] = 0;
+    });
+  }
+
+  Real exact_dot(exec::View<const Real> a, exec::View<const Real> b) {
+    auto t = ext_.view();
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { t[i] = a[i] * b[i]; });
+    return exec::reduce_sum(Space{}, exec::View<const Real>(t));
+  }
+
+  PpeReport solve_exact_projection(Index np) {
+    using clock = std::chrono::steady_clock;
+    const auto t0 = clock::now();
+    PpeReport rep;
+    rep.backend = backend_ + " (exact projection, FCG)";
+    if (!prepare_rows(np, rep)) return rep;
+    const auto mem = Space::memory;
+    if (ext_.size() != np || ext_.space() != mem) {
+      exL_ = exec::Array<Mat<D>>(mem, np, "exact projection L");
+      exw_ = exec::Array<Vec<D>>(mem, np, "exact projection flux");
+      for (auto* a : {&exr_, &exr0_, &exz_, &exd_, &exq_, &ext_}) *a = exec::Array<Real>(mem, np, "exact projection vector");
+    }
+    assemble_laplacian();
+    auto kind = exec::View<const Index>(ps_.template get<Index>(field::ppe_kind));
+    auto val = exec::View<const Real>(ps_.template get<Real>(field::ppe_value));
+    auto p = ps_.template get<Real>(field::pressure);
+    auto pc = exec::View<const Real>(p);
+    const auto offs = wet_.offsets.view();
+    const auto nb = wet_.indices.view();
+    auto x = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position));
+    auto V = exec::View<const Real>(ps_.template get<Real>(field::volume));
+    auto active = exec::View<const Index>(active_.view());
+    auto Lw = exL_.view();
+    const CubicSpline<D> w = w_;
+    exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
+      const WetRow<D> r{nb.data(), offs[i], offs[i + 1], x, V, active};
+      Lw[i] = active[i] ? wet_correction<D>(i, r, w) : Mat<D>::Identity();
+    });
+    auto r = exr_.view(), r0 = exr0_.view(), z = exz_.view(), d = exd_.view(), qv = exq_.view();
+    auto rc = exec::View<const Real>(r), zc = exec::View<const Real>(z), dc = exec::View<const Real>(d);
+    auto qc = exec::View<const Real>(qv);
+    auto bv = b_.view();
+    auto bc = exec::View<const Real>(bv);
+    const Real beta = p_.projection_stabilisation;
+    // b = G^T V (q* - K G p_D) + beta A_L p_u^old: d holds p_D (Dirichlet values, 0 on unknowns),
+    // the unknowns of p the old p (the warm start and p_old).
+    exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
+      d[i] = kind[i] == 1 ? val[i] : Real(0);
+      if (kind[i] != 0) p[i] = 0;
+    });
+    exact_flux(dc, 1);
+    exact_adjoint(1, pc, beta, bv);
+    const double bnorm = std::sqrt(double(exact_dot(bc, bc)));
+    exact_apply(pc, qv);  // r = b - (A + beta A_L) p_u
+    exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { r[i] = bc[i] - qc[i]; });
+    exec::fence(Space{});
+    const auto t1 = clock::now();
+    inner_->set_matrix(sys_.A);
+    const double tol = std::max(p_.ppe.rtol * bnorm, p_.ppe.atol);
+    double rnorm = std::sqrt(double(exact_dot(rc, rc)));
+    int it = 0;
+    const int max_it = p_.ppe.max_iterations;
+    if (rnorm > tol) {
+      exact_precondition(rep);
+      exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { d[i] = z[i]; });
+      Real zr = exact_dot(zc, rc);
+      while (rnorm > tol && it < max_it && zr > 0) {
+        exact_apply(dc, qv);
+        const Real dq = exact_dot(dc, qc);
+        if (!(dq > 0)) break;  // not positive on this direction: report, do not divide
+        const Real alpha = zr / dq;
+        exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
+          if (kind[i] != 0) return;
+          p[i] += alpha * d[i];
+          r0[i] = r[i];
+          r[i] -= alpha * qv[i];
+        });
+        ++it;
+        rnorm = std::sqrt(double(exact_dot(rc, rc)));
+        if (!(rnorm > tol)) break;
+        exact_precondition(rep);
+        // Flexible CG: beta_k = z_{k+1} . (r_{k+1} - r_k) / (z_k . r_k)
+        const Real zr_new = exact_dot(zc, rc);
+        const Real bk = (zr_new - exact_dot(zc, exec::View<const Real>(r0))) / zr;
+        exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { d[i] = z[i] + bk * d[i]; });
+        zr = zr_new;
+      }
+    }
+    exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
+      if (kind[i] != 0) p[i] = kind[i] == 1 ? val[i] : Real(0);
+    });
+    const auto t2 = clock::now();
+    rep.outer_iterations = it;
+    rep.relative_residual = bnorm > 0 ? rnorm / bnorm : rnorm;
+    rep.converged = rnorm <= tol;
+    rep.assembly_seconds = std::chrono::duration<double>(t1 - t0).count();
+    rep.solve_seconds = std::chrono::duration<double>(t2 - t1).count() - rep.setup_seconds;
+    if (!std::isfinite(rnorm)) throw std::runtime_error("water: exact projection: the residual is not finite");
+    return rep;
+  }
+
   void zero_relative_velocity() override {
     auto v = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::velocity));
     auto vw = ps_.template get<Vec<D>>(field::water_velocity);
@@ -496,6 +723,10 @@ class UwpWater final : public PoreWater<D> {
   // PPE (linalg)
   std::string backend_;
   std::unique_ptr<linalg::PoissonSolver> solver_;
+  std::unique_ptr<linalg::PoissonSolver> inner_;  // exact projection: the preconditioner's solve
+  exec::Array<Mat<D>> exL_;
+  exec::Array<Vec<D>> exw_;
+  exec::Array<Real> exr_, exr0_, exz_, exd_, exq_, ext_;
   nbr::NeighbourList wet_;
   exec::Array<Index> count_, lkind_, flag_;
   exec::Array<Real> b_;

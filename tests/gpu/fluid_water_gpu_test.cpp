@@ -1,7 +1,8 @@
 // The u–w–p module on the GPU against the serial host run: a loaded saturated column (V7 set-up,
 // k = 1e-4) for 100 steps; pressures and velocities agree to round-off-level differences of the
 // two backends (FMA contraction, reduction order in the solver input is the same: the PPE is
-// solved on the host from identical rows).
+// solved on the host from identical rows). The exact projection (matrix-free FCG on the space,
+// its reductions in the space's order) with k = 1e-8 (b >> 1): the same answer to its tolerance.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,14 +17,16 @@ using namespace soil_column;
 namespace {
 
 template <class Space>
-ParticleSet<2> run(int steps) {
+ParticleSet<2> run(int steps, fluid::Projection proj = fluid::Projection::approximate, double k = 1e-4) {
   Spec s;
   s.d = 0.02;
   s.H = 0.4;
   s.initial_stress = 1;
   auto ps = make_particles<2>(s);
   auto solid = make_solid<2, Space>(ps, s);
-  auto water = fluid::make_pore_water<2, Space>(solid->particles(), water_params<2>(s, 1e-4));
+  auto wp = water_params<2>(s, k);
+  wp.projection = proj;
+  auto water = fluid::make_pore_water<2, Space>(solid->particles(), wp);
   coupling::UwpSeepage<2> seep(*water);
   auto cs = coupling::make_coupled_stepper<2, Space>(*solid, &seep);
   const Real dt = solid->stable_dt(Real(0.3));
@@ -31,20 +34,31 @@ ParticleSet<2> run(int steps) {
   return solid->host_copy();
 }
 
-TEST(FluidGpu, SaturatedColumnMatchesHost) {
-  if (!exec::cuda_available()) GTEST_SKIP() << "no CUDA device";
-  auto a = run<exec::Serial>(100);
-  auto b = run<exec::Cuda>(100);
+void expect_same(ParticleSet<2> a, ParticleSet<2> b, double p_rel, double v_abs) {
   auto pa = a.get<Real>(fluid::field::pressure);
   auto pb = b.get<Real>(fluid::field::pressure);
   auto va = a.get<Vec<2>>(geosph::field::velocity);
   auto vb = b.get<Vec<2>>(geosph::field::velocity);
   double pmax = 0;
   for (Index i = 0; i < a.size(); ++i) pmax = std::max(pmax, std::abs(double(pa[i])));
+  ASSERT_GT(pmax, 0);
   for (Index i = 0; i < a.size(); ++i) {
-    EXPECT_NEAR(pa[i], pb[i], 1e-8 * pmax) << "particle " << i;
-    EXPECT_LT((va[i] - vb[i]).norm(), 1e-9) << "particle " << i;
+    EXPECT_NEAR(pa[i], pb[i], p_rel * pmax) << "particle " << i;
+    EXPECT_LT((va[i] - vb[i]).norm(), v_abs) << "particle " << i;
   }
+}
+
+TEST(FluidGpu, SaturatedColumnMatchesHost) {
+  if (!exec::cuda_available()) GTEST_SKIP() << "no CUDA device";
+  expect_same(run<exec::Serial>(100), run<exec::Cuda>(100), 1e-8, 1e-9);
+}
+
+// The exact projection's FCG stops at |r| <= 1e-10 |b|; both backends solve to it from the same
+// warm start, so p differs by that tolerance times the operator's conditioning, well inside 1e-7.
+TEST(FluidGpu, ExactProjectionMatchesHost) {
+  if (!exec::cuda_available()) GTEST_SKIP() << "no CUDA device";
+  expect_same(run<exec::Serial>(100, fluid::Projection::exact, 1e-8), run<exec::Cuda>(100, fluid::Projection::exact, 1e-8),
+              1e-7, 1e-8);
 }
 
 }  // namespace

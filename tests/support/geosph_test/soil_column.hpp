@@ -88,6 +88,24 @@ fluid::WaterParams<D> water_params(const Spec& s, double k) {
   return w;
 }
 
+/// The recharge zone of the consolidation benchmark (bench/consolidation, docs/fluid.md): the
+/// bottom wet row (0 < y < d) held at dp, reached linearly over `ramp` seconds (0: a step at t = 0).
+inline fluid::PressureZone<2> bottom_row_zone(const Spec& s, double dp, double ramp) {
+  fluid::PressureZone<2> zone;
+  zone.lo = Vec<2>(-1, 0);
+  zone.hi = Vec<2>(Real(100 * s.H), Real(s.d));
+  zone.table.count = 1;
+  zone.table.values[0] = Real(dp);
+  if (ramp > 0) {
+    zone.table.count = 2;
+    zone.table.linear = true;
+    zone.table.times[1] = Real(ramp);
+    zone.table.values[0] = 0;
+    zone.table.values[1] = Real(dp);
+  }
+  return zone;
+}
+
 /// A 2D column with a vertical traction on its top row of skeleton (traction_y [Pa] over the row's
 /// tributary width d: negative loads it, as V7's 10 kPa; positive pulls it), its u–w–p water with
 /// the given parameters and the coupled stepper; dt at cfl 0.3. Used by V7 and the cavitation test.

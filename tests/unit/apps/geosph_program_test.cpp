@@ -304,6 +304,10 @@ TEST_F(ProgramTest, CheckOfAWaterCaseGivesTheRunsBoundAndWarnsAtLargeB) {
       << chk.output;
   EXPECT_EQ(chk.output.find("material 'support': n0"), std::string::npos) << "the support body is dry\n" << chk.output;
   EXPECT_NE(chk.output.find("consolidation is not resolved"), std::string::npos) << chk.output;
+  const auto ex = run(std::string("check ") + GEOSPH_SOURCE_DIR + "/cases/selborne/selborne-2d.toml --set 'water.projection=\"exact\"'");
+  ASSERT_EQ(ex.code, 0) << ex.output;
+  EXPECT_EQ(ex.output.find("consolidation is not resolved"), std::string::npos) << ex.output;
+  EXPECT_NE(ex.output.find("with water.projection = \"exact\""), std::string::npos) << ex.output;
   const auto dry = run("check " + write_case(small_case).string());
   ASSERT_EQ(dry.code, 0) << dry.output;
   EXPECT_EQ(dry.output.find("b = dt n g / k"), std::string::npos) << dry.output;

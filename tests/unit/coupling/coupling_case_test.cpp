@@ -106,6 +106,10 @@ TEST(CouplingCase, WaterKeysAreValidatedWithFileAndLine) {
   EXPECT_EQ(spec.water.geostatic_iterations, 1500);
   EXPECT_DOUBLE_EQ(spec.water.g_ref, 9.81);
   EXPECT_TRUE(spec.water.body_dry[1]);
+  EXPECT_EQ(spec.water.projection, "approximate");
+  const auto exact = app::read_case(config::Document::parse(replace(ok, "permeability = 1e-8", "permeability = 1e-8\nprojection = \"exact\""), "column.toml"));
+  EXPECT_EQ(exact.water.projection, "exact");
+  EXPECT_DOUBLE_EQ(exact.water.projection_stabilisation, 0.2);
   // each: the bad text and what the message must name (file:line of the key)
   const std::vector<std::pair<std::string, std::string>> bad = {
       {replace(ok, "porosity = 0.5", "porosity = 1.5"), "column.toml:42"},
@@ -120,6 +124,11 @@ TEST(CouplingCase, WaterKeysAreValidatedWithFileAndLine) {
       {ok + "\n[[water.zones]]\nmin = [0.0, 1.0]\nmax = [1.0, 2.0]\ntimes = [1.0, 0.5]\npressures = [1.0, 2.0]\n", "increase strictly"},
       {ok + "\n[[water.materials]]\nname = \"sand\"\nporosity = 0.3\n", "no material named 'sand'"},
       {ok + "\n[water.ppe]\nfoo = 1\n", "water.ppe.foo"},
+      {replace(ok, "permeability = 1e-8", "permeability = 1e-8\nprojection = \"exactly\""), "water.projection"},
+      {replace(ok, "permeability = 1e-8", "permeability = 1e-8\nprojection = \"exact\"\ncavitation_pressure = -1e5"),
+       "works with projection = \"approximate\" only"},
+      {replace(ok, "permeability = 1e-8", "permeability = 1e-8\nprojection_stabilisation = -0.1"), "water.projection_stabilisation"},
+      {replace(ok, "permeability = 1e-8", "permeability = 1e-8\nprojection_inner_rtol = 1.0"), "water.projection_inner_rtol"},
       {ok + "\n[[excavation]]\nregion = { type = \"box\", min = [0.0, 1.0], max = [1.0] }\n", "expected 2 numbers"},
       {ok + "\n[[probes]]\nname = \"a\"\npoint = [0.5, 1.0]\n[[probes]]\nname = \"a\"\npoint = [0.5, 2.0]\n", "defined twice"},
       {ok + "\n[[material_regions]]\nbody = \"soil\"\nmaterial = \"granite\"\nregion = { type = \"box\", min = [0.0, 1.0], max = [1.0, 2.0] }\n",

@@ -24,14 +24,16 @@ struct V6 {
 };
 
 template <int D, class Space>
-V6 run_v6(int steps, double k, double d, int geostatic = 0) {
+V6 run_v6(int steps, double k, double d, int geostatic = 0, fluid::Projection proj = fluid::Projection::approximate) {
   Spec s;
   s.initial_stress = 1;
   s.H = 0.4;
   s.d = d;
   auto ps = make_particles<D>(s);
   auto solid = make_solid<D, Space>(ps, s);
-  auto water = fluid::make_pore_water<D, Space>(solid->particles(), water_params<D>(s, k));
+  auto wp = water_params<D>(s, k);
+  wp.projection = proj;
+  auto water = fluid::make_pore_water<D, Space>(solid->particles(), wp);
   coupling::UwpSeepage<D> seep(*water);
   auto cs = coupling::make_coupled_stepper<D, Space>(*solid, &seep);
   const Real dt = solid->stable_dt(Real(0.3));
@@ -56,9 +58,9 @@ V6 run_v6(int steps, double k, double d, int geostatic = 0) {
     r.p_error = std::max(r.p_error, std::abs(double(p[i]) - s.rho_w * s.g * (s.H - double(x[i][1]))) / scale);
     r.p_error_layer = std::max(r.p_error_layer, std::abs(double(p[i]) - s.rho_w * s.g * (s.H - s.d / 2 - double(x[i][1]))) / scale);
   }
-  std::printf("[ measured ] V6 %dD k=%g, %d steps: p error %.4f of rho_w g H (%.1e from the surface row), speed/(g t) %.2e, drift %.2e d, "
+  std::printf("[ measured ] V6 %dD k=%g%s, %d steps: p error %.4f of rho_w g H (%.1e from the surface row), speed/(g t) %.2e, drift %.2e d, "
               "%d Dirichlet rows, PPE %d iterations\n",
-              D, k, steps, r.p_error, r.p_error_layer, r.speed_ratio, r.drift, int(r.surface), r.ppe_iterations);
+              D, k, proj == fluid::Projection::exact ? " (exact projection)" : "", steps, r.p_error, r.p_error_layer, r.speed_ratio, r.drift, int(r.surface), r.ppe_iterations);
   return r;
 }
 
@@ -83,6 +85,20 @@ TEST(CouplingV6, SaturatedColumnAtRestAcrossPermeabilities2D) {
     const V6 r = run_v6<2, exec::Serial>(2000, k, 0.02);
     EXPECT_LT(r.p_error_layer, 2e-3) << "k = " << k;
     EXPECT_LT(r.speed_ratio, 1e-3) << "k = " << k;
+  }
+}
+
+// The exact projection (docs/fluid.md, "Exact projection") with the same marks: its G is the
+// corrected gradient at every row, exact for the linear hydrostatic p, and D its adjoint, so the
+// discrete hydrostatic state solves it exactly as well; at b >> 1 (k = 1e-9) and b ~ 1 (1e-5).
+// At d = H/20 the surface row's offset alone is 2.5% of rho_w g H, so (as in the test above) only
+// the error from the surface row is checked.
+TEST(CouplingV6, SaturatedColumnAtRestExactProjection2D) {
+  for (double k : {1e-5, 1e-9}) {
+    const V6 r = run_v6<2, exec::Serial>(2000, k, 0.02, 0, fluid::Projection::exact);
+    EXPECT_LT(r.p_error_layer, 2e-3) << "k = " << k;
+    EXPECT_LT(r.speed_ratio, 1e-3) << "k = " << k;
+    EXPECT_LT(r.drift, 1e-3) << "k = " << k;
   }
 }
 

@@ -52,4 +52,15 @@ GEOSPH_HD Mat<D> wet_vector_gradient(Index i, const WetRow<D>& row, exec::View<c
   return vector_gradient<D>(i, as_row(row), f, L, w, WetNeighbour{row.wet});
 }
 
+/// One pair's share of (G^T u)_i, G the corrected scalar gradient above
+/// (<grad f>_m = sum_k V_k (f_k - f_m) L_m gradW_mk), so that G^T V K G is symmetric and
+/// D u = -V^-1 G^T (V u) is the divergence adjoint to G (the exact projection, docs/fluid.md).
+/// With gradW_ij = gradW(x_i - x_j):
+///   (G^T u)_i = sum_j [ -V_i (L_j gradW_ij) . u_j  -  V_j (L_i gradW_ij) . u_i ].
+template <int D>
+GEOSPH_HD Real corrected_gradient_adjoint_term(Real Vi, Real Vj, const Mat<D>& Li, const Mat<D>& Lj,
+                                               const Vec<D>& gradW_ij, const Vec<D>& ui, const Vec<D>& uj) {
+  return -Vi * (Lj * gradW_ij).dot(uj) - Vj * (Li * gradW_ij).dot(ui);
+}
+
 }  // namespace geosph::fluid

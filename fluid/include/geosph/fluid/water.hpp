@@ -84,6 +84,15 @@ std::string default_ppe_solver(bool on_device);
 /// V7 within their marks).
 enum class DirichletGradient { pair_hydrostatic, pair, corrected };
 
+/// How the PPE makes the mixture flux divergence-free (docs/fluid.md, "Exact projection").
+/// `approximate` (default): the compact Morris Laplacian L as the matrix and the corrected gradient
+/// G in the corrector; L != D K G, and at b >> 1 the residual spreads pressure by a numerical
+/// hyper-diffusion that does not depend on k. `exact`: the operator is G^T V K G itself (matrix-free,
+/// G the corrected gradient at every wet particle, D = -V^-1 G^T V its adjoint in the source), so
+/// D q^{n+1} = 0 to the solver tolerance, stabilised by beta L applied to the step's pressure
+/// change (a checkerboard mode that G does not see); flexible CG preconditioned by AMG on L.
+enum class Projection { approximate, exact };
+
 template <int D>
 struct WaterParams {
   Real spacing = 0;
@@ -98,7 +107,13 @@ struct WaterParams {
   std::vector<PressureZone<D>> zones;
   Real eta_factor = Real(0.1);       // Morris eta = 0.1 h
   bool explicit_drag = false;        // stability comparison only (unstable once a + b > 2)
-  DirichletGradient dirichlet_gradient = DirichletGradient::pair_hydrostatic;
+  DirichletGradient dirichlet_gradient = DirichletGradient::pair_hydrostatic;  // approximate only
+  Projection projection = Projection::approximate;
+  /// exact: weight beta of the compact term beta L (p - p_old): it holds the modes G does not see
+  /// and adds a mixture-volume error beta L (p(t) - p(0)) that does not grow with the step count.
+  Real projection_stabilisation = Real(0.2);
+  /// exact: relative tolerance of the inner AMG-PCG solve on L that preconditions the outer FCG.
+  double projection_inner_rtol = 1e-1;
   /// Cavitation limit: when set, no unknown row ends a step below `cavitation_pressure` (gauge, Pa;
   /// about -1e5 for water at atmospheric pressure): rows below it are made Dirichlet at it and the
   /// PPE is solved again, at most `cavitation_passes` times (docs/fluid.md, "Cavitation").
@@ -116,6 +131,7 @@ struct PpeReport {
   Index unknowns = 0;        // wet particles that are unknowns (not Dirichlet)
   Index dirichlet = 0;       // wet Dirichlet rows (free surface, zones, cavitated)
   Index cavitated = 0;       // rows held at the cavitation pressure this step
+  int outer_iterations = 0;  // exact projection: FCG iterations (iterations = inner PCG ones)
   bool setup_done = false;   // the AMG hierarchy was rebuilt for this solve
   double assembly_seconds = 0;  // filtered wet list + Laplacian assembly + rhs
   double setup_seconds = 0;     // preconditioner setup (0 when reused)
