@@ -46,10 +46,12 @@ Spec v7_spec(double d) {
 using Column = LoadedColumn;
 
 template <class Space>
-Column make_column(double d, double k, bool explicit_drag = false) {
+Column make_column(double d, double k, bool explicit_drag = false,
+                   fluid::Projection proj = fluid::Projection::approximate) {
   const Spec s = v7_spec(d);
   auto wp = water_params<2>(s, k);
   wp.explicit_drag = explicit_drag;
+  wp.projection = proj;
   return make_loaded_column<Space>(s, -1e4, wp);  // 10 kPa on the top row
 }
 
@@ -133,6 +135,18 @@ TEST(CouplingV7, TerzaghiConsolidationK1e4) {
     const Profile e = run_to(c, k, 0.5);
     EXPECT_LT(e.l2, 0.05);
   }
+}
+
+// The exact projection (docs/fluid.md, "Exact projection") on the same column and marks: where
+// b is of order 1 (2.1 here) the approximate one is accurate already, and the exact one must be
+// too (its D is the sum-form adjoint of G, a different divergence next to the drained row).
+TEST(CouplingV7, TerzaghiConsolidationK1e4ExactProjection) {
+  const double k = 1e-4;
+  Column c = make_column<exec::Serial>(0.02, k, false, fluid::Projection::exact);
+  const Profile a = run_to(c, k, 0.1);
+  EXPECT_LT(a.l2, 0.05);
+  const Profile b = run_to(c, k, 0.2);
+  EXPECT_NEAR(b.U, 0.504, 0.03);
 }
 
 struct Stability {
