@@ -699,7 +699,13 @@ class UwpWater final : public PoreWater<D> {
     rep.converged = rnorm <= tol;
     rep.assembly_seconds = std::chrono::duration<double>(t1 - t0).count();
     rep.solve_seconds = std::chrono::duration<double>(t2 - t1).count() - rep.setup_seconds;
+    // As the approximate path's PoissonSolver does (linalg::SolveError): no step on a PPE that
+    // was not solved.
     if (!std::isfinite(rnorm)) throw std::runtime_error("water: exact projection: the residual is not finite");
+    if (!rep.converged)
+      throw std::runtime_error("water: exact projection: FCG stopped after " + std::to_string(it) + " iterations at |r|/|b| = " +
+                               std::to_string(rep.relative_residual) + " (water.ppe.rtol " + std::to_string(p_.ppe.rtol) +
+                               ", max_iterations " + std::to_string(max_it) + ")");
     return rep;
   }
 
