@@ -272,7 +272,9 @@ class UwpWater final : public PoreWater<D> {
         K[i] = c.K;
       }
     });
-    // 2. source f = div q* in the Laplacian's pair form
+    // 2. source f = div q* in the Laplacian's pair form (the exact projection forms its own
+    //    right-hand side; f stays the field's diagnostic)
+    const bool exact = p_.projection == Projection::exact;
     auto qc = exec::View<const Vec<D>>(q);
     exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
       Real s = 0;
@@ -288,7 +290,6 @@ class UwpWater final : public PoreWater<D> {
     // 3. the solve: linalg's Laplacian over the wet pairs, PoissonSolver (petsc / hypre / eigen-cg);
     //    or the exact projection (G^T V K G, matrix-free FCG preconditioned by the same Laplacian)
     exec::fence(Space{});
-    const bool exact = p_.projection == Projection::exact;
     PpeReport rep = exact ? solve_exact_projection(np) : solve_ppe(np);
     // 4. corrector
     auto p = exec::View<const Real>(ps_.template get<Real>(field::pressure));
@@ -439,40 +440,36 @@ class UwpWater final : public PoreWater<D> {
     // below about -100 kPa. Unknown rows whose solution fell below the limit become Dirichlet rows
     // at the limit and the system is solved again (an active set that only grows within the step;
     // a few passes: each releases suction around the rows it fixes). docs/fluid.md, "Cavitation".
-    {
-      const Real pc = p_.cavitation_pressure;
-      for (int pass = 0; pass < p_.cavitation_passes; ++pass) {
-        exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { fl[i] = kind[i] == 0 && p[i] < pc ? 1 : 0; });
-        const Index nc = Index(exec::count_nonzero(Space{}, exec::View<const Index>(fl)));
-        if (nc == 0) break;
-        exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
-          if (!fl[i]) return;
-          kind_w[i] = 1;
-          val[i] = pc;
-          lk[i] = Index(linalg::BoundaryKind::dirichlet);
-        });
-        rep.cavitated += nc;
-        rep.unknowns -= nc;
-        rep.dirichlet += nc;
-        const int its = rep.iterations;
-        const bool setup = rep.setup_done;
-        const double as = rep.assembly_seconds, ss = rep.setup_seconds, so = rep.solve_seconds;
-        // New Dirichlet rows: a hierarchy kept from before them (setup_interval) made PCG report an
-        // indefinite preconditioner in the Selborne failure; rebuild it for this matrix.
-        solver_->invalidate_setup();
-        assemble_and_solve(np, rep, clock::now());
-        rep.setup_done = rep.setup_done || setup;
-        rep.iterations += its;
-        rep.assembly_seconds += as;
-        rep.setup_seconds += ss;
-        rep.solve_seconds += so;
-        if (rep.unknowns == 0) break;
-      }
+    const Real pc = p_.cavitation_pressure;
+    for (int pass = 0; pass < p_.cavitation_passes; ++pass) {
+      exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { fl[i] = kind[i] == 0 && p[i] < pc ? 1 : 0; });
+      const Index nc = Index(exec::count_nonzero(Space{}, exec::View<const Index>(fl)));
+      if (nc == 0) break;
+      exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
+        if (!fl[i]) return;
+        kind_w[i] = 1;
+        val[i] = pc;
+        lk[i] = Index(linalg::BoundaryKind::dirichlet);
+      });
+      rep.cavitated += nc;
+      rep.unknowns -= nc;
+      rep.dirichlet += nc;
+      const int its = rep.iterations;
+      const bool setup = rep.setup_done;
+      const double as = rep.assembly_seconds, ss = rep.setup_seconds, so = rep.solve_seconds;
+      // New Dirichlet rows: a hierarchy kept from before them (setup_interval) made PCG report an
+      // indefinite preconditioner in the Selborne failure; rebuild it for this matrix.
+      solver_->invalidate_setup();
+      assemble_and_solve(np, rep, clock::now());
+      rep.setup_done = rep.setup_done || setup;
+      rep.iterations += its;
+      rep.assembly_seconds += as;
+      rep.setup_seconds += ss;
+      rep.solve_seconds += so;
+      if (rep.unknowns == 0) break;
     }
   }
 
-  /// Assemble the Laplacian over the wet pairs with the current kinds, solve into the pressure
-  /// field (warm start), write the Dirichlet rows exactly; fills rep's solve fields.
   /// linalg's Laplacian over the wet pairs with the current kinds into sys_ (the approximate
   /// projection's matrix; the exact projection's stabilisation and preconditioner).
   void assemble_laplacian() {
@@ -492,6 +489,8 @@ class UwpWater final : public PoreWater<D> {
     linalg::assemble_laplacian<D>(Space{}, in, sys_);
   }
 
+  /// Assemble the Laplacian over the wet pairs with the current kinds, solve into the pressure
+  /// field (warm start), write the Dirichlet rows exactly; fills rep's solve fields.
   void assemble_and_solve(Index np, PpeReport& rep, std::chrono::steady_clock::time_point t0) {
     using clock = std::chrono::steady_clock;
     auto kind = exec::View<const Index>(ps_.template get<Index>(field::ppe_kind));
