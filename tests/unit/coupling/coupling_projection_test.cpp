@@ -4,8 +4,8 @@
 // pressure reaches 2 sqrt(c_v t) = 0.03 m into the column in 5 s (c_v = 4.4e-5 m^2/s): less than a
 // tenth of a spacing, so on this lattice p should stay near 0 beyond the kernel's reach (2h ~ 1 m)
 // of the zone's row. The approximate projection spreads it by a numerical hyper-diffusion that does not
-// depend on k (front at 3-4 m after 5 s, bench/results/consolidation-host.csv); the exact one must
-// not.
+// depend on k (front at 5.0 m after 5 s here; bench/results/consolidation-host.csv); the exact one
+// must not.
 #include <gtest/gtest.h>
 
 #include <algorithm>
