@@ -1,6 +1,7 @@
 #include "runner.hpp"
 
 #include <cmath>
+#include <map>
 #include <omp.h>
 #include <unistd.h>
 
@@ -61,6 +62,8 @@ struct Runnable {
   virtual std::vector<std::string> probe_columns() const = 0;
   virtual std::vector<double> probe_values() = 0;  // without time and step
   virtual void record(io::RunJson& info) const = 0;
+  /// What a resumed run needs beyond the fields (a checkpoint's string metadata).
+  virtual std::map<std::string, std::string> checkpoint_metadata() const { return {}; }
 };
 
 template <int D>
@@ -175,6 +178,9 @@ struct WaterRun final : Runnable<D> {
     }
     return v;
   }
+  std::map<std::string, std::string> checkpoint_metadata() const override {
+    return {{"water.probe_particles", probe_particles(c)}};
+  }
   void record(io::RunJson& info) const override {
     const auto& s = *c.solid.stepper;
     info.set("run.modules_built", std::string("core; solid (TL") + (s.has_contact() ? " + UL contact" : "") +
@@ -207,9 +213,11 @@ struct WaterRun final : Runnable<D> {
 };
 
 template <int D>
-ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, double& time, std::int64_t& step) {
+ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, double& time, std::int64_t& step,
+                                 std::map<std::string, std::string>& metadata) {
   time = 0;
   step = 0;
+  metadata.clear();
   if (!opt.resume) {
     try {
       return generate_bodies<D>(bodies_of<D>(spec), Real(spec.demo.spacing));
@@ -226,6 +234,7 @@ ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, do
   if (!c.conversion_note.empty()) fmt::print(stderr, "geosph: note: {}\n", c.conversion_note);
   time = c.time;
   step = c.step;
+  metadata = c.metadata;
   try {
     return particles_from_checkpoint<D>(c, opt.resume->string());
   } catch (const std::invalid_argument& e) {
@@ -291,24 +300,34 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
 
   double time = 0;
   std::int64_t step = 0;
-  ParticleSet<D> host0 = initial_particles<D>(spec, opt, time, step);
+  std::map<std::string, std::string> resumed_metadata;
+  ParticleSet<D> host0 = initial_particles<D>(spec, opt, time, step, resumed_metadata);
   std::unique_ptr<Runnable<D>> stepper;
   double dt = spec.time.dt;
   double geostatic_wall = 0;
   if (spec.water.enabled) {
-    if (opt.resume) throw Failure(exit_bad_input, opt.case_file.string() + ": --resume of a [water] case is not supported yet");
+    if (opt.resume && !host0.has(fluid::field::porosity0))
+      throw Failure(exit_bad_input, opt.resume->string() + ": the checkpoint has no pore-water fields (porosity0), the case has [water]");
     auto r = std::make_unique<WaterRun<D>>();
     try {
       r->c = make_water_case<D>(spec, host0, opt.backend);
+      if (opt.resume) {
+        const auto it = resumed_metadata.find("water.probe_particles");
+        if (it == resumed_metadata.end())
+          throw std::invalid_argument("the checkpoint " + opt.resume->string() + " has no 'water.probe_particles' attribute");
+        set_probe_particles<D>(r->c, it->second);
+      }
     } catch (const std::invalid_argument& e) {
       throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
     }
     const double bound = double(r->c.solid.stable_dt);
     dt = checked_dt(spec, opt, bound);
     output_fields(spec, opt, r->host_copy());
+    // A resumed run continues the recharge clock; its stage and excavation are in the checkpoint.
+    if (opt.resume) r->c.coupled->set_clock(time, step);
     // Geostatic stage (no simulated time) and excavation, before the first output.
     const auto t_geo = clock_type::now();
-    try {
+    if (!opt.resume) try {
       const Index removed = geostatic_and_excavate<D>(spec, r->c, Real(dt));
       if (!opt.quiet)
         fmt::print(stderr, "geosph: geostatic stage {} iterations in {:.1f} s; {} particles excavated\n",
@@ -375,8 +394,9 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   auto write_checkpoint = [&] {
     const auto t0 = clock_type::now();
     const auto h = stepper->host_copy();
-    io::write_checkpoint(opt.out_dir / "checkpoint.h5", time, step, D, field_refs(h),
-                         {{"case", spec.name}, {"geosph", build_info::version}, {"config", opt.effective_config}});
+    auto meta = stepper->checkpoint_metadata();
+    meta.insert({{"case", spec.name}, {"geosph", build_info::version}, {"config", opt.effective_config}});
+    io::write_checkpoint(opt.out_dir / "checkpoint.h5", time, step, D, field_refs(h), meta);
     t_output += since(t0);
   };
 

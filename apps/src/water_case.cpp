@@ -1,8 +1,11 @@
 #include "water_case.hpp"
 
+#include <sstream>
+
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 #include "geosph/core/particles/select.hpp"
@@ -158,7 +161,8 @@ template <int D>
 WaterCase<D> make_water_case(const CaseSpec& spec, ParticleSet<D>& host, exec::Backend backend) {
   WaterCase<D> c;
   c.backend = backend;
-  prepare_water_host<D>(spec, host);
+  // A set from a checkpoint (--resume) already holds the water fields and the grains-only mass.
+  if (!host.has(fluid::field::porosity0)) prepare_water_host<D>(spec, host);
   c.solid = make_solid_case<D>(spec, host, backend);
   c.params = water_params<D>(spec);
   build_water<D>(c);
@@ -174,6 +178,38 @@ WaterCase<D> make_water_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
     c.probe_index.push_back(best);
   }
   return c;
+}
+
+template <int D>
+std::string probe_particles(const WaterCase<D>& c) {
+  std::string s;
+  for (std::size_t k = 0; k < c.probe_index.size(); ++k) s += (k ? "," : "") + std::to_string(c.probe_index[k]);
+  return s;
+}
+
+template <int D>
+void set_probe_particles(WaterCase<D>& c, const std::string& list) {
+  std::vector<Index> idx;
+  std::stringstream in(list);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    std::size_t used = 0;
+    long long v = 0;
+    try {
+      v = std::stoll(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    const Index n = c.solid.stepper->particles().size();
+    if (used != item.size() || v < -1 || v >= n)
+      throw std::invalid_argument("probe particle '" + item + "' is not an index of the checkpoint's " + std::to_string(n) +
+                                  " particles");
+    idx.push_back(Index(v));
+  }
+  if (idx.size() != c.probe_names.size())
+    throw std::invalid_argument("the checkpoint follows " + std::to_string(idx.size()) + " probe particles, the case has " +
+                                std::to_string(c.probe_names.size()) + " [[probes]]");
+  c.probe_index = idx;
 }
 
 template <int D>
@@ -280,6 +316,10 @@ template void prepare_water_host(const CaseSpec&, ParticleSet<2>&);
 template void prepare_water_host(const CaseSpec&, ParticleSet<3>&);
 template WaterCase<2> make_water_case(const CaseSpec&, ParticleSet<2>&, exec::Backend);
 template WaterCase<3> make_water_case(const CaseSpec&, ParticleSet<3>&, exec::Backend);
+template std::string probe_particles(const WaterCase<2>&);
+template std::string probe_particles(const WaterCase<3>&);
+template void set_probe_particles(WaterCase<2>&, const std::string&);
+template void set_probe_particles(WaterCase<3>&, const std::string&);
 template Index excavate(const CaseSpec&, WaterCase<2>&);
 template Index excavate(const CaseSpec&, WaterCase<3>&);
 template Index geostatic_and_excavate(const CaseSpec&, WaterCase<2>&, Real);

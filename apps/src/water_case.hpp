@@ -40,7 +40,10 @@ struct WaterCase {
 template <int D>
 void prepare_water_host(const CaseSpec& spec, ParticleSet<D>& host);
 
-/// Solid case + pore water + coupled stepper on `backend`.
+/// Solid case + pore water + coupled stepper on `backend`. A host set read from a checkpoint
+/// (it has the water fields) is used as it is: no porosity or mass set-up again.
+/// (`--resume` of a water case then skips the geostatic stage and the excavation, sets the
+/// stepper's clock and restores the probe particles with set_probe_particles.)
 template <int D>
 WaterCase<D> make_water_case(const CaseSpec& spec, ParticleSet<D>& host, exec::Backend backend);
 
@@ -49,6 +52,16 @@ WaterCase<D> make_water_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
 /// field of the kept particles survives). Returns the number removed.
 template <int D>
 Index geostatic_and_excavate(const CaseSpec& spec, WaterCase<D>& c, Real dt);
+
+/// The particles the point probes follow, "i,j,..." (-1: excavated), for a checkpoint's metadata;
+/// a resumed run follows the same particles (nearest-point search on moved or re-indexed
+/// particles could pick a neighbour).
+template <int D>
+std::string probe_particles(const WaterCase<D>& c);
+
+/// Restores probe_particles' list; std::invalid_argument when it does not fit the case or set.
+template <int D>
+void set_probe_particles(WaterCase<D>& c, const std::string& list);
 
 /// Removes the particles inside the regions now (what geostatic_and_excavate does after the stage).
 template <int D>

@@ -206,6 +206,138 @@ checkpoint_every = 0
   }
 }
 
+// A coupled case (saturated column on a dry base, geostatic stage, an excavated corner, a pressure
+// zone whose table steps between the two halves, two point probes) resumed from its step-30
+// checkpoint ends where the uninterrupted run ends. The resumed run must skip the stage and the
+// excavation, keep the grains-only mass, continue the zone's clock (reset to 0 it would hold the
+// first pressure past t = 0.016 s) and follow the same probe particles. Not bit-identical: the
+// resumed water rebuilds its AMG hierarchy at the checkpoint (setup_interval), so each later
+// solve converges along another path to the PPE tolerance (rtol 1e-12 here); every field must
+// agree to 1e-7 of its largest value, while any of the mistakes above differs at O(1) (the
+// zone's step is 20 kPa, the mass a factor 2).
+TEST_F(ProgramTest, ResumedWaterRunMatchesUninterruptedRun) {
+  const auto c = write_case(R"([case]
+name = "water-resume"
+dimension = 2
+[particles]
+spacing = 0.25
+[[materials]]
+name = "clay"
+model = "mohr_coulomb"
+E = 20e6
+nu = 0.3
+cohesion = 2e4
+friction_angle = 26
+[[materials]]
+name = "base"
+model = "mohr_coulomb"
+E = 20e6
+nu = 0.3
+cohesion = 1e9
+friction_angle = 26
+[solid]
+gravity = [0.0, -9.81]
+[[bodies]]
+name = "soil"
+density = 2000
+material = "clay"
+shape = { type = "box", min = [0.0, 0.0], max = [2.0, 3.0] }
+[[bodies]]
+name = "base"
+density = 2000
+material = "base"
+shape = { type = "box", min = [0.0, -0.5], max = [2.0, 0.0] }
+[[constraints]]
+body = "base"
+region = { type = "box", min = [-1.0, -1.0], max = [3.0, 0.0] }
+fix = ["x", "y"]
+[[constraints]]
+body = "soil"
+region = { type = "box", min = [-1.0, -1.0], max = [0.2, 4.0] }
+fix = ["x"]
+[[constraints]]
+body = "soil"
+region = { type = "box", min = [1.8, -1.0], max = [3.0, 4.0] }
+fix = ["x"]
+[water]
+porosity = 0.5
+permeability = 1e-6
+geostatic_iterations = 100
+geostatic_permeability = 0.1
+excavation_relaxation_iterations = 20
+[water.ppe]
+rtol = 1e-12
+[[water.bodies]]
+name = "base"
+dry = true
+[[water.zones]]
+min = [0.9, 0.9]
+max = [1.4, 1.4]
+times = [0.0, 0.016]
+pressures = [10e3, 30e3]
+interpolation = "step"
+[[excavation]]
+region = { type = "box", min = [-1.0, 2.4], max = [0.6, 4.0] }
+[[probes]]
+name = "mid"
+point = [1.125, 1.625]
+[[probes]]
+name = "top"
+point = [1.625, 2.875]
+[time]
+dt = 4e-4
+steps = 60
+[output]
+probe_every = 10
+)");
+  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "full").string() + " --quiet --device serial").code, 0);
+  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "half").string() + " --quiet --device serial --set time.steps=30").code, 0);
+  const auto r = run("run " + c.string() + " --out " + (dir / "rest").string() + " --quiet --device serial --resume " +
+                     (dir / "half" / "checkpoint.h5").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto a = geosph::io::read_checkpoint(dir / "full" / "checkpoint.h5");
+  const auto b = geosph::io::read_checkpoint(dir / "rest" / "checkpoint.h5");
+  EXPECT_EQ(b.step, 60);
+  EXPECT_DOUBLE_EQ(a.time, b.time);
+  EXPECT_EQ(a.metadata.at("water.probe_particles"), b.metadata.at("water.probe_particles"));
+  ASSERT_EQ(a.fields.size(), b.fields.size());
+  bool pressure_seen = false;
+  for (std::size_t k = 0; k < a.fields.size(); ++k) {
+    ASSERT_EQ(a.fields[k].name, b.fields[k].name);
+    pressure_seen = pressure_seen || a.fields[k].name == "p";
+    EXPECT_EQ(a.fields[k].index, b.fields[k].index) << a.fields[k].name;
+    ASSERT_EQ(a.fields[k].real.size(), b.fields[k].real.size());
+    double scale = 0, diff = 0;
+    for (std::size_t j = 0; j < a.fields[k].real.size(); ++j) {
+      scale = std::max(scale, std::abs(a.fields[k].real[j]));
+      diff = std::max(diff, std::abs(a.fields[k].real[j] - b.fields[k].real[j]));
+    }
+    EXPECT_LE(diff, 1e-7 * scale) << a.fields[k].name;
+  }
+  EXPECT_TRUE(pressure_seen);
+  // The probes' last rows (t = 0.024 s) agree too: same particles, same state.
+  auto last_row = [](const fs::path& f) {
+    std::ifstream in(f);
+    std::string l, last;
+    while (std::getline(in, l))
+      if (!l.empty()) last = l;
+    std::vector<double> v;
+    std::stringstream ss(last);
+    for (std::string item; std::getline(ss, item, ',');) v.push_back(std::stod(item));
+    return v;
+  };
+  const auto pa = last_row(dir / "full" / "probes.csv"), pb = last_row(dir / "rest" / "probes.csv");
+  ASSERT_EQ(pa.size(), pb.size());
+  ASSERT_GT(pa.size(), 10u);
+  EXPECT_NEAR(pa[0], 0.024, 1e-12);
+  for (std::size_t k = 0; k < pa.size(); ++k) {
+    if (k == 4 || k == 5) continue;  // ppe_iterations / residual of the last solve: the solver's path
+    EXPECT_NEAR(pa[k], pb[k], 1e-6 * (std::abs(pa[k]) + 1.0)) << "probe column " << k;
+  }
+  const auto j = nlohmann::json::parse(std::ifstream(dir / "rest" / "run.json"));
+  EXPECT_EQ(j["water"]["geostatic_steps"], 0);  // the stage ran once, before the checkpoint
+}
+
 TEST_F(ProgramTest, OpenMPAndSerialAgree) {
   const auto c = write_case(small_case);
   ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "s").string() + " --quiet --device serial").code, 0);

@@ -53,6 +53,12 @@ class CoupledStepper {
 
   double time() const { return t_; }
   std::int64_t steps() const { return steps_; }
+  /// Sets the clock of a stepper built from a checkpoint (--resume): the pressure zones' time
+  /// tables read it.
+  void set_clock(double t, std::int64_t steps) {
+    t_ = t;
+    steps_ = steps;
+  }
   solid::SolidStepper<D>& solid() { return solid_; }
   SeepageModel<D>* seepage() { return seepage_; }
 
