@@ -192,6 +192,8 @@ struct WaterRun final : Runnable<D> {
     info.set("water.excavated_particles", c.removed);
     info.set("water.ppe_solves", c.ppe_solves);
     info.set("water.ppe_amg_setups", c.ppe_setups);
+    info.set("water.ppe_floating_rows", c.ppe_floating_rows);
+    info.set("water.ppe_floating_steps", c.ppe_floating_steps);
     info.set("water.ppe_iterations_mean", c.ppe_solves > 0 ? double(c.ppe_iterations) / double(c.ppe_solves) : 0.0);
     info.set("water.projection", c.params.projection == fluid::Projection::exact ? std::string("exact") : std::string("approximate"));
     if (c.params.projection == fluid::Projection::exact)
@@ -443,7 +445,9 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
                  spec.time.steps, mips, hms(eta), tty && !last ? "" : "\n");
     }
   }
-  write_checkpoint();
+  // A stopped run keeps its last periodic checkpoint: the state after a failed step is partly
+  // advanced (the step threw or went non-finite midway) and is no point to resume from.
+  if (code == exit_ok) write_checkpoint();
   probes.close();
 
   const double wall = since(t_start), loop = since(t_loop);

@@ -122,6 +122,8 @@ void WaterCase<D>::step(Real dt) {
   ppe_solve += last.solve_seconds;
   ppe_iterations += last.iterations;
   ppe_outer_iterations += last.outer_iterations;
+  ppe_floating_rows += last.floating;
+  ppe_floating_steps += last.floating > 0 ? 1 : 0;
   ppe_setups += last.setup_done ? 1 : 0;
   ++ppe_solves;
 }

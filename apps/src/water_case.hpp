@@ -28,6 +28,8 @@ struct WaterCase {
   double ppe_assembly = 0, ppe_setup = 0, ppe_solve = 0, geostatic_seconds = 0, excavation_seconds = 0;
   std::int64_t ppe_iterations = 0, ppe_setups = 0, ppe_solves = 0, geostatic_steps = 0;
   std::int64_t ppe_outer_iterations = 0;  // exact projection: FCG iterations
+  std::int64_t ppe_floating_rows = 0;     // rows of floating wet lumps held at p = 0, summed over steps
+  std::int64_t ppe_floating_steps = 0;    // steps with at least one such row
   Index removed = 0;
   fluid::PpeReport last;
 

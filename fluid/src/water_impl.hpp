@@ -406,6 +406,7 @@ class UwpWater final : public PoreWater<D> {
         val[i] = 0;
       }
     });
+    rep.floating = pin_floating_components(np);
     auto kind = exec::View<const Index>(kind_w);
     auto lk = lkind_.view();
     auto fl = flag_.view();
@@ -426,6 +427,54 @@ class UwpWater final : public PoreWater<D> {
       return false;
     }
     return true;
+  }
+
+  /// Unknown rows in a component of the wet-pair graph that holds no Dirichlet row make the PPE
+  /// singular: the Laplacian fixes their pressure only up to a constant, and PCG drifts along it
+  /// (the drained Selborne failure: a lump of a few particles of the breaking mass, each passing
+  /// the free-surface test, reached p = 2.6e9 and PETSc stopped on an indefinite matrix). Such a
+  /// lump is surrounded by air or dry bodies, so it is held at p = 0 like a detached particle.
+  /// Components by min-label propagation with pointer jumping over the wet pairs (Dirichlet rows
+  /// carry label -1, "grounded"): each round a neighbour pass, a gather and a count, no atomics;
+  /// returns the rows held. At the fixed point every row of a grounded component is -1 and every
+  /// row of a floating one holds the component's least index.
+  Index pin_floating_components(Index np) {
+    const auto mem = Space::memory;
+    if (lab_.size() != np || lab_.space() != mem) {
+      lab_ = exec::Array<Index>(mem, np, "PPE component label");
+      lab2_ = exec::Array<Index>(mem, np, "PPE component label (next)");
+    }
+    auto kind_w = ps_.template get<Index>(field::ppe_kind);
+    auto val = ps_.template get<Real>(field::ppe_value);
+    auto kind = exec::View<const Index>(kind_w);
+    const auto offs = wet_.offsets.view();
+    const auto nb = wet_.indices.view();
+    auto lab = lab_.view();
+    auto nxt = lab2_.view();
+    auto fl = flag_.view();
+    exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { lab[i] = kind[i] == 0 ? i : Index(-1); });
+    for (Index round = 0; round < np; ++round) {
+      exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
+        Index m = lab[i];
+        if (m >= 0)
+          for (Index k = offs[i]; k < offs[i + 1]; ++k) m = lab[nb[k]] < m ? lab[nb[k]] : m;
+        nxt[i] = m;
+      });
+      exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
+        const Index l = nxt[i] >= 0 ? nxt[nxt[i]] : Index(-1);
+        fl[i] = l != lab[i] ? 1 : 0;
+        lab[i] = l;
+      });
+      if (exec::count_nonzero(Space{}, exec::View<const Index>(fl)) == 0) break;
+    }
+    exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
+      fl[i] = lab[i] >= 0 ? 1 : 0;
+      if (fl[i]) {
+        kind_w[i] = 1;
+        val[i] = 0;
+      }
+    });
+    return Index(exec::count_nonzero(Space{}, exec::View<const Index>(fl)));
   }
 
   void cavitation_passes(Index np, PpeReport& rep) {
@@ -733,7 +782,7 @@ class UwpWater final : public PoreWater<D> {
   exec::Array<Vec<D>> exw_;
   exec::Array<Real> exr_, exr0_, exz_, exd_, exq_, ext_;
   nbr::NeighbourList wet_;
-  exec::Array<Index> count_, lkind_, flag_;
+  exec::Array<Index> count_, lkind_, flag_, lab_, lab2_;
   exec::Array<Real> b_;
   linalg::PoissonSystem sys_;
 };

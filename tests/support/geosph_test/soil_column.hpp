@@ -106,6 +106,33 @@ inline fluid::PressureZone<2> bottom_row_zone(const Spec& s, double dp, double r
   return zone;
 }
 
+/// A column split into two wet blocks by a dry vertical strip x0 < x < x1 (wider than the kernel
+/// radius: no wet pair crosses it), for the PPE's floating-lump test: with free-surface detection
+/// off and a zone only on the left block's top row (left_top_row_zone), the right block's water
+/// touches no Dirichlet row. Returns the number of wet particles right of the strip.
+template <int D>
+Index split_by_dry_strip(ParticleSet<D>& ps, double x0, double x1) {
+  auto wet = ps.template get<Index>(fluid::field::wet);
+  const auto X = ps.template get<Vec<D>>(geosph::field::ref_position);
+  Index right = 0;
+  for (Index i = 0; i < ps.size(); ++i) {
+    if (!wet[i]) continue;
+    if (X[i][0] > x0 && X[i][0] < x1) wet[i] = 0;
+    else if (X[i][0] >= x1) ++right;
+  }
+  return right;
+}
+
+/// The top wet row left of x_max held at p = 0 (a Dirichlet row standing in for the free surface).
+inline fluid::PressureZone<2> left_top_row_zone(const Spec& s, double x_max) {
+  fluid::PressureZone<2> zone;
+  zone.lo = Vec<2>(-1, Real(s.H - s.d));
+  zone.hi = Vec<2>(Real(x_max), Real(s.H + s.d));
+  zone.table.count = 1;
+  zone.table.values[0] = 0;
+  return zone;
+}
+
 /// A 2D column with a vertical traction on its top row of skeleton (traction_y [Pa] over the row's
 /// tributary width d: negative loads it, as V7's 10 kPa; positive pulls it), its u–w–p water with
 /// the given parameters and the coupled stepper; dt at cfl 0.3. Used by V7 and the cavitation test.

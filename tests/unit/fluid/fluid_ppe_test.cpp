@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "geosph_test/backends.hpp"
 #include "geosph_test/soil_column.hpp"
 #include "geosph/coupling/seepage.hpp"
 #include "geosph/fluid/ppe.hpp"
@@ -113,6 +114,92 @@ TEST(FluidPpe, HierarchyReuseAndColdStartChangeIterationsNotTheAnswer) {
   EXPECT_GT(rc.iterations, r1.iterations);  // from 0 a solve needs more iterations than from the last p
   std::printf("[ measured ] %s, 20 steps: iterations %d (setup every step), %d (every 5), %d (cold start)\n", b.c_str(),
               r1.iterations, r5.iterations, rc.iterations);
+}
+
+// A wet block whose water touches no Dirichlet row (here: free-surface detection off, the zone on
+// the other block only; in a failing slope, a lump of particles that each pass the surface test)
+// makes the Laplacian singular: its pressure is fixed only up to a constant. The PPE must find the
+// block's rows and hold them at p = 0, leaving the grounded block's solve as it is: hydrostatic
+// from the zone row within V6's 2% (the same bound as the column above), and to 1e-9 of rho_w g H
+// the pressure of the same block without the floating one beside it (the blocks share no pair,
+// so the solves are independent up to the solver's tolerance on the joint residual).
+template <class Space>
+struct SplitColumnRun {
+  std::vector<double> p, x, y;
+  std::vector<Index> wet;
+  Index floating = 0, right = 0;
+  bool converged = true;
+};
+
+template <class Space>
+SplitColumnRun<Space> run_split_column(bool with_right_block, int steps) {
+  Spec s;
+  s.initial_stress = 1;
+  s.H = 0.2;
+  s.d = 0.01;
+  s.width_cells = 14;
+  auto ps = make_particles<2>(s);
+  SplitColumnRun<Space> r;
+  r.right = split_by_dry_strip<2>(ps, 4 * s.d, with_right_block ? 10 * s.d : 1e9);
+  // Dry particles held still (x and y): the strip, unbuoyed, would otherwise sink and load the
+  // left block through the solid. Six columns wide, its particles next to the left block see none
+  // of the right block's (kernel radius 2 d), so the left block's solid does not feel it either.
+  auto fixed = ps.get<Index>(solid::field::fixed);
+  auto wet = ps.get<Index>(fluid::field::wet);
+  for (Index i = 0; i < ps.size(); ++i)
+    if (!wet[i]) fixed[i] |= 2;
+  auto solid = make_solid<2, Space>(ps, s);
+  auto wp = water_params<2>(s, 1e-5);
+  wp.detect_surface = false;
+  wp.zones = {left_top_row_zone(s, 4 * s.d)};
+  wp.ppe.solver = "eigen-cg";
+  wp.ppe.rtol = 1e-12;
+  auto water = fluid::make_pore_water<2, Space>(solid->particles(), wp);
+  coupling::UwpSeepage<2> seep(*water);
+  auto cs = coupling::make_coupled_stepper<2, Space>(*solid, &seep);
+  const Real dt = solid->stable_dt(Real(0.3));
+  for (int n = 0; n < steps; ++n) {
+    cs->step(dt);
+    r.converged = r.converged && seep.last_ppe().converged;
+  }
+  r.floating = seep.last_ppe().floating;
+  ParticleSet<2> h = solid->host_copy();
+  auto p = h.get<Real>(fluid::field::pressure);
+  auto x = h.get<Vec2>(geosph::field::position);
+  auto wet_h = h.get<Index>(fluid::field::wet);
+  for (Index i = 0; i < h.size(); ++i) {
+    r.p.push_back(p[i]);
+    r.x.push_back(x[i][0]);
+    r.y.push_back(x[i][1]);
+    r.wet.push_back(wet_h[i]);
+  }
+  return r;
+}
+
+template <class Space>
+class FluidPpeFloating : public ::testing::Test {};
+TYPED_TEST_SUITE(FluidPpeFloating, geosph_test::HostSpaces, geosph_test::SpaceNames);
+
+TYPED_TEST(FluidPpeFloating, AWetBlockWithoutADirichletRowIsHeldAtZero) {
+  const auto both = run_split_column<TypeParam>(true, 20);
+  const auto alone = run_split_column<TypeParam>(false, 20);
+  EXPECT_TRUE(both.converged);
+  EXPECT_EQ(both.right, 80);  // 4 columns of 20 rows
+  EXPECT_EQ(both.floating, both.right);  // every wet row right of the strip, none left of it
+  EXPECT_EQ(alone.floating, 0);
+  const double H = 0.2, d = 0.01, scale = 1000 * 9.81 * H;
+  int left = 0;
+  for (std::size_t i = 0; i < both.p.size(); ++i) {
+    if (!both.wet[i]) continue;
+    if (both.x[i] > 10 * d) {
+      EXPECT_EQ(both.p[i], 0) << "floating row " << i;
+      continue;
+    }
+    ++left;
+    EXPECT_LT(std::abs(both.p[i] - 1000 * 9.81 * (H - d / 2 - both.y[i])), 0.02 * scale) << "row " << i;
+    EXPECT_NEAR(both.p[i], alone.p[i], 1e-9 * scale) << "row " << i;
+  }
+  EXPECT_GT(left, 50);
 }
 
 TEST(FluidPpe, OptionsStringsAreValidated) {

@@ -131,6 +131,7 @@ struct PpeReport {
   Index unknowns = 0;        // wet particles that are unknowns (not Dirichlet)
   Index dirichlet = 0;       // wet Dirichlet rows (free surface, zones, cavitated)
   Index cavitated = 0;       // rows held at the cavitation pressure this step
+  Index floating = 0;        // rows of wet lumps without a Dirichlet row, held at p = 0 this step
   int outer_iterations = 0;  // exact projection: FCG iterations (iterations = inner PCG ones)
   bool setup_done = false;   // the AMG hierarchy was rebuilt for this solve
   double assembly_seconds = 0;  // filtered wet list + Laplacian assembly + rhs
