@@ -3,6 +3,7 @@
 // two backends (FMA contraction, reduction order in the solver input is the same: the PPE is
 // solved on the host from identical rows). The exact projection (matrix-free FCG on the space,
 // its reductions in the space's order) with k = 1e-8 (b >> 1): the same answer to its tolerance.
+// A wet block with no Dirichlet row: the same rows found and held at p = 0.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -62,3 +63,17 @@ TEST(FluidGpu, ExactProjectionMatchesHost) {
 }
 
 }  // namespace
+
+// The floating-block search (pin_floating_components: label propagation on the space) finds the
+// same 80 rows on the GPU as on the host, and the grounded block's pressure agrees to the solver's
+// tolerance (eigen-cg at rtol 1e-12 on identical rows: 1e-8 of rho_w g H is far above it).
+TEST(FluidGpu, FloatingBlockIsHeldAtZeroAsOnTheHost) {
+  if (!exec::cuda_available()) GTEST_SKIP() << "no CUDA device";
+  const auto host = run_split_column<exec::Serial>(true, 20);
+  const auto gpu = run_split_column<exec::Cuda>(true, 20);
+  EXPECT_EQ(host.floating, 80);
+  EXPECT_EQ(gpu.floating, host.floating);
+  ASSERT_EQ(gpu.p.size(), host.p.size());
+  const double scale = 1000 * 9.81 * 0.2;
+  for (std::size_t i = 0; i < host.p.size(); ++i) EXPECT_NEAR(gpu.p[i], host.p[i], 1e-8 * scale) << "particle " << i;
+}

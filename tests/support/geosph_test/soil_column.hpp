@@ -133,6 +133,62 @@ inline fluid::PressureZone<2> left_top_row_zone(const Spec& s, double x_max) {
   return zone;
 }
 
+struct SplitColumnRun {
+  std::vector<double> p, x, y;
+  std::vector<Index> wet;
+  Index floating = 0, right = 0;
+  bool converged = true;
+};
+
+/// The floating-block set-up (split_by_dry_strip): a 14 d wide column, the dry strip 4 d < x < 10 d
+/// (dry particles held in x and y), a p = 0 zone on the left block's top row, free-surface detection
+/// off, eigen-cg at rtol 1e-12; `steps` coupled steps on Space. Without the right block (false) its
+/// particles are dry as well. Used by the PPE test (host spaces) and the GPU test.
+template <class Space>
+SplitColumnRun run_split_column(bool with_right_block, int steps) {
+  Spec s;
+  s.initial_stress = 1;
+  s.H = 0.2;
+  s.d = 0.01;
+  s.width_cells = 14;
+  auto ps = make_particles<2>(s);
+  SplitColumnRun r;
+  r.right = split_by_dry_strip<2>(ps, 4 * s.d, with_right_block ? 10 * s.d : 1e9);
+  // Dry particles held still (x and y): the strip, unbuoyed, would otherwise sink and load the
+  // left block through the solid. Six columns wide, its particles next to the left block see none
+  // of the right block's (kernel radius 2 d), so the left block's solid does not feel it either.
+  auto fixed = ps.get<Index>(solid::field::fixed);
+  auto wet = ps.get<Index>(fluid::field::wet);
+  for (Index i = 0; i < ps.size(); ++i)
+    if (!wet[i]) fixed[i] |= 2;
+  auto solid = make_solid<2, Space>(ps, s);
+  auto wp = water_params<2>(s, 1e-5);
+  wp.detect_surface = false;
+  wp.zones = {left_top_row_zone(s, 4 * s.d)};
+  wp.ppe.solver = "eigen-cg";
+  wp.ppe.rtol = 1e-12;
+  auto water = fluid::make_pore_water<2, Space>(solid->particles(), wp);
+  coupling::UwpSeepage<2> seep(*water);
+  auto cs = coupling::make_coupled_stepper<2, Space>(*solid, &seep);
+  const Real dt = solid->stable_dt(Real(0.3));
+  for (int n = 0; n < steps; ++n) {
+    cs->step(dt);
+    r.converged = r.converged && seep.last_ppe().converged;
+  }
+  r.floating = seep.last_ppe().floating;
+  ParticleSet<2> h = solid->host_copy();
+  auto p = h.get<Real>(fluid::field::pressure);
+  auto x = h.get<Vec2>(geosph::field::position);
+  auto wet_h = h.get<Index>(fluid::field::wet);
+  for (Index i = 0; i < h.size(); ++i) {
+    r.p.push_back(p[i]);
+    r.x.push_back(x[i][0]);
+    r.y.push_back(x[i][1]);
+    r.wet.push_back(wet_h[i]);
+  }
+  return r;
+}
+
 /// A 2D column with a vertical traction on its top row of skeleton (traction_y [Pa] over the row's
 /// tributary width d: negative loads it, as V7's 10 kPa; positive pulls it), its u–w–p water with
 /// the given parameters and the coupled stepper; dt at cfl 0.3. Used by V7 and the cavitation test.

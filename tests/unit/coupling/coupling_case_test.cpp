@@ -273,3 +273,40 @@ TEST(SelborneCase, CaseFileReadsBuildsAndExcavatesTheCut) {
     ASSERT_EQ(mat[i], want) << "stratum at y = " << y;
   }
 }
+
+// The drained variant (cases/selborne/selborne-2d-drained.toml, docs/cases/selborne.md "Drained
+// recharge") is the committed case with two changes only: every stratum's k (1e-2 for 1e-8) and
+// the zone's depth (y 9.5-10.5 for 7.5-8.5). Anything else drifting apart between the two files
+// (a material, the stage, the cut, the tables) would make the comparison in the report unfair.
+TEST(SelborneCase, DrainedVariantDiffersOnlyInPermeabilityAndZoneDepth) {
+  const std::string dir = std::string(GEOSPH_SOURCE_DIR) + "/cases/selborne/";
+  const auto a = app::read_case(config::Document::load(dir + "selborne-2d.toml"));
+  const auto b = app::read_case(config::Document::load(dir + "selborne-2d-drained.toml"));
+  ASSERT_EQ(a.solid.materials.size(), b.solid.materials.size());
+  for (std::size_t k = 0; k < a.solid.materials.size(); ++k) {
+    EXPECT_EQ(a.solid.materials[k].name, b.solid.materials[k].name);
+    EXPECT_EQ(a.solid.materials[k].E, b.solid.materials[k].E);
+    EXPECT_EQ(a.solid.materials[k].cohesion, b.solid.materials[k].cohesion);
+    EXPECT_EQ(a.solid.materials[k].friction_deg, b.solid.materials[k].friction_deg);
+    EXPECT_EQ(a.solid.materials[k].softening, b.solid.materials[k].softening);
+    EXPECT_EQ(a.water.material_permeability[k], 1e-8);
+    EXPECT_EQ(b.water.material_permeability[k], 1e-2);
+  }
+  EXPECT_EQ(a.water.geostatic_iterations, b.water.geostatic_iterations);
+  EXPECT_EQ(a.water.geostatic_permeability, b.water.geostatic_permeability);
+  EXPECT_EQ(a.water.excavation_relaxation_iterations, b.water.excavation_relaxation_iterations);
+  EXPECT_EQ(a.time.dt, b.time.dt);
+  EXPECT_EQ(a.time.steps, b.time.steps);
+  ASSERT_EQ(a.zones2.size(), 1u);
+  ASSERT_EQ(b.zones2.size(), 1u);
+  EXPECT_EQ(a.zones2[0].times, b.zones2[0].times);
+  EXPECT_EQ(a.zones2[0].pressures, b.zones2[0].pressures);
+  EXPECT_EQ(a.zones2[0].linear, b.zones2[0].linear);
+  EXPECT_EQ(a.zones2[0].lo[0], b.zones2[0].lo[0]);
+  EXPECT_EQ(a.zones2[0].hi[0], b.zones2[0].hi[0]);
+  EXPECT_DOUBLE_EQ(b.zones2[0].lo[1] - a.zones2[0].lo[1], 2.0);
+  EXPECT_DOUBLE_EQ(b.zones2[0].hi[1] - a.zones2[0].hi[1], 2.0);
+  auto ha = generate_bodies<2>(a.bodies2, Real(a.demo.spacing));
+  auto hb = generate_bodies<2>(b.bodies2, Real(b.demo.spacing));
+  EXPECT_EQ(ha.size(), hb.size());
+}

@@ -124,59 +124,6 @@ TEST(FluidPpe, HierarchyReuseAndColdStartChangeIterationsNotTheAnswer) {
 // the pressure of the same block without the floating one beside it (the blocks share no pair,
 // so the solves are independent up to the solver's tolerance on the joint residual).
 template <class Space>
-struct SplitColumnRun {
-  std::vector<double> p, x, y;
-  std::vector<Index> wet;
-  Index floating = 0, right = 0;
-  bool converged = true;
-};
-
-template <class Space>
-SplitColumnRun<Space> run_split_column(bool with_right_block, int steps) {
-  Spec s;
-  s.initial_stress = 1;
-  s.H = 0.2;
-  s.d = 0.01;
-  s.width_cells = 14;
-  auto ps = make_particles<2>(s);
-  SplitColumnRun<Space> r;
-  r.right = split_by_dry_strip<2>(ps, 4 * s.d, with_right_block ? 10 * s.d : 1e9);
-  // Dry particles held still (x and y): the strip, unbuoyed, would otherwise sink and load the
-  // left block through the solid. Six columns wide, its particles next to the left block see none
-  // of the right block's (kernel radius 2 d), so the left block's solid does not feel it either.
-  auto fixed = ps.get<Index>(solid::field::fixed);
-  auto wet = ps.get<Index>(fluid::field::wet);
-  for (Index i = 0; i < ps.size(); ++i)
-    if (!wet[i]) fixed[i] |= 2;
-  auto solid = make_solid<2, Space>(ps, s);
-  auto wp = water_params<2>(s, 1e-5);
-  wp.detect_surface = false;
-  wp.zones = {left_top_row_zone(s, 4 * s.d)};
-  wp.ppe.solver = "eigen-cg";
-  wp.ppe.rtol = 1e-12;
-  auto water = fluid::make_pore_water<2, Space>(solid->particles(), wp);
-  coupling::UwpSeepage<2> seep(*water);
-  auto cs = coupling::make_coupled_stepper<2, Space>(*solid, &seep);
-  const Real dt = solid->stable_dt(Real(0.3));
-  for (int n = 0; n < steps; ++n) {
-    cs->step(dt);
-    r.converged = r.converged && seep.last_ppe().converged;
-  }
-  r.floating = seep.last_ppe().floating;
-  ParticleSet<2> h = solid->host_copy();
-  auto p = h.get<Real>(fluid::field::pressure);
-  auto x = h.get<Vec2>(geosph::field::position);
-  auto wet_h = h.get<Index>(fluid::field::wet);
-  for (Index i = 0; i < h.size(); ++i) {
-    r.p.push_back(p[i]);
-    r.x.push_back(x[i][0]);
-    r.y.push_back(x[i][1]);
-    r.wet.push_back(wet_h[i]);
-  }
-  return r;
-}
-
-template <class Space>
 class FluidPpeFloating : public ::testing::Test {};
 TYPED_TEST_SUITE(FluidPpeFloating, geosph_test::HostSpaces, geosph_test::SpaceNames);
 

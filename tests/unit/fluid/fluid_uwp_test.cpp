@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "geosph/linalg/laplacian.hpp"
+#include "geosph/fluid/operators.hpp"
 #include "geosph/fluid/uwp.hpp"
 
 using namespace geosph;
@@ -230,4 +231,55 @@ TEST(FluidUwp, PairDivergenceOfLinearFieldOnLattice) {
   EXPECT_NEAR(norm * lap, 0.0, 1e-12 * K * G.norm() / d);
 }
 
+
+// The wet rows' kernel correction (fluid/operators.hpp, wet_correction): a particle of a full
+// lattice and one at a 2D corner keep L = M^-1 (the corrected gradient of a linear p is exact,
+// 1e-9 of |grad p|), while a particle of a breaking mass with three close wet neighbours on one
+// side (M well conditioned, |L|_F above 3 sqrt(2)) falls back to L = I: its corrected gradient
+// would be several times every pair term (the 2.9 km/s ejection in the drained Selborne failure).
+TEST(FluidUwp, WetCorrectionIsBoundedAtAFewNeighbours) {
+  const Real d = Real(0.5);
+  const CubicSpline<2> w = CubicSpline<2>::from_spacing(d);
+  auto row_for = [&](const std::vector<Vec2>& xs, std::vector<Index>& nb, std::vector<Real>& V, std::vector<Index>& wet) {
+    nb.clear();
+    for (Index j = 1; j < Index(xs.size()); ++j)
+      if ((xs[std::size_t(j)] - xs[0]).norm() < w.radius()) nb.push_back(j);
+    V.assign(xs.size(), d * d);
+    wet.assign(xs.size(), 1);
+  };
+  const Vec2 G(3e4, -1e4);
+  for (const int corner : {0, 1}) {
+    std::vector<Vec2> xs{Vec2(0, 0)};
+    for (int a = -3; a <= 3; ++a)
+      for (int b = -3; b <= 3; ++b)
+        if ((a || b) && (!corner || (a >= 0 && b >= 0))) xs.push_back(Vec2(a * d, b * d));
+    std::vector<Index> nb, wet;
+    std::vector<Real> V;
+    row_for(xs, nb, V, wet);
+    std::vector<Real> p;
+    for (const auto& x : xs) p.push_back(G.dot(x));
+    const fluid::WetRow<2> r{nb.data(), 0, Index(nb.size()), exec::View<const Vec2>{xs.data(), Index(xs.size())},
+                             exec::View<const Real>{V.data(), Index(V.size())}, exec::View<const Index>{wet.data(), Index(wet.size())}};
+    const Mat2 L = fluid::wet_correction<2>(0, r, w);
+    EXPECT_GT((L - Mat2::Identity()).norm(), 0.01) << "corner " << corner;  // corrected
+    const Vec2 g = fluid::wet_scalar_gradient<2>(0, r, exec::View<const Real>{p.data(), Index(p.size())}, L, w);
+    EXPECT_LT((g - G).norm(), 1e-9 * G.norm()) << "corner " << corner;
+  }
+  // Three wet neighbours near the kernel's edge (0.85 of its radius), all on one side: invertible
+  // moments, but small ones.
+  const Real rn = Real(0.85) * w.radius();
+  std::vector<Vec2> xs{Vec2(0, 0)};
+  for (const double deg : {10.0, 45.0, 80.0}) xs.push_back(rn * Vec2(Real(std::cos(deg * M_PI / 180)), Real(std::sin(deg * M_PI / 180))));
+  std::vector<Index> nb, wet;
+  std::vector<Real> V;
+  row_for(xs, nb, V, wet);
+  ASSERT_EQ(nb.size(), 3u);
+  const fluid::WetRow<2> r{nb.data(), 0, 3, exec::View<const Vec2>{xs.data(), 4}, exec::View<const Real>{V.data(), 4},
+                           exec::View<const Index>{wet.data(), 4}};
+  Mat2 Lraw;
+  ASSERT_TRUE(correction_from_moment<2>(moment_matrix<2>(0, fluid::as_row(r), w, fluid::WetNeighbour{r.wet}), Lraw));
+  EXPECT_GT(Lraw.norm(), 3 * std::sqrt(2.0));  // the unbounded correction the fallback replaces
+  std::printf("[ measured ] |L|_F / sqrt(2) of the three-neighbour row: %.1f\n", double(Lraw.norm()) / std::sqrt(2.0));
+  EXPECT_EQ(fluid::wet_correction<2>(0, r, w), Mat2::Identity());
+}
 }  // namespace

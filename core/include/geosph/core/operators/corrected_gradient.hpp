@@ -100,6 +100,18 @@ GEOSPH_HD bool correction_from_moment(const Mat<D>& M, Mat<D>& L, Real max_condi
   return false;
 }
 
+/// A correction L = M^-1 from a well-conditioned but small moment matrix (a particle left with a
+/// few neighbours: debris in contact, an intact particle whose neighbour set the damage has
+/// emptied, a lump of a breaking wet mass) multiplies every pair term of the particle several
+/// times over. On a lattice with the cubic spline at h_inf = 1.99 d, |L|_F / sqrt(D) is 0.99
+/// inside, 1.6 (2D) / 1.5 (3D) on a face, 2.1 on a 3D edge, 2.5 at a 2D corner and 3.0 at a 3D
+/// corner. True when |L|_F <= limit sqrt(D); the solid (tl/passes.hpp) and the pore water
+/// (fluid/operators.hpp) say what they use instead.
+template <int D>
+GEOSPH_HD bool correction_is_bounded(const Mat<D>& L, Real limit) {
+  return L.squaredNorm() <= limit * limit * Real(D);
+}
+
 /// sum_j V_j (f_j - f_i) (x) L gradW_ij over one row: the corrected gradient of a vector field,
 /// G_ab = d f_a / d pos_b. The caller adds the TL and UL parts.
 template <int D, class Accept = EveryNeighbour>

@@ -96,22 +96,14 @@ GEOSPH_HD ContactPair<D> contact_pairs(const TLState<D>& s) {
   return {s.X, s.x, s.body, s.damage, h * h, 4 * h * h};
 }
 
-/// A correction L = M^-1 from a well-conditioned but small moment matrix (a particle left with a
-/// few neighbours: debris in contact, an intact particle whose T set the damage has emptied)
-/// multiplies every pair force of the particle several times over. On a lattice with the cubic
-/// spline at h_inf = 1.99 d, |L|_F / sqrt(D) is 0.99 inside, 1.6 (2D) / 1.5 (3D) on a face, 2.1
-/// on a 3D edge, 2.5 at a 2D corner and 3.0 at a 3D corner. Beyond `limit` sqrt(D) the
-/// correction is not used:
+/// The solid's uses of correction_is_bounded (core/operators/corrected_gradient.hpp): beyond
+/// `limit` sqrt(D) the correction is not used:
 /// - contact, limit 3: the uncorrected form instead (benign: the 3D triaxial's detached pairs
 ///   flew apart at 2.6 km/s without it);
 /// - TL, limit 4 (above a 3D corner, since the fallback takes the particle's stress away): no
 ///   internal stress, as for an ill-conditioned M (an intact particle with |L|_F = 4.5 sqrt(2)
 ///   beside one it was the last joined neighbour of threw that one out at 48 m/s in the 2D
 ///   triaxial). docs/solid.md.
-template <int D>
-GEOSPH_HD bool correction_is_bounded(const Mat<D>& L, Real limit) {
-  return L.squaredNorm() <= limit * limit * Real(D);
-}
 
 /// A particle with D or fewer joined T neighbours (a pair or a triple of intact particles that
 /// the damage has cut out of the body) is a fragment: its F is fitted to D vectors or fewer,
