@@ -1,14 +1,5 @@
 # The geosph program: `geosph run | check | info`. The case-file reader and the run driver are a
 # library (geosph_app) so that tests can drive them without a process.
-execute_process(COMMAND git describe --always --dirty --abbrev=10
-                WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE GEOSPH_GIT_REVISION
-                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT GEOSPH_GIT_REVISION AND DEFINED ENV{GEOSPH_GIT_REVISION})
-  set(GEOSPH_GIT_REVISION "$ENV{GEOSPH_GIT_REVISION}")  # trees without .git (the GPU machine)
-endif()
-if(NOT GEOSPH_GIT_REVISION)
-  set(GEOSPH_GIT_REVISION "unknown")
-endif()
 if(GEOSPH_HAVE_PETSC)
   set(GEOSPH_PETSC_DESCRIPTION "found ${PETSC_VERSION} (PPE backend 'petsc')")
 else()
@@ -27,6 +18,15 @@ if(GEOSPH_HAVE_CUDA)
   file(GLOB GEOSPH_APP_CU CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cu)
   target_sources(geosph_app PRIVATE ${GEOSPH_APP_CU})
 endif()
+# The revision is taken at build time, every build (cmake/git_revision.cmake).
+set(GEOSPH_GIT_REVISION_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/git_revision.cpp)
+add_custom_target(geosph_git_revision
+                  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${GEOSPH_GIT_REVISION_CPP}
+                          -P ${PROJECT_SOURCE_DIR}/cmake/git_revision.cmake
+                  BYPRODUCTS ${GEOSPH_GIT_REVISION_CPP}
+                  COMMENT "git revision for build_info")
+target_sources(geosph_app PRIVATE ${GEOSPH_GIT_REVISION_CPP})
+add_dependencies(geosph_app geosph_git_revision)
 add_library(geosph::app ALIAS geosph_app)
 target_include_directories(geosph_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src
                                              ${CMAKE_CURRENT_BINARY_DIR}/generated)
