@@ -336,6 +336,33 @@ probe_every = 10
   }
   const auto j = nlohmann::json::parse(std::ifstream(dir / "rest" / "run.json"));
   EXPECT_EQ(j["water"]["geostatic_steps"], 0);  // the stage ran once, before the checkpoint
+  // A checkpoint without the water's fields (a run of a solid case) is refused, naming the file.
+  const fs::path dry = dir / "dry.toml";
+  std::ofstream(dry) << R"([case]
+name = "dry"
+dimension = 2
+[particles]
+spacing = 0.25
+[material]
+model = "mohr_coulomb"
+E = 20e6
+nu = 0.3
+cohesion = 2e4
+friction_angle = 26
+[[bodies]]
+name = "soil"
+density = 2000
+shape = { type = "box", min = [0.0, 0.0], max = [2.0, 3.0] }
+[time]
+dt = 4e-4
+steps = 2
+)";
+  ASSERT_EQ(run("run " + dry.string() + " --out " + (dir / "dry").string() + " --quiet --device serial").code, 0);
+  const auto bad = run("run " + c.string() + " --out " + (dir / "bad").string() + " --quiet --device serial --resume " +
+                       (dir / "dry" / "checkpoint.h5").string());
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("no pore-water fields"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("checkpoint.h5"), std::string::npos) << bad.output;
 }
 
 TEST_F(ProgramTest, OpenMPAndSerialAgree) {
