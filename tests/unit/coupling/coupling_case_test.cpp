@@ -310,3 +310,32 @@ TEST(SelborneCase, DrainedVariantDiffersOnlyInPermeabilityAndZoneDepth) {
   auto hb = generate_bodies<2>(b.bodies2, Real(b.demo.spacing));
   EXPECT_EQ(ha.size(), hb.size());
 }
+
+// The 3D extrusion (cases/selborne/selborne-3d-drained.toml, for the GPU) is the drained slice:
+// the same materials, k, stage, steps and zone in the x-y plane, and 8 particle layers of the
+// slice's lattice (4 m at d = 0.5).
+TEST(SelborneCase, ThreeDExtrusionIsTheDrainedSlice) {
+  const std::string dir = std::string(GEOSPH_SOURCE_DIR) + "/cases/selborne/";
+  const auto a = app::read_case(config::Document::load(dir + "selborne-2d-drained.toml"));
+  const auto b = app::read_case(config::Document::load(dir + "selborne-3d-drained.toml"));
+  EXPECT_EQ(b.dimension, 3);
+  ASSERT_EQ(a.solid.materials.size(), b.solid.materials.size());
+  for (std::size_t k = 0; k < a.solid.materials.size(); ++k) {
+    EXPECT_EQ(a.solid.materials[k].cohesion, b.solid.materials[k].cohesion);
+    EXPECT_EQ(a.solid.materials[k].friction_deg, b.solid.materials[k].friction_deg);
+    EXPECT_EQ(a.water.material_permeability[k], b.water.material_permeability[k]);
+  }
+  EXPECT_EQ(a.water.geostatic_iterations, b.water.geostatic_iterations);
+  EXPECT_EQ(a.water.excavation_relaxation_iterations, b.water.excavation_relaxation_iterations);
+  EXPECT_EQ(a.time.dt, b.time.dt);
+  EXPECT_EQ(a.time.steps, b.time.steps);
+  ASSERT_EQ(b.zones3.size(), 1u);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(a.zones2[0].lo[k], b.zones3[0].lo[k]);
+    EXPECT_EQ(a.zones2[0].hi[k], b.zones3[0].hi[k]);
+  }
+  EXPECT_EQ(a.zones2[0].pressures, b.zones3[0].pressures);
+  const auto ha = generate_bodies<2>(a.bodies2, Real(a.demo.spacing));
+  const auto hb = generate_bodies<3>(b.bodies3, Real(b.demo.spacing));
+  EXPECT_EQ(hb.size(), 8 * ha.size());
+}
