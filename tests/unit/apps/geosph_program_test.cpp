@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include "geosph/core/io/checkpoint.hpp"
 
@@ -47,6 +48,36 @@ class ProgramTest : public ::testing::Test {
     const fs::path p = dir / "case.toml";
     std::ofstream(p) << text;
     return p;
+  }
+  /// Runs case c to its end (full/), to step `half` (half/), and from half's checkpoint to its end
+  /// (rest/); expects every field of rest's last checkpoint within rel of its largest value of
+  /// full's (index fields equal). Returns {full, rest}.
+  std::pair<geosph::io::Checkpoint, geosph::io::Checkpoint> resume_against_uninterrupted(const fs::path& c, int half,
+                                                                                         double rel) {
+    EXPECT_EQ(run("run " + c.string() + " --out " + (dir / "full").string() + " --quiet --device serial").code, 0);
+    EXPECT_EQ(run("run " + c.string() + " --out " + (dir / "half").string() + " --quiet --device serial --set time.steps=" +
+                  std::to_string(half)).code,
+              0);
+    const auto r = run("run " + c.string() + " --out " + (dir / "rest").string() + " --quiet --device serial --resume " +
+                       (dir / "half" / "checkpoint.h5").string());
+    EXPECT_EQ(r.code, 0) << r.output;
+    auto a = geosph::io::read_checkpoint(dir / "full" / "checkpoint.h5");
+    auto b = geosph::io::read_checkpoint(dir / "rest" / "checkpoint.h5");
+    EXPECT_EQ(a.step, b.step);
+    EXPECT_DOUBLE_EQ(a.time, b.time);
+    EXPECT_EQ(a.fields.size(), b.fields.size());
+    for (std::size_t k = 0; k < std::min(a.fields.size(), b.fields.size()); ++k) {
+      EXPECT_EQ(a.fields[k].name, b.fields[k].name);
+      EXPECT_EQ(a.fields[k].index, b.fields[k].index) << a.fields[k].name;
+      EXPECT_EQ(a.fields[k].real.size(), b.fields[k].real.size()) << a.fields[k].name;
+      double scale = 0, diff = 0;
+      for (std::size_t j = 0; j < std::min(a.fields[k].real.size(), b.fields[k].real.size()); ++j) {
+        scale = std::max(scale, std::abs(a.fields[k].real[j]));
+        diff = std::max(diff, std::abs(a.fields[k].real[j] - b.fields[k].real[j]));
+      }
+      EXPECT_LE(diff, rel * scale) << a.fields[k].name;
+    }
+    return {std::move(a), std::move(b)};
   }
   fs::path dir;
 };
@@ -184,26 +215,8 @@ steps = 60
 [output]
 checkpoint_every = 0
 )");
-  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "full").string() + " --quiet --device serial").code, 0);
-  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "half").string() + " --quiet --device serial --set time.steps=30").code, 0);
-  const auto r = run("run " + c.string() + " --out " + (dir / "rest").string() + " --quiet --device serial --resume " +
-                     (dir / "half" / "checkpoint.h5").string());
-  ASSERT_EQ(r.code, 0) << r.output;
-  const auto a = geosph::io::read_checkpoint(dir / "full" / "checkpoint.h5");
-  const auto b = geosph::io::read_checkpoint(dir / "rest" / "checkpoint.h5");
+  const auto [a, b] = resume_against_uninterrupted(c, 30, 1e-9);
   EXPECT_EQ(b.step, 60);
-  ASSERT_EQ(a.fields.size(), b.fields.size());
-  for (std::size_t k = 0; k < a.fields.size(); ++k) {
-    ASSERT_EQ(a.fields[k].name, b.fields[k].name);
-    EXPECT_EQ(a.fields[k].index, b.fields[k].index) << a.fields[k].name;
-    ASSERT_EQ(a.fields[k].real.size(), b.fields[k].real.size());
-    double scale = 0, diff = 0;
-    for (std::size_t j = 0; j < a.fields[k].real.size(); ++j) {
-      scale = std::max(scale, std::abs(a.fields[k].real[j]));
-      diff = std::max(diff, std::abs(a.fields[k].real[j] - b.fields[k].real[j]));
-    }
-    EXPECT_LE(diff, 1e-9 * scale) << a.fields[k].name;
-  }
 }
 
 // A coupled case (saturated column on a dry base, geostatic stage, an excavated corner, a pressure
@@ -290,30 +303,11 @@ steps = 60
 [output]
 probe_every = 10
 )");
-  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "full").string() + " --quiet --device serial").code, 0);
-  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "half").string() + " --quiet --device serial --set time.steps=30").code, 0);
-  const auto r = run("run " + c.string() + " --out " + (dir / "rest").string() + " --quiet --device serial --resume " +
-                     (dir / "half" / "checkpoint.h5").string());
-  ASSERT_EQ(r.code, 0) << r.output;
-  const auto a = geosph::io::read_checkpoint(dir / "full" / "checkpoint.h5");
-  const auto b = geosph::io::read_checkpoint(dir / "rest" / "checkpoint.h5");
+  const auto [a, b] = resume_against_uninterrupted(c, 30, 1e-7);
   EXPECT_EQ(b.step, 60);
-  EXPECT_DOUBLE_EQ(a.time, b.time);
   EXPECT_EQ(a.metadata.at("water.probe_particles"), b.metadata.at("water.probe_particles"));
-  ASSERT_EQ(a.fields.size(), b.fields.size());
   bool pressure_seen = false;
-  for (std::size_t k = 0; k < a.fields.size(); ++k) {
-    ASSERT_EQ(a.fields[k].name, b.fields[k].name);
-    pressure_seen = pressure_seen || a.fields[k].name == "p";
-    EXPECT_EQ(a.fields[k].index, b.fields[k].index) << a.fields[k].name;
-    ASSERT_EQ(a.fields[k].real.size(), b.fields[k].real.size());
-    double scale = 0, diff = 0;
-    for (std::size_t j = 0; j < a.fields[k].real.size(); ++j) {
-      scale = std::max(scale, std::abs(a.fields[k].real[j]));
-      diff = std::max(diff, std::abs(a.fields[k].real[j] - b.fields[k].real[j]));
-    }
-    EXPECT_LE(diff, 1e-7 * scale) << a.fields[k].name;
-  }
+  for (const auto& f : a.fields) pressure_seen = pressure_seen || f.name == "p";
   EXPECT_TRUE(pressure_seen);
   // The probes' last rows (t = 0.024 s) agree too: same particles, same state.
   auto last_row = [](const fs::path& f) {
