@@ -1,7 +1,5 @@
 #include "water_case.hpp"
 
-#include <sstream>
-
 #include <chrono>
 #include <cmath>
 #include <limits>
