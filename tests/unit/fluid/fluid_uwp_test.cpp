@@ -234,8 +234,10 @@ TEST(FluidUwp, PairDivergenceOfLinearFieldOnLattice) {
 
 // The wet rows' kernel correction (fluid/operators.hpp, wet_correction): a particle of a full
 // lattice and one at a 2D corner keep L = M^-1 (the corrected gradient of a linear p is exact,
-// 1e-9 of |grad p|), while a particle of a breaking mass with three close wet neighbours on one
-// side (M well conditioned, |L|_F above 3 sqrt(2)) falls back to L = I: its corrected gradient
+// 1e-9 of |grad p|), and so does a 3D cube corner (|L|_F = 2.97 sqrt(3), the largest of a
+// lattice, under the bound 4 sqrt(D) with a third to spare), while a particle of a breaking mass
+// with three wet neighbours near the kernel's edge on one side (M well conditioned,
+// |L|_F = 21 sqrt(2)) falls back to L = I: its corrected gradient
 // would be several times every pair term (the 2.9 km/s ejection in the drained Selborne failure).
 TEST(FluidUwp, WetCorrectionIsBoundedAtAFewNeighbours) {
   const Real d = Real(0.5);
@@ -265,6 +267,25 @@ TEST(FluidUwp, WetCorrectionIsBoundedAtAFewNeighbours) {
     const Vec2 g = fluid::wet_scalar_gradient<2>(0, r, exec::View<const Real>{p.data(), Index(p.size())}, L, w);
     EXPECT_LT((g - G).norm(), 1e-9 * G.norm()) << "corner " << corner;
   }
+  {  // the 3D cube corner
+    const CubicSpline<3> w3 = CubicSpline<3>::from_spacing(d);
+    std::vector<Vec3> xs{Vec3(0, 0, 0)};
+    for (int a = 0; a <= 3; ++a)
+      for (int b = 0; b <= 3; ++b)
+        for (int c = 0; c <= 3; ++c)
+          if ((a || b || c) && Vec3(a * d, b * d, c * d).norm() < w3.radius()) xs.push_back(Vec3(a * d, b * d, c * d));
+    std::vector<Index> nb, wet(xs.size(), 1);
+    std::vector<Real> V(xs.size(), d * d * d), p;
+    for (Index j = 1; j < Index(xs.size()); ++j) nb.push_back(j);
+    const Vec3 G3(3e4, -1e4, 2e4);
+    for (const auto& x : xs) p.push_back(G3.dot(x));
+    const fluid::WetRow<3> r{nb.data(), 0, Index(nb.size()), exec::View<const Vec3>{xs.data(), Index(xs.size())},
+                             exec::View<const Real>{V.data(), Index(V.size())}, exec::View<const Index>{wet.data(), Index(wet.size())}};
+    const Mat3 L = fluid::wet_correction<3>(0, r, w3);
+    EXPECT_NEAR(L.norm() / std::sqrt(3.0), 2.97, 0.01);  // the corrected corner, not the identity
+    const Vec3 g = fluid::wet_scalar_gradient<3>(0, r, exec::View<const Real>{p.data(), Index(p.size())}, L, w3);
+    EXPECT_LT((g - G3).norm(), 1e-9 * G3.norm());
+  }
   // Three wet neighbours near the kernel's edge (0.85 of its radius), all on one side: invertible
   // moments, but small ones.
   const Real rn = Real(0.85) * w.radius();
@@ -278,7 +299,7 @@ TEST(FluidUwp, WetCorrectionIsBoundedAtAFewNeighbours) {
                            exec::View<const Index>{wet.data(), 4}};
   Mat2 Lraw;
   ASSERT_TRUE(correction_from_moment<2>(moment_matrix<2>(0, fluid::as_row(r), w, fluid::WetNeighbour{r.wet}), Lraw));
-  EXPECT_GT(Lraw.norm(), 3 * std::sqrt(2.0));  // the unbounded correction the fallback replaces
+  EXPECT_GT(Lraw.norm(), 4 * std::sqrt(2.0));  // the unbounded correction the fallback replaces
   std::printf("[ measured ] |L|_F / sqrt(2) of the three-neighbour row: %.1f\n", double(Lraw.norm()) / std::sqrt(2.0));
   EXPECT_EQ(fluid::wet_correction<2>(0, r, w), Mat2::Identity());
 }

@@ -32,8 +32,10 @@ GEOSPH_HD Row<D> as_row(const WetRow<D>& r) {
 
 /// L_i from the moment matrix of the wet row; the identity (the uncorrected gradient) when the
 /// moments are ill-conditioned (condition number above 1e4, the solid's fallback) or L is
-/// unbounded, |L|_F > 3 sqrt(D) (above every lattice position, a 3D corner included: intact rows
-/// keep their correction). Why the bound: in the drained Selborne failure a wet particle of the
+/// unbounded, |L|_F > 4 sqrt(D), the TL solid's limit: a third above a 3D corner (2.97 sqrt(3),
+/// the largest of a lattice), so the rows of an intact wet region keep their correction with a
+/// margin for deformation (at 3 sqrt(D) a wet 3D corner would sit 1% under the bound and could
+/// flip between the two forms from step to step). Why the bound: in the drained Selborne failure a wet particle of the
 /// breaking mass with three or four wet neighbours had a well-conditioned but small moment matrix,
 /// and its corrected pressure and water-velocity gradients, several times the pair terms, threw it
 /// out at 2.9 km/s in a tenth of a second (docs/fluid.md, "Breaking wet mass").
@@ -41,7 +43,7 @@ template <int D>
 GEOSPH_HD Mat<D> wet_correction(Index i, const WetRow<D>& row, const CubicSpline<D>& w) {
   Mat<D> L;
   if (!correction_from_moment<D>(moment_matrix<D>(i, as_row(row), w, WetNeighbour{row.wet}), L) ||
-      !correction_is_bounded<D>(L, Real(3)))
+      !correction_is_bounded<D>(L, Real(4)))
     L = Mat<D>::Identity();
   return L;
 }
