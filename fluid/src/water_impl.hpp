@@ -190,9 +190,10 @@ class UwpWater final : public PoreWater<D> {
       }
       if (surface_by_shift<D>(c / sw, vwf[i], shift * dsp)) kind[i] = 1;
     });
-    // Dirichlet rows counted (surface and zones)
-    exec::Array<Index> flag(Space::memory, ps_.size(), "dirichlet flag");
-    auto fl = flag.view();
+    // Dirichlet rows counted (surface and zones), in a buffer kept across steps (an allocation a
+    // step is a cudaMalloc/cudaFree pair on the GPU, which synchronises the device)
+    if (dirichlet_.size() != ps_.size()) dirichlet_ = exec::Array<Index>(Space::memory, ps_.size(), "dirichlet flag");
+    auto fl = dirichlet_.view();
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { fl[i] = kind[i] == 1 ? 1 : 0; });
     surface_ = Index(exec::count_nonzero(Space{}, exec::View<const Index>(fl)));
   }
@@ -770,6 +771,7 @@ class UwpWater final : public PoreWater<D> {
   CubicSpline<D> w_;
   nbr::VerletList<D> ul_;
   exec::Array<Index> active_;
+  exec::Array<Index> dirichlet_;  // begin_step: 1 on a Dirichlet row, counted into surface_
   detail::WaterTable tab_;
   detail::ZoneTable<D> zones_;
   Real eta2_ = 0, norm_ = 1;
