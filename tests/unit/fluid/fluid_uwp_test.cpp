@@ -54,7 +54,7 @@ TEST(FluidUwp, CorrectorTendsToExplicitDragForSmallB) {
     const double err = (im.v - ve).norm() + (im.vw - we).norm();
     const double ab = double(c.a + c.b);
     EXPECT_LT(err, 2 * ab * ab * (w0 - v0).norm()) << "k = " << k;
-    if (prev > 0) EXPECT_LT(err, prev / 50);  // k x 10: (a + b)^2 / 100
+    if (prev > 0) { EXPECT_LT(err, prev / 50); }  // k x 10: (a + b)^2 / 100
     prev = err;
   }
 }
@@ -117,8 +117,8 @@ TEST(FluidUwp, DragAloneImplicitDecaysExplicitDivergesBeyondTwo) {
       vwe = x.vw;
     }
     EXPECT_LE((vw - v).norm(), 1.0) << "k = " << k;
-    if (c.a + c.b > 2.1) EXPECT_FALSE((vwe - ve).norm() <= 1e3) << "k = " << k;  // huge, inf or NaN
-    if (c.a + c.b < 1) EXPECT_LE((vwe - ve).norm(), 1.0) << "k = " << k;
+    if (c.a + c.b > 2.1) { EXPECT_FALSE((vwe - ve).norm() <= 1e3) << "k = " << k; }  // huge, inf or NaN
+    if (c.a + c.b < 1) { EXPECT_LE((vwe - ve).norm(), 1.0) << "k = " << k; }
     // momentum of the mixture is kept by both
     const Vec2 m0 = n * rw * Vec2(1, 0);
     EXPECT_LT(((1 - n) * rs * v + n * rw * vw - m0).norm(), 1e-9 * m0.norm()) << "k = " << k;

@@ -56,9 +56,10 @@ void check_symmetric_positive_definite(int n, F form) {
   // rounding of the diagonal sum (relative 1e-13 of the diagonal: ~27 terms of similar size).
   for (Index i = 0; i < P.n; ++i) {
     for (Index j = 0; j < P.n; ++j)
-      if (j != i) EXPECT_LE(M(i, j), 0.0);
-    if (P.kind[std::size_t(i)] != Index(linalg::BoundaryKind::dirichlet) && sys.lift.host(i) == 0)
+      if (j != i) { EXPECT_LE(M(i, j), 0.0); }
+    if (P.kind[std::size_t(i)] != Index(linalg::BoundaryKind::dirichlet) && sys.lift.host(i) == 0) {
       EXPECT_NEAR(M.row(i).sum(), 0.0, 1e-13 * M(i, i)) << "row " << i;
+    }
   }
 }
 

@@ -195,7 +195,7 @@ TEST(LinalgSolver, NotConvergedIsReportedWithHistory) {
     EXPECT_FALSE(r.converged);
     EXPECT_EQ(r.iterations, 2);
     EXPECT_FALSE(r.reason.empty());
-    if (name != "eigen-cg") EXPECT_EQ(r.history.size(), 3u);
+    if (name != "eigen-cg") { EXPECT_EQ(r.history.size(), 3u); }
   }
 }
 

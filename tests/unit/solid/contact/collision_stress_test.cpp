@@ -120,7 +120,7 @@ void check_contact_state_at_detachment() {
   const Vec3 q = principal<D>(m.tau_c, 0);
   EXPECT_NEAR(q.head<D>().maxCoeff(), 0, tol) << "the tensile principal stress is removed";
   EXPECT_NEAR(q.head<D>().minCoeff(), -1.2e5, tol) << "the compressive one is kept";
-  if constexpr (D == 3) EXPECT_NEAR(m.tau_c(2, 2), -8e4, tol) << "the out-of-plane one is kept";
+  if constexpr (D == 3) { EXPECT_NEAR(m.tau_c(2, 2), -8e4, tol) << "the out-of-plane one is kept"; }
 }
 
 TEST(CollisionStress, ContactYieldKeepsTheContactOnTheSurface2D) { check_contact_yield<2>(); }

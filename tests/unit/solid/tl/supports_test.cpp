@@ -151,7 +151,7 @@ double geostatic_column_speed_ratio(bool with_initial_stress) {
   double vmax = 0;
   for (Index i = 0; i < h.size(); ++i) {
     for (int k = 0; k < D; ++k) {
-      if (f[i] >> k & 1) EXPECT_EQ(v[i][k], 0) << "fixed component " << k << " of particle " << i << " moved";
+      if (f[i] >> k & 1) { EXPECT_EQ(v[i][k], 0) << "fixed component " << k << " of particle " << i << " moved"; }
     }
     vmax = std::max(vmax, double(v[i].norm()));
   }
