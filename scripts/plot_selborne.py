@@ -86,7 +86,7 @@ def main() -> None:
             sc = ax.scatter(x[:, 0], x[:, 1], c=c, s=2.5, cmap=cmap, vmin=lo, vmax=hi, linewidths=0)
             ax.axhline(12.0, color="k", lw=0.4, ls=":")  # weathered / unweathered interface (case file)
             ax.set_aspect("equal")
-            ax.set_xlim(0, 60)
+            ax.set_xlim(0, 60)  # the cut and 22 m behind the crest (the case files go on to x = 90)
             ax.set_ylim(-0.5, 19)
             ax.set_title(f"{title}, t = {s['time']:.0f} s", fontsize=9)
             fig.colorbar(sc, ax=ax, fraction=0.025)

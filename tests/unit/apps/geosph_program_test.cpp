@@ -401,7 +401,7 @@ TEST_F(ProgramTest, BadInputIsAClearErrorWithExitCode2) {
   EXPECT_NE(overrides.output.find("--set time.dt=abc"), std::string::npos) << overrides.output;
 }
 
-// A water case checks its output fields before the geostatic stage (2000 iterations on 4560
+// A water case checks its output fields before the geostatic stage (2000 iterations on 6840
 // particles for Selborne, ~30 s here), not after it: the stage's progress line must not appear.
 TEST_F(ProgramTest, WaterCaseRejectsUnknownOutputFieldBeforeTheGeostaticStage) {
   const std::string c = std::string(GEOSPH_SOURCE_DIR) + "/cases/selborne/selborne-2d.toml";

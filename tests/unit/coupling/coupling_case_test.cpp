@@ -243,7 +243,7 @@ TEST(CouplingSelect, SelectParticlesCopiesEveryFieldInOrder) {
   EXPECT_EQ(select_particles<2>(ps, {}).size(), 0);
 }
 
-// The case file of cases/selborne reads, builds (4560 particles, 4 materials) and its excavation
+// The case file of cases/selborne reads, builds (6840 particles, 4 materials) and its excavation
 // removes the cut: 9 m at 1:2 above y = 9 for x < 20 and the triangle to the crest (x = 38).
 TEST(SelborneCase, CaseFileReadsBuildsAndExcavatesTheCut) {
   const auto doc = config::Document::load(std::string(GEOSPH_SOURCE_DIR) + "/cases/selborne/selborne-2d.toml");
@@ -253,7 +253,7 @@ TEST(SelborneCase, CaseFileReadsBuildsAndExcavatesTheCut) {
   EXPECT_EQ(spec.water.geostatic_iterations, 2000);
   EXPECT_EQ(spec.zones2.size(), 1u);
   auto host = generate_bodies<2>(spec.bodies2, Real(spec.demo.spacing));
-  EXPECT_EQ(host.size(), 120 * 36 + 120 * 2);
+  EXPECT_EQ(host.size(), 180 * 36 + 180 * 2);
   auto c = app::make_water_case<2>(spec, host, exec::Backend::serial);
   // the cut, counted on the lattice (particle centres at 0.25 + 0.5 k): above y = 9 for x < 20
   // (40 x 18) plus the particles above the slope y = 9 + (x - 20) / 2 for 20 < x < 38
