@@ -274,6 +274,40 @@ TEST(SelborneCase, CaseFileReadsBuildsAndExcavatesTheCut) {
   }
 }
 
+// The cut alone must leave the strata intact: the real cutting stood for two years before the
+// recharge, and a plateau softened by the cut fails earlier than the recharge says (the k = 1e-8
+// case failed at 70 kPa in the 60 m domain and stands in the 90 m one). The geostatic stage, the
+// cut and its relaxation of both case files (d = 0.5, serial: about a minute each), then the
+// largest plastic strain in the ground: measured 7.3e-4 / 7.9e-4 (surface layer of the plateau)
+// with the wall 52 m behind the crest; with it 22 m behind 4.0e-3 (drained) and 1.6e-2 (k = 1e-8,
+// at the wall column), where 109 and 73 particles passed 1e-3 (docs/cases/selborne.md "Domain
+// width"). Bound 2e-3: softening by at most 2 kPa of c (-1 MPa per unit eps_p), a fifth of the
+// weathered clay's 10 kPa.
+TEST(SelborneCase, TheCutAloneLeavesTheStrataIntact) {
+  const std::string dir = std::string(GEOSPH_SOURCE_DIR) + "/cases/selborne/";
+  for (const char* file : {"selborne-2d-drained.toml", "selborne-2d.toml"}) {
+    const auto spec = app::read_case(config::Document::load(dir + file));
+    auto host = generate_bodies<2>(spec.bodies2, Real(spec.demo.spacing));
+    auto c = app::make_water_case<2>(spec, host, exec::Backend::serial);
+    ASSERT_GT(app::geostatic_and_excavate<2>(spec, c, Real(spec.time.dt)), 0) << file;
+    const auto h = c.solid.stepper->host_copy();
+    const auto eps_p = h.get<Real>("eps_p");
+    const auto body = h.get<Index>("body");
+    const auto x = h.get<Vec2>(field::position);
+    double worst = 0;
+    Index at = -1, over = 0;
+    for (Index i = 0; i < h.size(); ++i) {
+      if (body[i] != 0) continue;  // the ground (the base is body 1)
+      if (eps_p[i] > 1e-3) ++over;
+      if (eps_p[i] > worst) worst = eps_p[i], at = i;
+    }
+    ASSERT_GE(at, 0) << file << ": nothing yielded at all (a cut in these strata yields a little)";
+    std::printf("[ measured ] %s: largest eps_p after the cut %.2e at (%.2f, %.2f); %d particles past 1e-3\n", file, worst,
+                double(x[at][0]), double(x[at][1]), int(over));
+    EXPECT_LT(worst, 2e-3) << file;
+  }
+}
+
 // The drained variant (cases/selborne/selborne-2d-drained.toml, docs/cases/selborne.md "Drained
 // recharge") is the committed case with two changes only: every stratum's k (1e-2 for 1e-8) and
 // the zone's depth (y 9.5-10.5 for 7.5-8.5). Anything else drifting apart between the two files
