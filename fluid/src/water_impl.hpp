@@ -160,41 +160,38 @@ class UwpWater final : public PoreWater<D> {
     const Real shift = p_.surface_shift, dsp = p_.spacing, r2max = w_.radius() * w_.radius();
     const CubicSpline<D> w = w_;
     const Real tt = Real(t);
+    // Dirichlet rows (surface and zones) are flagged for counting in a buffer kept across steps
+    // (an allocation a step is a cudaMalloc/cudaFree pair on the GPU, which synchronises it)
+    if (dirichlet_.size() != ps_.size()) dirichlet_ = exec::Array<Index>(Space::memory, ps_.size(), "dirichlet flag");
+    auto fl = dirichlet_.view();
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
       const Real J = detail::det_small<D>(F[i]);
       n[i] = porosity_from_J(n0[i], J);
       V[i] = V0[i] * (J > 0 ? J : Real(1));
       active[i] = wet[i] && kin[i] == 0 ? 1 : 0;
       val[i] = 0;
-      if (!active[i]) {
-        kind[i] = 2;
-        return;
-      }
-      kind[i] = 0;
-      for (int z = 0; z < zones.count; ++z)
+      Index k = active[i] ? 0 : 2;  // 0 interior, 1 Dirichlet (zone or free surface), 2 no row
+      for (int z = 0; k == 0 && z < zones.count; ++z)
         if (zones.zone[z].contains(x[i])) {
-          kind[i] = 1;
+          k = 1;
           val[i] = zones.zone[z].table.at(tt);
-          return;
         }
-      if (!detect) return;
-      Vec<D> c = Vec<D>::Zero();
-      Real sw = V0[i] * w.value(0);
-      for (Index k = offs[i]; k < offs[i + 1]; ++k) {
-        const Index j = nb[k];
-        const Vec<D> r = x[j] - x[i];
-        if (r.squaredNorm() >= r2max) continue;
-        const Real wj = V0[j] * w.value(r.norm());
-        c += wj * r;
-        sw += wj;
+      if (k == 0 && detect) {
+        Vec<D> c = Vec<D>::Zero();
+        Real sw = V0[i] * w.value(0);
+        for (Index m = offs[i]; m < offs[i + 1]; ++m) {
+          const Index j = nb[m];
+          const Vec<D> r = x[j] - x[i];
+          if (r.squaredNorm() >= r2max) continue;
+          const Real wj = V0[j] * w.value(r.norm());
+          c += wj * r;
+          sw += wj;
+        }
+        if (surface_by_shift<D>(c / sw, vwf[i], shift * dsp)) k = 1;
       }
-      if (surface_by_shift<D>(c / sw, vwf[i], shift * dsp)) kind[i] = 1;
+      kind[i] = k;
+      fl[i] = k == 1 ? 1 : 0;
     });
-    // Dirichlet rows counted (surface and zones), in a buffer kept across steps (an allocation a
-    // step is a cudaMalloc/cudaFree pair on the GPU, which synchronises the device)
-    if (dirichlet_.size() != ps_.size()) dirichlet_ = exec::Array<Index>(Space::memory, ps_.size(), "dirichlet flag");
-    auto fl = dirichlet_.view();
-    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { fl[i] = kind[i] == 1 ? 1 : 0; });
     surface_ = Index(exec::count_nonzero(Space{}, exec::View<const Index>(fl)));
   }
 
