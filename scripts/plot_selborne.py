@@ -2,7 +2,7 @@
 """Pictures of a Selborne run (docs/cases/selborne.md): plastic strain, damage, displacement
 since the cut and pore pressure at chosen times, plus the probe histories (kinetic energy,
 crest / mid-slope / toe displacement, recharge steps).
-Usage: plot_selborne.py OUT_DIR [--times 20 30 35 50] [--png PATH] [--summary]
+Usage: plot_selborne.py OUT_DIR [--times 20 30 35 50] [--png PATH] [--summary] [--first-surface T]
 Needs the snapshot fields eps_p, damage, p and X (the case writes them; X = the configuration
 at the cut, so x - X is the displacement since the excavation). --summary prints, per snapshot,
 the largest displacement, the number of detached particles (damage = 1) and the extent of the
@@ -44,18 +44,45 @@ def summary(snaps, ground_body=0):
               f"{int(band.sum()):14d}  {xr:>14}  {yr:>14}  {s['p'].ravel()[g].min() / 1e3:9.1f}")
 
 
+def first_surface(snaps, after, x_front=37.0, eps=0.01, u_from=0.04, u_to=1.0, ground_body=0):
+    """Where the slip surface forms first (section "The first slip surface"): per snapshot after
+    `after` from the one whose largest displacement passes u_from to the one past u_to, the band
+    of particles past eps in front of the crest (X < x_front), in the configuration at the cut."""
+    print(f"first surface: band = eps_p > {eps} and X < {x_front} m (X, Y at the cut)")
+    print("time_s  max_disp_m  band  X_range_m    Y_5%  Y_50%  Y_95%")
+    for s in snaps:
+        if s["time"] < after:
+            continue
+        g = s["body"].ravel() == ground_body
+        X = s["X"][g][:, :2]
+        u = np.linalg.norm(s["x"][g] - X, axis=1).max()
+        if u < u_from:
+            continue
+        b = (s["eps_p"].ravel()[g] > eps) & (X[:, 0] < x_front)
+        if b.any():
+            y = np.percentile(X[b, 1], [5, 50, 95])
+            print(f"{s['time']:6.2f}  {u:10.3f}  {int(b.sum()):4d}  {X[b, 0].min():5.1f}-{X[b, 0].max():4.1f}  "
+                  f"{y[0]:6.2f} {y[1]:6.2f} {y[2]:6.2f}")
+        if u > u_to:
+            break
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("out", type=Path)
     ap.add_argument("--times", type=float, nargs="+", default=[20.0, 30.0, 35.0, 50.0])
     ap.add_argument("--png", type=Path, default=None)
     ap.add_argument("--summary", action="store_true")
+    ap.add_argument("--first-surface", type=float, metavar="T", default=None,
+                    help="print where the slip surface forms first after time T (needs dense snapshots)")
     a = ap.parse_args()
     snaps = [load(p) for p in sorted(a.out.glob("particles_*.h5"))]
     if not snaps:
         raise SystemExit(f"plot_selborne: no particles_*.h5 in {a.out}")
     if a.summary:
         summary(snaps)
+    if a.first_surface is not None:
+        first_surface(snaps, a.first_surface)
     chosen = [nearest(snaps, t) for t in a.times]
     probes = a.out / "probes.csv"
     if not probes.exists():  # a run still going (or stopped): the history written so far
@@ -88,7 +115,7 @@ def main() -> None:
             ax.set_aspect("equal")
             ax.set_xlim(0, 60)  # the cut and 22 m behind the crest (the case files go on to x = 90)
             ax.set_ylim(-0.5, 19)
-            ax.set_title(f"{title}, t = {s['time']:.0f} s", fontsize=9)
+            ax.set_title(f"{title}, t = {s['time']:.4g} s", fontsize=9)
             fig.colorbar(sc, ax=ax, fraction=0.025)
     ax = fig.add_subplot(gs[-1, :2])
     for name, style in (("crest", "-"), ("midslope", "--"), ("toe", ":")):
