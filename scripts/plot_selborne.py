@@ -44,26 +44,42 @@ def summary(snaps, ground_body=0):
               f"{int(band.sum()):14d}  {xr:>14}  {yr:>14}  {s['p'].ravel()[g].min() / 1e3:9.1f}")
 
 
-def first_surface(snaps, after, x_front=37.0, eps=0.01, u_from=0.04, u_to=1.0, ground_body=0):
-    """Where the slip surface forms first (section "The first slip surface"): per snapshot after
-    `after` from the one whose largest displacement passes u_from to the one past u_to, the band
-    of particles past eps in front of the crest (X < x_front), in the configuration at the cut."""
-    print(f"first surface: band = eps_p > {eps} and X < {x_front} m (X, Y at the cut)")
-    print("time_s  max_disp_m  band  X_range_m    Y_5%  Y_50%  Y_95%")
-    for s in snaps:
-        if s["time"] < after:
-            continue
+def first_surface(snaps, after, x_front=37.0, eps=0.01, u_from=0.01, u_to=1.0, ground_body=0):
+    """Where the slip surface forms first and how deep it goes (section "The first slip surface").
+    Displacement u is counted from the snapshot nearest `after` (the 70 kPa step), particles
+    matched by their configuration at the cut X (snapshots may be reordered). From the snapshot in
+    which the largest u passes u_from to the one past u_to: the band of particles past eps in
+    front of the crest (X < x_front), and the base of the moving mass: in each 1 m column of
+    X 22-36 the lowest Y with u > 0.1 m (range over the columns)."""
+    def ground(s):
         g = s["body"].ravel() == ground_body
-        X = s["X"][g][:, :2]
-        u = np.linalg.norm(s["x"][g] - X, axis=1).max()
-        if u < u_from:
+        X = s["X"][g][:, :s["x"].shape[1]]
+        order = np.lexsort(X.T[::-1])
+        return g, X, order
+    ref = nearest(snaps, after)
+    _, _, o_ref = ground(ref)
+    x_ref = ref["x"][ref["body"].ravel() == ground_body][o_ref]
+    print(f"first surface after t = {ref['time']:.2f} s: band = eps_p > {eps} and X < {x_front} m "
+          f"(X, Y at the cut); base = lowest Y with u > 0.1 m in 1 m columns of X 22-36")
+    print("time_s  max_u_m  band  X_range_m    Y_5%  Y_50%  Y_95%  base_Y")
+    for s in snaps:
+        if s["time"] <= ref["time"]:
             continue
-        b = (s["eps_p"].ravel()[g] > eps) & (X[:, 0] < x_front)
+        g, X, o = ground(s)
+        X = X[o]
+        u = np.linalg.norm(s["x"][g][o] - x_ref, axis=1)
+        if u.max() < u_from:
+            continue
+        e = s["eps_p"].ravel()[g][o]
+        b = (e > eps) & (X[:, 0] < x_front)
+        lows = [X[(X[:, 0] >= c) & (X[:, 0] < c + 1) & (u > 0.1), 1].min()
+                for c in range(22, 36) if ((X[:, 0] >= c) & (X[:, 0] < c + 1) & (u > 0.1)).any()]
+        base = f"{min(lows):.1f}-{max(lows):.1f}" if lows else "-"
         if b.any():
             y = np.percentile(X[b, 1], [5, 50, 95])
-            print(f"{s['time']:6.2f}  {u:10.3f}  {int(b.sum()):4d}  {X[b, 0].min():5.1f}-{X[b, 0].max():4.1f}  "
-                  f"{y[0]:6.2f} {y[1]:6.2f} {y[2]:6.2f}")
-        if u > u_to:
+            print(f"{s['time']:6.2f}  {u.max():7.3f}  {int(b.sum()):4d}  {X[b, 0].min():5.1f}-{X[b, 0].max():4.1f}  "
+                  f"{y[0]:6.2f} {y[1]:6.2f} {y[2]:6.2f}  {base}")
+        if u.max() > u_to:
             break
 
 
