@@ -51,29 +51,27 @@ def first_surface(snaps, after, x_front=37.0, eps=0.01, u_from=0.01, u_to=1.0, g
     which the largest u passes u_from to the one past u_to: the band of particles past eps in
     front of the crest (X < x_front), and the base of the moving mass: in each 1 m column of
     X 22-36 the lowest Y with u > 0.1 m (range over the columns)."""
-    def ground(s):
+    def ground(s):  # the ground's X, x and eps_p, in one order of X for every snapshot
         g = s["body"].ravel() == ground_body
         X = s["X"][g][:, :s["x"].shape[1]]
-        order = np.lexsort(X.T[::-1])
-        return g, X, order
+        o = np.lexsort(X.T[::-1])
+        return X[o], s["x"][g][o], s["eps_p"].ravel()[g][o]
     ref = nearest(snaps, after)
-    _, _, o_ref = ground(ref)
-    x_ref = ref["x"][ref["body"].ravel() == ground_body][o_ref]
+    _, x_ref, _ = ground(ref)
     print(f"first surface after t = {ref['time']:.2f} s: band = eps_p > {eps} and X < {x_front} m "
           f"(X, Y at the cut); base = lowest Y with u > 0.1 m in 1 m columns of X 22-36")
     print("time_s  max_u_m  band  X_range_m    Y_5%  Y_50%  Y_95%  base_Y")
     for s in snaps:
         if s["time"] <= ref["time"]:
             continue
-        g, X, o = ground(s)
-        X = X[o]
-        u = np.linalg.norm(s["x"][g][o] - x_ref, axis=1)
+        X, x, e = ground(s)
+        u = np.linalg.norm(x - x_ref, axis=1)
         if u.max() < u_from:
             continue
-        e = s["eps_p"].ravel()[g][o]
         b = (e > eps) & (X[:, 0] < x_front)
-        lows = [X[(X[:, 0] >= c) & (X[:, 0] < c + 1) & (u > 0.1), 1].min()
-                for c in range(22, 36) if ((X[:, 0] >= c) & (X[:, 0] < c + 1) & (u > 0.1)).any()]
+        moving = X[u > 0.1]
+        cols = [moving[(moving[:, 0] >= c) & (moving[:, 0] < c + 1), 1] for c in range(22, 36)]
+        lows = [col.min() for col in cols if col.size]
         base = f"{min(lows):.1f}-{max(lows):.1f}" if lows else "-"
         if b.any():
             y = np.percentile(X[b, 1], [5, 50, 95])
