@@ -7,6 +7,7 @@
 #include "build_info.hpp"
 #include "geosph/core/exec/spaces.hpp"
 #include "geosph/core/versions.hpp"
+#include "geosph/fluid/ppe.hpp"
 
 namespace geosph::app {
 
@@ -28,6 +29,19 @@ void print_info(std::ostream& os) {
   os << "dependencies:\n";
   for (const auto& [name, version] : dependency_versions()) os << fmt::format("  {}: {}\n", name, version);
   os << fmt::format("  PETSc: {}\n  hypre: {}\n", build_info::petsc, build_info::hypre);
+  // The PPE solver a water case gets when it names none, and where it keeps its data.
+  const std::string host = fluid::default_ppe_solver(false);
+  os << fmt::format("pore-water PPE (water.ppe.solver = \"default\"):\n  host runs: {} ({} memory)\n", host,
+                    fluid::ppe_memory(host, false));
+#if defined(GEOSPH_HAVE_CUDA)
+  try {
+    const std::string dev = fluid::default_ppe_solver(true);
+    os << fmt::format("  cuda runs: {} ({} memory)\n", dev, fluid::ppe_memory(dev, true));
+  } catch (const std::exception&) {
+    os << "  cuda runs: refused (no CUDA-built hypre; scripts/build-hypre-cuda.sh, docs/building.md), "
+          "unless the case names a host solver\n";
+  }
+#endif
 }
 
 }  // namespace geosph::app

@@ -188,6 +188,8 @@ struct WaterRun final : Runnable<D> {
                                       "' via linalg); coupling");
     info.set("run.stable_dt", double(c.solid.stable_dt));
     info.set("water.ppe_solver", fluid::ppe_backend(c.params.ppe, c.backend == exec::Backend::cuda));
+    info.set("water.ppe_memory", fluid::ppe_memory(fluid::ppe_backend(c.params.ppe, c.backend == exec::Backend::cuda),
+                                                   c.backend == exec::Backend::cuda));
     info.set("water.geostatic_steps", c.geostatic_steps);
     info.set("water.excavated_particles", c.removed);
     info.set("water.ppe_solves", c.ppe_solves);

@@ -7,7 +7,18 @@
 namespace geosph::fluid {
 
 std::string default_ppe_solver(bool on_device) {
-  if (on_device) return linalg::hypre_has_device() ? "hypre" : "eigen-cg";
+  // On the device the PPE belongs in device memory. Without a CUDA-built hypre the only solver
+  // left would be eigen-cg on one host core, with every PPE vector copied there and back each
+  // step: a GPU run many times slower than it looks. That is refused, never chosen silently; a
+  // host solver stays available when it is named (tests, small cases).
+  if (on_device) {
+    if (linalg::hypre_has_device()) return "hypre";
+    throw std::invalid_argument(
+        "water: this CUDA build has no hypre in device memory, so the PPE of a GPU run would be solved "
+        "on one host core. Build the CUDA hypre (scripts/build-hypre-cuda.sh fetch, then build TARBALL "
+        "PREFIX; docs/building.md) and configure with -DGEOSPH_HYPRE_CUDA_ROOT=PREFIX, or name a host "
+        "solver explicitly: water.ppe.solver = \"eigen-cg\" (or --set water.ppe.solver=eigen-cg)");
+  }
   for (const char* s : {"petsc", "hypre"})
     if (linalg::poisson_solver_available(s)) return s;
   return "eigen-cg";
@@ -21,6 +32,10 @@ std::string ppe_backend(const PpeOptions& o, bool on_device) {
     throw std::invalid_argument("water: PPE solver '" + name + "' is not in this build (available: " + have + ")");
   }
   return name;
+}
+
+std::string ppe_memory(const std::string& backend, bool on_device) {
+  return backend == "hypre" && on_device && linalg::hypre_has_device() ? "device" : "host";
 }
 
 linalg::SolverOptions ppe_solver_options(const PpeOptions& o, const std::string& backend) {

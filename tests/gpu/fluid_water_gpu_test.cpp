@@ -27,6 +27,9 @@ ParticleSet<2> run(int steps, fluid::Projection proj = fluid::Projection::approx
   auto solid = make_solid<2, Space>(ps, s);
   auto wp = water_params<2>(s, k);
   wp.projection = proj;
+  // The same solver on both backends (the comparison is of the passes, not of two solvers); the
+  // device default would need a CUDA hypre (refused without one, fluid/src/ppe.cpp).
+  wp.ppe.solver = "eigen-cg";
   auto water = fluid::make_pore_water<2, Space>(solid->particles(), wp);
   coupling::UwpSeepage<2> seep(*water);
   auto cs = coupling::make_coupled_stepper<2, Space>(*solid, &seep);

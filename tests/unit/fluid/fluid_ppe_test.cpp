@@ -95,6 +95,31 @@ TEST(FluidPpe, EveryBackendGivesTheSameHydrostaticColumn) {
                                              : linalg::poisson_solver_available("hypre") ? "hypre" : "eigen-cg");
 }
 
+// A GPU run's PPE is never solved on a host core without saying so (issue 19): with no CUDA-built
+// hypre the device default is refused with a message naming the missing piece and the script;
+// a host solver named explicitly is still taken, and its memory is reported as host.
+TEST(FluidPpe, DeviceDefaultWithoutCudaHypreIsRefusedNotAHostSolve) {
+  fluid::PpeOptions o;  // solver = default
+  if (linalg::hypre_has_device()) {
+    EXPECT_EQ(fluid::ppe_backend(o, true), "hypre");
+    EXPECT_EQ(fluid::ppe_memory("hypre", true), "device");
+  } else {
+    try {
+      (void)fluid::ppe_backend(o, true);
+      ADD_FAILURE() << "the device default fell back to a host solver";
+    } catch (const std::invalid_argument& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("no hypre in device memory"), std::string::npos) << m;
+      EXPECT_NE(m.find("scripts/build-hypre-cuda.sh"), std::string::npos) << m;
+      EXPECT_NE(m.find("water.ppe.solver = \"eigen-cg\""), std::string::npos) << m;
+    }
+  }
+  o.solver = "eigen-cg";
+  EXPECT_EQ(fluid::ppe_backend(o, true), "eigen-cg");
+  EXPECT_EQ(fluid::ppe_memory("eigen-cg", true), "host");
+  EXPECT_EQ(fluid::ppe_memory(fluid::default_ppe_solver(false), false), "host");
+}
+
 TEST(FluidPpe, HierarchyReuseAndColdStartChangeIterationsNotTheAnswer) {
   const std::string b = fluid::default_ppe_solver(false);
   if (b == "eigen-cg") GTEST_SKIP() << "no AMG backend in this build";

@@ -11,7 +11,15 @@ namespace geosph::fluid {
 
 /// The backend PpeOptions::solver names, or default_ppe_solver(on_device) when empty; throws
 /// std::invalid_argument naming the backends of this build when it is not available.
+/// On the device (on_device) with no CUDA-built hypre the default is refused (throws, naming the
+/// missing piece and how to build it) rather than falling back to a host solve; a host solver
+/// named in `o.solver` is still taken.
 std::string ppe_backend(const PpeOptions& o, bool on_device);
+
+/// Where `backend` keeps the PPE's matrix, vectors and AMG hierarchy in a run on the device
+/// (on_device) or the host: "device" for hypre with a CUDA-built hypre on the device, else "host"
+/// (petsc and eigen-cg always solve in host memory; the device arrays are copied).
+std::string ppe_memory(const std::string& backend, bool on_device);
 
 /// linalg options for `backend`: tolerances, setup interval, and the options string (petsc:
 /// options database; hypre: -amg_* keys; eigen-cg: none). Throws std::invalid_argument with the

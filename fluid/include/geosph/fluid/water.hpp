@@ -72,7 +72,8 @@ struct PpeOptions {
 };
 
 /// "petsc" on the host when built, else "hypre", else "eigen-cg"; on the device "hypre" when
-/// hypre is CUDA-built, else "eigen-cg" (host staging).
+/// hypre is CUDA-built, else std::invalid_argument (no silent host solve of a GPU run's PPE:
+/// the message names scripts/build-hypre-cuda.sh and the explicit water.ppe.solver way out).
 std::string default_ppe_solver(bool on_device);
 
 /// The pressure gradient of the corrector at Dirichlet particles (free surface, zones), docs/fluid.md
