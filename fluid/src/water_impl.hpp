@@ -37,6 +37,13 @@ struct ZoneTable {
 };
 
 template <int D>
+struct FaceTable {
+  static constexpr int capacity = 8;
+  int count = 0;
+  Box<D> box[capacity];
+};
+
+template <int D>
 GEOSPH_HD Real det_small(const Mat<D>& F) {
   if constexpr (D == 2) return F(0, 0) * F(1, 1) - F(0, 1) * F(1, 0);
   else
@@ -83,6 +90,8 @@ void ensure_water_fields(ParticleSet<D>& ps) {
   add_v(field::ppe_flux);
   add_r(field::ppe_source);
   add_v(field::pressure_gradient);
+  add_i(field::ppe_face);
+  add_r(field::ppe_exchange);
 }
 
 template <int D, class Space>
@@ -95,6 +104,9 @@ class UwpWater final : public PoreWater<D> {
     if (p.materials.empty()) throw std::invalid_argument("water: no water material (rho_s, k) given");
     if (int(p.materials.size()) > detail::WaterTable::capacity) throw std::invalid_argument("water: too many materials");
     if (int(p.zones.size()) > detail::ZoneTable<D>::capacity) throw std::invalid_argument("water: too many pressure zones");
+    if (p.face_passes < 1) throw std::invalid_argument("water: face_passes must be >= 1");
+    if (int(p.impermeable_faces.size()) > detail::FaceTable<D>::capacity)
+      throw std::invalid_argument("water: at most " + std::to_string(detail::FaceTable<D>::capacity) + " impermeable-face regions");
     for (const auto& m : p.materials)
       if (!(m.rho_s > 0) || !(m.k >= 0)) throw std::invalid_argument("water: rho_s must be > 0 and k >= 0");
     for (const char* f : {field::deformation_gradient, field::material, field::kinematic, field::fixed})
@@ -107,6 +119,8 @@ class UwpWater final : public PoreWater<D> {
     }
     zones_.count = int(p.zones.size());
     for (int z = 0; z < zones_.count; ++z) zones_.zone[z] = p.zones[std::size_t(z)];
+    faces_.count = int(p.impermeable_faces.size());
+    for (int z = 0; z < faces_.count; ++z) faces_.box[z] = p.impermeable_faces[std::size_t(z)];
     eta2_ = (p.eta_factor * w_.h) * (p.eta_factor * w_.h);
     // The source's normalisation is the operator's: linalg's lattice moment (morris_lattice_normalised).
     norm_ = 1 / linalg::lattice_second_moment<D>(w_, p.spacing, p.eta_factor);
@@ -115,6 +129,8 @@ class UwpWater final : public PoreWater<D> {
     if (p.projection == Projection::exact) {
       if (p.cavitation) throw std::invalid_argument("water: cavitation_pressure works with projection = \"approximate\" only");
       if (p.explicit_drag) throw std::invalid_argument("water: explicit_drag works with projection = \"approximate\" only");
+      if (!p.impermeable_faces.empty())
+        throw std::invalid_argument("water: impermeable faces work with projection = \"approximate\" only");
       if (!p.ppe.warm_start) throw std::invalid_argument("water: projection = \"exact\" needs ppe.warm_start (the last p is p_old)");
       if (!(p.projection_stabilisation >= 0)) throw std::invalid_argument("water: projection_stabilisation must be >= 0");
       if (!(p.projection_inner_rtol > 0 && p.projection_inner_rtol < 1))
@@ -154,8 +170,10 @@ class UwpWater final : public PoreWater<D> {
     auto V = ps_.template get<Real>(field::volume);
     auto kind = ps_.template get<Index>(field::ppe_kind);
     auto val = ps_.template get<Real>(field::ppe_value);
+    auto face = ps_.template get<Index>(field::ppe_face);
     auto active = active_.view();
     const auto zones = zones_;
+    const auto faces = faces_;
     const bool detect = p_.detect_surface;
     const Real shift = p_.surface_shift, dsp = p_.spacing, r2max = w_.radius() * w_.radius();
     const CubicSpline<D> w = w_;
@@ -176,7 +194,8 @@ class UwpWater final : public PoreWater<D> {
           k = 1;
           val[i] = zones.zone[z].table.at(tt);
         }
-      if (k == 0 && detect) {
+      face[i] = 0;
+      if (k == 0 && (detect || faces.count > 0)) {
         Vec<D> c = Vec<D>::Zero();
         Real sw = V0[i] * w.value(0);
         for (Index m = offs[i]; m < offs[i + 1]; ++m) {
@@ -187,7 +206,12 @@ class UwpWater final : public PoreWater<D> {
           c += wj * r;
           sw += wj;
         }
-        if (surface_by_shift<D>(c / sw, vwf[i], shift * dsp)) k = 1;
+        if (surface_by_shift<D>(c / sw, vwf[i], shift * dsp)) {
+          bool sealed = false;  // an impermeable face: an unknown that moves with the skeleton
+          for (int z = 0; !sealed && z < faces.count; ++z) sealed = faces.box[z].contains(x[i]);
+          if (sealed) face[i] = 1;
+          else if (detect) k = 1;
+        }
       }
       kind[i] = k;
       fl[i] = k == 1 ? 1 : 0;
@@ -273,22 +297,60 @@ class UwpWater final : public PoreWater<D> {
     // 2. source f = div q* in the Laplacian's pair form (the exact projection forms its own
     //    right-hand side; f stays the field's diagnostic)
     const bool exact = p_.projection == Projection::exact;
+    //    An impermeable face row (uwp.hpp, "impermeable faces") keeps the pair form's wall term for
+    //    the relative discharge only and exchanges with the outside through E.
     auto qc = exec::View<const Vec<D>>(q);
+    auto face = exec::View<const Index>(ps_.template get<Index>(field::ppe_face));
+    auto E = ps_.template get<Real>(field::ppe_exchange);
+    const bool faces = faces_.count > 0 && !expl;
+    if (faces && (face_f0_.size() != np || face_f0_.space() != Space::memory))
+      face_f0_ = exec::Array<Real>(Space::memory, np, "PPE face source");
+    auto f0 = face_f0_.view();
     exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
       Real s = 0;
+      E[i] = 0;
       if (active[i]) {
+        Vec<D> beta = Vec<D>::Zero();
         for (Index k = offs[i]; k < offs[i + 1]; ++k) {
           const Index j = nb[k];
           if (!active[j] || (x[i] - x[j]).squaredNorm() >= r2max) continue;
           s += pair_divergence_term<D>(x[i], x[j], qc[i], qc[j], V[j], w, eta2);
+          if (face[i]) beta += truncation_term<D>(x[i], x[j], V[j], w, eta2);
+        }
+        if (face[i] && !expl) {
+          beta *= norm;
+          hold_components_mask<D>(beta, vwf[i]);  // a wall-held direction stays a wall
+          const Real rs = tab.rho_s[mat[i]];
+          const DragCoefficients c = drag_coefficients(n[i], rs, rho_w, tab.k[mat[i]], gref, dt);
+          const SkeletonPart<D> sk = skeleton_part<D>(c, n[i], rs, rho_w, v[i], vws[i], dt);
+          s += face_source_correction<D>(sk.v_s, beta) / norm;
+          E[i] = face_exchange<D>(sk.M_s, beta);
         }
       }
       f[i] = norm * s;
+      if (faces) f0[i] = f[i];
     });
     // 3. the solve: linalg's Laplacian over the wet pairs, PoissonSolver (petsc / hypre / eigen-cg);
     //    or the exact projection (G^T V K G, matrix-free FCG preconditioned by the same Laplacian)
     exec::fence(Space{});
-    PpeReport rep = exact ? solve_exact_projection(np) : solve_ppe(np);
+    PpeReport rep;
+    if (exact) {
+      rep = solve_exact_projection(np);
+    } else if (!faces) {
+      rep = solve_ppe(np);
+    } else {
+      // Impermeable faces: the face's skeleton also moves under the pair gradient of p, by
+      // 2 M_s (G_pair p) . beta in the face row's continuity. That term is not symmetric, so it
+      // stays on the right-hand side, taken from the latest p: from the last step's p first,
+      // then from this step's solution (fixed-point passes; docs/fluid.md, "Impermeable faces").
+      int iterations = 0;
+      for (int pass = 0; pass < p_.face_passes; ++pass) {
+        add_face_gradient_term(np, dt);
+        rep = solve_ppe(np);
+        iterations += rep.iterations;
+      }
+      rep.iterations = iterations;
+    }
     // 4. corrector
     auto p = exec::View<const Real>(ps_.template get<Real>(field::pressure));
     auto kin = exec::View<const Index>(ps_.template get<Index>(field::kinematic));
@@ -303,7 +365,19 @@ class UwpWater final : public PoreWater<D> {
       // DirichletGradient (water.hpp) and docs/fluid.md, "Pressure force at Dirichlet particles".
       // The exact projection needs the operator's G at every row, Dirichlet ones included.
       Vec<D> g_p = Vec<D>::Zero();
-      if (kind[i] == 1 && dgrad != DirichletGradient::corrected && !exact) {
+      if (face[i] && kind[i] == 0 && !exact && !expl) {
+        // An impermeable face: the adjoint of its PPE row (pair gradient + the push to the outside).
+        Vec<D> beta = Vec<D>::Zero();
+        for (Index k = offs[i]; k < offs[i + 1]; ++k) {
+          const Index j = nb[k];
+          if (!active[j] || (x[j] - x[i]).squaredNorm() >= r2max) continue;
+          g_p += pair_gradient_term<D>(x[i], x[j], p[i], p[j], V[j], w, eta2);
+          beta += truncation_term<D>(x[i], x[j], V[j], w, eta2);
+        }
+        beta *= norm;
+        hold_components_mask<D>(beta, vwf[i]);
+        g_p = norm * g_p + face_pressure_push<D>(p[i], beta);
+      } else if (kind[i] == 1 && dgrad != DirichletGradient::corrected && !exact) {
         const bool hydro = dgrad == DirichletGradient::pair_hydrostatic;
         Mat<D> M = Mat<D>::Zero();  // the pair moment, needed by pair_hydrostatic only
         for (Index k = offs[i]; k < offs[i + 1]; ++k) {
@@ -329,6 +403,44 @@ class UwpWater final : public PoreWater<D> {
       vw[i] = vwn;
     });
     return rep;
+  }
+
+  /// f = f0 + 2 M_s (G_pair p) . beta on the impermeable-face rows (uwp.hpp), p the pressure field now.
+  void add_face_gradient_term(Index np, Real dt) {
+    const auto offs = ul_.list().offsets_view();
+    const auto nb = ul_.list().indices_view();
+    auto x = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position));
+    auto V = exec::View<const Real>(ps_.template get<Real>(field::volume));
+    auto n = exec::View<const Real>(ps_.template get<Real>(field::porosity));
+    auto mat = exec::View<const Index>(ps_.template get<Index>(field::material));
+    auto face = exec::View<const Index>(ps_.template get<Index>(field::ppe_face));
+    auto kind = exec::View<const Index>(ps_.template get<Index>(field::ppe_kind));
+    auto vwf = exec::View<const Index>(ps_.template get<Index>(field::water_fixed));
+    auto p = exec::View<const Real>(ps_.template get<Real>(field::pressure));
+    auto f = ps_.template get<Real>(field::ppe_source);
+    auto f0 = exec::View<const Real>(face_f0_.view());
+    auto active = exec::View<const Index>(active_.view());
+    const detail::WaterTable tab = tab_;
+    const Real rho_w = p_.rho_w, gref = p_.g_ref, eta2 = eta2_, norm = norm_, r2max = w_.radius() * w_.radius();
+    const CubicSpline<D> w = w_;
+    exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
+      f[i] = f0[i];
+      if (!active[i] || !face[i] || kind[i] != 0) return;
+      Vec<D> beta = Vec<D>::Zero(), gp = Vec<D>::Zero();
+      for (Index k = offs[i]; k < offs[i + 1]; ++k) {
+        const Index j = nb[k];
+        if (!active[j] || (x[i] - x[j]).squaredNorm() >= r2max) continue;
+        beta += truncation_term<D>(x[i], x[j], V[j], w, eta2);
+        gp += pair_gradient_term<D>(x[i], x[j], p[i], p[j], V[j], w, eta2);
+      }
+      beta *= norm;
+      hold_components_mask<D>(beta, vwf[i]);
+      const Real rs = tab.rho_s[mat[i]];
+      const DragCoefficients c = drag_coefficients(n[i], rs, rho_w, tab.k[mat[i]], gref, dt);
+      const Real M_s = skeleton_part<D>(c, n[i], rs, rho_w, Vec<D>::Zero(), Vec<D>::Zero(), dt).M_s;
+      f[i] = f0[i] + face_gradient_term<D>(M_s, norm * gp, beta);
+    });
+    exec::fence(Space{});
   }
 
   /// The rows of the PPE hold only pairs where both particles are wet and free (active) and
@@ -450,7 +562,9 @@ class UwpWater final : public PoreWater<D> {
     auto lab = lab_.view();
     auto nxt = lab2_.view();
     auto fl = flag_.view();
-    exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { lab[i] = kind[i] == 0 ? i : Index(-1); });
+    // A row that exchanges with the outside (an impermeable face, E > 0) grounds its component.
+    auto E = exec::View<const Real>(ps_.template get<Real>(field::ppe_exchange));
+    exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { lab[i] = kind[i] == 0 && !(E[i] > 0) ? i : Index(-1); });
     for (Index round = 0; round < np; ++round) {
       exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
         Index m = lab[i];
@@ -528,6 +642,7 @@ class UwpWater final : public PoreWater<D> {
     in.kappa = exec::View<const Real>(ps_.template get<Real>(field::ppe_diffusivity));
     in.kind = lk;
     in.dirichlet_value = exec::View<const Real>(val);
+    in.exchange = exec::View<const Real>(ps_.template get<Real>(field::ppe_exchange));
     in.neighbours = &wet_;
     in.kernel = w_;
     in.eta_factor = p_.eta_factor;
@@ -771,6 +886,8 @@ class UwpWater final : public PoreWater<D> {
   exec::Array<Index> dirichlet_;  // begin_step: 1 on a Dirichlet row, counted into surface_
   detail::WaterTable tab_;
   detail::ZoneTable<D> zones_;
+  detail::FaceTable<D> faces_;
+  exec::Array<Real> face_f0_;  // the face rows' source without the pair-gradient term (one step)
   Real eta2_ = 0, norm_ = 1;
   Index surface_ = 0;
   // PPE (linalg)

@@ -40,6 +40,8 @@ void assemble_laplacian(Space space, const LaplacianInputs<D>& in, PoissonSystem
     throw std::invalid_argument("geosph linalg: assemble_laplacian: positions (" + std::to_string(n) +
                                 "), volumes, kappa, boundary kinds, Dirichlet values and the neighbour list (" +
                                 std::to_string(list.n) + " rows) must have one entry per particle");
+  if (in.exchange.size() != 0 && in.exchange.size() != n)
+    throw std::invalid_argument("geosph linalg: assemble_laplacian: the exchange coefficients need one entry per particle or none");
   const auto mem = Space::memory;
   auto& A = out.A;
   const Real eta2 = (in.eta_factor * in.kernel.h) * (in.eta_factor * in.kernel.h);
@@ -49,6 +51,8 @@ void assemble_laplacian(Space space, const LaplacianInputs<D>& in, PoissonSystem
   const auto kap = in.kappa;
   const auto kind = in.kind;
   const auto g = in.dirichlet_value;
+  const auto ex = in.exchange;
+  const bool has_exchange = ex.size() == n && n > 0;
   const auto off = list.offsets_view();
   const auto nb = list.indices_view();
 
@@ -156,7 +160,7 @@ void assemble_laplacian(Space space, const LaplacianInputs<D>& in, PoissonSystem
       lift[i] = diag * g[i];
       scale[i] = 0;
     } else {
-      vals[row] = diag;
+      vals[row] = has_exchange ? diag + V[i] * ex[i] : diag;
       lift[i] = l;
       scale[i] = V[i];
     }

@@ -92,24 +92,52 @@ struct Corrected {
 ///   v_w^{n+1} = [ b v* + (1+a) v_w* - dt (b/rho_s + (1+a)/rho_w) grad p ] / (1+a+b)
 /// Written with s = 1/(1+a+b) so that k = 0 (a = b = infinity) gives the common velocity
 /// (b v* + a v_w*)/(a+b) - dt (b/rho_s + a/rho_w)/(a+b) grad p without NaN.
+/// The corrector's weights s = 1/(1+a+b), a s, b s (k = 0: their limits, without NaN).
+struct CorrectorWeights {
+  Real s1 = 0, sa = 0, sb = 0;
+};
+
+GEOSPH_HD inline CorrectorWeights corrector_weights(const DragCoefficients& c, Real n, Real rho_s, Real rho_w) {
+  CorrectorWeights w;
+  if (c.b < Real(INFINITY)) {
+    w.s1 = 1 / (1 + c.a + c.b);
+    w.sa = c.a * w.s1;
+    w.sb = c.b * w.s1;
+  } else {
+    const Real beta = n * rho_w / ((1 - n) * rho_s);  // a / b
+    w.s1 = 0;
+    w.sa = beta / (1 + beta);
+    w.sb = 1 / (1 + beta);
+  }
+  return w;
+}
+
 template <int D>
 GEOSPH_HD Corrected<D> correct(const DragCoefficients& c, Real n, Real rho_s, Real rho_w, const Vec<D>& v_star,
                                const Vec<D>& vw_star, const Vec<D>& grad_p, Real dt) {
-  Real sa, sb, s1;  // a s, b s, s
-  if (c.b < Real(INFINITY)) {
-    s1 = 1 / (1 + c.a + c.b);
-    sa = c.a * s1;
-    sb = c.b * s1;
-  } else {
-    const Real beta = n * rho_w / ((1 - n) * rho_s);  // a / b
-    s1 = 0;
-    sa = beta / (1 + beta);
-    sb = 1 / (1 + beta);
-  }
+  const CorrectorWeights k = corrector_weights(c, n, rho_s, rho_w);
   Corrected<D> r;
-  r.v = (s1 + sb) * v_star + sa * vw_star - dt * ((s1 + sb) / rho_s + sa / rho_w) * grad_p;
-  r.vw = sb * v_star + (s1 + sa) * vw_star - dt * (sb / rho_s + (s1 + sa) / rho_w) * grad_p;
+  r.v = (k.s1 + k.sb) * v_star + k.sa * vw_star - dt * ((k.s1 + k.sb) / rho_s + k.sa / rho_w) * grad_p;
+  r.vw = k.sb * v_star + (k.s1 + k.sa) * vw_star - dt * (k.sb / rho_s + (k.s1 + k.sa) / rho_w) * grad_p;
   return r;
+}
+
+/// The skeleton's part of the corrector, v^{n+1} = v_s - M_s grad p:
+///   v_s = [(1+b) v* + a v_w*] / (1+a+b),   M_s = dt ((1+b)/rho_s + a/rho_w) / (1+a+b).
+/// The mixture flux splits as q^{n+1} = v^{n+1} + w^{n+1} with the relative discharge
+/// w = n (v_w - v); an impermeable face that moves with the skeleton passes v and holds w
+/// (see the impermeable-face terms below).
+template <int D>
+struct SkeletonPart {
+  Vec<D> v_s;
+  Real M_s = 0;
+};
+
+template <int D>
+GEOSPH_HD SkeletonPart<D> skeleton_part(const DragCoefficients& c, Real n, Real rho_s, Real rho_w, const Vec<D>& v_star,
+                                        const Vec<D>& vw_star, Real dt) {
+  const CorrectorWeights k = corrector_weights(c, n, rho_s, rho_w);
+  return {(k.s1 + k.sb) * v_star + k.sa * vw_star, dt * ((k.s1 + k.sb) / rho_s + k.sa / rho_w)};
 }
 
 /// Explicit-drag update of the same step (for the stability comparison only): the drag from the
@@ -200,6 +228,55 @@ GEOSPH_HD Vec<D> missing_hydrostatic_gradient(const Mat<D>& normalised_moment, c
   return (Mat<D>::Identity() - normalised_moment) * rho_w_g;
 }
 
+// ---- impermeable faces that move with the skeleton (docs/fluid.md, "Impermeable faces") -------
+//
+// The pair divergence and the Laplacian's pair form treat every truncated side of a neighbourhood
+// as a rigid wall bonded to the mixture (q . n = 0 there). That is right at a support or a domain
+// wall, and wrong at a face of the body itself that does not drain: loaded through such a face, a
+// column was held by suction from the imaginary wall above (p -> -q) instead of carrying the load
+// in its pore water (+q). At an impermeable face the water cannot cross relative to the grains,
+// w . n = 0, but the face moves with the skeleton, whose flux through it is driven by the pressure
+// difference to the outside (gauge 0; an applied load acts on the skeleton). With the truncation
+// vector beta_i = norm sum_j V_j F_ij x_ji (0 inside a full support, pointing inward at a face),
+// held components removed, the face row's continuity and pressure force become
+//   D_i  = pair divergence of q*  - 2 v_s,i . beta_i          (the wall term kept for w only)
+//   L_i(p) - E_i p_i,   E_i = 4 M_s,i |beta_i|^2            (exchange with the outside at 0)
+//   G_i  = norm sum_j V_j F_ij (p_j - p_i) x_ji + 2 p_i beta_i (the adjoint of both: -G^T = D)
+// so the PPE stays symmetric positive definite (E_i >= 0 adds to the diagonal).
+
+/// One term of the truncation vector beta_i = norm sum_j V_j F_ij x_ji.
+template <int D>
+GEOSPH_HD Vec<D> truncation_term(const Vec<D>& xi, const Vec<D>& xj, Real Vj, const CubicSpline<D>& w, Real eta2) {
+  const Vec<D> x_ji = xj - xi;
+  return Vj * morris_weight<D>(w, x_ji.squaredNorm(), eta2) * x_ji;
+}
+
+/// The face row's correction of the pair divergence: -2 v_s . beta (beta with held components removed).
+template <int D>
+GEOSPH_HD Real face_source_correction(const Vec<D>& v_s, const Vec<D>& beta) {
+  return -2 * v_s.dot(beta);
+}
+
+/// The face row's exchange coefficient with the outside: E = 4 M_s |beta|^2 >= 0.
+template <int D>
+GEOSPH_HD Real face_exchange(Real M_s, const Vec<D>& beta) {
+  return 4 * M_s * beta.squaredNorm();
+}
+
+/// The face row's continuity also sees its skeleton move under the pair gradient G_pair p of the
+/// corrector: + 2 M_s (G_pair p) . beta on the right-hand side (not symmetric in p: taken from the
+/// latest p, fixed-point passes in the driver).
+template <int D>
+GEOSPH_HD Real face_gradient_term(Real M_s, const Vec<D>& pair_gradient, const Vec<D>& beta) {
+  return 2 * M_s * pair_gradient.dot(beta);
+}
+
+/// The face row's pressure push toward the outside (gauge 0), added to its pair gradient: 2 p beta.
+template <int D>
+GEOSPH_HD Vec<D> face_pressure_push(Real p, const Vec<D>& beta) {
+  return 2 * p * beta;
+}
+
 /// Zero the components whose bit is set in `mask`.
 template <int D>
 GEOSPH_HD void hold_components_mask(Vec<D>& u, Index mask) {
@@ -270,6 +347,17 @@ struct TimeTable {
       }
     }
     return values[count - 1];
+  }
+};
+
+/// An axis-aligned box [lo, hi] (impermeable-face regions).
+template <int D>
+struct Box {
+  Vec<D> lo = Vec<D>::Zero(), hi = Vec<D>::Zero();
+  GEOSPH_HD bool contains(const Vec<D>& x) const {
+    for (int k = 0; k < D; ++k)
+      if (x[k] < lo[k] || x[k] > hi[k]) return false;
+    return true;
   }
 };
 

@@ -39,6 +39,8 @@ inline constexpr const char* ppe_diffusivity = "ppe_K";
 inline constexpr const char* ppe_flux = "q_star";
 inline constexpr const char* ppe_source = "ppe_f";
 inline constexpr const char* pressure_gradient = "grad_p";
+inline constexpr const char* ppe_face = "ppe_face";        // Index: 1 on an impermeable face that moves with the skeleton
+inline constexpr const char* ppe_exchange = "ppe_E";       // its exchange coefficient with the outside (uwp.hpp)
 // Fields of the solid read by name.
 inline constexpr const char* deformation_gradient = "F";
 inline constexpr const char* material = "material";
@@ -105,6 +107,16 @@ struct WaterParams {
   std::vector<WaterMaterial> materials;  // by the solid's material index
   Real surface_shift = Real(0.1);        // free surface: kernel-centre shift above this x d (uwp.hpp)
   bool detect_surface = true;
+  /// Impermeable faces: a particle at the surface (the kernel-centre shift test, whatever
+  /// detect_surface says) inside one of these boxes is an unknown of the PPE on a face that moves
+  /// with the skeleton and passes no water relative to it (w . n = 0), instead of a drained
+  /// (p = 0) surface row, or, with detect_surface off, a rigid wall bonded to the mixture
+  /// (docs/fluid.md, "Impermeable faces"; uwp.hpp). Approximate projection only.
+  std::vector<Box<D>> impermeable_faces;
+  /// PPE solves per step where there are impermeable faces (fixed-point passes on the face rows'
+  /// non-symmetric term, the first from the last step's p). One is enough where p changes little in
+  /// a step: a second changed U(T) of the loaded column by < 1e-3 (docs/fluid.md).
+  int face_passes = 1;
   std::vector<PressureZone<D>> zones;
   Real eta_factor = Real(0.1);       // Morris eta = 0.1 h
   bool explicit_drag = false;        // stability comparison only (unstable once a + b > 2)

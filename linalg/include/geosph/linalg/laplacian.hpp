@@ -13,6 +13,8 @@
 //   dirichlet : p_i = g_i. The row is decoupled (A_ii = sum_j c_ij, or 1 without neighbours;
 //               b_i = A_ii g_i) and its column is eliminated from the other rows (g_j moves to
 //               their right-hand side), so A stays symmetric and the solution holds g_i there;
+//   exchange  : an unknown row may also exchange with an outside at 0 (LaplacianInputs::exchange):
+//               A_ii += V_i E_i, b unchanged;
 //   neumann   : treated like interior. The sum runs over the particles that exist, so no flux
 //               leaves through a wall: the natural (zero normal flux) condition. A prescribed
 //               nonzero flux would enter through f.
@@ -54,6 +56,11 @@ struct LaplacianInputs {
   exec::View<const Real> kappa;              // kappa_i (e.g. 1 / rho_i)
   exec::View<const Index> kind;              // BoundaryKind per particle
   exec::View<const Real> dirichlet_value;    // g_i (read only where kind == dirichlet)
+  /// Optional (empty: none), one entry per particle: E_i >= 0, an exchange of unknown row i with an
+  /// outside held at 0, the row's equation L_i(p) - E_i p_i = f_i (A_ii += V_i E_i, so A stays
+  /// SPD and a component with such a row is not floating). The pore water's impermeable faces
+  /// (fluid/uwp.hpp, "impermeable faces"). Ignored on Dirichlet rows.
+  exec::View<const Real> exchange;
   const nbr::NeighbourList* neighbours = nullptr;  // symmetric CSR list (e.g. the UL list)
   CubicSpline<D> kernel;
   Real eta_factor = Real(0.1);               // eta = eta_factor * h, eta^2 = 0.01 h^2 (Morris)

@@ -1,0 +1,145 @@
+// Loading through a face that does not drain (issue 22; docs/fluid.md "Impermeable faces").
+// A column (V7's: 1 m, E = 10 MPa, nu = 0.3, rho_s = 2650, n0 = 0.3, no gravity) drained only at
+// its base (a p = 0 zone on the bottom wet row), loaded by 10 kPa on its top row of skeleton, the
+// top an impermeable face that moves with the skeleton. Before the fix the top was a rigid wall
+// bonded to the mixture and held the load by suction (p -> -q under it, diffusing down); now the
+// pore water carries the load (+q, undrained) and consolidates towards the base as Terzaghi's
+// series with the drainage length from the base zone to the top face.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "geosph_test/soil_column.hpp"
+
+using namespace geosph;
+using namespace soil_column;
+
+namespace {
+
+constexpr double pi = 3.14159265358979323846;
+
+/// p(z, T) / p0 of Terzaghi's series, z from the drained end, Hd the drainage length.
+double terzaghi(double z, double Hd, double T) {
+  double s = 0;
+  for (int m = 0; m < 200; ++m) {
+    const double M = (2 * m + 1) * pi / 2;
+    s += 2 / M * std::sin(M * z / Hd) * std::exp(-M * M * T);
+  }
+  return s;
+}
+
+Spec column_spec() {
+  Spec s;
+  s.d = 0.02;
+  s.H = 1.0;
+  s.E = 1e7;
+  s.nu = 0.3;
+  s.rho_s = 2650;
+  s.n0 = 0.3;
+  s.gravity = false;
+  return s;
+}
+
+// k = 1e-4: b = dt n g / k = 2.1, and the consolidation (H^2 / c_v = 7 s) is 600 times slower than
+// the column's elastic transit (12 ms), so the quasi-static series applies from T = 0.05 on (at
+// k = 1e-3 the first 0.1 of T is within three transits and the column still rings).
+constexpr double k = 1e-4;
+
+double cv(const Spec& s) {
+  const double M = s.E * (1 - s.nu) / ((1 + s.nu) * (1 - 2 * s.nu));
+  return k * M / (s.rho_w * s.g);
+}
+
+enum class Top { impermeable, drained };
+
+/// The column drained at its base, its top impermeable (the case under test) or drained too (the
+/// reference for what the drained base and the approximate projection cost by themselves).
+LoadedColumn make(Top top) {
+  const Spec s = column_spec();
+  auto wp = water_params<2>(s, k);
+  wp.zones = {bottom_row_zone(s, 0, 0)};
+  if (top == Top::impermeable) {
+    wp.detect_surface = false;  // no drained surface anywhere; the top is a face
+    fluid::Box<2> b;
+    b.lo = Vec<2>(-1, Real(s.H - 2 * s.d));
+    b.hi = Vec<2>(1, Real(s.H + s.d));
+    wp.impermeable_faces = {b};
+  }
+  return make_loaded_column<exec::Serial>(s, -1e4, wp);
+}
+
+struct Profile {
+  double l2 = 0;        // ||p - p_ref|| / ||p_ref|| over the wet rows below the loaded top row
+  double U = 0, U_ref = 0;
+  double upper_mean = 0;  // mean p / p0 over the upper half, loaded row excluded
+};
+
+/// Runs to T (drainage length Hd from the drained end) and compares with the series; z is measured
+/// from the drained end (the base zone's centre, y = d/2) and, with both ends drained, by symmetry.
+Profile run_to(LoadedColumn& c, double Hd, bool both, double T) {
+  const Spec& s = c.s;
+  const double t = T * Hd * Hd / cv(s);
+  while (c.cs->time() + 0.5 * double(c.dt) < t) c.cs->step(c.dt);
+  auto h = c.solid->host_copy();
+  auto p = h.get<Real>(fluid::field::pressure);
+  auto X = h.get<Vec<2>>(geosph::field::ref_position);
+  auto wet = h.get<Index>(fluid::field::wet);
+  double e2 = 0, r2 = 0, sp = 0, sr = 0, su = 0;
+  int n = 0, nu = 0;
+  for (Index i = 0; i < h.size(); ++i) {
+    // The top row carries the load onto the pore water (and is the drained row with both ends
+    // drained): it is left out, as V7 leaves its drained surface row out of U.
+    if (!wet[i] || X[i][1] > s.H - s.d) continue;
+    double z = double(X[i][1]) - s.d / 2;
+    if (both && z > Hd) z = 2 * Hd - z;
+    const double ref = c.p0 * terzaghi(std::max(z, 0.0), Hd, T);
+    e2 += (p[i] - ref) * (p[i] - ref);
+    r2 += ref * ref;
+    sp += p[i];
+    sr += ref;
+    ++n;
+    if (X[i][1] > s.H / 2) {
+      su += p[i];
+      ++nu;
+    }
+  }
+  Profile r;
+  r.l2 = std::sqrt(e2 / r2);
+  r.U = 1 - sp / (n * c.p0);
+  r.U_ref = 1 - sr / (n * c.p0);
+  r.upper_mean = su / (nu * c.p0);
+  std::printf("[ measured ] base-drained column, top %s, T = %.2f: L2 %.4f, U %.4f (series %.4f), upper-half p %.3f p0\n",
+              both ? "drained" : "impermeable", T, r.l2, r.U, r.U_ref, r.upper_mean);
+  return r;
+}
+
+// At loading the pore water takes the load: in the upper half, far from the drained base, the
+// series gives p > 0.97 p0 at T = 0.05; the bonded-wall top gave p < 0 there and -q under the top.
+// 10%: the column's first-transit overshoot is still in the profile at T = 0.05 (seen 1.02-1.08 p0).
+TEST(CouplingImpermeableFace, TheLoadedTopIsCarriedByThePoreWater) {
+  LoadedColumn c = make(Top::impermeable);
+  const double Hd = c.s.H - c.s.d / 2;
+  const Profile a = run_to(c, Hd, false, 0.05);
+  EXPECT_GT(a.upper_mean, 0.9);
+  EXPECT_LT(a.upper_mean, 1.1);
+}
+
+// Terzaghi at T = 0.1, 0.3, 0.5 (issue 22). Marks: U within V7's 0.03 of the series; the profile's
+// L2 within 0.04 of what the same column drained at both ends gives at the same T (that column has
+// no face: its error, 2.8-6.1% here, is the drained base's and the approximate projection's own;
+// the face adds -0.5 to +3.7 points at T = 0.1, 0.3, 0.5).
+TEST(CouplingImpermeableFace, TerzaghiDrainedAtTheBaseOnly) {
+  LoadedColumn face = make(Top::impermeable);
+  LoadedColumn both = make(Top::drained);
+  const double Hd_face = face.s.H - face.s.d / 2;    // from the base zone to the top face
+  const double Hd_both = (both.s.H - both.s.d) / 2;  // half the distance between the drained rows
+  for (double T : {0.1, 0.3, 0.5}) {
+    const Profile f = run_to(face, Hd_face, false, T);
+    const Profile b = run_to(both, Hd_both, true, T);
+    EXPECT_NEAR(f.U, f.U_ref, 0.03) << "T = " << T;
+    EXPECT_LT(f.l2, b.l2 + 0.04) << "T = " << T;
+  }
+}
+
+}  // namespace
