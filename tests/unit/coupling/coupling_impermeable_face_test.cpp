@@ -142,4 +142,48 @@ TEST(CouplingImpermeableFace, TerzaghiDrainedAtTheBaseOnly) {
   }
 }
 
+// Under gravity a column with an impermeable top and its bottom wet row held at the hydrostatic
+// value stays hydrostatic and at rest (V6 with the face): the face row's closure shifts p by a
+// few Pa (measured max |p - rho_w g (H - y)| = 0.30% of rho_w g H, |v| < 4e-7 m/s after 2000
+// steps); 1% and 1e-5 m/s leave room for that offset, not for a face that drives a flow.
+TEST(CouplingImpermeableFace, HydrostaticStateHoldsUnderAnImpermeableTop) {
+  Spec s;
+  s.d = 0.02;
+  s.H = 0.4;
+  s.initial_stress = 1;
+  auto ps = make_particles<2>(s);
+  auto solid = make_solid<2, exec::Serial>(ps, s);
+  auto wp = water_params<2>(s, 1e-4);
+  wp.detect_surface = false;
+  fluid::Box<2> b;
+  b.lo = Vec<2>(-1, Real(s.H - 2 * s.d));
+  b.hi = Vec<2>(1, Real(s.H + s.d));
+  wp.impermeable_faces = {b};
+  wp.zones = {bottom_row_zone(s, s.rho_w * s.g * (s.H - s.d / 2), 0)};
+  auto water = fluid::make_pore_water<2, exec::Serial>(solid->particles(), wp);
+  coupling::UwpSeepage<2> seep(*water);
+  auto cs = coupling::make_coupled_stepper<2, exec::Serial>(*solid, &seep);
+  const Real dt = solid->stable_dt(Real(0.3));
+  for (int n = 0; n < 2000; ++n) cs->step(dt);
+  auto h = solid->host_copy();
+  auto p = h.get<Real>(fluid::field::pressure);
+  auto x = h.get<Vec2>(geosph::field::position);
+  auto v = h.get<Vec2>(geosph::field::velocity);
+  auto wet = h.get<Index>(fluid::field::wet);
+  auto face = h.get<Index>(fluid::field::ppe_face);
+  double emax = 0, vmax = 0;
+  Index faces = 0;
+  for (Index i = 0; i < h.size(); ++i) {
+    if (!wet[i]) continue;
+    emax = std::max(emax, std::abs(double(p[i]) - s.rho_w * s.g * (s.H - double(x[i][1]))));
+    vmax = std::max(vmax, double(v[i].norm()));
+    faces += face[i];
+  }
+  std::printf("[ measured ] hydrostatic column under an impermeable top: max |p - ref| %.2e rho_w g H, max |v| %.2e m/s, %lld face rows\n",
+              emax / (s.rho_w * s.g * s.H), vmax, (long long)faces);
+  EXPECT_EQ(faces, Index(s.width_cells));
+  EXPECT_LT(emax, 0.01 * s.rho_w * s.g * s.H);
+  EXPECT_LT(vmax, 1e-5);
+}
+
 }  // namespace
