@@ -212,7 +212,7 @@ std::vector<MaterialRegionSpec<D>> read_material_regions(const Node& root, const
 /// [water] and its sub-tables, [[excavation]], [[probes]] (docs/case-file.md "Pore water").
 template <int D>
 void read_water(const Node& root, CaseSpec& c, const std::vector<BodySpec<D>>& bodies, std::vector<PressureZoneSpec<D>>& zones,
-                std::vector<WallSpec<D>>& walls, std::vector<ExcavationSpec<D>>& exc, std::vector<PointProbeSpec<D>>& probes) {
+                std::vector<WallSpec<D>>& walls, std::vector<SealedFaceSpec<D>>& sealed, std::vector<ExcavationSpec<D>>& exc, std::vector<PointProbeSpec<D>>& probes) {
   std::vector<std::string> names;
   for (const auto& b : bodies) names.push_back(b.name);
   for (const auto& t : root.tables("excavation")) exc.push_back({read_shape<D>(t.table("region"))});
@@ -303,6 +303,9 @@ void read_water(const Node& root, CaseSpec& c, const std::vector<BodySpec<D>>& b
   }
   if (zones.size() > 8) wt->fail("zones", "at most 8 pressure zones");
   for (const auto& t : wt->tables("walls")) walls.push_back({read_shape<D>(t.table("region")), axes_mask(t, "hold", D)});
+  for (const auto& t : wt->tables("impermeable_faces")) sealed.push_back({read_shape<D>(t.table("region"))});
+  if (!sealed.empty() && w.projection == "exact")
+    wt->fail("impermeable_faces", "impermeable faces work with projection = \"approximate\" only (docs/fluid.md)");
 }
 }  // namespace
 
@@ -378,12 +381,12 @@ CaseSpec read_case(const config::Document& doc) {
     c.bodies2 = read_bodies<2>(root, c.solid, c.body_extra);
     c.constraints2 = read_constraints<2>(root, c.bodies2, c.body_extra);
     c.material_regions2 = read_material_regions<2>(root, c.solid, c.bodies2, c.body_extra);
-    read_water<2>(root, c, c.bodies2, c.zones2, c.walls2, c.excavation2, c.probes2);
+    read_water<2>(root, c, c.bodies2, c.zones2, c.walls2, c.sealed2, c.excavation2, c.probes2);
   } else {
     c.bodies3 = read_bodies<3>(root, c.solid, c.body_extra);
     c.constraints3 = read_constraints<3>(root, c.bodies3, c.body_extra);
     c.material_regions3 = read_material_regions<3>(root, c.solid, c.bodies3, c.body_extra);
-    read_water<3>(root, c, c.bodies3, c.zones3, c.walls3, c.excavation3, c.probes3);
+    read_water<3>(root, c, c.bodies3, c.zones3, c.walls3, c.sealed3, c.excavation3, c.probes3);
   }
   if (c.solid.enabled) {
     bool sample = false;

@@ -96,6 +96,13 @@ struct WallSpec {
   Index mask = 0;
 };
 
+/// Wet particles whose initial position lies in a region are sealed: where they are at the
+/// surface it is an impermeable face that moves with the skeleton, not a drained (p = 0) one.
+template <int D>
+struct SealedFaceSpec {
+  shapes::Shape<D> region;
+};
+
 /// Particles removed after the geostatic stage (excavation).
 template <int D>
 struct ExcavationSpec {
@@ -159,6 +166,8 @@ struct CaseSpec {
   std::vector<PressureZoneSpec<3>> zones3;
   std::vector<WallSpec<2>> walls2;
   std::vector<WallSpec<3>> walls3;
+  std::vector<SealedFaceSpec<2>> sealed2;
+  std::vector<SealedFaceSpec<3>> sealed3;
   std::vector<ExcavationSpec<2>> excavation2;
   std::vector<ExcavationSpec<3>> excavation3;
   std::vector<PointProbeSpec<2>> probes2;

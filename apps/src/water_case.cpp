@@ -26,6 +26,10 @@ const auto& walls_of(const CaseSpec& c) {
   if constexpr (D == 2) return c.walls2; else return c.walls3;
 }
 template <int D>
+const auto& sealed_of(const CaseSpec& c) {
+  if constexpr (D == 2) return c.sealed2; else return c.sealed3;
+}
+template <int D>
 const auto& excavation_of(const CaseSpec& c) {
   if constexpr (D == 2) return c.excavation2; else return c.excavation3;
 }
@@ -163,6 +167,18 @@ WaterCase<D> make_water_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
   c.backend = backend;
   // A set from a checkpoint (--resume) already holds the water fields and the grains-only mass.
   if (!host.has(fluid::field::porosity0)) prepare_water_host<D>(spec, host);
+  // [[water.impermeable_faces]]: by the initial position, so that a resumed run seals the same
+  // particles (the flag moves with the material).
+  if (!host.has(fluid::field::sealed)) host.template add<Index>(fluid::field::sealed);
+  {
+    auto sealed = host.template get<Index>(fluid::field::sealed);
+    const auto X = host.template get<Vec<D>>(geosph::field::ref_position);
+    for (Index i = 0; i < host.size(); ++i) {
+      sealed[i] = 0;
+      for (const auto& f : sealed_of<D>(spec))
+        if (shapes::contains(f.region, X[i])) sealed[i] = 1;
+    }
+  }
   c.solid = make_solid_case<D>(spec, host, backend);
   c.params = water_params<D>(spec);
   build_water<D>(c);

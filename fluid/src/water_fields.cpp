@@ -19,6 +19,7 @@ void add_water_fields(ParticleSet<D>& ps, Real porosity) {
   if (!ps.has(field::water_velocity)) ps.template add<Vec<D>>(field::water_velocity);
   if (!ps.has(field::pressure)) ps.template add<Real>(field::pressure);
   if (!ps.has(field::water_fixed)) ps.template add<Index>(field::water_fixed);
+  if (!ps.has(field::sealed)) ps.template add<Index>(field::sealed);
 }
 
 template void add_water_fields<2>(ParticleSet<2>&, Real);

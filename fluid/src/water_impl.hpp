@@ -37,13 +37,6 @@ struct ZoneTable {
 };
 
 template <int D>
-struct FaceTable {
-  static constexpr int capacity = 8;
-  int count = 0;
-  Box<D> box[capacity];
-};
-
-template <int D>
 GEOSPH_HD Real det_small(const Mat<D>& F) {
   if constexpr (D == 2) return F(0, 0) * F(1, 1) - F(0, 1) * F(1, 0);
   else
@@ -91,6 +84,7 @@ void ensure_water_fields(ParticleSet<D>& ps) {
   add_r(field::ppe_source);
   add_v(field::pressure_gradient);
   add_i(field::ppe_face);
+  add_i(field::sealed);
   add_r(field::ppe_exchange);
 }
 
@@ -105,8 +99,6 @@ class UwpWater final : public PoreWater<D> {
     if (int(p.materials.size()) > detail::WaterTable::capacity) throw std::invalid_argument("water: too many materials");
     if (int(p.zones.size()) > detail::ZoneTable<D>::capacity) throw std::invalid_argument("water: too many pressure zones");
     if (p.face_passes < 1) throw std::invalid_argument("water: face_passes must be >= 1");
-    if (int(p.impermeable_faces.size()) > detail::FaceTable<D>::capacity)
-      throw std::invalid_argument("water: at most " + std::to_string(detail::FaceTable<D>::capacity) + " impermeable-face regions");
     for (const auto& m : p.materials)
       if (!(m.rho_s > 0) || !(m.k >= 0)) throw std::invalid_argument("water: rho_s must be > 0 and k >= 0");
     for (const char* f : {field::deformation_gradient, field::material, field::kinematic, field::fixed})
@@ -119,8 +111,15 @@ class UwpWater final : public PoreWater<D> {
     }
     zones_.count = int(p.zones.size());
     for (int z = 0; z < zones_.count; ++z) zones_.zone[z] = p.zones[std::size_t(z)];
-    faces_.count = int(p.impermeable_faces.size());
-    for (int z = 0; z < faces_.count; ++z) faces_.box[z] = p.impermeable_faces[std::size_t(z)];
+    // Any sealed wet particle? (then the surface test runs every step, and the face terms apply)
+    {
+      auto sealed = exec::View<const Index>(ps_.template get<Index>(field::sealed));
+      auto wet = exec::View<const Index>(ps_.template get<Index>(field::wet));
+      if (sealed_flags_.size() != ps_.size()) sealed_flags_ = exec::Array<Index>(Space::memory, ps_.size(), "sealed flags");
+      auto fl = sealed_flags_.view();
+      exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { fl[i] = sealed[i] && wet[i] ? 1 : 0; });
+      sealed_any_ = exec::count_nonzero(Space{}, exec::View<const Index>(fl)) > 0;
+    }
     eta2_ = (p.eta_factor * w_.h) * (p.eta_factor * w_.h);
     // The source's normalisation is the operator's: linalg's lattice moment (morris_lattice_normalised).
     norm_ = 1 / linalg::lattice_second_moment<D>(w_, p.spacing, p.eta_factor);
@@ -129,8 +128,7 @@ class UwpWater final : public PoreWater<D> {
     if (p.projection == Projection::exact) {
       if (p.cavitation) throw std::invalid_argument("water: cavitation_pressure works with projection = \"approximate\" only");
       if (p.explicit_drag) throw std::invalid_argument("water: explicit_drag works with projection = \"approximate\" only");
-      if (!p.impermeable_faces.empty())
-        throw std::invalid_argument("water: impermeable faces work with projection = \"approximate\" only");
+      if (sealed_any_) throw std::invalid_argument("water: impermeable faces (sealed particles) work with projection = \"approximate\" only");
       if (!p.ppe.warm_start) throw std::invalid_argument("water: projection = \"exact\" needs ppe.warm_start (the last p is p_old)");
       if (!(p.projection_stabilisation >= 0)) throw std::invalid_argument("water: projection_stabilisation must be >= 0");
       if (!(p.projection_inner_rtol > 0 && p.projection_inner_rtol < 1))
@@ -173,7 +171,8 @@ class UwpWater final : public PoreWater<D> {
     auto face = ps_.template get<Index>(field::ppe_face);
     auto active = active_.view();
     const auto zones = zones_;
-    const auto faces = faces_;
+    auto sealed = exec::View<const Index>(ps_.template get<Index>(field::sealed));
+    const bool sealed_any = sealed_any_;
     const bool detect = p_.detect_surface;
     const Real shift = p_.surface_shift, dsp = p_.spacing, r2max = w_.radius() * w_.radius();
     const CubicSpline<D> w = w_;
@@ -195,7 +194,7 @@ class UwpWater final : public PoreWater<D> {
           val[i] = zones.zone[z].table.at(tt);
         }
       face[i] = 0;
-      if (k == 0 && (detect || faces.count > 0)) {
+      if (k == 0 && (detect || sealed_any)) {
         Vec<D> c = Vec<D>::Zero();
         Real sw = V0[i] * w.value(0);
         for (Index m = offs[i]; m < offs[i + 1]; ++m) {
@@ -207,9 +206,7 @@ class UwpWater final : public PoreWater<D> {
           sw += wj;
         }
         if (surface_by_shift<D>(c / sw, vwf[i], shift * dsp)) {
-          bool sealed = false;  // an impermeable face: an unknown that moves with the skeleton
-          for (int z = 0; !sealed && z < faces.count; ++z) sealed = faces.box[z].contains(x[i]);
-          if (sealed) face[i] = 1;
+          if (sealed[i]) face[i] = 1;  // an impermeable face: an unknown that moves with the skeleton
           else if (detect) k = 1;
         }
       }
@@ -302,7 +299,7 @@ class UwpWater final : public PoreWater<D> {
     auto qc = exec::View<const Vec<D>>(q);
     auto face = exec::View<const Index>(ps_.template get<Index>(field::ppe_face));
     auto E = ps_.template get<Real>(field::ppe_exchange);
-    const bool faces = faces_.count > 0 && !expl;
+    const bool faces = sealed_any_ && !expl;
     if (faces && (face_f0_.size() != np || face_f0_.space() != Space::memory))
       face_f0_ = exec::Array<Real>(Space::memory, np, "PPE face source");
     auto f0 = face_f0_.view();
@@ -886,7 +883,8 @@ class UwpWater final : public PoreWater<D> {
   exec::Array<Index> dirichlet_;  // begin_step: 1 on a Dirichlet row, counted into surface_
   detail::WaterTable tab_;
   detail::ZoneTable<D> zones_;
-  detail::FaceTable<D> faces_;
+  exec::Array<Index> sealed_flags_;
+  bool sealed_any_ = false;  // some wet particle is sealed (set at construction)
   exec::Array<Real> face_f0_;  // the face rows' source without the pair-gradient term (one step)
   Real eta2_ = 0, norm_ = 1;
   Index surface_ = 0;

@@ -202,8 +202,11 @@ struct LoadedColumn {
   Real dt = 0;
 };
 
+/// `sealed_above`: wet particles with X_y above it are sealed (an impermeable face where they are
+/// at the surface; docs/fluid.md "Impermeable faces").
 template <class Space>
-LoadedColumn make_loaded_column(const Spec& s, double traction_y, const fluid::WaterParams<2>& wp) {
+LoadedColumn make_loaded_column(const Spec& s, double traction_y, const fluid::WaterParams<2>& wp,
+                                double sealed_above = 1e30) {
   LoadedColumn c;
   c.s = s;
   c.p0 = std::abs(traction_y);
@@ -214,6 +217,8 @@ LoadedColumn make_loaded_column(const Spec& s, double traction_y, const fluid::W
   auto X = sp.template get<Vec<2>>(geosph::field::ref_position);
   for (Index i = 0; i < sp.size(); ++i)
     if (X[i][1] > s.H - s.d) f[i] = Vec<2>(0, Real(traction_y * s.d));
+  auto sealed = sp.template get<Index>(fluid::field::sealed);
+  for (Index i = 0; i < sp.size(); ++i) sealed[i] = X[i][1] > sealed_above ? 1 : 0;
   c.water = fluid::make_pore_water<2, Space>(sp, wp);
   c.seep = std::make_unique<coupling::UwpSeepage<2>>(*c.water);
   c.cs = coupling::make_coupled_stepper<2, Space>(*c.solid, c.seep.get());

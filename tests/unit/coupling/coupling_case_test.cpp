@@ -133,12 +133,44 @@ TEST(CouplingCase, WaterKeysAreValidatedWithFileAndLine) {
       {ok + "\n[[probes]]\nname = \"a\"\npoint = [0.5, 1.0]\n[[probes]]\nname = \"a\"\npoint = [0.5, 2.0]\n", "defined twice"},
       {ok + "\n[[material_regions]]\nbody = \"soil\"\nmaterial = \"granite\"\nregion = { type = \"box\", min = [0.0, 1.0], max = [1.0, 2.0] }\n",
        "no material named 'granite'"},
+      {ok + "\n[[water.impermeable_faces]]\nregion = { type = \"disk\", min = [0.0, 1.0] }\n", "water.impermeable_faces"},
+      {replace(ok, "permeability = 1e-8", "permeability = 1e-8\nprojection = \"exact\"") +
+           "\n[[water.impermeable_faces]]\nregion = { type = \"box\", min = [-1.0, 5.5], max = [2.0, 7.0] }\n",
+       "impermeable faces work with projection = \"approximate\" only"},
   };
   for (const auto& [text, want] : bad) {
     const std::string e = error_of(text);
     EXPECT_NE(e.find(want), std::string::npos) << "expected '" << want << "' in: " << e;
     EXPECT_NE(e.find("column.toml:"), std::string::npos) << e;
   }
+}
+
+// [[water.impermeable_faces]] seals the wet particles whose initial position lies in its region
+// (docs/case-file.md): the column's top rows, and no others; and the water built from it finds its
+// top row at the surface as an impermeable face (ppe_face) rather than a drained p = 0 row.
+TEST(CouplingCase, ImpermeableFacesSealTheParticlesOfTheirRegion) {
+  const auto spec = app::read_case(parse("\n[[water.impermeable_faces]]\nregion = { type = \"box\", min = [-1.0, 5.5], max = [2.0, 7.0] }\n"));
+  ASSERT_EQ(spec.sealed2.size(), 1u);
+  auto host = generate_bodies<2>(spec.bodies2, Real(spec.demo.spacing));
+  auto c = app::make_water_case<2>(spec, host, exec::Backend::serial);
+  c.water->begin_step(0);
+  const auto h = c.solid.stepper->host_copy();
+  const auto sealed = h.get<Index>(fluid::field::sealed);
+  const auto face = h.get<Index>(fluid::field::ppe_face);
+  const auto kind = h.get<Index>(fluid::field::ppe_kind);
+  const auto X = h.get<Vec2>(geosph::field::ref_position);
+  Index n_sealed = 0, n_face = 0;
+  for (Index i = 0; i < h.size(); ++i) {
+    EXPECT_EQ(sealed[i], X[i][1] > 5.5 ? 1 : 0) << "particle " << i;
+    n_sealed += sealed[i];
+    if (face[i]) {
+      ++n_face;
+      EXPECT_GT(X[i][1], 5.75) << "only the top row is at the surface";
+      EXPECT_EQ(kind[i], 0) << "an impermeable face is an unknown of the PPE";
+    }
+  }
+  EXPECT_EQ(n_sealed, 8);  // the two top rows of 4
+  EXPECT_EQ(n_face, 4);    // the top row
 }
 
 // Geostatic stage of the column (drained at k = 0.1 m/s, 1500 iterations), then excavation of the

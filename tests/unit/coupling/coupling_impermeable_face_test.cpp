@@ -59,14 +59,9 @@ LoadedColumn make(Top top) {
   const Spec s = column_spec();
   auto wp = water_params<2>(s, k);
   wp.zones = {bottom_row_zone(s, 0, 0)};
-  if (top == Top::impermeable) {
-    wp.detect_surface = false;  // no drained surface anywhere; the top is a face
-    fluid::Box<2> b;
-    b.lo = Vec<2>(-1, Real(s.H - 2 * s.d));
-    b.hi = Vec<2>(1, Real(s.H + s.d));
-    wp.impermeable_faces = {b};
-  }
-  return make_loaded_column<exec::Serial>(s, -1e4, wp);
+  if (top == Top::drained) return make_loaded_column<exec::Serial>(s, -1e4, wp);
+  wp.detect_surface = false;  // no drained surface anywhere; the top rows are sealed
+  return make_loaded_column<exec::Serial>(s, -1e4, wp, s.H - 2 * s.d);
 }
 
 struct Profile {
@@ -152,13 +147,12 @@ TEST(CouplingImpermeableFace, HydrostaticStateHoldsUnderAnImpermeableTop) {
   s.H = 0.4;
   s.initial_stress = 1;
   auto ps = make_particles<2>(s);
+  auto sealed = ps.get<Index>(fluid::field::sealed);
+  auto X = ps.get<Vec2>(geosph::field::ref_position);
+  for (Index i = 0; i < ps.size(); ++i) sealed[i] = X[i][1] > s.H - 2 * s.d ? 1 : 0;
   auto solid = make_solid<2, exec::Serial>(ps, s);
   auto wp = water_params<2>(s, 1e-4);
   wp.detect_surface = false;
-  fluid::Box<2> b;
-  b.lo = Vec<2>(-1, Real(s.H - 2 * s.d));
-  b.hi = Vec<2>(1, Real(s.H + s.d));
-  wp.impermeable_faces = {b};
   wp.zones = {bottom_row_zone(s, s.rho_w * s.g * (s.H - s.d / 2), 0)};
   auto water = fluid::make_pore_water<2, exec::Serial>(solid->particles(), wp);
   coupling::UwpSeepage<2> seep(*water);

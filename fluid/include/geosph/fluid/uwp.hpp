@@ -350,17 +350,6 @@ struct TimeTable {
   }
 };
 
-/// An axis-aligned box [lo, hi] (impermeable-face regions).
-template <int D>
-struct Box {
-  Vec<D> lo = Vec<D>::Zero(), hi = Vec<D>::Zero();
-  GEOSPH_HD bool contains(const Vec<D>& x) const {
-    for (int k = 0; k < D; ++k)
-      if (x[k] < lo[k] || x[k] > hi[k]) return false;
-    return true;
-  }
-};
-
 /// A Dirichlet pressure zone: wet particles inside the box [lo, hi] hold p = table(t).
 template <int D>
 struct PressureZone {

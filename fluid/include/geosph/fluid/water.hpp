@@ -29,6 +29,7 @@ inline constexpr const char* porosity0 = "n0";
 inline constexpr const char* water_velocity = "vw";
 inline constexpr const char* pressure = "p";
 inline constexpr const char* water_fixed = "vw_fixed";     // Index, bit k: v_w component k held at 0
+inline constexpr const char* sealed = "sealed";            // Index, 1: at the surface, an impermeable face (not drained)
 inline constexpr const char* ppe_kind = "ppe_kind";        // Index: 0 unknown, 1 Dirichlet, 2 not in the PPE
 inline constexpr const char* ppe_value = "ppe_value";      // Dirichlet value
 inline constexpr const char* water_velocity_star = "vw_star";
@@ -107,12 +108,12 @@ struct WaterParams {
   std::vector<WaterMaterial> materials;  // by the solid's material index
   Real surface_shift = Real(0.1);        // free surface: kernel-centre shift above this x d (uwp.hpp)
   bool detect_surface = true;
-  /// Impermeable faces: a particle at the surface (the kernel-centre shift test, whatever
-  /// detect_surface says) inside one of these boxes is an unknown of the PPE on a face that moves
-  /// with the skeleton and passes no water relative to it (w . n = 0), instead of a drained
-  /// (p = 0) surface row, or, with detect_surface off, a rigid wall bonded to the mixture
-  /// (docs/fluid.md, "Impermeable faces"; uwp.hpp). Approximate projection only.
-  std::vector<Box<D>> impermeable_faces;
+  // Impermeable faces: a wet particle whose field `sealed` is 1 and which is at the surface (the
+  // kernel-centre shift test, computed whatever detect_surface says) is an unknown of the PPE on
+  // a face that moves with the skeleton and passes no water relative to it (w . n = 0), instead
+  // of a drained (p = 0) surface row or, with detect_surface off, a rigid wall bonded to the
+  // mixture (docs/fluid.md, "Impermeable faces"; uwp.hpp). The flag is the particle's, so the face
+  // moves with the material. Approximate projection only.
   /// PPE solves per step where there are impermeable faces (fixed-point passes on the face rows'
   /// non-symmetric term, the first from the last step's p). One is enough where p changes little in
   /// a step: a second changed U(T) of the loaded column by < 1e-3 (docs/fluid.md).
