@@ -8,7 +8,9 @@
 #include <fmt/format.h>
 
 #include <iostream>
+#include <string>
 
+#include "build_info.hpp"
 #include "case_file.hpp"
 #include "exit_codes.hpp"
 #include "info.hpp"
@@ -20,6 +22,16 @@ using namespace geosph::app;
 int main(int argc, char** argv) {
   CLI::App cli{"geosph: mixed total/updated Lagrangian SPH for geomechanics"};
   cli.require_subcommand(1);
+  cli.set_version_flag("--version", fmt::format("geosph {} (git {})", build_info::version, build_info::git_revision));
+  // An unknown first word is named as an unknown sub-command (CLI11 would say "arguments were
+  // not expected").
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string sub = argv[1];
+    if (sub != "run" && sub != "check" && sub != "info") {
+      fmt::print(stderr, "geosph: error: unknown sub-command '{}' (known: run, check, info; geosph --help)\n", sub);
+      return exit_bad_input;
+    }
+  }
   RunOptions opt;
   std::string device = "cpu";
   std::string resume;
@@ -34,7 +46,7 @@ int main(int argc, char** argv) {
   }
   run->add_option("--out", out, "output directory (default: out/<case name>)");
   run->add_option("--device", device, "cpu (OpenMP), serial or cuda")->check(CLI::IsMember({"cpu", "openmp", "serial", "cuda", "gpu"}));
-  run->add_option("--threads", opt.threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  run->add_option("--threads", opt.threads, "OpenMP threads, 0 to 1024 (default 0: all cores)")->check(CLI::Range(0, 1024));
   run->add_option("--resume", resume, "restart from a checkpoint written by an earlier run");
   run->add_flag("--quiet", opt.quiet, "no progress line");
   run->add_flag("--overwrite", opt.overwrite, "reuse an output directory that holds an earlier run");

@@ -314,6 +314,12 @@ CaseSpec read_case(const config::Document& doc) {
   CaseSpec c;
   const Node meta = root.table("case");
   c.name = meta.get<std::string>("name");
+  // The name makes the default output directory (out/<name>): a name, not a path.
+  if (c.name.empty()) meta.fail("name", "must not be empty");
+  if (c.name.size() > 100) meta.fail("name", "at most 100 characters (it names the output directory)");
+  if (c.name.find_first_of("/\\") != std::string::npos || c.name == "." || c.name == ".." ||
+      c.name.find_first_of(std::string("\0", 1)) != std::string::npos)
+    meta.fail("name", "is a name, not a path: no '/', '\\', '.' or '..' (give the output directory with --out)");
   c.dimension = int(meta.get<std::int64_t>("dimension", Bound<std::int64_t>::in(2, 3)));
 
   const Node part = root.table("particles");

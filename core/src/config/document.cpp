@@ -192,7 +192,14 @@ struct Conv<double> {
   static std::string example() { return "1.0"; }
   static double from(const DocumentState& s, const toml::node& n, const std::string& path,
                      const std::string& expected) {
-    if (const auto* f = n.as_floating_point()) return f->get();
+    if (const auto* f = n.as_floating_point()) {
+      // TOML has inf and nan literals; no quantity of a case is either (issue 26: E = inf passed
+      // `check` with a stable dt of 0 s, a NaN initial stress ran to "completed"). Every number,
+      // vector and tensor component included, comes through here.
+      if (!std::isfinite(f->get()))
+        throw ConfigError(s.location_of(n), path, "expected " + expected + " (finite), got " + value_text(n));
+      return f->get();
+    }
     if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
     throw_wrong(s, n, path, expected);
   }

@@ -401,6 +401,34 @@ TEST_F(ProgramTest, BadInputIsAClearErrorWithExitCode2) {
   EXPECT_NE(overrides.output.find("--set time.dt=abc"), std::string::npos) << overrides.output;
 }
 
+// Issue 26: non-finite numbers (case file and --set, vector components too), a case name that
+// is a path, --version, an unknown sub-command and an unbounded --threads: each a clear message,
+// exit code 2 (--version: 0), and no output directory.
+TEST_F(ProgramTest, NonFiniteValuesNamesAndCommandLineAreCheckedCleanly) {
+  const auto c = write_case(small_case);
+  struct Bad {
+    std::string args, expect;
+  };
+  const std::vector<Bad> bad = {
+      {"check " + c.string() + " --set time.dt=inf", "time.dt: expected a number > 0 (finite), got inf"},
+      {"check " + c.string() + " --set time.dt=nan", "time.dt: expected a number > 0 (finite), got nan"},
+      {"run " + c.string() + " --quiet --out " + (dir / "bad").string() + " --set time.dt=inf", "(finite)"},
+      {"check " + c.string() + " --set 'case.name=\"../up\"'", "case.name: is a name, not a path"},
+      {"check " + c.string() + " --set 'case.name=\"\"'", "case.name: must not be empty"},
+      {"frobnicate " + c.string(), "unknown sub-command 'frobnicate'"},
+      {"run " + c.string() + " --quiet --threads 100000 --out " + (dir / "bad").string(), "--threads"},
+  };
+  for (const auto& b : bad) {
+    const auto r = run(b.args);
+    EXPECT_EQ(r.code, 2) << b.args << ": " << r.output;
+    EXPECT_NE(r.output.find(b.expect), std::string::npos) << "expected '" << b.expect << "' in: " << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir / "bad"));
+  const auto v = run("--version");
+  EXPECT_EQ(v.code, 0);
+  EXPECT_NE(v.output.find("geosph 0.1.0 (git "), std::string::npos) << v.output;
+}
+
 // A water case checks its output fields before the geostatic stage (2000 iterations on 6840
 // particles for Selborne, ~30 s here), not after it: the stage's progress line must not appear.
 TEST_F(ProgramTest, WaterCaseRejectsUnknownOutputFieldBeforeTheGeostaticStage) {

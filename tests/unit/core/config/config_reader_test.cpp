@@ -94,6 +94,26 @@ g3 = [0.0, 0.0, -9.81]
   EXPECT_NO_THROW(d.check_no_unknown_keys());
 }
 
+// inf and nan are TOML literals but no quantity: rejected in scalars, vector and array components,
+// with or without a bound, with the key's location (issue 26).
+TEST(ConfigReader, NonFiniteNumbersAreRejectedEverywhere) {
+  auto d = doc(R"(E = inf
+nu = nan
+low = -inf
+g2 = [0.0, nan]
+reals = [1.0, inf]
+)");
+  const auto r = d.root();
+  EXPECT_EQ(error_of([&] { (void)r.get<double>("E"); }), "case.toml:1:5: E: expected a number (finite), got inf");
+  EXPECT_NE(error_of([&] { (void)r.get("E", Bound<double>::positive()); }).find("case.toml:1:5: E: expected a number > 0 (finite)"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { (void)r.get<double>("nu"); }).find("case.toml:2:6: nu: expected a number (finite)"), std::string::npos);
+  EXPECT_NE(error_of([&] { (void)r.get<float>("low"); }).find("low: expected a number (finite)"), std::string::npos);
+  EXPECT_NE(error_of([&] { (void)r.get<std::array<double, 2>>("g2"); }).find("g2[1]: expected a number (finite), got nan"), std::string::npos);
+  EXPECT_NE(error_of([&] { (void)r.get<std::vector<double>>("reals"); }).find("reals[1]: expected a number (finite)"),
+            std::string::npos);
+}
+
 TEST(ConfigReader, IntegerAcceptedWhereDoubleExpected) {
   auto d = doc(R"(dt = 1
 density = 2500
