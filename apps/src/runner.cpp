@@ -15,6 +15,7 @@
 #include "geosph/core/io/probe_csv.hpp"
 #include "geosph/core/io/run_json.hpp"
 #include "geosph/core/io/snapshot.hpp"
+#include "geosph/core/particles/finite_check.hpp"
 #include "geosph/core/particles/particle_io.hpp"
 #include "geosph/core/particles/reorder.hpp"
 #include "geosph/solid/constitutive/elastic.hpp"
@@ -58,6 +59,8 @@ struct Runnable {
   virtual void step(double dt) = 0;
   virtual ParticleSet<D> host_copy() const = 0;
   virtual bool all_finite() = 0;
+  /// The first non-finite value of the state's fields (the watchdog), or none (demo: none).
+  virtual NonFiniteValue non_finite() { return {}; }
   virtual Index size() const = 0;
   virtual std::vector<std::string> probe_columns() const = 0;
   virtual std::vector<double> probe_values() = 0;  // without time and step
@@ -97,6 +100,7 @@ struct SolidRun final : Runnable<D> {
   ParticleSet<D> host_copy() const override { return c.stepper->host_copy(); }
   // Kinetic energy is a sum over every velocity: NaN or inf anywhere shows in it.
   bool all_finite() override { return std::isfinite(c.stepper->kinetic_energy()); }
+  NonFiniteValue non_finite() override { return first_non_finite<D>(c.stepper->particles()); }
   Index size() const override { return c.stepper->particles().size(); }
   std::vector<std::string> probe_columns() const override {
     std::vector<std::string> cols{"kinetic_energy", "uncorrected_particles"};
@@ -135,6 +139,7 @@ struct WaterRun final : Runnable<D> {
   bool all_finite() override {
     return std::isfinite(c.solid.stepper->kinetic_energy()) && std::isfinite(c.last.relative_residual);
   }
+  NonFiniteValue non_finite() override { return first_non_finite<D>(c.solid.stepper->particles()); }
   Index size() const override { return c.solid.stepper->particles().size(); }
   std::vector<std::string> probe_columns() const override {
     std::vector<std::string> cols{"kinetic_energy", "uncorrected_particles", "ppe_iterations", "ppe_relative_residual",
@@ -388,12 +393,20 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     snapshots.write(time, step, field_refs(h, fields));
     t_output += since(t0);
   };
+  // Writes a probe row; returns the first probe column whose value is not finite ("" if none).
+  const std::vector<std::string> probe_names = stepper->probe_columns();
   auto write_probe = [&] {
     const auto t0 = clock_type::now();
     std::vector<double> row{time, double(step)};
-    for (double v : stepper->probe_values()) row.push_back(v);
+    std::string bad;
+    const std::vector<double> values = stepper->probe_values();
+    for (std::size_t k = 0; k < values.size(); ++k) {
+      row.push_back(values[k]);
+      if (bad.empty() && !std::isfinite(values[k])) bad = k < probe_names.size() ? probe_names[k] : std::to_string(k);
+    }
     probes.row(row);
     t_output += since(t0);
+    return bad;
   };
   auto write_checkpoint = [&] {
     const auto t0 = clock_type::now();
@@ -413,7 +426,13 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   const bool tty = isatty(fileno(stderr));
   std::string status = "completed";
   int code = exit_ok;
-  while (step < spec.time.steps) {
+  // The initial state passes the watchdog too (a state made non-finite by set-up: no step is run).
+  if (const NonFiniteValue bad0 = stepper->non_finite(); bad0 && step < spec.time.steps) {
+    status = fmt::format("stopped: non-finite value in field '{}' (component {}) of particle {} in the initial state",
+                         bad0.field, bad0.component, bad0.particle);
+    code = exit_run_failed;
+  }
+  while (code == exit_ok && step < spec.time.steps) {
     try {
       stepper->step(dt);
     } catch (const std::runtime_error& e) {
@@ -428,13 +447,21 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     ++step;
     const bool last = step == spec.time.steps;
     if (step % spec.output.probe_every == 0 || last) {
-      if (!stepper->all_finite()) {
-        status = fmt::format("stopped: non-finite state (positions, velocities or gathered fields) at step {} (t = {:g} s)", step, time);
+      // The watchdog: every real field of the state (stress, B_e, plastic strain, damage, pore
+      // pressure, water velocity, positions, ...), named with the particle, and the kinetic
+      // energy and the PPE's residual.
+      const std::string bad_probe = write_probe();  // the row is written either way (diagnosis)
+      const NonFiniteValue bad = stepper->non_finite();
+      if (bad || !bad_probe.empty() || !stepper->all_finite()) {
+        status = bad ? fmt::format("stopped: non-finite value in field '{}' (component {}) of particle {} at step {} (t = {:g} s)",
+                                   bad.field, bad.component, bad.particle, step, time)
+                 : !bad_probe.empty()
+                     ? fmt::format("stopped: probe '{}' is not finite at step {} (t = {:g} s)", bad_probe, step, time)
+                     : fmt::format("stopped: non-finite state (kinetic energy or the PPE residual) at step {} (t = {:g} s)", step, time);
         code = exit_run_failed;
         write_snapshot();  // the failing state, for diagnosis
         break;
       }
-      write_probe();
     }
     if ((spec.output.snapshot_every > 0 && step % spec.output.snapshot_every == 0) || last) write_snapshot();
     if (spec.output.checkpoint_every > 0 && step % spec.output.checkpoint_every == 0 && !last) write_checkpoint();

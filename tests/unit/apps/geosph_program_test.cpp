@@ -564,6 +564,9 @@ TEST_F(ProgramTest, TimeStepAboveTheStableBoundIsRefusedUnlessForced) {
                           " --quiet --set time.dt=2e-4 --set time.force_dt=true --set time.steps=2000");
   EXPECT_EQ(forced.code, 1) << forced.output;
   EXPECT_NE(forced.output.find("non-finite"), std::string::npos) << forced.output;
+  // The watchdog names the field and the particle (issue 26), not only "the kinetic energy".
+  EXPECT_NE(forced.output.find("non-finite value in field '"), std::string::npos) << forced.output;
+  EXPECT_NE(forced.output.find("of particle "), std::string::npos) << forced.output;
   // The blown-up state is no restart point: no checkpoint is written for it (this case writes
   // none periodically, so there is none at all).
   EXPECT_FALSE(fs::exists(dir / "x" / "checkpoint.h5"));
