@@ -111,15 +111,7 @@ class UwpWater final : public PoreWater<D> {
     }
     zones_.count = int(p.zones.size());
     for (int z = 0; z < zones_.count; ++z) zones_.zone[z] = p.zones[std::size_t(z)];
-    // Any sealed wet particle? (then the surface test runs every step, and the face terms apply)
-    {
-      auto sealed = exec::View<const Index>(ps_.template get<Index>(field::sealed));
-      auto wet = exec::View<const Index>(ps_.template get<Index>(field::wet));
-      if (sealed_flags_.size() != ps_.size()) sealed_flags_ = exec::Array<Index>(Space::memory, ps_.size(), "sealed flags");
-      auto fl = sealed_flags_.view();
-      exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { fl[i] = sealed[i] && wet[i] ? 1 : 0; });
-      sealed_any_ = exec::count_nonzero(Space{}, exec::View<const Index>(fl)) > 0;
-    }
+    sealed_any_ = count_sealed() > 0;  // then the surface test runs every step, and the face terms apply
     eta2_ = (p.eta_factor * w_.h) * (p.eta_factor * w_.h);
     // The source's normalisation is the operator's: linalg's lattice moment (morris_lattice_normalised).
     norm_ = 1 / linalg::lattice_second_moment<D>(w_, p.spacing, p.eta_factor);
@@ -400,6 +392,17 @@ class UwpWater final : public PoreWater<D> {
       vw[i] = vwn;
     });
     return rep;
+  }
+
+  /// Wet particles flagged `sealed` (a member function: nvcc's extended lambdas may not live in a
+  /// constructor).
+  Index count_sealed() {
+    auto sealed = exec::View<const Index>(ps_.template get<Index>(field::sealed));
+    auto wet = exec::View<const Index>(ps_.template get<Index>(field::wet));
+    exec::Array<Index> flags(Space::memory, ps_.size(), "sealed flags");
+    auto fl = flags.view();
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { fl[i] = sealed[i] && wet[i] ? 1 : 0; });
+    return Index(exec::count_nonzero(Space{}, exec::View<const Index>(fl)));
   }
 
   /// f = f0 + 2 M_s (G_pair p) . beta on the impermeable-face rows (uwp.hpp), p the pressure field now.
@@ -883,7 +886,6 @@ class UwpWater final : public PoreWater<D> {
   exec::Array<Index> dirichlet_;  // begin_step: 1 on a Dirichlet row, counted into surface_
   detail::WaterTable tab_;
   detail::ZoneTable<D> zones_;
-  exec::Array<Index> sealed_flags_;
   bool sealed_any_ = false;  // some wet particle is sealed (set at construction)
   exec::Array<Real> face_f0_;  // the face rows' source without the pair-gradient term (one step)
   Real eta2_ = 0, norm_ = 1;
