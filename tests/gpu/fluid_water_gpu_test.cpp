@@ -6,6 +6,7 @@
 // A wet block with no Dirichlet row: the same rows found and held at p = 0.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "geosph_test/soil_column.hpp"
@@ -66,6 +67,45 @@ TEST(FluidGpu, ExactProjectionMatchesHost) {
 }
 
 }  // namespace
+
+// The impermeable-face terms (uwp.hpp, "impermeable faces"; the face search, the exchange in the
+// assembly, the lagged pair-gradient term, the push in the corrector) give the same column on the
+// GPU as on the host: the base-drained column loaded through its sealed top (coupling test
+// CouplingImpermeableFace), 200 steps, eigen-cg at rtol 1e-12 on both (p to 1e-8 of p0).
+TEST(FluidGpu, ImpermeableFaceMatchesHost) {
+  if (!exec::cuda_available()) GTEST_SKIP() << "no CUDA device";
+  auto column = [](auto space) {
+    using Space = decltype(space);
+    Spec s;
+    s.d = 0.02;
+    s.H = 0.4;
+    s.gravity = false;
+    auto wp = water_params<2>(s, 1e-4);
+    wp.zones = {bottom_row_zone(s, 0, 0)};
+    wp.detect_surface = false;
+    wp.ppe.solver = "eigen-cg";
+    wp.ppe.rtol = 1e-12;
+    LoadedColumn c = make_loaded_column<Space>(s, -1e4, wp, s.H - 2 * s.d);
+    for (int n = 0; n < 200; ++n) c.cs->step(c.dt);
+    return c.solid->host_copy();
+  };
+  const auto host = column(exec::Serial{});
+  const auto gpu = column(exec::Cuda{});
+  auto face = host.get<Index>(fluid::field::ppe_face);
+  auto face_gpu = gpu.get<Index>(fluid::field::ppe_face);
+  Index faces = 0;
+  for (Index i = 0; i < host.size(); ++i) {
+    faces += face[i];
+    EXPECT_EQ(face_gpu[i], face[i]) << "particle " << i;
+  }
+  EXPECT_EQ(faces, 4);
+  auto p = host.get<Real>(fluid::field::pressure);
+  auto pg = gpu.get<Real>(fluid::field::pressure);
+  double pmax = 0;
+  for (Index i = 0; i < host.size(); ++i) pmax = std::max(pmax, std::abs(double(p[i])));
+  EXPECT_GT(pmax, 0.5e4);  // the load is in the pore water
+  for (Index i = 0; i < host.size(); ++i) EXPECT_NEAR(pg[i], p[i], 1e-8 * 1e4) << "particle " << i;
+}
 
 // The floating-block search (pin_floating_components: label propagation on the space) finds the
 // same 80 rows on the GPU as on the host, and the grounded block's pressure agrees to the solver's

@@ -210,15 +210,17 @@ LoadedColumn make_loaded_column(const Spec& s, double traction_y, const fluid::W
   LoadedColumn c;
   c.s = s;
   c.p0 = std::abs(traction_y);
+  // The load and the seal are set on the host set before the solid takes it (any Space).
   auto ps = make_particles<2>(s);
+  auto f = ps.template add<Vec<2>>(solid::field::external_force);
+  auto X = ps.template get<Vec<2>>(geosph::field::ref_position);
+  auto sealed = ps.template get<Index>(fluid::field::sealed);
+  for (Index i = 0; i < ps.size(); ++i) {
+    if (X[i][1] > s.H - s.d) f[i] = Vec<2>(0, Real(traction_y * s.d));
+    sealed[i] = X[i][1] > sealed_above ? 1 : 0;
+  }
   c.solid = make_solid<2, Space>(ps, s);
   auto& sp = c.solid->particles();
-  auto f = sp.template add<Vec<2>>(solid::field::external_force);
-  auto X = sp.template get<Vec<2>>(geosph::field::ref_position);
-  for (Index i = 0; i < sp.size(); ++i)
-    if (X[i][1] > s.H - s.d) f[i] = Vec<2>(0, Real(traction_y * s.d));
-  auto sealed = sp.template get<Index>(fluid::field::sealed);
-  for (Index i = 0; i < sp.size(); ++i) sealed[i] = X[i][1] > sealed_above ? 1 : 0;
   c.water = fluid::make_pore_water<2, Space>(sp, wp);
   c.seep = std::make_unique<coupling::UwpSeepage<2>>(*c.water);
   c.cs = coupling::make_coupled_stepper<2, Space>(*c.solid, c.seep.get());
