@@ -241,6 +241,25 @@ ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, do
     throw Failure(exit_io_error, e.what());
   }
   if (!c.conversion_note.empty()) fmt::print(stderr, "geosph: note: {}\n", c.conversion_note);
+  // A checkpoint belongs to one case: its name, dimension and particle spacing (the spacing makes
+  // the particle set; steps, output and solver keys may change on a resume).
+  const std::string ck = opt.resume->string();
+  if (c.dimension != D)
+    throw Failure(exit_bad_input, fmt::format("{}: the checkpoint is {}D, the case {}D", ck, c.dimension, D));
+  if (const auto it = c.metadata.find("case"); it != c.metadata.end() && it->second != spec.name)
+    throw Failure(exit_bad_input, fmt::format("{}: the checkpoint belongs to case '{}', not '{}' (case.name)", ck, it->second, spec.name));
+  if (const auto it = c.metadata.find("config"); it != c.metadata.end()) {
+    double spacing = 0;
+    try {
+      const auto was = config::Document::parse(it->second, ck + " (its case)");
+      spacing = was.root().table("particles").get<double>("spacing");
+    } catch (const std::exception&) {
+      spacing = 0;  // an older or foreign record: nothing to compare
+    }
+    if (spacing > 0 && spacing != spec.demo.spacing)
+      throw Failure(exit_bad_input, fmt::format("{}: the checkpoint's particles.spacing is {:g}, the case's {:g}: a resume "
+                                                "cannot change the particle set", ck, spacing, spec.demo.spacing));
+  }
   time = c.time;
   step = c.step;
   metadata = c.metadata;

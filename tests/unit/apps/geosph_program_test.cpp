@@ -332,8 +332,10 @@ probe_every = 10
   EXPECT_EQ(j["water"]["geostatic_steps"], 0);  // the stage ran once, before the checkpoint
   // A checkpoint without the water's fields (a run of a solid case) is refused, naming the file.
   const fs::path dry = dir / "dry.toml";
+  // The same case name as the water case, so that the resume reaches the field check (a
+  // checkpoint of another case name is refused before it: ResumeRefusesACheckpointOfAnotherCase).
   std::ofstream(dry) << R"([case]
-name = "dry"
+name = "water-resume"
 dimension = 2
 [particles]
 spacing = 0.25
@@ -427,6 +429,23 @@ TEST_F(ProgramTest, NonFiniteValuesNamesAndCommandLineAreCheckedCleanly) {
   const auto v = run("--version");
   EXPECT_EQ(v.code, 0);
   EXPECT_NE(v.output.find("geosph 0.1.0 (git "), std::string::npos) << v.output;
+}
+
+// A checkpoint belongs to its case (issue 26): --resume refuses one of another case name,
+// dimension or particle spacing, naming what differs, and writes nothing; steps may change.
+TEST_F(ProgramTest, ResumeRefusesACheckpointOfAnotherCase) {
+  const auto c = write_case(small_case);
+  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "a").string() + " --quiet").code, 0);
+  const std::string ck = " --resume " + (dir / "a" / "checkpoint.h5").string() + " --quiet --out " + (dir / "b").string();
+  const auto other = run("run " + c.string() + ck + " --set 'case.name=\"other\"'");
+  EXPECT_EQ(other.code, 2) << other.output;
+  EXPECT_NE(other.output.find("belongs to case 'small', not 'other'"), std::string::npos) << other.output;
+  const auto spacing = run("run " + c.string() + ck + " --set particles.spacing=0.02");
+  EXPECT_EQ(spacing.code, 2) << spacing.output;
+  EXPECT_NE(spacing.output.find("particles.spacing is 0.01, the case's 0.02"), std::string::npos) << spacing.output;
+  EXPECT_FALSE(fs::exists(dir / "b" / "run.json"));
+  const auto longer = run("run " + c.string() + ck + " --set time.steps=60");
+  EXPECT_EQ(longer.code, 0) << longer.output;
 }
 
 // A water case checks its output fields before the geostatic stage (2000 iterations on 6840
