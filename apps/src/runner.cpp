@@ -1,6 +1,7 @@
 #include "runner.hpp"
 
 #include <cmath>
+#include <limits>
 #include <map>
 #include <omp.h>
 #include <unistd.h>
@@ -93,9 +94,23 @@ struct DemoRun final : Runnable<D> {
   }
 };
 
+/// One element of a particle field, copied from wherever the set lives (a probe reads a few
+/// particles, never the whole set).
+template <class T, int D>
+T element_of(const ParticleSet<D>& ps, const char* name, Index i) {
+  T out{};
+  const auto v = ps.template get<T>(name);
+  exec::copy_bytes(exec::MemorySpace::host, &out, ps.space(), v.data() + i, sizeof(T));
+  return out;
+}
+
 template <int D>
 struct SolidRun final : Runnable<D> {
   SolidCase<D> c;
+  // [[probes]]: the particle nearest to each point at the start (by X, constant in a solid case,
+  // so a resumed run finds the same ones); columns NAME_ux, _uy(, _uz), NAME_sxx, _syy(, _szz).
+  std::vector<std::string> probe_names;
+  std::vector<Index> probe_index;
   void step(double dt) override { c.stepper->step(Real(dt)); }
   ParticleSet<D> host_copy() const override { return c.stepper->host_copy(); }
   // Kinetic energy is a sum over every velocity: NaN or inf anywhere shows in it.
@@ -107,6 +122,10 @@ struct SolidRun final : Runnable<D> {
     const char* axis[] = {"x", "y", "z"};
     for (const auto& t : c.tools)
       for (int k = 0; k < D; ++k) cols.push_back(t.first + "_f" + axis[k]);
+    for (const auto& n : probe_names) {
+      for (int k = 0; k < D; ++k) cols.push_back(n + "_u" + axis[k]);
+      for (int k = 0; k < D; ++k) cols.push_back(n + "_s" + axis[k] + axis[k]);
+    }
     return cols;
   }
   std::vector<double> probe_values() override {
@@ -114,6 +133,19 @@ struct SolidRun final : Runnable<D> {
     for (const auto& t : c.tools) {
       const auto f = c.stepper->body_force(t.second);
       for (int k = 0; k < D; ++k) v.push_back(double(f[k]));
+    }
+    const auto& ps = c.stepper->particles();
+    for (Index i : probe_index) {
+      const Vec<D> x = element_of<Vec<D>>(ps, field::position, i), X = element_of<Vec<D>>(ps, field::ref_position, i);
+      const Mat<D> tau = element_of<Mat<D>>(ps, solid::field::kirchhoff_stress, i);
+      const Mat<D> F = element_of<Mat<D>>(ps, solid::field::deformation_gradient, i);
+      double J;
+      if constexpr (D == 2) J = double(F(0, 0) * F(1, 1) - F(0, 1) * F(1, 0));
+      else
+        J = double(F(0, 0) * (F(1, 1) * F(2, 2) - F(1, 2) * F(2, 1)) - F(0, 1) * (F(1, 0) * F(2, 2) - F(1, 2) * F(2, 0)) +
+                   F(0, 2) * (F(1, 0) * F(2, 1) - F(1, 1) * F(2, 0)));
+      for (int k = 0; k < D; ++k) v.push_back(double(x[k] - X[k]));
+      for (int k = 0; k < D; ++k) v.push_back(J > 0 ? double(tau(k, k)) / J : 0.0);  // Cauchy sigma = tau / J
     }
     return v;
   }
@@ -371,6 +403,19 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
       r->c = make_solid_case<D>(spec, host0, opt.backend);
     } catch (const std::invalid_argument& e) {
       throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
+    }
+    const auto& probes = [&]() -> const auto& { if constexpr (D == 2) return spec.probes2; else return spec.probes3; }();
+    const auto X = host0.template get<Vec<D>>(field::ref_position);
+    for (const auto& p : probes) {
+      Index best = -1;
+      Real d2 = std::numeric_limits<Real>::max();
+      for (Index i = 0; i < host0.size(); ++i) {
+        const Real dd = (X[i] - p.point).squaredNorm();
+        if (dd < d2) d2 = dd, best = i;
+      }
+      if (best < 0) throw Failure(exit_bad_input, opt.case_file.string() + ": probe '" + p.name + "' finds no particle");
+      r->probe_names.push_back(p.name);
+      r->probe_index.push_back(best);
     }
     const double bound = double(r->c.stable_dt);
     dt = checked_dt(spec, opt, bound);

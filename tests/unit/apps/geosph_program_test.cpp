@@ -8,6 +8,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <tuple>
 #include <fstream>
 #include <sstream>
 #include <utility>
@@ -544,6 +545,53 @@ steps = 200
 probe_every = 20
 )";
 }  // namespace
+
+// Solid cases have point probes (issue 22; [[probes]] was read and ignored): the particle nearest
+// to the point at the start, its displacement and Cauchy stress diagonal. Checked against the
+// final checkpoint's x - X of the same particle, found independently (exact: the same numbers);
+// the plate squeezes the block, so the top probe moves down and is in compression.
+TEST_F(ProgramTest, SolidCaseProbesFollowTheirParticle) {
+  const auto c = write_case(std::string(solid_case) +
+                            "[[probes]]\nname = \"top\"\npoint = [0.01, 0.019]\n[[probes]]\nname = \"mid\"\npoint = [0.01, 0.01]\n");
+  const auto r = run("run " + c.string() + " --out " + (dir / "s").string() + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream probes(dir / "s" / "probes.csv");
+  std::string header, line, last;
+  std::getline(probes, header);
+  while (std::getline(probes, line)) last = line;
+  std::vector<std::string> cols;
+  std::stringstream hs(header);
+  for (std::string cell; std::getline(hs, cell, ',');) cols.push_back(cell);
+  std::vector<double> v;
+  std::stringstream ls(last);
+  for (std::string cell; std::getline(ls, cell, ',');) v.push_back(std::stod(cell));
+  auto col = [&](const std::string& n) {
+    for (std::size_t k = 0; k < cols.size(); ++k)
+      if (cols[k] == n) return v.at(k);
+    ADD_FAILURE() << "no column " << n << " in " << header;
+    return 0.0;
+  };
+  const auto ck = geosph::io::read_checkpoint(dir / "s" / "checkpoint.h5");
+  const geosph::io::OwnedField *x = nullptr, *X = nullptr;
+  for (const auto& f : ck.fields) {
+    if (f.name == "x") x = &f;
+    if (f.name == "X") X = &f;
+  }
+  ASSERT_TRUE(x && X);
+  for (const auto& [name, px, py] : {std::tuple<std::string, double, double>{"top", 0.01, 0.019}, {"mid", 0.01, 0.01}}) {
+    std::size_t best = 0;
+    double d2 = 1e30;
+    for (std::size_t i = 0; i < std::size_t(X->n); ++i) {
+      const double dx = X->real[2 * i] - px, dy = X->real[2 * i + 1] - py;
+      if (dx * dx + dy * dy < d2) d2 = dx * dx + dy * dy, best = i;
+    }
+    EXPECT_DOUBLE_EQ(col(name + "_ux"), x->real[2 * best] - X->real[2 * best]) << name;
+    EXPECT_DOUBLE_EQ(col(name + "_uy"), x->real[2 * best + 1] - X->real[2 * best + 1]) << name;
+  }
+  EXPECT_LT(col("top_uy"), 0);
+  EXPECT_LT(col("top_uy"), col("mid_uy"));  // the top moves more than the middle
+  EXPECT_LT(col("top_syy"), 0);             // compression
+}
 
 TEST_F(ProgramTest, SolidCaseRunsAndTheToolFeelsTheLoad) {
   const auto c = write_case(solid_case);
