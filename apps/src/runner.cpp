@@ -565,6 +565,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
 
 template <int D>
 int check_dim(const CaseSpec& spec, const RunOptions& opt) {
+  bool refused = false;  // a validation `run` would fail
   const auto host = generate_bodies<D>(bodies_of<D>(spec), Real(spec.demo.spacing));
   // Per particle: the fields, plus ~(2 h_inf / d + skin)^D neighbour entries of 4 bytes in the
   // Verlet list, its offsets, cell keys and order (12 bytes).
@@ -603,8 +604,12 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
       fmt::print("material '{}': {} (E = {:g} Pa, nu = {:g}, eps_limit = {:g})\n", m.name, m.model, m.E, m.nu, m.eps_limit);
     fmt::print("contact (U set): {}\n", bodies.size() > 1 || spec.solid.any_damage() ? "yes" : "no");
     fmt::print("stable dt bound: {:.4g} s (cfl {:g} * d / c_p, c_p = {:.4g} m/s)\n", bound, spec.solid.cfl, c_p);
-    if (spec.solid.dt_given && spec.time.dt > bound)
-      fmt::print("time.dt = {:g} s is ABOVE the bound: `run` refuses it unless time.force_dt = true\n", spec.time.dt);
+    if (spec.solid.dt_given && spec.time.dt > bound) {
+      fmt::print("time.dt = {:g} s is ABOVE the bound{}\n", spec.time.dt,
+                 spec.solid.force_dt ? " (time.force_dt = true: `run` takes it)" : ": `run` refuses it unless time.force_dt = true");
+      // check exits as run would (issue 26: a case that passes check starts under run).
+      if (!spec.solid.force_dt) refused = true;
+    }
     if (w.enabled) {
       // b = dt n g / k: above ~10 the PPE's approximate projection, not k, sets how far a pressure
       // change spreads (docs/fluid.md, "Consolidation at large b"; bench/consolidation).
@@ -640,6 +645,11 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
     }
   } else {
     fmt::print("stable dt bound: n/a (kinematic demo case: no solid physics)\n");
+  }
+  if (refused) {
+    fmt::print(stderr, "geosph: error: {}: time.dt = {:g} s exceeds the stable bound; lower it, or set time.force_dt = true\n",
+               opt.case_file.string(), spec.time.dt);
+    return exit_bad_input;
   }
   return exit_ok;
 }

@@ -621,6 +621,11 @@ TEST_F(ProgramTest, TimeStepAboveTheStableBoundIsRefusedUnlessForced) {
   // c_p = sqrt((K + 4G/3) / rho) = 259 m/s: the bound at cfl 0.3, d = 2 mm is 2.3e-6 s.
   const auto refused = run("run " + c.string() + " --out " + (dir / "r").string() + " --quiet --set time.dt=1e-5");
   EXPECT_EQ(refused.code, 2);
+  // check exits as run does (issue 26): refused, and accepted when forced.
+  const auto checked = run("check " + c.string() + " --set time.dt=1e-5");
+  EXPECT_EQ(checked.code, 2) << checked.output;
+  EXPECT_NE(checked.output.find("exceeds the stable bound"), std::string::npos) << checked.output;
+  EXPECT_EQ(run("check " + c.string() + " --set time.dt=1e-5 --set time.force_dt=true").code, 0);
   EXPECT_NE(refused.output.find("exceeds the stable bound"), std::string::npos) << refused.output;
   EXPECT_FALSE(fs::exists(dir / "r" / "run.json"));
   const auto ok = run("run " + c.string() + " --out " + (dir / "f").string() +
