@@ -11,35 +11,14 @@
 #include <cstdio>
 
 #include "geosph_test/soil_column.hpp"
+#include "geosph_test/terzaghi.hpp"
 
 using namespace geosph;
 using namespace soil_column;
 
 namespace {
 
-constexpr double pi = 3.14159265358979323846;
-
-/// p(z, T) / p0 of Terzaghi's series, z from the drained end, Hd the drainage length.
-double terzaghi(double z, double Hd, double T) {
-  double s = 0;
-  for (int m = 0; m < 200; ++m) {
-    const double M = (2 * m + 1) * pi / 2;
-    s += 2 / M * std::sin(M * z / Hd) * std::exp(-M * M * T);
-  }
-  return s;
-}
-
-Spec column_spec() {
-  Spec s;
-  s.d = 0.02;
-  s.H = 1.0;
-  s.E = 1e7;
-  s.nu = 0.3;
-  s.rho_s = 2650;
-  s.n0 = 0.3;
-  s.gravity = false;
-  return s;
-}
+Spec column_spec() { return terzaghi::v7_spec(0.02); }
 
 // k = 1e-4: b = dt n g / k = 2.1, and the consolidation (H^2 / c_v = 7 s) is 600 times slower than
 // the column's elastic transit (12 ms), so the quasi-static series applies from T = 0.05 on (at
@@ -88,7 +67,7 @@ Profile run_to(LoadedColumn& c, double Hd, bool both, double T) {
     if (!wet[i] || X[i][1] > s.H - s.d) continue;
     double z = double(X[i][1]) - s.d / 2;
     if (both && z > Hd) z = 2 * Hd - z;
-    const double ref = c.p0 * terzaghi(std::max(z, 0.0), Hd, T);
+    const double ref = c.p0 * terzaghi::series(std::max(z, 0.0), Hd, T);
     e2 += (p[i] - ref) * (p[i] - ref);
     r2 += ref * ref;
     sp += p[i];

@@ -13,35 +13,14 @@
 #include "geosph/coupling/coupled_stepper.hpp"
 #include "geosph/coupling/seepage.hpp"
 #include "geosph_test/soil_column.hpp"
+#include "geosph_test/terzaghi.hpp"
 
 using namespace geosph;
 using namespace soil_column;
 
 namespace {
 
-constexpr double pi = 3.14159265358979323846;
-
-/// p(z, T) / p0 of Terzaghi's series, z from the drained top, Hd the drainage length.
-double terzaghi(double z, double Hd, double T) {
-  double s = 0;
-  for (int m = 0; m < 200; ++m) {
-    const double M = (2 * m + 1) * pi / 2;
-    s += 2 / M * std::sin(M * z / Hd) * std::exp(-M * M * T);
-  }
-  return s;
-}
-
-Spec v7_spec(double d) {
-  Spec s;
-  s.d = d;
-  s.H = 1.0;
-  s.E = 1e7;
-  s.nu = 0.3;
-  s.rho_s = 2650;
-  s.n0 = 0.3;
-  s.gravity = false;
-  return s;
-}
+using terzaghi::v7_spec;
 
 using Column = LoadedColumn;
 
@@ -81,7 +60,7 @@ Profile compare(Column& c, double k) {
   for (Index i = 0; i < h.size(); ++i) {
     if (!wet[i]) continue;
     const double z = Hd - double(X[i][1]);
-    const double ref = c.p0 * terzaghi(std::max(z, 0.0), Hd, r.T);
+    const double ref = c.p0 * terzaghi::series(std::max(z, 0.0), Hd, r.T);
     e2 += (p[i] - ref) * (p[i] - ref);
     r2 += ref * ref;
     sp += p[i];
