@@ -323,13 +323,18 @@ void check_backend(exec::Backend b) {
 #endif
 }
 
-void prepare_out_dir(const RunOptions& opt) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::exists(opt.out_dir / "run.json") && !opt.overwrite)
+/// An earlier run in the output directory is refused before anything else happens.
+void refuse_earlier_run(const RunOptions& opt) {
+  if (std::filesystem::exists(opt.out_dir / "run.json") && !opt.overwrite)
     throw Failure(exit_io_error, "output directory '" + opt.out_dir.string() +
                                      "' holds an earlier run (run.json); pass --overwrite or another --out");
-  fs::create_directories(opt.out_dir, ec);
+}
+
+/// The output directory is made only once the case has passed every validation (issue 26: a
+/// rejected run leaves no directory behind).
+void create_out_dir(const RunOptions& opt) {
+  std::error_code ec;
+  std::filesystem::create_directories(opt.out_dir, ec);
   if (ec) throw Failure(exit_io_error, "cannot create output directory '" + opt.out_dir.string() + "': " + ec.message());
 }
 
@@ -356,7 +361,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   const auto t_start = clock_type::now();
   check_backend(opt.backend);
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
-  prepare_out_dir(opt);
+  refuse_earlier_run(opt);
 
   double time = 0;
   std::int64_t step = 0;
@@ -421,6 +426,11 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     dt = checked_dt(spec, opt, bound);
     stepper = std::move(r);
   } else {
+    // A [[probes]] table that would do nothing is an error, never silently accepted (issue 22).
+    const bool probes = D == 2 ? !spec.probes2.empty() : !spec.probes3.empty();
+    if (probes)
+      throw Failure(exit_bad_input, opt.case_file.string() + ": [[probes]] need a solid or water case; this kinematic "
+                                                             "demo case has no stress or displacement to probe");
     auto r = std::make_unique<DemoRun<D>>();
     r->s = with_backend(opt.backend, [&](auto space) { return make_demo_stepper<D, decltype(space)>(host0, spec.demo); });
     stepper = std::move(r);
@@ -429,6 +439,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
 
   const std::vector<std::string> fields = output_fields(spec, opt, stepper->host_copy());
 
+  create_out_dir(opt);
   io::SnapshotSeries snapshots(opt.out_dir, D);
   std::vector<std::string> columns{"time", "step"};
   for (const auto& c : stepper->probe_columns()) columns.push_back(c);

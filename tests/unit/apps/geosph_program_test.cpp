@@ -420,6 +420,9 @@ TEST_F(ProgramTest, NonFiniteValuesNamesAndCommandLineAreCheckedCleanly) {
       {"check " + c.string() + " --set 'case.name=\"\"'", "case.name: must not be empty"},
       {"frobnicate " + c.string(), "unknown sub-command 'frobnicate'"},
       {"run " + c.string() + " --quiet --threads 100000 --out " + (dir / "bad").string(), "--threads"},
+      {"run " + write_case(std::string(small_case) + "[[probes]]\nname = \"a\"\npoint = [0.0, 0.0, 0.0]\n").string() +
+           " --quiet --out " + (dir / "bad").string(),
+       "[[probes]] need a solid or water case"},
   };
   for (const auto& b : bad) {
     const auto r = run(b.args);
