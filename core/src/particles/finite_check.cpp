@@ -12,7 +12,7 @@ namespace geosph {
 namespace {
 
 Real field_sum(exec::MemorySpace space, exec::View<const Real> v) {
-  if (space == exec::MemorySpace::host) return exec::reduce_sum(exec::Serial{}, v);
+  if (space == exec::MemorySpace::host) return exec::reduce_sum(exec::OpenMP{}, v);  // the run's threads
 #if defined(GEOSPH_HAVE_CUDA)
   return exec::reduce_sum(exec::Cuda{}, v);
 #else
