@@ -169,6 +169,43 @@ TEST(LinalgMatrix, RevisionsTellValuesFromPatternChanges) {
   EXPECT_EQ(sys.A.row_nnz.host(P.n / 2), 1);
 }
 
+// The optional exchange E_i (an outside at 0, docs/linalg.md): adds V_i E_i to the diagonal of
+// unknown rows only, leaves every off-diagonal, the lift and Dirichlet rows as they were, and a
+// wrong length is refused.
+TEST(LinalgMatrix, ExchangeAddsToTheDiagonalOfUnknownRowsOnly) {
+  auto P = make_problem<2>(8, 0.1, false);
+  const auto w = CubicSpline<2>::from_spacing(P.d);
+  auto Q = upload<2>(exec::Serial{}, P, w.radius());
+  auto in = Q.inputs();
+  in.kernel = w;
+  in.spacing = P.d;
+  linalg::PoissonSystem plain, with;
+  linalg::assemble_laplacian<2>(exec::Serial{}, in, plain);
+  exec::Array<Real> E(exec::MemorySpace::host, P.n, "E");
+  for (Index i = 0; i < P.n; ++i) E.host(i) = Real(0.5 + 0.01 * double(i));
+  in.exchange = E.view();
+  linalg::assemble_laplacian<2>(exec::Serial{}, in, with);
+  ASSERT_EQ(plain.A.nnz, with.A.nnz);
+  int unknown = 0, dirichlet = 0;
+  for (Index i = 0; i < P.n; ++i) {
+    const bool dir = Q.kind.host(i) == Index(linalg::BoundaryKind::dirichlet);
+    unknown += dir ? 0 : 1;
+    dirichlet += dir ? 1 : 0;
+    EXPECT_EQ(plain.lift.host(i), with.lift.host(i));
+    for (Index k = plain.A.offsets.host(i); k < plain.A.offsets.host(i + 1); ++k) {
+      const bool diag = plain.A.cols.host(k) == linalg::GlobalIndex(i);
+      const double add = diag && !dir ? double(Q.V.host(i)) * double(E.host(i)) : 0.0;
+      EXPECT_NEAR(with.A.values.host(k), plain.A.values.host(k) + add, 1e-12 * std::abs(plain.A.values.host(k)) + 1e-300)
+          << "row " << i;
+    }
+  }
+  EXPECT_GT(unknown, 0);
+  EXPECT_GT(dirichlet, 0);
+  exec::Array<Real> short_E(exec::MemorySpace::host, P.n - 1, "E short");
+  in.exchange = short_E.view();
+  EXPECT_THROW(linalg::assemble_laplacian<2>(exec::Serial{}, in, with), std::invalid_argument);
+}
+
 TEST(LinalgMatrix, LatticeMomentAndErrors) {
   // The continuous second moment is 1; at h_inf = 1.99 d the lattice sum is not.
   const double d = 0.01;
