@@ -299,16 +299,14 @@ class UwpWater final : public PoreWater<D> {
       Real s = 0;
       E[i] = 0;
       if (active[i]) {
-        Vec<D> beta = Vec<D>::Zero();
         for (Index k = offs[i]; k < offs[i + 1]; ++k) {
           const Index j = nb[k];
           if (!active[j] || (x[i] - x[j]).squaredNorm() >= r2max) continue;
           s += pair_divergence_term<D>(x[i], x[j], qc[i], qc[j], V[j], w, eta2);
-          if (face[i]) beta += truncation_term<D>(x[i], x[j], V[j], w, eta2);
         }
         if (face[i] && !expl) {
-          beta *= norm;
-          hold_components_mask<D>(beta, vwf[i]);  // a wall-held direction stays a wall
+          const WetRow<D> r{nb.data(), offs[i], offs[i + 1], x, V, active};
+          const Vec<D> beta = face_truncation<D>(i, r, w, eta2, norm, vwf[i]);
           const Real rs = tab.rho_s[mat[i]];
           const DragCoefficients c = drag_coefficients(n[i], rs, rho_w, tab.k[mat[i]], gref, dt);
           const SkeletonPart<D> sk = skeleton_part<D>(c, n[i], rs, rho_w, v[i], vws[i], dt);
@@ -356,16 +354,8 @@ class UwpWater final : public PoreWater<D> {
       Vec<D> g_p = Vec<D>::Zero();
       if (face[i] && kind[i] == 0 && !exact && !expl) {
         // An impermeable face: the adjoint of its PPE row (pair gradient + the push to the outside).
-        Vec<D> beta = Vec<D>::Zero();
-        for (Index k = offs[i]; k < offs[i + 1]; ++k) {
-          const Index j = nb[k];
-          if (!active[j] || (x[j] - x[i]).squaredNorm() >= r2max) continue;
-          g_p += pair_gradient_term<D>(x[i], x[j], p[i], p[j], V[j], w, eta2);
-          beta += truncation_term<D>(x[i], x[j], V[j], w, eta2);
-        }
-        beta *= norm;
-        hold_components_mask<D>(beta, vwf[i]);
-        g_p = norm * g_p + face_pressure_push<D>(p[i], beta);
+        g_p = wet_pair_gradient<D>(i, r, p, w, eta2, norm) +
+              face_pressure_push<D>(p[i], face_truncation<D>(i, r, w, eta2, norm, vwf[i]));
       } else if (kind[i] == 1 && dgrad != DirichletGradient::corrected && !exact) {
         const bool hydro = dgrad == DirichletGradient::pair_hydrostatic;
         Mat<D> M = Mat<D>::Zero();  // the pair moment, needed by pair_hydrostatic only
@@ -421,24 +411,17 @@ class UwpWater final : public PoreWater<D> {
     auto f0 = exec::View<const Real>(face_f0_.view());
     auto active = exec::View<const Index>(active_.view());
     const detail::WaterTable tab = tab_;
-    const Real rho_w = p_.rho_w, gref = p_.g_ref, eta2 = eta2_, norm = norm_, r2max = w_.radius() * w_.radius();
+    const Real rho_w = p_.rho_w, gref = p_.g_ref, eta2 = eta2_, norm = norm_;
     const CubicSpline<D> w = w_;
     exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
       f[i] = f0[i];
       if (!active[i] || !face[i] || kind[i] != 0) return;
-      Vec<D> beta = Vec<D>::Zero(), gp = Vec<D>::Zero();
-      for (Index k = offs[i]; k < offs[i + 1]; ++k) {
-        const Index j = nb[k];
-        if (!active[j] || (x[i] - x[j]).squaredNorm() >= r2max) continue;
-        beta += truncation_term<D>(x[i], x[j], V[j], w, eta2);
-        gp += pair_gradient_term<D>(x[i], x[j], p[i], p[j], V[j], w, eta2);
-      }
-      beta *= norm;
-      hold_components_mask<D>(beta, vwf[i]);
+      const WetRow<D> r{nb.data(), offs[i], offs[i + 1], x, V, active};
       const Real rs = tab.rho_s[mat[i]];
       const DragCoefficients c = drag_coefficients(n[i], rs, rho_w, tab.k[mat[i]], gref, dt);
       const Real M_s = skeleton_part<D>(c, n[i], rs, rho_w, Vec<D>::Zero(), Vec<D>::Zero(), dt).M_s;
-      f[i] = f0[i] + face_gradient_term<D>(M_s, norm * gp, beta);
+      f[i] = f0[i] + face_gradient_term<D>(M_s, wet_pair_gradient<D>(i, r, p, w, eta2, norm),
+                                           face_truncation<D>(i, r, w, eta2, norm, vwf[i]));
     });
     exec::fence(Space{});
   }

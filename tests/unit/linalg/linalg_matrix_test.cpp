@@ -195,6 +195,7 @@ TEST(LinalgMatrix, ExchangeAddsToTheDiagonalOfUnknownRowsOnly) {
     for (Index k = plain.A.offsets.host(i); k < plain.A.offsets.host(i + 1); ++k) {
       const bool diag = plain.A.cols.host(k) == linalg::GlobalIndex(i);
       const double add = diag && !dir ? double(Q.V.host(i)) * double(E.host(i)) : 0.0;
+      // The assembly adds V_i E_i to the same pair sum once: one rounding, far inside 1e-12.
       EXPECT_NEAR(with.A.values.host(k), plain.A.values.host(k) + add, 1e-12 * std::abs(plain.A.values.host(k)) + 1e-300)
           << "row " << i;
     }

@@ -6,6 +6,7 @@
 #include "geosph/core/exec/memory.hpp"
 #include "geosph/core/kernel/cubic_spline.hpp"
 #include "geosph/core/operators/corrected_gradient.hpp"
+#include "geosph/fluid/uwp.hpp"
 
 namespace geosph::fluid {
 
@@ -70,6 +71,37 @@ template <int D>
 GEOSPH_HD Real corrected_gradient_adjoint_term(Real Vi, Real Vj, const Mat<D>& Li, const Mat<D>& Lj,
                                                const Vec<D>& gradW_ij, const Vec<D>& ui, const Vec<D>& uj) {
   return -Vi * (Lj * gradW_ij).dot(uj) - Vj * (Li * gradW_ij).dot(ui);
+}
+
+// ---- the pair-form sums of an impermeable face row (uwp.hpp, "impermeable faces") -----------
+// Pairs beyond the kernel radius (the Verlet skin) have F = 0 and add nothing.
+
+/// beta_i = norm sum_j V_j F_ij x_ji over the wet neighbours, the components held by walls
+/// (wall_mask, the water's vw_fixed bits) removed: a wall-held direction stays a wall.
+template <int D>
+GEOSPH_HD Vec<D> face_truncation(Index i, const WetRow<D>& row, const CubicSpline<D>& w, Real eta2, Real norm,
+                                 Index wall_mask) {
+  Vec<D> beta = Vec<D>::Zero();
+  for (Index k = row.begin; k < row.end; ++k) {
+    const Index j = row.nb[k];
+    if (row.wet[j]) beta += truncation_term<D>(row.x[i], row.x[j], row.V[j], w, eta2);
+  }
+  beta *= norm;
+  hold_components_mask<D>(beta, wall_mask);
+  return beta;
+}
+
+/// The uncorrected pair gradient G_i(p) = norm sum_j V_j F_ij (p_j - p_i) x_ji over the wet
+/// neighbours (pair_gradient_term).
+template <int D>
+GEOSPH_HD Vec<D> wet_pair_gradient(Index i, const WetRow<D>& row, exec::View<const Real> p, const CubicSpline<D>& w,
+                                   Real eta2, Real norm) {
+  Vec<D> g = Vec<D>::Zero();
+  for (Index k = row.begin; k < row.end; ++k) {
+    const Index j = row.nb[k];
+    if (row.wet[j]) g += pair_gradient_term<D>(row.x[i], row.x[j], p[i], p[j], row.V[j], w, eta2);
+  }
+  return norm * g;
 }
 
 }  // namespace geosph::fluid

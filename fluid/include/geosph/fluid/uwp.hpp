@@ -87,11 +87,6 @@ struct Corrected {
   Vec<D> v, vw;
 };
 
-/// Corrector (method.md §6):
-///   v^{n+1}   = [ (1+b) v* + a v_w* - dt ((1+b)/rho_s + a/rho_w) grad p ] / (1+a+b)
-///   v_w^{n+1} = [ b v* + (1+a) v_w* - dt (b/rho_s + (1+a)/rho_w) grad p ] / (1+a+b)
-/// Written with s = 1/(1+a+b) so that k = 0 (a = b = infinity) gives the common velocity
-/// (b v* + a v_w*)/(a+b) - dt (b/rho_s + a/rho_w)/(a+b) grad p without NaN.
 /// The corrector's weights s = 1/(1+a+b), a s, b s (k = 0: their limits, without NaN).
 struct CorrectorWeights {
   Real s1 = 0, sa = 0, sb = 0;
@@ -112,16 +107,6 @@ GEOSPH_HD inline CorrectorWeights corrector_weights(const DragCoefficients& c, R
   return w;
 }
 
-template <int D>
-GEOSPH_HD Corrected<D> correct(const DragCoefficients& c, Real n, Real rho_s, Real rho_w, const Vec<D>& v_star,
-                               const Vec<D>& vw_star, const Vec<D>& grad_p, Real dt) {
-  const CorrectorWeights k = corrector_weights(c, n, rho_s, rho_w);
-  Corrected<D> r;
-  r.v = (k.s1 + k.sb) * v_star + k.sa * vw_star - dt * ((k.s1 + k.sb) / rho_s + k.sa / rho_w) * grad_p;
-  r.vw = k.sb * v_star + (k.s1 + k.sa) * vw_star - dt * (k.sb / rho_s + (k.s1 + k.sa) / rho_w) * grad_p;
-  return r;
-}
-
 /// The skeleton's part of the corrector, v^{n+1} = v_s - M_s grad p:
 ///   v_s = [(1+b) v* + a v_w*] / (1+a+b),   M_s = dt ((1+b)/rho_s + a/rho_w) / (1+a+b).
 /// The mixture flux splits as q^{n+1} = v^{n+1} + w^{n+1} with the relative discharge
@@ -138,6 +123,23 @@ GEOSPH_HD SkeletonPart<D> skeleton_part(const DragCoefficients& c, Real n, Real 
                                         const Vec<D>& vw_star, Real dt) {
   const CorrectorWeights k = corrector_weights(c, n, rho_s, rho_w);
   return {(k.s1 + k.sb) * v_star + k.sa * vw_star, dt * ((k.s1 + k.sb) / rho_s + k.sa / rho_w)};
+}
+
+/// Corrector (method.md §6):
+///   v^{n+1}   = [ (1+b) v* + a v_w* - dt ((1+b)/rho_s + a/rho_w) grad p ] / (1+a+b)
+///   v_w^{n+1} = [ b v* + (1+a) v_w* - dt (b/rho_s + (1+a)/rho_w) grad p ] / (1+a+b)
+/// Written with s = 1/(1+a+b) so that k = 0 (a = b = infinity) gives the common velocity
+/// (b v* + a v_w*)/(a+b) - dt (b/rho_s + a/rho_w)/(a+b) grad p without NaN. The skeleton's line
+/// is skeleton_part's.
+template <int D>
+GEOSPH_HD Corrected<D> correct(const DragCoefficients& c, Real n, Real rho_s, Real rho_w, const Vec<D>& v_star,
+                               const Vec<D>& vw_star, const Vec<D>& grad_p, Real dt) {
+  const CorrectorWeights k = corrector_weights(c, n, rho_s, rho_w);
+  const SkeletonPart<D> sk = skeleton_part<D>(c, n, rho_s, rho_w, v_star, vw_star, dt);
+  Corrected<D> r;
+  r.v = sk.v_s - sk.M_s * grad_p;
+  r.vw = k.sb * v_star + (k.s1 + k.sa) * vw_star - dt * (k.sb / rho_s + (k.s1 + k.sa) / rho_w) * grad_p;
+  return r;
 }
 
 /// Explicit-drag update of the same step (for the stability comparison only): the drag from the
