@@ -22,6 +22,7 @@
 #include "geosph/solid/constitutive/elastic.hpp"
 #include "solid_case.hpp"
 #include "water_case.hpp"
+#include "geosph/core/exec/counters.hpp"
 #include "geosph/fluid/ppe.hpp"
 #include "with_backend.hpp"
 
@@ -507,13 +508,23 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
                          bad0.field, bad0.component, bad0.particle);
     code = exit_run_failed;
   }
+  exec::CounterValues in_steps;  // passes, host round trips and copies of the steps alone
   while (code == exit_ok && step < spec.time.steps) {
     try {
+      const exec::CounterValues before = exec::counter_values();
       stepper->step(dt);
+      const exec::CounterValues d = exec::counter_values() - before;
+      in_steps.passes += d.passes;
+      in_steps.host_results += d.host_results;
+      in_steps.copies += d.copies;
     } catch (const std::runtime_error& e) {
       // A state gone bad inside a pass (e.g. a non-finite position reaching the neighbour
       // search) stops the run like the watchdog does: message, last snapshot, exit code 1.
       status = fmt::format("stopped at step {} (t = {:g} s): {}", step + 1, time + dt, e.what());
+      // Name what went bad where the watchdog can (the pass that threw knows only its own input).
+      if (const NonFiniteValue bad = stepper->non_finite())
+        status += fmt::format("; non-finite value in field '{}' (component {}) of particle {}", bad.field, bad.component,
+                              bad.particle);
       code = exit_run_failed;
       write_snapshot();
       break;
@@ -565,6 +576,13 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   info.set("performance.mips_time_loop", steps_run > 0 ? n * double(steps_run) / loop / 1e6 : 0.0);
   info.set("performance.phases.setup", setup);
   info.set("performance.phases.output", t_output);
+  // Per step (the step alone: probes, watchdog and output not included). On a GPU each pass is a
+  // kernel launch and each host result a wait for the device: at small sizes these, not the
+  // arithmetic, set the step's time (docs/performance.md). Library kernels (hypre) not counted.
+  const double per = steps_run > 0 ? 1.0 / double(steps_run) : 0.0;
+  info.set("performance.per_step.passes", double(in_steps.passes) * per);
+  info.set("performance.per_step.host_results", double(in_steps.host_results) * per);
+  info.set("performance.per_step.copies", double(in_steps.copies) * per);
   stepper->record(info);
   info.write(opt.out_dir / "run.json");
   if (code != exit_ok) fmt::print(stderr, "geosph: {}\n", status);

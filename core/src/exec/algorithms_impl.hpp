@@ -11,6 +11,7 @@
 #include <thrust/sort.h>
 
 #include "geosph/core/exec/algorithms.hpp"
+#include "geosph/core/exec/counters.hpp"
 
 namespace geosph::exec::detail {
 
@@ -23,6 +24,7 @@ template <class Policy>
 std::int64_t exclusive_scan_impl(const Policy& pol, MemorySpace mem, View<const Index> in,
                                  View<Index> out) {
   if (in.size() == 0) return 0;
+  count_host_result();
   // The last input is read before the scan because in and out may alias.
   Index last_in = 0, last_out = 0;
   copy_bytes(MemorySpace::host, &last_in, mem, in.data() + in.size() - 1, sizeof(Index));
@@ -33,17 +35,20 @@ std::int64_t exclusive_scan_impl(const Policy& pol, MemorySpace mem, View<const 
 
 template <class Policy>
 Real reduce_sum_impl(const Policy& pol, View<const Real> v) {
+  count_host_result();
   return thrust::reduce(pol, v.data(), v.data() + v.size(), Real(0));
 }
 
 template <class Policy, class T>
 T reduce_max_impl(const Policy& pol, View<const T> v) {
+  count_host_result();
   return thrust::reduce(pol, v.data(), v.data() + v.size(), std::numeric_limits<T>::lowest(),
                         thrust::maximum<T>());
 }
 
 template <class Policy>
 std::int64_t count_nonzero_impl(const Policy& pol, View<const Index> v) {
+  count_host_result();
   return v.size() - thrust::count(pol, v.data(), v.data() + v.size(), Index(0));
 }
 

@@ -1,5 +1,7 @@
 #include "geosph/core/exec/memory.hpp"
 
+#include "geosph/core/exec/counters.hpp"
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -56,6 +58,7 @@ void copy_bytes(MemorySpace dst_space, void* dst, MemorySpace src_space, const v
     std::memcpy(dst, src, bytes);
     return;
   }
+  count_copy();  // host-to-host copies are plain memcpy and not counted
 #if defined(GEOSPH_HAVE_CUDA)
   using cuda_detail::CopyKind;
   const CopyKind k = dst_space == MemorySpace::device

@@ -33,6 +33,15 @@ class TLSolid final : public SolidStepper<D> {
     nbr::build_neighbour_list<D>(Space{}, X, w_.radius(), nbr::SameBody{body}, cells, tl_);
     // Contact only where the scene can have it: several bodies, or damage that detaches.
     contact_ = mt_.any_damage() || (ps_.size() > 0 && exec::reduce_max(Space{}, body) > 0);
+    // The solid's own per-particle arrays (not particle fields: rebuilt here, so a checkpoint or
+    // a new stepper never carries stale moments).
+    const Index n = ps_.size();
+    M_T_ = exec::Array<Mat<D>>(Space::memory, n, "T moments");
+    joined_ = exec::Array<Index>(Space::memory, n, "joined T pairs");
+    F_next_ = exec::Array<Mat<D>>(Space::memory, n, "F^{n+1}");
+    PL_ = exec::Array<Mat<D>>(Space::memory, n, "P L");
+    auto joined = joined_.view();
+    exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { joined[i] = -1; });
     stress_pass(0);
   }
 
@@ -45,7 +54,9 @@ class TLSolid final : public SolidStepper<D> {
     }
     const TLState<D> s = state();
     const MaterialTable<Model> mt = mt_;
-    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { deformation_and_stress<D>(i, s, mt, dt); });
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { tl_gather<D>(i, s); });
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { constitutive_update<D>(i, s, mt); });
+    if (s.contact) exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { contact_update<D>(i, s, mt, dt); });
     if (s.damage_on) exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { update_damage<D>(i, s); });
     lap(times_.stress, t0);
   }
@@ -222,6 +233,10 @@ class TLSolid final : public SolidStepper<D> {
     }
     s.eps_p = ps_.template get<Real>(field::plastic_strain);
     s.corrected = ps_.template get<Index>(field::corrected);
+    s.M_T = M_T_.view();
+    s.joined = joined_.view();
+    s.F_next = F_next_.view();
+    s.PL = PL_.view();
     s.v = ps_.template get<Vec<D>>(geosph::field::velocity);
     s.body = ps_.template get<Index>(geosph::field::body);
     s.kinematic = ps_.template get<Index>(field::kinematic);
@@ -256,6 +271,8 @@ class TLSolid final : public SolidStepper<D> {
   bool contact_ = false;
   bool has_membranes_ = false;
   exec::Array<Real> work_;
+  exec::Array<Mat<D>> M_T_, F_next_, PL_;
+  exec::Array<Index> joined_;
   SolidPhaseTimes times_;
 };
 

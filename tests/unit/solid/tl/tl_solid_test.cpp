@@ -2,12 +2,16 @@
 // pairwise force form, and the first longitudinal mode of a free bar (V5).
 #include "geosph/solid/tl/tl_solid.hpp"
 
+#include <Eigen/LU>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numeric>
 #include <random>
 
+#include "geosph/core/exec/counters.hpp"
+#include "geosph/core/kernel/cubic_spline.hpp"
+#include "geosph/core/operators/corrected_gradient.hpp"
 #include "geosph/core/particles/generate.hpp"
 #include "geosph/solid/constitutive/constitutive.hpp"
 
@@ -196,4 +200,102 @@ TEST(TLSolid, FreeBarPeriodConvergesWithResolution) {
   std::printf("without hourglass control: L/d=40 %.4f\n", std::abs(bar_period_ratio(40, 0.0) - 1));
   EXPECT_LE(e80, e20);
   EXPECT_LT(e80, 0.03);
+}
+
+TEST(TLSolid, KeptMomentsFollowADetachment) {
+  // The stress pass keeps the T moments between steps and rebuilds a particle's only when its
+  // joined set shrank (tl/passes.hpp tl_gather). Detach one particle inside a block and compare
+  // every particle's L with the inverse of its moment matrix summed here, directly from the
+  // kernel over the particles still joined: a kept moment that missed the detachment would
+  // differ by the pair it lost (an O(1e-2) change of L for a neighbour, against round-off).
+  const double d = 0.01;
+  auto ps = block<2>(12, 10, 0, d, 2000);
+  SolidParams p{Real(d)};
+  p.eps_limit = Real(0.5);  // damage on: the solid watches the joined sets
+  auto solid = make_tl_solid<2, exec::Serial>(ps, ElasticOnly{Elastic::from_E_nu(Real(1e7), Real(0.3))}, p);
+  auto& s = solid->particles();
+  const auto X = s.get<Vec2>(geosph::field::ref_position);
+  const auto V0 = s.get<Real>(geosph::field::ref_volume);
+  Index cut = 0;  // the particle nearest the block's centre
+  for (Index i = 0; i < s.size(); ++i)
+    if ((X[i] - Vec2(0.06, 0.05)).norm() < (X[cut] - Vec2(0.06, 0.05)).norm()) cut = i;
+  const auto w = CubicSpline<2>::from_spacing(Real(d), p.radius_factor);
+  auto direct_L = [&](Index i, bool without_cut) {
+    Mat2 M = Mat2::Zero();
+    for (Index j = 0; j < s.size(); ++j) {
+      if (j == i || (without_cut && j == cut)) continue;
+      const Vec2 r = X[i] - X[j];
+      if (r.norm() >= w.radius()) continue;
+      M -= V0[j] * w.gradient(r) * r.transpose();
+    }
+    return Mat2(M.inverse());
+  };
+  const auto L = s.get<Mat2>(solid::field::correction);
+  std::vector<Index> neighbours_of_cut;
+  for (Index i = 0; i < s.size(); ++i) {
+    ASSERT_LT((L[i] - direct_L(i, false)).norm(), 1e-9 * L[i].norm()) << "before the cut, particle " << i;
+    if (i != cut && (X[i] - X[cut]).norm() < w.radius()) neighbours_of_cut.push_back(i);
+  }
+  ASSERT_GE(neighbours_of_cut.size(), 8u);
+  s.get<Real>(solid::field::damage)[cut] = 1;
+  solid->update_stress();
+  for (Index i : neighbours_of_cut) {
+    const Mat2 expected = direct_L(i, true);
+    EXPECT_GT((expected - direct_L(i, false)).norm(), 1e-3 * expected.norm()) << "the cut must matter, particle " << i;
+    EXPECT_LT((L[i] - expected).norm(), 1e-9 * expected.norm()) << "after the cut, particle " << i;
+  }
+}
+
+TEST(TLSolid, AStepOfOneUndamagedBodyMakesNoHostRoundTrip) {
+  // issue 20: no host synchronisation or copy inside the time loop except the reductions a step
+  // needs, and a solid step of one body without damage needs none. Its passes: the T gather,
+  // the constitutive update, the force pass, kick and drift (tl_solid_impl.hpp), each one kernel
+  // on a GPU. A new pass or round trip in the step shows here first.
+  auto solid = make_tl_solid<3, exec::Serial>(block<3>(6, 5, 4, 0.01, 2000), ElasticOnly{steel}, {Real(0.01)});
+  const Real dt = solid->stable_dt(Real(0.3));
+  const exec::CounterValues before = exec::counter_values();
+  for (int k = 0; k < 10; ++k) solid->step(dt);
+  const exec::CounterValues d = exec::counter_values() - before;
+  EXPECT_EQ(d.host_results, 0);
+  EXPECT_EQ(d.copies, 0);
+  EXPECT_EQ(d.passes, 10 * 5);
+}
+
+TEST(TLSolid, HourglassIgnoresTheStaleFOfAFailedCorrection) {
+  // review-2026-12-20 item 4 (ii): an intact particle whose correction failed carries no stress
+  // and keeps its last F. Its hourglass pairs must not use that F: here one particle hangs off a
+  // block's corner with a single T neighbour (a rank-1 moment matrix), at rest with x = X. Its F
+  // is set to 1.5 I, as left from an earlier deformation; a pair using it would see a separation
+  // error of 0.5 |X_ij| and push. The accelerations must equal those with F = I to round-off.
+  const double d = 0.01;
+  auto box = [&](double x0, double y0, double x1, double y1) {
+    return shapes::Box<2>{Vec2(Real(x0), Real(y0)), Vec2(Real(x1), Real(y1))};
+  };
+  // The hanging particle sits at (-0.35 d, -0.35 d): 1.2 d from the corner particle at
+  // (0.5 d, 0.5 d), more than the kernel radius 1.99 d from every other one.
+  auto ps = generate_bodies<2>({{box(0, 0, 8 * d, 6 * d), Real(2000), 0, "block"},
+                                {box(-0.85 * d, -0.85 * d, 0.15 * d, 0.15 * d), Real(2000), 0, "block"}},
+                               Real(d));
+  const auto X0 = ps.get<Vec2>(geosph::field::ref_position);
+  Index hanging = -1;
+  for (Index i = 0; i < ps.size(); ++i)
+    if (X0[i].x() < 0) hanging = i;
+  ASSERT_GE(hanging, 0);
+  ASSERT_NEAR(X0[hanging].x(), -0.35 * d, 1e-12);
+  SolidParams p{Real(d)};
+  p.hourglass = Real(1.0);
+  auto acceleration = [&](Real stale) {
+    auto solid = make_tl_solid<2, exec::Serial>(ps, ElasticOnly{Elastic::from_E_nu(Real(1e7), Real(0.3))}, p);
+    auto& s = solid->particles();
+    EXPECT_EQ(s.get<Index>(solid::field::corrected)[hanging], 0) << "the hanging particle's correction must fail";
+    s.get<Mat2>(solid::field::deformation_gradient)[hanging] = stale * Mat2::Identity();
+    solid->compute_acceleration(Real(1e-7));
+    const auto a = s.get<Vec2>(solid::field::acceleration);
+    return std::vector<Vec2>(a.data(), a.data() + s.size());
+  };
+  const auto a_current = acceleration(Real(1)), a_stale = acceleration(Real(1.5));
+  // The scale a wrong pair would reach: alpha V0^2 W(1.2 d) E / R^2 * (0.5 R) / m, about 1e4 m/s^2
+  // here; round-off of the at-rest block leaves < 1e-6 m/s^2.
+  for (Index i = 0; i < ps.size(); ++i)
+    EXPECT_LT((a_stale[i] - a_current[i]).norm(), 1e-3) << "particle " << i << (i == hanging ? " (hanging)" : "");
 }

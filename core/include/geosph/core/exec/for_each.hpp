@@ -4,6 +4,7 @@
 // Include this header only in driver translation units: *.cpp instantiate the host spaces,
 // *.cu the Cuda space (the Cuda overload exists only under nvcc, so a host file that tries to
 // launch on the GPU fails to compile instead of failing at run time).
+#include "geosph/core/exec/counters.hpp"
 #include "geosph/core/exec/spaces.hpp"
 #include "geosph/core/types.hpp"
 
@@ -15,11 +16,13 @@ namespace geosph::exec {
 
 template <class F>
 void for_each(Serial, Index n, const F& f) {
+  count_pass();
   for (Index i = 0; i < n; ++i) f(i);
 }
 
 template <class F>
 void for_each(OpenMP, Index n, const F& f) {
+  count_pass();
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) f(i);
 }
@@ -35,6 +38,7 @@ __global__ void for_each_kernel(Index n, F f) {
 template <class F>
 void for_each(Cuda, Index n, const F& f) {
   if (n <= 0) return;
+  count_pass();
   constexpr int block = 256;
   // Enough blocks to fill the device several times over; the loop is grid-stride beyond that.
   const int grid = int((n + block - 1) / block < 65535 * 8 ? (n + block - 1) / block : 65535 * 8);

@@ -117,15 +117,17 @@ GEOSPH_HD bool correction_is_bounded(const Mat<D>& L, Real limit) {
 template <int D, class Accept = EveryNeighbour>
 GEOSPH_HD Mat<D> vector_gradient(Index i, const Row<D>& row, exec::View<const Vec<D>> f, const Mat<D>& L,
                                  const CubicSpline<D>& w, const Accept& accept = {}) {
+  // L is the same for every pair of the row: sum the uncorrected outer products and apply it
+  // once, G = (sum_j V_j (f_j - f_i) (x) gradW_ij) L^T (a D x D product per row, not per pair).
   Mat<D> G = Mat<D>::Zero();
   const Vec<D> pi = row.pos[i];
   const Vec<D> fi = f[i];
   for (Index k = row.begin; k < row.end; ++k) {
     const Index j = row.nb[k];
     if (!accept(i, j)) continue;
-    G += row.vol[j] * (f[j] - fi) * (L * w.gradient(pi - row.pos[j])).transpose();
+    G += row.vol[j] * (f[j] - fi) * w.gradient(pi - row.pos[j]).transpose();
   }
-  return G;
+  return G * L.transpose();
 }
 
 /// The corrected gradient of a scalar field over one row.
@@ -134,12 +136,13 @@ GEOSPH_HD Vec<D> scalar_gradient(Index i, const Row<D>& row, exec::View<const Re
                                  const CubicSpline<D>& w, const Accept& accept = {}) {
   Vec<D> g = Vec<D>::Zero();
   const Vec<D> pi = row.pos[i];
+  const Real fi = f[i];
   for (Index k = row.begin; k < row.end; ++k) {
     const Index j = row.nb[k];
     if (!accept(i, j)) continue;
-    g += row.vol[j] * (f[j] - f[i]) * (L * w.gradient(pi - row.pos[j]));
+    g += row.vol[j] * (f[j] - fi) * w.gradient(pi - row.pos[j]);
   }
-  return g;
+  return L * g;  // L applied once per row, as in vector_gradient
 }
 
 }  // namespace geosph

@@ -3,9 +3,13 @@
 // neighbour rows. No loops over particles and no memory management here: the drivers in
 // solid/src/tl call these from exec::for_each on every backend.
 //
-//   deformation_and_stress:  TL: L_i, F_i = <grad0 x>_i, dF = F^{n+1} (F^n)^-1,
-//                            B_e^trial = dF B_e dF^T, return mapping, P = tau F^-T.
-//                            UL: the mixed correction Lc_i (T and U moments, seed eq. 5), the
+//   The stress pass, three passes over the particles (each reads only what the earlier ones of
+//   the same step wrote for the particle itself, so each is one kernel without races):
+//   tl_gather:               the T moments M_T (kept while the joined set is unchanged), L_i,
+//                            F^{n+1} = <grad0 x>_i;
+//   constitutive_update:     dF = F^{n+1} (F^n)^-1, B_e^trial = dF B_e dF^T, return mapping,
+//                            P = tau F^-T, PL = P L;
+//   contact_update:          the mixed correction Lc_i (T and U moments, seed eq. 5), the
 //                            contact velocity gradient and the collision stress.
 //   update_damage:           D_i = min(1, eps_p / eps_limit), after the stress pass.
 //   follow_sample:           a membrane ghost takes the velocity of its nearest sample
@@ -46,6 +50,11 @@ struct TLState {
   exec::View<Mat<D>> L, F, Be, tau, P;
   exec::View<Real> Be_zz, tau_zz, eps_p, damage;  // Be_zz, tau_zz: 2D plane strain only
   exec::View<Index> corrected;  // 1: L_i = M_i^-1; 0: fell back to I; -1: no TL (detached, tool)
+  // Kept by the solid between passes, not particle fields (rebuilt at construction):
+  exec::View<Mat<D>> M_T;      // T moments of the joined set (tl_gather)
+  exec::View<Index> joined;    // size of that set; < 0: not computed yet
+  exec::View<Mat<D>> F_next;   // F^{n+1} from tl_gather, for constitutive_update
+  exec::View<Mat<D>> PL;       // P_i L_i, read by every neighbour's force (internal_force)
   bool damage_on = false;                         // some material has eps_limit > 0
   // Contact (U set): a Verlet list over current positions; pairs are filtered by ContactPair.
   bool contact = false;
@@ -113,32 +122,61 @@ GEOSPH_HD ContactPair<D> contact_pairs(const TLState<D>& s) {
 /// (D 0.54-0.96) at 7-29 m/s, whose two-neighbour corrections stay under the 4 sqrt(D) bound
 /// (|L|_F = 2.9 sqrt(2) for two neighbours at right angles). docs/solid.md "Fragments".
 template <int D>
-GEOSPH_HD bool is_fragment(Index i, const Row<D>& row, const Intact& intact) {
-  Index joined = 0;
-  for (Index k = row.begin; k < row.end && joined <= D; ++k) joined += intact(i, row.nb[k]) ? 1 : 0;
+GEOSPH_HD bool is_fragment(Index joined) {
   return joined <= D;
 }
 
-/// Everything per particle i that needs only its own rows: corrections, F, stress, damage,
-/// collision stress. `dt` drives the collision strain (the internal stress needs none: F comes
-/// from positions).
-template <int D, class Model>
-GEOSPH_HD void deformation_and_stress(Index i, const TLState<D>& s, const MaterialTable<Model>& mt, Real dt) {
+/// The T pairs of particle i still joined (Intact). Pairs are only ever cut (detachment is for
+/// good) and the reference configuration is fixed, so an unchanged count means an unchanged set:
+/// this is what lets tl_gather keep the T moments between passes.
+template <int D>
+GEOSPH_HD Index joined_count(Index i, const Row<D>& row, const Intact& intact) {
+  Index joined = 0;
+  for (Index k = row.begin; k < row.end; ++k) joined += intact(i, row.nb[k]) ? 1 : 0;
+  return joined;
+}
+
+/// Stress pass, part 1 of 3 (the gather over the T row): the T moments M_T (recomputed only when
+/// the joined set changed, see joined_count; `joined` < 0 forces it), the correction L_i = M_T^-1
+/// with its tests, and the trial deformation gradient F^{n+1} = <grad0 x>_i into F_next. Split
+/// from the constitutive update so that the neighbour walk runs with few registers (many
+/// threads in flight to hide the gathers) and the eigen-decomposition without neighbour loads
+/// (docs/performance.md "The stress pass in three kernels").
+template <int D>
+GEOSPH_HD void tl_gather(Index i, const TLState<D>& s) {
   const Intact intact{s.damage};
   const Row<D> row{s.neighbours.data(), s.offsets[i], s.offsets[i + 1], s.X, s.V0};
-  const Mat<D> M_T = moment_matrix<D>(i, row, s.w, intact);
+  Index joined = s.joined[i];
+  if (joined < 0 || s.damage_on) {
+    const Index now = joined_count<D>(i, row, intact);
+    if (now != joined) {
+      s.M_T[i] = moment_matrix<D>(i, row, s.w, intact);
+      s.joined[i] = joined = now;
+    }
+  }
   Mat<D> L;
-  const bool corrected = correction_from_moment<D>(M_T, L) && correction_is_bounded<D>(L, Real(4)) &&
-                         !(s.detach_fragments && is_fragment<D>(i, row, intact));
-  const Mat<D> F_new = vector_gradient<D>(i, row, s.x, L, s.w, intact);
+  const bool corrected = correction_from_moment<D>(s.M_T[i], L) && correction_is_bounded<D>(L, Real(4)) &&
+                         !(s.detach_fragments && is_fragment<D>(joined));
+  s.L[i] = L;
+  s.corrected[i] = corrected ? 1 : 0;  // constitutive_update settles the final value
+  // A row with every pair joined (all of an undamaged body) needs no damage loads.
+  s.F_next[i] = joined == row.end - row.begin ? vector_gradient<D>(i, row, s.x, L, s.w)
+                                              : vector_gradient<D>(i, row, s.x, L, s.w, intact);
+}
+
+/// Stress pass, part 2 of 3 (pointwise): dF = F^{n+1} (F^n)^-1, B_e^trial = dF B_e dF^T, the
+/// return mapping, P = tau F^-T, and PL = P L, the product every neighbour's force reads
+/// (internal_force). A particle without a usable F carries no internal stress.
+template <int D, class Model>
+GEOSPH_HD void constitutive_update(Index i, const TLState<D>& s, const MaterialTable<Model>& mt) {
+  const Mat<D> F_new = s.F_next[i];
   Mat<D> F_old_inv, F_new_inv;
   invert_small<D>(s.F[i], F_old_inv);
   const Real J = invert_small<D>(F_new, F_new_inv);
   // An uncorrected TL gradient over a few neighbours is not a deformation gradient (a particle
   // left with one or two joined neighbours is about to detach): such a particle carries no
   // internal stress rather than a meaningless one. Contact still uses the L = I fallback.
-  if (s.damage[i] < 1 && J > 0 && corrected && !s.kinematic[i]) {
-    s.corrected[i] = corrected ? 1 : 0;
+  if (s.damage[i] < 1 && J > 0 && s.corrected[i] == 1 && !s.kinematic[i]) {
     const Mat<D> dF = F_new * F_old_inv;
     const Mat<D> Be_trial = dF * s.Be[i] * dF.transpose();
     const Model& model = mt.model[s.material[i]];
@@ -147,7 +185,6 @@ GEOSPH_HD void deformation_and_stress(Index i, const TLState<D>& s, const Materi
       u = stress_update(model, Be_trial, s.Be_zz[i], s.eps_p[i]);  // plane strain: F_zz = 1
     else
       u = stress_update(model, Be_trial, s.eps_p[i]);
-    s.L[i] = L;
     s.F[i] = F_new;
     s.Be[i] = u.Be;
     s.tau[i] = u.tau;
@@ -159,7 +196,9 @@ GEOSPH_HD void deformation_and_stress(Index i, const TLState<D>& s, const Materi
     // Nominal stress relative to the ambient pressure p_a: P = (tau + p_a J I) F^-T (the
     // Kirchhoff form of sigma + p_a I). tau keeps the true stress.
     const Real p_a = mt.ambient_pressure[s.material[i]];
-    s.P[i] = (u.tau + p_a * J * Mat<D>::Identity()) * F_new_inv.transpose();
+    const Mat<D> P = (u.tau + p_a * J * Mat<D>::Identity()) * F_new_inv.transpose();
+    s.P[i] = P;
+    s.PL[i] = P * s.L[i];
   } else {
     // Detached (D = 1), a rigid tool particle, or no measurable deformation (ill-conditioned T
     // moments): a particle without intact T neighbours
@@ -169,13 +208,20 @@ GEOSPH_HD void deformation_and_stress(Index i, const TLState<D>& s, const Materi
     s.L[i] = Mat<D>::Identity();
     s.tau[i] = Mat<D>::Zero();
     s.P[i] = Mat<D>::Zero();
+    s.PL[i] = Mat<D>::Zero();
     if constexpr (D == 2) s.tau_zz[i] = 0;
   }
-  if (!s.contact) return;
+}
+
+/// Stress pass, part 3 of 3 (the gather over the U row; only where the scene has contact): the
+/// mixed correction Lc_i from the T moments kept by tl_gather and the U moments, then the
+/// collision stress. `dt` drives the collision strain.
+template <int D, class Model>
+GEOSPH_HD void contact_update(Index i, const TLState<D>& s, const MaterialTable<Model>& mt, Real dt) {
   const ContactPair<D> cp = contact_pairs(s);
   const Row<D> urow{s.ul_neighbours.data(), s.ul_offsets[i], s.ul_offsets[i + 1], s.x, s.V0};
   Mat<D> Lc;
-  correction_from_moment<D>(M_T + moment_matrix<D>(i, urow, s.w, cp), Lc);
+  correction_from_moment<D>(s.M_T[i] + moment_matrix<D>(i, urow, s.w, cp), Lc);
   if (!correction_is_bounded<D>(Lc, Real(3))) Lc = Mat<D>::Identity();
   s.Lc[i] = Lc;
   if (s.kinematic[i] == membrane) return;  // its collision stress is prescribed (-p0 I)
@@ -213,8 +259,8 @@ GEOSPH_HD void deformation_and_stress(Index i, const TLState<D>& s, const Materi
 }
 
 /// Damage from the accumulated plastic strain, D = min(1, eps_p / eps_limit) (seed §4.2). A
-/// pass of its own after deformation_and_stress: that pass reads the damage of neighbours to
-/// decide which pairs are joined, so nothing may change it while the pass runs.
+/// pass of its own after the stress pass: its gathers read the damage of neighbours to
+/// decide which pairs are joined, so nothing may change it while they run.
 ///
 /// A particle that detaches in this pass takes its elastic state, less its tension, as its
 /// contact state (contact_state_at_detachment), so the compression it carried goes on through
@@ -228,7 +274,7 @@ GEOSPH_HD void update_damage(Index i, const TLState<D>& s) {
   if (before >= 1) return;  // detachment is for good (a fragment's eps_p may be below the limit)
   // With detach_fragments, a particle the TL does not describe detaches: a fragment
   // (is_fragment), an ill-conditioned T set (an isolated particle, a line) or a collapsed F;
-  // deformation_and_stress left each of them uncorrected (corrected = 0) and without stress.
+  // the stress pass left each of them uncorrected (corrected = 0) and without stress.
   const bool undescribed = s.detach_fragments && s.corrected[i] == 0;
   s.damage[i] = s.eps_p[i] >= limit || undescribed ? Real(1) : s.eps_p[i] / limit;
   if (s.detachment_keeps_stress && s.contact && before < 1 && s.damage[i] >= 1) {
@@ -274,8 +320,9 @@ GEOSPH_HD Vec<D> internal_force(Index i, const TLState<D>& s, Real hourglass) {
   Vec<D> f = Vec<D>::Zero();
   const Intact intact{s.damage};
   const Vec<D> Xi = s.X[i], xi = s.x[i];
-  const Mat<D> PLi = s.P[i] * s.L[i];
+  const Mat<D> PLi = s.PL[i];
   const Mat<D> Fi = s.F[i];
+  const bool current_i = s.corrected[i] == 1;
   const Real E_i = s.el(i).E();
   for (Index k = s.offsets[i]; k < s.offsets[i + 1]; ++k) {
     const Index j = s.neighbours[k];
@@ -285,15 +332,21 @@ GEOSPH_HD Vec<D> internal_force(Index i, const TLState<D>& s, Real hourglass) {
     if (R <= 0) continue;
     const Vec<D> gradW = s.w.gradient(-X_ij);  // d W(|X_i - X_j|) / d X_i
     const Real VV = s.V0[i] * s.V0[j];
-    f += VV * (PLi + s.P[j] * s.L[j]) * gradW;
+    f += VV * (PLi + s.PL[j]) * gradW;
     if (hourglass > 0) {
       // Error of the separation the two deformation gradients predict against the actual one,
-      // projected on the pair: a zero-energy mode shows as a nonzero error.
+      // projected on the pair: a zero-energy mode shows as a nonzero error. Only a current F
+      // predicts: a particle whose correction failed keeps its last F (constitutive_update),
+      // which would pull the pair towards an old configuration, so the pair then uses the other
+      // side's F for both, and no term when neither is current (the same from either side: the
+      // pair force stays equal and opposite).
+      const bool current_j = s.corrected[j] == 1;
       const Vec<D> x_ij = s.x[j] - xi;
       const Real r = x_ij.norm();
-      if (r > 0) {
+      if (r > 0 && (current_i || current_j)) {
         const Vec<D> e = x_ij / r;
-        const Real delta = ((Fi + s.F[j]) * X_ij - 2 * x_ij).dot(e);
+        const Mat<D> F_pair = current_i && current_j ? Mat<D>(Fi + s.F[j]) : Mat<D>(2 * (current_i ? Fi : s.F[j]));
+        const Real delta = (F_pair * X_ij - 2 * x_ij).dot(e);
         const Real E = Real(0.5) * (E_i + s.el(j).E());  // pairs across strata: the mean
         f -= Real(0.5) * hourglass * VV * s.w.value(R) * E / (R * R) * delta * e;
       }
