@@ -35,13 +35,7 @@ class TLSolid final : public SolidStepper<D> {
     contact_ = mt_.any_damage() || (ps_.size() > 0 && exec::reduce_max(Space{}, body) > 0);
     // The solid's own per-particle arrays (not particle fields: rebuilt here, so a checkpoint or
     // a new stepper never carries stale moments).
-    const Index n = ps_.size();
-    M_T_ = exec::Array<Mat<D>>(Space::memory, n, "T moments");
-    joined_ = exec::Array<Index>(Space::memory, n, "joined T pairs");
-    F_next_ = exec::Array<Mat<D>>(Space::memory, n, "F^{n+1}");
-    PL_ = exec::Array<Mat<D>>(Space::memory, n, "P L");
-    auto joined = joined_.view();
-    exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { joined[i] = -1; });
+    allocate_kept_arrays();
     stress_pass(0);
   }
 
@@ -177,6 +171,18 @@ class TLSolid final : public SolidStepper<D> {
   std::int64_t tl_entries() const override { return tl_.entries; }
   bool has_contact() const override { return contact_; }
   std::int64_t ul_builds() const override { return ul_.builds(); }
+
+  // (A member function, not in the constructor: nvcc's extended lambdas need an enclosing
+  // function whose address can be taken.)
+  void allocate_kept_arrays() {
+    const Index n = ps_.size();
+    M_T_ = exec::Array<Mat<D>>(Space::memory, n, "T moments");
+    joined_ = exec::Array<Index>(Space::memory, n, "joined T pairs");
+    F_next_ = exec::Array<Mat<D>>(Space::memory, n, "F^{n+1}");
+    PL_ = exec::Array<Mat<D>>(Space::memory, n, "P L");
+    auto joined = joined_.view();
+    exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { joined[i] = -1; });  // none computed yet
+  }
 
   void add_fields() {
     auto ensure_mat = [&](const char* name, bool identity) {
