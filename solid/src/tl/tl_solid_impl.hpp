@@ -11,6 +11,16 @@
 #include "geosph/solid/tl/passes.hpp"
 #include "geosph/solid/tl/tl_solid.hpp"
 
+// Register hints per pass for the CUDA build (exec::MinBlocksPerSM; 0: none). Set at configure
+// time (-DGEOSPH_MIN_BLOCKS_FORCE=3 ...) to compare variants on the GPU machine
+// (scripts/device-profile VARIANTS); the defaults are what docs/performance.md measured best.
+#ifndef GEOSPH_MIN_BLOCKS_GATHER
+#define GEOSPH_MIN_BLOCKS_GATHER 0
+#endif
+#ifndef GEOSPH_MIN_BLOCKS_FORCE
+#define GEOSPH_MIN_BLOCKS_FORCE 0
+#endif
+
 namespace geosph::solid {
 
 template <int D, class Space, class Model>
@@ -48,7 +58,8 @@ class TLSolid final : public SolidStepper<D> {
     }
     const TLState<D> s = state();
     const MaterialTable<Model> mt = mt_;
-    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { tl_gather<D>(i, s); });
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { tl_gather<D>(i, s); },
+                   exec::MinBlocksPerSM<GEOSPH_MIN_BLOCKS_GATHER>{});
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { constitutive_update<D>(i, s, mt); });
     if (s.contact) exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { contact_update<D>(i, s, mt, dt); });
     if (s.damage_on) exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { update_damage<D>(i, s); });
@@ -83,11 +94,14 @@ class TLSolid final : public SolidStepper<D> {
     exec::View<const Vec<D>> f_ext;
     if (has_ext) f_ext = ps_.template get<Vec<D>>(field::external_force);
     auto t0 = std::chrono::steady_clock::now();
-    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
-      Vec<D> f = internal_force<D>(i, s, alpha);
-      if (has_ext) f += f_ext[i];
-      a[i] = f / s.m[i] + g;
-    });
+    exec::for_each(
+        Space{}, ps_.size(),
+        [=] GEOSPH_HD(Index i) {
+          Vec<D> f = internal_force<D>(i, s, alpha);
+          if (has_ext) f += f_ext[i];
+          a[i] = f / s.m[i] + g;
+        },
+        exec::MinBlocksPerSM<GEOSPH_MIN_BLOCKS_FORCE>{});
     lap(times_.forces, t0);
   }
 

@@ -14,6 +14,13 @@
 
 namespace geosph::exec {
 
+/// A hint for the CUDA compiler: at least `MinBlocks` 256-thread blocks per multiprocessor, so it
+/// holds the kernel to 65536 / (256 MinBlocks) registers per thread (more threads in flight to
+/// hide neighbour gathers, at the price of spills if the body needs more). 0: no hint. Host
+/// spaces ignore it. Chosen per pass by measurement (docs/performance.md).
+template <int MinBlocks>
+struct MinBlocksPerSM {};
+
 template <class F>
 void for_each(Serial, Index n, const F& f) {
   count_pass();
@@ -27,11 +34,24 @@ void for_each(OpenMP, Index n, const F& f) {
   for (Index i = 0; i < n; ++i) f(i);
 }
 
+template <class Space, int MinBlocks, class F>
+void for_each(Space space, Index n, const F& f, MinBlocksPerSM<MinBlocks>) {
+  for_each(space, n, f);
+}
+
 #if defined(__CUDACC__)
 namespace detail {
 template <class F>
 __global__ void for_each_kernel(Index n, F f) {
   for (Index i = blockIdx.x * blockDim.x + threadIdx.x; i < n; i += gridDim.x * blockDim.x) f(i);
+}
+template <int MinBlocks, class F>
+__global__ void __launch_bounds__(256, MinBlocks) for_each_kernel_bounded(Index n, F f) {
+  for (Index i = blockIdx.x * blockDim.x + threadIdx.x; i < n; i += gridDim.x * blockDim.x) f(i);
+}
+inline int grid_for(Index n, int block) {
+  // Enough blocks to fill the device several times over; the loop is grid-stride beyond that.
+  return int((n + block - 1) / block < 65535 * 8 ? (n + block - 1) / block : 65535 * 8);
 }
 }  // namespace detail
 
@@ -40,10 +60,21 @@ void for_each(Cuda, Index n, const F& f) {
   if (n <= 0) return;
   count_pass();
   constexpr int block = 256;
-  // Enough blocks to fill the device several times over; the loop is grid-stride beyond that.
-  const int grid = int((n + block - 1) / block < 65535 * 8 ? (n + block - 1) / block : 65535 * 8);
-  detail::for_each_kernel<<<grid, block>>>(n, f);
+  detail::for_each_kernel<<<detail::grid_for(n, block), block>>>(n, f);
   GEOSPH_CUDA_CHECK(cudaGetLastError());
+}
+
+template <int MinBlocks, class F>
+void for_each(Cuda, Index n, const F& f, MinBlocksPerSM<MinBlocks>) {
+  if constexpr (MinBlocks <= 0) {
+    for_each(Cuda{}, n, f);
+  } else {
+    if (n <= 0) return;
+    count_pass();
+    constexpr int block = 256;
+    detail::for_each_kernel_bounded<MinBlocks><<<detail::grid_for(n, block), block>>>(n, f);
+    GEOSPH_CUDA_CHECK(cudaGetLastError());
+  }
 }
 #endif
 
