@@ -13,9 +13,11 @@
 
 // Register hints per pass for the CUDA build (exec::MinBlocksPerSM; 0: none). Set at configure
 // time (-DGEOSPH_MIN_BLOCKS_FORCE=3 ...) to compare variants on the GPU machine
-// (scripts/device-profile VARIANTS); the defaults are what docs/performance.md measured best.
+// (scripts/device-profile VARIANTS); the defaults are what docs/performance.md measured best on
+// the H200: the gather at 3 blocks (80 registers, 294 us against 347 us at its own 94), the force
+// pass without a hint (3 blocks: 80 registers and spills, 1.50 ms against 1.17 ms).
 #ifndef GEOSPH_MIN_BLOCKS_GATHER
-#define GEOSPH_MIN_BLOCKS_GATHER 0
+#define GEOSPH_MIN_BLOCKS_GATHER 3
 #endif
 #ifndef GEOSPH_MIN_BLOCKS_FORCE
 #define GEOSPH_MIN_BLOCKS_FORCE 0
