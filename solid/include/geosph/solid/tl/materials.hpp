@@ -58,6 +58,7 @@ struct MaterialTable {
 /// time-step bound need, independent of the family.
 struct ElasticTable {
   Elastic el[max_materials];
+  Real E[max_materials];  // Young's moduli, kept so the force pass's pairs divide nothing
   Real eps_limit[max_materials];
   Real ambient_pressure[max_materials];  // the contact force is relative to it too (passes.hpp)
   template <class Model>
@@ -65,6 +66,7 @@ struct ElasticTable {
     ElasticTable e{};
     for (int k = 0; k < t.count; ++k) {
       e.el[k] = t.model[k].el;
+      e.E[k] = t.model[k].el.E();
       e.eps_limit[k] = t.eps_limit[k];
       e.ambient_pressure[k] = t.ambient_pressure[k];
     }

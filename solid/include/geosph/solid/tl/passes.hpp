@@ -323,14 +323,16 @@ GEOSPH_HD Vec<D> internal_force(Index i, const TLState<D>& s, Real hourglass) {
   const Mat<D> PLi = s.PL[i];
   const Mat<D> Fi = s.F[i];
   const bool current_i = s.corrected[i] == 1;
-  const Real E_i = s.el(i).E();
+  const Real E_i = s.mats.E[s.material[i]];
   for (Index k = s.offsets[i]; k < s.offsets[i + 1]; ++k) {
     const Index j = s.neighbours[k];
     if (!intact(i, j)) continue;
     const Vec<D> X_ij = s.X[j] - Xi;  // reference separation, from i to j
-    const Real R = X_ij.norm();
-    if (R <= 0) continue;
-    const Vec<D> gradW = s.w.gradient(-X_ij);  // d W(|X_i - X_j|) / d X_i
+    const Real R2 = X_ij.squaredNorm();
+    if (R2 <= 0) continue;
+    // One square root and one division per pair serve both terms: gradW0 = W'(R) (X_i - X_j) / R.
+    const Real R = std::sqrt(R2), inv_R = 1 / R;
+    const Vec<D> gradW = (-s.w.derivative(R) * inv_R) * X_ij;  // d W(|X_i - X_j|) / d X_i
     const Real VV = s.V0[i] * s.V0[j];
     f += VV * (PLi + s.PL[j]) * gradW;
     if (hourglass > 0) {
@@ -342,13 +344,13 @@ GEOSPH_HD Vec<D> internal_force(Index i, const TLState<D>& s, Real hourglass) {
       // pair force stays equal and opposite).
       const bool current_j = s.corrected[j] == 1;
       const Vec<D> x_ij = s.x[j] - xi;
-      const Real r = x_ij.norm();
-      if (r > 0 && (current_i || current_j)) {
-        const Vec<D> e = x_ij / r;
+      const Real r2 = x_ij.squaredNorm();
+      if (r2 > 0 && (current_i || current_j)) {
+        const Vec<D> e = x_ij * (1 / std::sqrt(r2));
         const Mat<D> F_pair = current_i && current_j ? Mat<D>(Fi + s.F[j]) : Mat<D>(2 * (current_i ? Fi : s.F[j]));
         const Real delta = (F_pair * X_ij - 2 * x_ij).dot(e);
-        const Real E = Real(0.5) * (E_i + s.el(j).E());  // pairs across strata: the mean
-        f -= Real(0.5) * hourglass * VV * s.w.value(R) * E / (R * R) * delta * e;
+        const Real E = Real(0.5) * (E_i + s.mats.E[s.material[j]]);  // pairs across strata: the mean
+        f -= Real(0.5) * hourglass * VV * s.w.value(R) * E * inv_R * inv_R * delta * e;
       }
     }
   }
