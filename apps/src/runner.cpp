@@ -595,7 +595,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
 template <int D>
 int check_dim(const CaseSpec& spec, const RunOptions& opt) {
   bool refused = false;  // a validation `run` would fail
-  const auto host = generate_bodies<D>(bodies_of<D>(spec), Real(spec.demo.spacing));
+  auto host = generate_bodies<D>(bodies_of<D>(spec), Real(spec.demo.spacing));  // the set-up below adds fields
   // Per particle: the fields, plus ~(2 h_inf / d + skin)^D neighbour entries of 4 bytes in the
   // Verlet list, its offsets, cell keys and order (12 bytes).
   const double reach = 2 * (spec.demo.radius_factor + spec.demo.skin_factor);
@@ -680,6 +680,32 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
                opt.case_file.string(), spec.time.dt);
     return exit_bad_input;
   }
+  // The set-up `run` does before its first step, on the host cores: the case's own checks (its
+  // modules' fields, materials, water regions), the probes and the output fields against the
+  // particles the run will have (issue 26: a case that passes check starts under run). No stage
+  // and no step runs. Costs the neighbour lists and one stress pass (seconds at 1e6 particles).
+  try {
+    if (spec.water.enabled) {
+      WaterRun<D> r;
+      r.c = make_water_case<D>(spec, host, exec::Backend::openmp);
+      output_fields(spec, opt, r.host_copy());
+    } else if (spec.solid.enabled) {
+      SolidRun<D> r;
+      r.c = make_solid_case<D>(spec, host, exec::Backend::openmp);
+      output_fields(spec, opt, r.host_copy());
+    } else {
+      if (D == 2 ? !spec.probes2.empty() : !spec.probes3.empty())
+        throw Failure(exit_bad_input, opt.case_file.string() + ": [[probes]] need a solid or water case; this kinematic "
+                                                               "demo case has no stress or displacement to probe");
+      DemoRun<D> r;
+      r.s = with_backend(exec::Backend::openmp, [&](auto space) { return make_demo_stepper<D, decltype(space)>(host, spec.demo); });
+      output_fields(spec, opt, r.host_copy());
+    }
+  } catch (const Failure& f) {
+    fmt::print(stderr, "geosph: error: {}\n", f.what());
+    return f.code;
+  }
+  fmt::print("set-up: built as `run` builds it (fields, probes and output fields checked)\n");
   return exit_ok;
 }
 }  // namespace

@@ -646,3 +646,23 @@ TEST_F(ProgramTest, TimeStepAboveTheStableBoundIsRefusedUnlessForced) {
   // none periodically, so there is none at all).
   EXPECT_FALSE(fs::exists(dir / "x" / "checkpoint.h5"));
 }
+
+// issue 26, "check means run will start": check builds the case as run does, so an output field
+// the run's particles do not have is refused by both, with the same message, for each kind of
+// case (demo, solid, water). Before, check printed its summary and exited 0, and run refused.
+TEST_F(ProgramTest, CheckRefusesAnOutputFieldTheRunWouldRefuse) {
+  const std::string selborne = std::string(GEOSPH_SOURCE_DIR) + "/cases/selborne/selborne-2d-drained.toml";
+  const std::vector<std::string> cases = {write_case(small_case).string(), write_case(solid_case).string(),
+                                          selborne + " --set particles.spacing=1.0"};
+  for (const auto& c : cases) {
+    const auto checked = run("check " + c + " --set 'output.fields=[\"bogus\"]'");
+    EXPECT_EQ(checked.code, 2) << c << "\n" << checked.output;
+    EXPECT_NE(checked.output.find("output.fields: no particle field 'bogus'"), std::string::npos) << checked.output;
+    const auto ran = run("run " + c + " --quiet --out " + (dir / "bogus").string() + " --set 'output.fields=[\"bogus\"]'");
+    EXPECT_EQ(ran.code, 2) << c << "\n" << ran.output;
+  }
+  // A field the water case has (the pore pressure) passes check and says the set-up was built.
+  const auto ok = run("check " + selborne + " --set particles.spacing=1.0 --set 'output.fields=[\"p\", \"damage\"]'");
+  EXPECT_EQ(ok.code, 0) << ok.output;
+  EXPECT_NE(ok.output.find("set-up: built as `run` builds it"), std::string::npos) << ok.output;
+}
