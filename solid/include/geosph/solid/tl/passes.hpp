@@ -141,7 +141,7 @@ GEOSPH_HD Index joined_count(Index i, const Row<D>& row, const Intact& intact) {
 /// with its tests, and the trial deformation gradient F^{n+1} = <grad0 x>_i into F_next. Split
 /// from the constitutive update so that the neighbour walk runs with few registers (many
 /// threads in flight to hide the gathers) and the eigen-decomposition without neighbour loads
-/// (docs/performance.md "The stress pass in three kernels").
+/// (docs/performance.md, "The solid step on the GPU").
 template <int D>
 GEOSPH_HD void tl_gather(Index i, const TLState<D>& s) {
   const Intact intact{s.damage};
