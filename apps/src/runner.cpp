@@ -357,6 +357,28 @@ std::vector<std::string> output_fields(const CaseSpec& spec, const RunOptions& o
   return fields;
 }
 
+/// How many float ulps of the largest coordinate the fastest given speed (a body's initial or a
+/// tool's prescribed velocity) moves a particle in one step. A float position resolves 2^-24 of
+/// its size: near one ulp a step's motion is mostly rounded away. Measured (docs/performance.md,
+/// "What float costs"): the 2D CI Brazilian ring at 0.94 ulps a step, B1 +29% in float; the 2D CI
+/// triaxial at 32, C1-C3 unchanged. The warning sits between, at 10. Infinite where no speed is
+/// given (a body at rest under gravity: its speed is not known before the run).
+template <int D>
+double float_ulps_per_step(const CaseSpec& spec, const ParticleSet<D>& host, double dt) {
+  double v = 0;
+  for (const auto& e : spec.body_extra) {
+    double v2 = 0;
+    for (double c : e.velocity) v2 += c * c;
+    v = std::max(v, std::sqrt(v2));
+  }
+  const auto x = host.template get<Vec<D>>(field::position);
+  double x_max = 0;
+  for (Index i = 0; i < host.size(); ++i) x_max = std::max(x_max, double(x[i].cwiseAbs().maxCoeff()));
+  if (!(v > 0) || !(x_max > 0)) return INFINITY;
+  return v * dt / (double(std::numeric_limits<float>::epsilon()) * x_max);
+}
+constexpr double float_ulps_per_step_min = 10;
+
 template <int D>
 int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   const auto t_start = clock_type::now();
@@ -437,6 +459,13 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     stepper = std::move(r);
   }
   const Index n = stepper->size();
+  if (std::string(build_info::precision) == "float" && spec.solid.enabled) {
+    const double ulps = float_ulps_per_step<D>(spec, host0, dt);
+    if (ulps < float_ulps_per_step_min)
+      fmt::print(stderr, "geosph: warning: the fastest given speed moves {:.3g} float ulps of the largest coordinate per "
+                         "step: this float build rounds most of that motion away (docs/performance.md, \"What float "
+                         "costs\"); use the double build\n", ulps);
+  }
 
   const std::vector<std::string> fields = output_fields(spec, opt, stepper->host_copy());
 
@@ -633,6 +662,16 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
       fmt::print("material '{}': {} (E = {:g} Pa, nu = {:g}, eps_limit = {:g})\n", m.name, m.model, m.E, m.nu, m.eps_limit);
     fmt::print("contact (U set): {}\n", bodies.size() > 1 || spec.solid.any_damage() ? "yes" : "no");
     fmt::print("stable dt bound: {:.4g} s (cfl {:g} * d / c_p, c_p = {:.4g} m/s)\n", bound, spec.solid.cfl, c_p);
+    const double ulps = float_ulps_per_step<D>(spec, host, spec.solid.dt_given ? spec.time.dt : bound);
+    if (std::isfinite(ulps))
+      fmt::print("position resolution: the fastest given speed moves {:.3g} float ulps of the largest coordinate per "
+                 "step{}\n", ulps,
+                 ulps < float_ulps_per_step_min
+                     ? std::string(build_info::precision) == "float"
+                           ? ": TOO FEW for this float build, the motion is rounded away (docs/performance.md, "
+                             "\"What float costs\"); use the double build"
+                           : " (too few for a float build; this build is double)"
+                     : "");
     if (spec.solid.dt_given && spec.time.dt > bound) {
       fmt::print("time.dt = {:g} s is ABOVE the bound{}\n", spec.time.dt,
                  spec.solid.force_dt ? " (time.force_dt = true: `run` takes it)" : ": `run` refuses it unless time.force_dt = true");

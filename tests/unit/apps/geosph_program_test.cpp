@@ -3,6 +3,8 @@
 // input gives a clear message and the documented exit code, with no output directory left behind.
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -665,4 +667,28 @@ TEST_F(ProgramTest, CheckRefusesAnOutputFieldTheRunWouldRefuse) {
   const auto ok = run("check " + selborne + " --set particles.spacing=1.0 --set 'output.fields=[\"p\", \"damage\"]'");
   EXPECT_EQ(ok.code, 0) << ok.output;
   EXPECT_NE(ok.output.find("set-up: built as `run` builds it"), std::string::npos) << ok.output;
+}
+
+// What float costs (docs/performance.md): check reports how many float ulps of the largest
+// coordinate the fastest given speed moves a particle in one step. The 2D CI ring: plates at
+// 0.05 m/s, dt = 6.25e-8 s, the largest coordinate between 0.0255 and 0.0285 m (the plates):
+// 3.1e-9 m against 2^-23 x 0.027 m = 3.2e-9 m, so 0.92-1.05 ulps, and check says it is too few
+// for a float build (where B1 came out +29%). The 2D CI triaxial's cap (0.1 m/s, dt = 4e-6 s)
+// moves tens of ulps: no such note.
+TEST_F(ProgramTest, CheckReportsTheStepAgainstAFloatPositionsResolution) {
+  auto ulps = [&](const std::string& file, std::string& line) {
+    const auto r = run("check " + std::string(GEOSPH_SOURCE_DIR) + "/cases/" + file);
+    EXPECT_EQ(r.code, 0) << r.output;
+    const auto at = r.output.find("position resolution: the fastest given speed moves ");
+    if (at == std::string::npos) return -1.0;
+    line = r.output.substr(at, r.output.find('\n', at) - at);
+    return std::stod(r.output.substr(at + std::strlen("position resolution: the fastest given speed moves ")));
+  };
+  std::string ring_line, tri_line;
+  const double ring = ulps("brazilian/ring-2d-ci.toml", ring_line), tri = ulps("triaxial/slice-2d-ci.toml", tri_line);
+  EXPECT_GT(ring, 0.92) << ring_line;
+  EXPECT_LT(ring, 1.05) << ring_line;
+  EXPECT_NE(ring_line.find("too few for a float build"), std::string::npos) << ring_line;
+  EXPECT_GT(tri, 10.0) << tri_line;
+  EXPECT_EQ(tri_line.find("too few"), std::string::npos) << tri_line;
 }
