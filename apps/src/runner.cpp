@@ -358,8 +358,8 @@ std::vector<std::string> output_fields(const CaseSpec& spec, const RunOptions& o
 }
 
 /// How many float ulps of the largest coordinate the fastest given speed (a body's initial or a
-/// tool's prescribed velocity) moves a particle in one step. A float position resolves 2^-24 of
-/// its size: near one ulp a step's motion is mostly rounded away. Measured (docs/performance.md,
+/// tool's prescribed velocity) moves a particle in one step. Float positions of size x are
+/// 2^-23 x apart (one ulp): near one ulp a step's motion is mostly rounded away. Measured (docs/performance.md,
 /// "What float costs"): the 2D CI Brazilian ring at 0.94 ulps a step, B1 +29% in float; the 2D CI
 /// triaxial at 32, C1-C3 unchanged. The warning sits between, at 10. Infinite where no speed is
 /// given (a body at rest under gravity: its speed is not known before the run).
