@@ -548,6 +548,10 @@ class UwpWater final : public PoreWater<D> {
     // A row that exchanges with the outside (an impermeable face, E > 0) grounds its component.
     auto E = exec::View<const Real>(ps_.template get<Real>(field::ppe_exchange));
     exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { lab[i] = kind[i] == 0 && !(E[i] > 0) ? i : Index(-1); });
+    // The count that ends the loop is a host round trip (a wait for the device); rounds at the
+    // fixed point change nothing, so it is taken every `per_count` rounds, of the last round's
+    // changes (the 1e6 coupled block needed ~50 rounds a step, one count each: docs/performance.md).
+    constexpr Index per_count = 4;
     for (Index round = 0; round < np; ++round) {
       exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
         Index m = lab[i];
@@ -560,7 +564,7 @@ class UwpWater final : public PoreWater<D> {
         fl[i] = l != lab[i] ? 1 : 0;
         lab[i] = l;
       });
-      if (exec::count_nonzero(Space{}, exec::View<const Index>(fl)) == 0) break;
+      if ((round + 1) % per_count == 0 && exec::count_nonzero(Space{}, exec::View<const Index>(fl)) == 0) break;
     }
     exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
       fl[i] = lab[i] >= 0 ? 1 : 0;
