@@ -24,6 +24,7 @@
 #include "water_case.hpp"
 #include "geosph/core/exec/counters.hpp"
 #include "geosph/fluid/ppe.hpp"
+#include "geosph/core/math/tensor.hpp"
 #include "with_backend.hpp"
 
 namespace geosph::app {
@@ -140,11 +141,7 @@ struct SolidRun final : Runnable<D> {
       const Vec<D> x = element_of<Vec<D>>(ps, field::position, i), X = element_of<Vec<D>>(ps, field::ref_position, i);
       const Mat<D> tau = element_of<Mat<D>>(ps, solid::field::kirchhoff_stress, i);
       const Mat<D> F = element_of<Mat<D>>(ps, solid::field::deformation_gradient, i);
-      double J;
-      if constexpr (D == 2) J = double(F(0, 0) * F(1, 1) - F(0, 1) * F(1, 0));
-      else
-        J = double(F(0, 0) * (F(1, 1) * F(2, 2) - F(1, 2) * F(2, 1)) - F(0, 1) * (F(1, 0) * F(2, 2) - F(1, 2) * F(2, 0)) +
-                   F(0, 2) * (F(1, 0) * F(2, 1) - F(1, 1) * F(2, 0)));
+      const double J = double(math::det<D>(F));
       for (int k = 0; k < D; ++k) v.push_back(double(x[k] - X[k]));
       for (int k = 0; k < D; ++k) v.push_back(J > 0 ? double(tau(k, k)) / J : 0.0);  // Cauchy sigma = tau / J
     }
@@ -202,12 +199,7 @@ struct WaterRun final : Runnable<D> {
         for (int k = 0; k < 5; ++k) v.push_back(std::nan(""));
         continue;
       }
-      const auto& f = F[i];
-      double J;
-      if constexpr (D == 2) J = double(f(0, 0) * f(1, 1) - f(0, 1) * f(1, 0));
-      else
-        J = double(f(0, 0) * (f(1, 1) * f(2, 2) - f(1, 2) * f(2, 1)) - f(0, 1) * (f(1, 0) * f(2, 2) - f(1, 2) * f(2, 0)) +
-                   f(0, 2) * (f(1, 0) * f(2, 1) - f(1, 1) * f(2, 0)));
+      const double J = double(math::det<D>(Mat<D>(F[i])));
       v.push_back(double(p[i]));
       v.push_back(double(tau[i](0, 0)) / J);  // effective Cauchy stress sigma' = tau / J
       v.push_back(double(tau[i](D - 1, D - 1)) / J);
@@ -357,6 +349,33 @@ std::vector<std::string> output_fields(const CaseSpec& spec, const RunOptions& o
   return fields;
 }
 
+/// [[probes]] of a solid case: the particle nearest to each point by X (constant in a solid
+/// case, so a resumed run finds the same ones).
+template <int D>
+void set_solid_probes(const CaseSpec& spec, const RunOptions& opt, const ParticleSet<D>& host, SolidRun<D>& r) {
+  const auto& probes = [&]() -> const auto& { if constexpr (D == 2) return spec.probes2; else return spec.probes3; }();
+  const auto X = host.template get<Vec<D>>(field::ref_position);
+  for (const auto& p : probes) {
+    Index best = -1;
+    Real d2 = std::numeric_limits<Real>::max();
+    for (Index i = 0; i < host.size(); ++i) {
+      const Real dd = (X[i] - p.point).squaredNorm();
+      if (dd < d2) d2 = dd, best = i;
+    }
+    if (best < 0) throw Failure(exit_bad_input, opt.case_file.string() + ": probe '" + p.name + "' finds no particle");
+    r.probe_names.push_back(p.name);
+    r.probe_index.push_back(best);
+  }
+}
+
+/// A [[probes]] table that would do nothing is an error, never silently accepted (issue 22).
+template <int D>
+void refuse_demo_probes(const CaseSpec& spec, const RunOptions& opt) {
+  if (D == 2 ? !spec.probes2.empty() : !spec.probes3.empty())
+    throw Failure(exit_bad_input, opt.case_file.string() + ": [[probes]] need a solid or water case; this kinematic "
+                                                           "demo case has no stress or displacement to probe");
+}
+
 /// How many float ulps of the largest coordinate the fastest given speed (a body's initial or a
 /// tool's prescribed velocity) moves a particle in one step. Float positions of size x are
 /// 2^-23 x apart (one ulp): near one ulp a step's motion is mostly rounded away. Measured (docs/performance.md,
@@ -432,28 +451,12 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     } catch (const std::invalid_argument& e) {
       throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
     }
-    const auto& probes = [&]() -> const auto& { if constexpr (D == 2) return spec.probes2; else return spec.probes3; }();
-    const auto X = host0.template get<Vec<D>>(field::ref_position);
-    for (const auto& p : probes) {
-      Index best = -1;
-      Real d2 = std::numeric_limits<Real>::max();
-      for (Index i = 0; i < host0.size(); ++i) {
-        const Real dd = (X[i] - p.point).squaredNorm();
-        if (dd < d2) d2 = dd, best = i;
-      }
-      if (best < 0) throw Failure(exit_bad_input, opt.case_file.string() + ": probe '" + p.name + "' finds no particle");
-      r->probe_names.push_back(p.name);
-      r->probe_index.push_back(best);
-    }
+    set_solid_probes<D>(spec, opt, host0, *r);
     const double bound = double(r->c.stable_dt);
     dt = checked_dt(spec, opt, bound);
     stepper = std::move(r);
   } else {
-    // A [[probes]] table that would do nothing is an error, never silently accepted (issue 22).
-    const bool probes = D == 2 ? !spec.probes2.empty() : !spec.probes3.empty();
-    if (probes)
-      throw Failure(exit_bad_input, opt.case_file.string() + ": [[probes]] need a solid or water case; this kinematic "
-                                                             "demo case has no stress or displacement to probe");
+    refuse_demo_probes<D>(spec, opt);
     auto r = std::make_unique<DemoRun<D>>();
     r->s = with_backend(opt.backend, [&](auto space) { return make_demo_stepper<D, decltype(space)>(host0, spec.demo); });
     stepper = std::move(r);
@@ -542,10 +545,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     try {
       const exec::CounterValues before = exec::counter_values();
       stepper->step(dt);
-      const exec::CounterValues d = exec::counter_values() - before;
-      in_steps.passes += d.passes;
-      in_steps.host_results += d.host_results;
-      in_steps.copies += d.copies;
+      in_steps += exec::counter_values() - before;
     } catch (const std::runtime_error& e) {
       // A state gone bad inside a pass (e.g. a non-finite position reaching the neighbour
       // search) stops the run like the watchdog does: message, last snapshot, exit code 1.
@@ -731,11 +731,10 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
     } else if (spec.solid.enabled) {
       SolidRun<D> r;
       r.c = make_solid_case<D>(spec, host, exec::Backend::openmp);
+      set_solid_probes<D>(spec, opt, host, r);
       output_fields(spec, opt, r.host_copy());
     } else {
-      if (D == 2 ? !spec.probes2.empty() : !spec.probes3.empty())
-        throw Failure(exit_bad_input, opt.case_file.string() + ": [[probes]] need a solid or water case; this kinematic "
-                                                               "demo case has no stress or displacement to probe");
+      refuse_demo_probes<D>(spec, opt);
       DemoRun<D> r;
       r.s = with_backend(exec::Backend::openmp, [&](auto space) { return make_demo_stepper<D, decltype(space)>(host, spec.demo); });
       output_fields(spec, opt, r.host_copy());

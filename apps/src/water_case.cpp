@@ -8,6 +8,7 @@
 
 #include "geosph/core/particles/select.hpp"
 #include "geosph/solid/tl/tl_solid.hpp"
+#include "geosph/core/math/tensor.hpp"
 #include "with_backend.hpp"
 
 namespace geosph::app {
@@ -258,12 +259,7 @@ Index excavate(const CaseSpec& spec, WaterCase<D>& c) {
     auto V0 = kept.template get<Real>(geosph::field::ref_volume);
     const bool water = kept.has(fluid::field::porosity0);
     for (Index i = 0; i < kept.size(); ++i) {
-      const Mat<D>& f = F[i];
-      Real J;
-      if constexpr (D == 2) J = f(0, 0) * f(1, 1) - f(0, 1) * f(1, 0);
-      else
-        J = f(0, 0) * (f(1, 1) * f(2, 2) - f(1, 2) * f(2, 1)) - f(0, 1) * (f(1, 0) * f(2, 2) - f(1, 2) * f(2, 0)) +
-            f(0, 2) * (f(1, 0) * f(2, 1) - f(1, 1) * f(2, 0));
+      const Real J = math::det<D>(Mat<D>(F[i]));
       if (!(J > 0)) continue;  // a collapsed particle keeps its reference (it carries no stress)
       X[i] = xk[i];
       V0[i] *= J;

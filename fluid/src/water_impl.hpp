@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "geosph/core/exec/algorithms.hpp"
+#include "geosph/core/math/tensor.hpp"
 #include "geosph/core/exec/for_each.hpp"
 #include "geosph/core/neighbours/neighbour_list.hpp"
 #include "geosph/fluid/operators.hpp"
@@ -35,14 +36,6 @@ struct ZoneTable {
   int count = 0;
   PressureZone<D> zone[capacity];
 };
-
-template <int D>
-GEOSPH_HD Real det_small(const Mat<D>& F) {
-  if constexpr (D == 2) return F(0, 0) * F(1, 1) - F(0, 1) * F(1, 0);
-  else
-    return F(0, 0) * (F(1, 1) * F(2, 2) - F(1, 2) * F(2, 1)) - F(0, 1) * (F(1, 0) * F(2, 2) - F(1, 2) * F(2, 0)) +
-           F(0, 2) * (F(1, 0) * F(2, 1) - F(1, 1) * F(2, 0));
-}
 
 /// Host pointer to an array's data: the array itself for host memory, else a fresh host copy.
 template <class T>
@@ -174,7 +167,7 @@ class UwpWater final : public PoreWater<D> {
     if (dirichlet_.size() != ps_.size()) dirichlet_ = exec::Array<Index>(Space::memory, ps_.size(), "dirichlet flag");
     auto fl = dirichlet_.view();
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
-      const Real J = detail::det_small<D>(F[i]);
+      const Real J = math::det<D>(F[i]);
       n[i] = porosity_from_J(n0[i], J);
       V[i] = V0[i] * (J > 0 ? J : Real(1));
       active[i] = wet[i] && kin[i] == 0 ? 1 : 0;
@@ -915,7 +908,7 @@ class PressureForceImpl final : public PressureForce<D> {
     auto fe = ps_.template get<Vec<D>>(field::external_force);
     auto active = active_.view();
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
-      const Real J = detail::det_small<D>(F[i]);
+      const Real J = math::det<D>(F[i]);
       V[i] = V0[i] * (J > 0 ? J : Real(1));
       active[i] = wet[i] && kin[i] == 0 ? 1 : 0;
     });

@@ -17,6 +17,12 @@ struct CounterValues {
   CounterValues operator-(const CounterValues& o) const {
     return {passes - o.passes, host_results - o.host_results, copies - o.copies};
   }
+  CounterValues& operator+=(const CounterValues& o) {
+    passes += o.passes;
+    host_results += o.host_results;
+    copies += o.copies;
+    return *this;
+  }
 };
 
 namespace detail {

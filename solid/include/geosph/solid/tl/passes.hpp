@@ -14,7 +14,8 @@
 //   update_damage:           D_i = min(1, eps_p / eps_limit), after the stress pass.
 //   follow_sample:           a membrane ghost takes the velocity of its nearest sample
 //                            particle (seed §5.2).
-//   internal_force:          TL pair forces sum_j V0_i V0_j (P_i L_i + P_j L_j) gradW0_ij, the
+//   internal_force:          TL pair forces sum_j V0_i V0_j (P_i L_i + P_j L_j) gradW0_ij (PL kept
+//                            per particle by constitutive_update), the
 //                            hourglass force, and UL contact forces
 //                            sum_j V0_i V0_j (tau_c,i Lc_i + tau_c,j Lc_j) gradW_ij: all in equal
 //                            and opposite pairs.
