@@ -48,6 +48,12 @@ class TLSolid final : public SolidStepper<D> {
     // The solid's own per-particle arrays (not particle fields: rebuilt here, so a checkpoint or
     // a new stepper never carries stale moments).
     allocate_kept_arrays();
+    if (ps_.has(field::surface_load) && ps_.size() > 0) {
+      loads_ = 1 + exec::reduce_max(Space{}, exec::View<const Index>(ps_.template get<Index>(field::surface_load)));
+      if (loads_ > SurfacePressures::capacity)
+        throw std::invalid_argument("solid: at most " + std::to_string(SurfacePressures::capacity) + " surface loads");
+      if (loads_ > 0) f_load_ = exec::Array<Vec<D>>(Space::memory, ps_.size(), "surface load force");
+    }
     stress_pass(0);
   }
 
@@ -104,7 +110,25 @@ class TLSolid final : public SolidStepper<D> {
           a[i] = f / s.m[i] + g;
         },
         exec::MinBlocksPerSM<GEOSPH_MIN_BLOCKS_FORCE>{});
+    if (loads_ > 0) add_surface_loads(s, a);
     lap(times_.forces, t0);
+  }
+
+  /// The surface loads' forces (surface_pressure_force) into f_load and the acceleration.
+  void add_surface_loads(const TLState<D>& s, exec::View<Vec<D>> a) {
+    auto load = exec::View<const Index>(ps_.template get<Index>(field::surface_load));
+    auto f_load = f_load_.view();
+    const SurfacePressures pressures = pressures_;
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
+      const Index k = load[i];
+      if (k < 0 || s.kinematic[i] != deformable) {
+        f_load[i] = Vec<D>::Zero();
+        return;
+      }
+      const Vec<D> f = surface_pressure_force<D>(i, s, pressures.p[k]);
+      f_load[i] = f;
+      a[i] += f / s.m[i];
+    });
   }
 
   void kick(Real dt) override {
@@ -154,6 +178,67 @@ class TLSolid final : public SolidStepper<D> {
     auto v = ps_.template get<Vec<D>>(geosph::field::velocity);
     auto m = ps_.template get<Real>(geosph::field::mass);
     exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { w[i] = Real(0.5) * m[i] * v[i].squaredNorm(); });
+    return exec::reduce_sum(Space{}, exec::View<const Real>(w));
+  }
+
+  double body_mass(Index b) override {
+    auto m = ps_.template get<Real>(geosph::field::mass);
+    auto body = ps_.template get<Index>(geosph::field::body);
+    return sum_over([=] GEOSPH_HD(Index i) { return body[i] == b ? m[i] : Real(0); });
+  }
+
+  Vec<D> body_displacement(Index b) override {
+    auto m = ps_.template get<Real>(geosph::field::mass);
+    auto x = ps_.template get<Vec<D>>(geosph::field::position);
+    auto X = ps_.template get<Vec<D>>(geosph::field::ref_position);
+    auto body = ps_.template get<Index>(geosph::field::body);
+    const double M = body_mass(b);
+    Vec<D> u = Vec<D>::Zero();
+    if (!(M > 0)) return u;
+    for (int c = 0; c < D; ++c)
+      u[c] = Real(sum_over([=] GEOSPH_HD(Index i) { return body[i] == b ? m[i] * (x[i][c] - X[i][c]) : Real(0); }) / M);
+    return u;
+  }
+
+  Vec<D> body_momentum(Index b) override {
+    auto m = ps_.template get<Real>(geosph::field::mass);
+    auto v = ps_.template get<Vec<D>>(geosph::field::velocity);
+    auto body = ps_.template get<Index>(geosph::field::body);
+    Vec<D> p;
+    for (int c = 0; c < D; ++c) p[c] = sum_over([=] GEOSPH_HD(Index i) { return body[i] == b ? m[i] * v[i][c] : Real(0); });
+    return p;
+  }
+
+  void set_body_velocity(Index b, const Vec<D>& vb) override {
+    auto v = ps_.template get<Vec<D>>(geosph::field::velocity);
+    auto body = exec::View<const Index>(ps_.template get<Index>(geosph::field::body));
+    auto kin = exec::View<const Index>(ps_.template get<Index>(field::kinematic));
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
+      if (body[i] == b && kin[i] == tool) v[i] = vb;
+    });
+  }
+
+  Index surface_loads() const override { return loads_; }
+  void set_surface_pressure(Index k, Real p) override {
+    if (k < 0 || k >= loads_) throw std::out_of_range("solid: no surface load " + std::to_string(k));
+    pressures_.p[k] = p;
+  }
+  Vec<D> surface_load_force(Index k) override {
+    Vec<D> f = Vec<D>::Zero();
+    if (k < 0 || k >= loads_) return f;
+    auto load = exec::View<const Index>(ps_.template get<Index>(field::surface_load));
+    auto fl = exec::View<const Vec<D>>(f_load_.view());
+    for (int c = 0; c < D; ++c) f[c] = sum_over([=] GEOSPH_HD(Index i) { return load[i] == k ? fl[i][c] : Real(0); });
+    return f;
+  }
+
+  /// Sum over the particles of term(i), on the device (the reduction scratch is kept).
+  template <class Term>
+  Real sum_over(Term term) {
+    const Index n = ps_.size();
+    if (work_.size() != n) work_ = exec::Array<Real>(Space::memory, n, "solid reductions");
+    auto w = work_.view();
+    exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { w[i] = term(i); });
     return exec::reduce_sum(Space{}, exec::View<const Real>(w));
   }
 
@@ -295,6 +380,9 @@ class TLSolid final : public SolidStepper<D> {
   exec::Array<Real> work_;
   exec::Array<Mat<D>> M_T_, F_next_, PL_;
   exec::Array<Index> joined_;
+  Index loads_ = 0;                // surface loads (field surface_load)
+  SurfacePressures pressures_;     // their pressures now
+  exec::Array<Vec<D>> f_load_;     // the force each particle got from its load in the last pass
   SolidPhaseTimes times_;
 };
 

@@ -2,8 +2,10 @@
 // The coupled time loop: solid and pore-water passes of one step, in one readable place.
 //
 //   step(dt):
+//     loads.before_step      surface pressures p(t), prescribed tool velocities v(t + dt/2)
 //     seepage.before_solid   external model: p (and grad p) on the particles -> f_ext
 //     solid.compute_acceleration   stress pass at x^n (F, sigma'), a = (f_int + f_ext)/m + g
+//     loads.after_forces     force-driven tools: v += dt (F_contact + M g + F(t)) / M
 //     seepage.before_kick    u–w–p: porosity from F, free surface, Dirichlet zones; v_w* from v^n
 //     solid.kick             v* = v^n + dt a  (fixed components held; tools, ghosts)
 //     seepage.after_kick     u–w–p: PPE div(K grad p) = div q*, corrector writes v^{n+1}, v_w^{n+1}
@@ -12,11 +14,16 @@
 // The geostatic stage (method.md §6) runs `iterations` such steps with the velocities damped
 // (dynamic relaxation), then zeroes v and v_w. **Decision:** particles do move during the stage
 // (by the settlement under self-weight): the solid computes F from positions, so stress cannot
-// build up with x held (docs/coupling.md).
+// build up with x held (docs/coupling.md). During the stage the tools are at rest and the
+// surface loads at their pressure of t = 0 (solid::LoadProgram::hold).
+//
+// Without a seepage model this is the solid's own time loop (dry scenes: the loads, the tools'
+// programs and the self-weight stage are the same as in wet ones).
 #include <cstdint>
 #include <memory>
 
 #include "geosph/coupling/seepage.hpp"
+#include "geosph/solid/loads/load_program.hpp"
 #include "geosph/solid/tl/tl_solid.hpp"
 
 namespace geosph::coupling {
@@ -27,10 +34,18 @@ class CoupledStepper {
   CoupledStepper(solid::SolidStepper<D>& solid, SeepageModel<D>* seepage) : solid_(solid), seepage_(seepage) {}
   virtual ~CoupledStepper() = default;
 
+  /// The loads and tool programs applied each step (none by default). The stepper keeps its
+  /// own copy (with the force-driven tools' state).
+  void set_loads(const solid::LoadProgram<D>& loads) {
+    loads_ = loads.empty() ? nullptr : std::make_unique<solid::LoadProgram<D>>(loads);
+  }
+
   void step(Real dt) {
     const double t_end = t_ + double(dt);
+    if (loads_ && !staging_) loads_->before_step(solid_, t_, dt);
     if (seepage_) seepage_->before_solid(t_end, dt);
     solid_.compute_acceleration(dt);
+    if (loads_ && !staging_) loads_->after_forces(solid_, t_, dt);
     if (seepage_) seepage_->before_kick(t_end, dt);
     solid_.kick(dt);
     if (seepage_) seepage_->after_kick(dt);
@@ -42,10 +57,13 @@ class CoupledStepper {
   /// I_init steps, v and v_w scaled by (1 - damping) after each, then v = v_w = 0. The clock
   /// and step count are reset afterwards (the stage is no part of the simulated time).
   void geostatic(int iterations, Real dt, Real damping) {
+    if (loads_) loads_->hold(solid_);
+    staging_ = true;
     for (int k = 0; k < iterations; ++k) {
       step(dt);
       if (damping > 0) scale_velocities(1 - damping);
     }
+    staging_ = false;
     scale_velocities(0);
     t_ = 0;
     steps_ = 0;
@@ -68,6 +86,8 @@ class CoupledStepper {
  private:
   solid::SolidStepper<D>& solid_;
   SeepageModel<D>* seepage_;
+  std::unique_ptr<solid::LoadProgram<D>> loads_;
+  bool staging_ = false;
   double t_ = 0;
   std::int64_t steps_ = 0;
 };

@@ -25,6 +25,7 @@
 // different k or n (docs/fluid.md, "PPE in flux form").
 #include "geosph/core/kernel/cubic_spline.hpp"
 #include "geosph/core/math/scalar.hpp"
+#include "geosph/core/math/time_table.hpp"
 #include "geosph/core/types.hpp"
 
 namespace geosph::fluid {
@@ -330,27 +331,8 @@ GEOSPH_HD Vec<D> remove_normal(const Vec<D>& u, const Vec<D>& nrm) {
   return u - u.dot(nrm) * nrm;
 }
 
-/// A pressure time table: values[k] from times[k] on, stepwise (recharge steps) or linear in
-/// between; before times[0] the first value. Plain data, captured by kernels.
-struct TimeTable {
-  static constexpr int capacity = 16;
-  int count = 0;
-  bool linear = false;
-  Real times[capacity] = {};
-  Real values[capacity] = {};
-  GEOSPH_HD Real at(Real t) const {
-    if (count == 0) return 0;
-    if (t <= times[0]) return values[0];
-    for (int k = 0; k + 1 < count; ++k) {
-      if (t < times[k + 1]) {
-        if (!linear) return values[k];
-        const Real s = (t - times[k]) / (times[k + 1] - times[k]);
-        return values[k] + s * (values[k + 1] - values[k]);
-      }
-    }
-    return values[count - 1];
-  }
-};
+/// The pressure zones' time table (core/math/time_table.hpp).
+using geosph::TimeTable;
 
 /// A Dirichlet pressure zone: wet particles inside the box [lo, hi] hold p = table(t).
 template <int D>

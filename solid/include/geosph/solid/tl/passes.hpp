@@ -375,4 +375,48 @@ GEOSPH_HD Vec<D> internal_force(Index i, const TLState<D>& s, Real hourglass) {
   return f;
 }
 
+/// The pressures of the surface loads (field `surface_load`: the load a particle belongs to, or
+/// -1), one per load, captured by value by the load pass.
+struct SurfacePressures {
+  static constexpr int capacity = 16;
+  Real p[capacity] = {};
+};
+
+/// J F^-T L of a particle whose TL describes it, else zero: the factor a uniform Cauchy pressure
+/// contributes to the TL pair force (Nanson: J F^-T dA is the deformed area vector).
+template <int D>
+GEOSPH_HD Mat<D> nanson_correction(Index i, const TLState<D>& s) {
+  if (s.corrected[i] != 1) return Mat<D>::Zero();
+  Mat<D> F_inv;
+  const Real J = invert_small<D>(s.F[i], F_inv);
+  return J * F_inv.transpose() * s.L[i];
+}
+
+/// Force of a surface pressure p (compression positive) on particle i, in the current
+/// configuration: f_i = p sum_j V0_i V0_j (C_i + C_j) gradW0_ij, C = J F^-T L (nanson_correction),
+/// over the joined T pairs. It is the term the ambient pressure adds to the internal force
+/// (P relative to -p_a I, constitutive_update), applied to the particles of one region only: the
+/// pair sums cancel inside a body and leave the traction -p n da on its deformed free surface,
+/// so a load acts where the region meets the surface (its particles within a kernel radius of
+/// it), normal to the surface as it deforms (a follower load). With the region the whole body
+/// this equals the ambient pressure to round-off (test TLSolid.SurfacePressureOnTheWholeBodyIsTheAmbientPressure).
+template <int D>
+GEOSPH_HD Vec<D> surface_pressure_force(Index i, const TLState<D>& s, Real p) {
+  Vec<D> f = Vec<D>::Zero();
+  const Intact intact{s.damage};
+  const Mat<D> Ci = nanson_correction(i, s);
+  const Vec<D> Xi = s.X[i];
+  for (Index k = s.offsets[i]; k < s.offsets[i + 1]; ++k) {
+    const Index j = s.neighbours[k];
+    if (!intact(i, j)) continue;
+    const Vec<D> X_ij = s.X[j] - Xi;
+    const Real R2 = X_ij.squaredNorm();
+    if (R2 <= 0) continue;
+    const Real R = std::sqrt(R2);
+    const Vec<D> gradW = (-s.w.derivative(R) / R) * X_ij;  // d W(|X_i - X_j|) / d X_i, as internal_force
+    f += s.V0[i] * s.V0[j] * (Ci + nanson_correction(j, s)) * gradW;
+  }
+  return p * f;
+}
+
 }  // namespace geosph::solid

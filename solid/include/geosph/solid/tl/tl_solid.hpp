@@ -54,6 +54,9 @@ inline constexpr const char* contact_correction = "Lc";
 inline constexpr const char* kinematic = "kinematic";  // ParticleKind: 0 deformable, 1 tool, 2 membrane
 inline constexpr const char* material = "material";    // index into the solid's material table
 inline constexpr const char* fixed = "fixed";          // bit k: velocity component k held at zero
+/// Optional: the surface load (index < SurfacePressures::capacity) a deformable particle belongs
+/// to, or -1 (docs/solid.md "Surface loads"). Present only in scenes with loads.
+inline constexpr const char* surface_load = "surface_load";
 /// Optional force per particle [N] added to the internal force (seepage force, pore-pressure
 /// gradient, an external model's load): present only when a caller adds it.
 inline constexpr const char* external_force = "f_ext";
@@ -101,6 +104,22 @@ class SolidStepper {
   virtual Vec<D> body_force(Index body) = 0;
   /// Total kinetic energy (watchdog, stability checks).
   virtual double kinetic_energy() = 0;
+  /// Mass of one body (a force-driven tool's inertia).
+  virtual double body_mass(Index body) = 0;
+  /// Mass-weighted mean displacement x - X of one body (a tool's travel, a plate's settlement).
+  virtual Vec<D> body_displacement(Index body) = 0;
+  /// Momentum sum m v of one body (probes; a force-driven tool's velocity on a resume).
+  virtual Vec<D> body_momentum(Index body) = 0;
+  /// Sets the velocity of every tool particle of one body (a tool's velocity program; the
+  /// motion of a force-driven plate). Particles of other kinds keep theirs.
+  virtual void set_body_velocity(Index body, const Vec<D>& v) = 0;
+  /// Number of surface loads in the scene: 1 + the largest index of field `surface_load` (0
+  /// without the field).
+  virtual Index surface_loads() const = 0;
+  /// Sets the pressure [Pa, compression positive] of surface load k from the next force pass on.
+  virtual void set_surface_pressure(Index k, Real p) = 0;
+  /// The total force [N] surface load k applied in the last force pass (device reduction).
+  virtual Vec<D> surface_load_force(Index k) = 0;
   virtual const SolidPhaseTimes& times() const = 0;
 };
 
