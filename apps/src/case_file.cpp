@@ -4,7 +4,9 @@
 
 #include "geosph/fluid/uwp.hpp"
 #include "geosph/fluid/water.hpp"
+#include "geosph/core/math/time_table.hpp"
 #include "geosph/solid/tl/materials.hpp"
+#include "geosph/solid/tl/passes.hpp"
 
 namespace geosph::app {
 
@@ -89,6 +91,27 @@ MaterialSpec read_material(const Node& m, std::string name) {
   return mat;
 }
 
+/// A time table of D-vectors: `times` (strictly increasing, at most TimeTable::capacity) and
+/// `values_key` (D numbers per time, flat), `interpolation` linear (default) or step.
+VectorTableSpec read_vector_table(const Node& t, std::string_view values_key, int D) {
+  VectorTableSpec v;
+  v.times = t.get<std::vector<double>>("times");
+  v.values = t.get<std::vector<double>>(values_key);
+  if (v.times.empty()) t.fail("times", "expected at least one time");
+  if (v.times.size() > std::size_t(TimeTable::capacity))
+    t.fail("times", "at most " + std::to_string(TimeTable::capacity) + " entries");
+  for (std::size_t k = 1; k < v.times.size(); ++k)
+    if (!(v.times[k] > v.times[k - 1])) t.fail("times", "must increase strictly");
+  if (v.values.size() != v.times.size() * std::size_t(D))
+    t.fail(values_key, "expected " + std::to_string(D) + " numbers per time (flat: x0, y0" + (D == 3 ? ", z0" : "") +
+                           ", x1, ...), " + std::to_string(v.times.size() * std::size_t(D)) + " in all; got " +
+                           std::to_string(v.values.size()));
+  v.linear = t.get_choice_or("interpolation", "linear", {"linear", "step"}) == "linear";
+  return v;
+}
+
+Index axes_mask(const Node& t, std::string_view key, int D);
+
 template <int D>
 std::vector<BodySpec<D>> read_bodies(const Node& root, const SolidSpec& solid, std::vector<BodyExtra>& extra) {
   std::vector<BodySpec<D>> out;
@@ -114,6 +137,24 @@ std::vector<BodySpec<D>> read_bodies(const Node& root, const SolidSpec& solid, s
     if (e.membrane) e.membrane_pressure = b.get<double>("pressure", Bound<double>::non_negative());
     e.velocity = b.get_or<std::vector<double>>("velocity", std::vector<double>(D, 0.0));
     if (e.velocity.size() != std::size_t(D)) b.fail("velocity", "expected " + std::to_string(D) + " numbers");
+    if (b.has("velocity_table")) {
+      if (kind != "tool") b.fail("velocity_table", "only a tool has a velocity program (a sample's `velocity` is its initial velocity)");
+      if (b.has("velocity")) b.fail("velocity_table", "give either `velocity` (constant) or `velocity_table`, not both");
+      e.velocity_table = read_vector_table(b.table("velocity_table"), "velocities", D);
+      e.velocity.assign(std::size_t(D), 0.0);
+      for (int k = 0; k < D; ++k) e.velocity[std::size_t(k)] = e.velocity_table.values[std::size_t(k)];
+    }
+    if (b.has("force_control")) {
+      if (kind != "tool") b.fail("force_control", "only a tool can be force-controlled");
+      const Node fc = b.table("force_control");
+      e.force_free = axes_mask(fc, "free", D);
+      e.force_table = read_vector_table(fc, "forces", D);
+      for (int k = 0; k < D; ++k)
+        if (!(e.force_free >> k & 1))
+          for (std::size_t t = 0; t < e.force_table.times.size(); ++t)
+            if (e.force_table.values[t * std::size_t(D) + std::size_t(k)] != 0)
+              fc.fail("forces", std::string("component ") + "xyz"[k] + " is not in `free`: its force must be 0 (its velocity is prescribed)");
+    }
     if (b.has("material")) {
       if (!solid.enabled) b.fail("material", "the case defines no [material] or [[materials]]");
       const auto name = b.get<std::string>("material");
@@ -183,6 +224,45 @@ Index body_index(const Node& t, std::string_view key, const std::vector<std::str
     if (names[b] == name) return Index(b);
   t.fail(key, "no body named '" + name + "'");
   return -1;
+}
+
+/// [[loads]]: surface pressures on regions of sample bodies.
+template <int D>
+std::vector<SurfaceLoadSpec<D>> read_loads(const Node& root, const SolidSpec& solid, const std::vector<BodySpec<D>>& bodies,
+                                           const std::vector<BodyExtra>& extra) {
+  std::vector<SurfaceLoadSpec<D>> out;
+  std::vector<std::string> names;
+  for (const auto& b : bodies) names.push_back(b.name);
+  for (const auto& t : root.tables("loads")) {
+    if (!solid.enabled) t.fail("body", "loads need a solid case ([material] or [[materials]])");
+    SurfaceLoadSpec<D> l;
+    l.name = t.get<std::string>("name");
+    for (const auto& o : out)
+      if (o.name == l.name) t.fail("name", "load '" + l.name + "' is defined twice");
+    l.body = body_index(t, "body", names);
+    if (extra[std::size_t(l.body)].tool || extra[std::size_t(l.body)].membrane)
+      t.fail("body", "a surface load acts on a sample body ('" + names[std::size_t(l.body)] +
+                         "' is a tool or membrane: drive a tool with velocity_table or force_control)");
+    l.region = read_shape<D>(t.table("region"));
+    if (t.has("pressure")) {
+      if (t.has("times") || t.has("pressures")) t.fail("pressure", "give either `pressure` (constant) or `times` and `pressures`, not both");
+      l.times = {0.0};
+      l.pressures = {t.get<double>("pressure")};
+    } else {
+      l.times = t.get<std::vector<double>>("times");
+      l.pressures = t.get<std::vector<double>>("pressures");
+      try {
+        TimeTable::from(l.times, l.pressures, true);
+      } catch (const std::invalid_argument& e) {
+        t.fail("times", e.what());
+      }
+    }
+    l.linear = t.get_choice_or("interpolation", "linear", {"linear", "step"}) == "linear";
+    out.push_back(std::move(l));
+  }
+  if (out.size() > std::size_t(solid::SurfacePressures::capacity))
+    root.fail("loads", "at most " + std::to_string(solid::SurfacePressures::capacity) + " surface loads");
+  return out;
 }
 
 template <int D>
@@ -387,11 +467,13 @@ CaseSpec read_case(const config::Document& doc) {
     c.bodies2 = read_bodies<2>(root, c.solid, c.body_extra);
     c.constraints2 = read_constraints<2>(root, c.bodies2, c.body_extra);
     c.material_regions2 = read_material_regions<2>(root, c.solid, c.bodies2, c.body_extra);
+    c.loads2 = read_loads<2>(root, c.solid, c.bodies2, c.body_extra);
     read_water<2>(root, c, c.bodies2, c.zones2, c.walls2, c.sealed2, c.excavation2, c.probes2);
   } else {
     c.bodies3 = read_bodies<3>(root, c.solid, c.body_extra);
     c.constraints3 = read_constraints<3>(root, c.bodies3, c.body_extra);
     c.material_regions3 = read_material_regions<3>(root, c.solid, c.bodies3, c.body_extra);
+    c.loads3 = read_loads<3>(root, c.solid, c.bodies3, c.body_extra);
     read_water<3>(root, c, c.bodies3, c.zones3, c.walls3, c.sealed3, c.excavation3, c.probes3);
   }
   if (c.solid.enabled) {

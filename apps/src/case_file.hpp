@@ -54,12 +54,22 @@ struct SolidSpec {
   bool dt_given = false;
 };
 
+/// A vector program of time: values holds D numbers per time (flat, as polygon vertices).
+struct VectorTableSpec {
+  std::vector<double> times, values;
+  bool linear = true;
+  bool given() const { return !times.empty(); }
+};
+
 struct BodyExtra {
   bool tool = false;       // kind = "tool": rigid, prescribed velocity
   bool membrane = false;   // kind = "membrane": ghosts at a fixed collision stress
   double membrane_pressure = 0;   // p0 [Pa] of a membrane (compression positive)
   Index material = 0;             // index into SolidSpec::materials
   std::vector<double> velocity;   // initial (sample) or prescribed (tool)
+  VectorTableSpec velocity_table; // tool: prescribed velocity by time (replaces `velocity`)
+  Index force_free = 0;           // tool, force_control: bit k: component k follows the force balance
+  VectorTableSpec force_table;    // tool, force_control: the applied force by time [N; N/m in 2D]
   std::vector<double> initial_stress;  // Cauchy stress along the axes [Pa] (xx, yy, zz), or empty
 };
 
@@ -79,6 +89,17 @@ struct MaterialRegionSpec {
   Index body = 0;
   shapes::Shape<D> region;
   Index material = 0;
+};
+
+/// A surface load: pressure p(t) (compression positive) on the surface of a sample body where
+/// the particles whose initial position lies in `region` meet it ([[loads]]).
+template <int D>
+struct SurfaceLoadSpec {
+  std::string name;
+  Index body = 0;
+  shapes::Shape<D> region;
+  std::vector<double> times, pressures;
+  bool linear = true;
 };
 
 /// A Dirichlet pressure zone of the pore water: wet particles in the box hold p = table(t).
@@ -159,6 +180,8 @@ struct CaseSpec {
   std::vector<ConstraintSpec<2>> constraints2;
   std::vector<ConstraintSpec<3>> constraints3;
   SolidSpec solid;
+  std::vector<SurfaceLoadSpec<2>> loads2;
+  std::vector<SurfaceLoadSpec<3>> loads3;
   std::vector<MaterialRegionSpec<2>> material_regions2;
   std::vector<MaterialRegionSpec<3>> material_regions3;
   WaterSpec water;

@@ -25,6 +25,7 @@
 #include "geosph/core/exec/counters.hpp"
 #include "geosph/fluid/ppe.hpp"
 #include "geosph/core/math/tensor.hpp"
+#include "geosph/coupling/coupled_stepper.hpp"
 #include "with_backend.hpp"
 
 namespace geosph::app {
@@ -109,11 +110,12 @@ T element_of(const ParticleSet<D>& ps, const char* name, Index i) {
 template <int D>
 struct SolidRun final : Runnable<D> {
   SolidCase<D> c;
+  std::unique_ptr<coupling::CoupledStepper<D>> loop;  // the time loop: clock, loads, tools' programs, stage
   // [[probes]]: the particle nearest to each point at the start (by X, constant in a solid case,
   // so a resumed run finds the same ones); columns NAME_ux, _uy(, _uz), NAME_sxx, _syy(, _szz).
   std::vector<std::string> probe_names;
   std::vector<Index> probe_index;
-  void step(double dt) override { c.stepper->step(Real(dt)); }
+  void step(double dt) override { loop->step(Real(dt)); }
   ParticleSet<D> host_copy() const override { return c.stepper->host_copy(); }
   // Kinetic energy is a sum over every velocity: NaN or inf anywhere shows in it.
   bool all_finite() override { return std::isfinite(c.stepper->kinetic_energy()); }
@@ -124,6 +126,10 @@ struct SolidRun final : Runnable<D> {
     const char* axis[] = {"x", "y", "z"};
     for (const auto& t : c.tools)
       for (int k = 0; k < D; ++k) cols.push_back(t.first + "_f" + axis[k]);
+    for (const auto& t : c.tools)
+      for (int k = 0; k < D; ++k) cols.push_back(t.first + "_u" + axis[k]);
+    for (const auto& n : c.load_names)
+      for (int k = 0; k < D; ++k) cols.push_back(n + "_f" + axis[k]);
     for (const auto& n : probe_names) {
       for (int k = 0; k < D; ++k) cols.push_back(n + "_u" + axis[k]);
       for (int k = 0; k < D; ++k) cols.push_back(n + "_s" + axis[k] + axis[k]);
@@ -134,6 +140,14 @@ struct SolidRun final : Runnable<D> {
     std::vector<double> v{c.stepper->kinetic_energy(), double(c.stepper->uncorrected_count())};
     for (const auto& t : c.tools) {
       const auto f = c.stepper->body_force(t.second);
+      for (int k = 0; k < D; ++k) v.push_back(double(f[k]));
+    }
+    for (const auto& t : c.tools) {
+      const auto u = c.stepper->body_displacement(t.second);
+      for (int k = 0; k < D; ++k) v.push_back(double(u[k]));
+    }
+    for (std::size_t l = 0; l < c.load_names.size(); ++l) {
+      const auto f = c.stepper->surface_load_force(Index(l));
       for (int k = 0; k < D; ++k) v.push_back(double(f[k]));
     }
     const auto& ps = c.stepper->particles();
@@ -448,6 +462,11 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     auto r = std::make_unique<SolidRun<D>>();
     try {
       r->c = make_solid_case<D>(spec, host0, opt.backend);
+      r->loop = with_backend(opt.backend, [&](auto space) {
+        return coupling::make_coupled_stepper<D, decltype(space)>(*r->c.stepper, nullptr);
+      });
+      r->loop->set_loads(r->c.loads);
+      if (opt.resume) r->loop->set_clock(time, step);
     } catch (const std::invalid_argument& e) {
       throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
     }

@@ -50,6 +50,35 @@ void set_initial_stress(ParticleSet<D>& host, Index i, const std::vector<double>
     host.template get<Real>(solid::field::kirchhoff_stress_zz)[i] = t[2];
   }
 }
+/// The case's programs of time: each [[loads]] table's pressure, each tool's velocity (constant,
+/// or its velocity_table) and force control.
+template <int D>
+void set_load_program(const CaseSpec& spec, SolidCase<D>& c) {
+  const auto& bodies = [&]() -> const auto& { if constexpr (D == 2) return spec.bodies2; else return spec.bodies3; }();
+  const auto& loads = [&]() -> const auto& { if constexpr (D == 2) return spec.loads2; else return spec.loads3; }();
+  for (int k = 0; k < D; ++k) c.loads.gravity[k] = Real(spec.solid.gravity[std::size_t(k)]);
+  for (const auto& l : loads) {
+    c.loads.pressures.push_back(TimeTable::from(l.times, l.pressures, l.linear));
+    c.load_names.push_back(l.name);
+  }
+  auto component = [](const VectorTableSpec& t, int k, int dim) {
+    std::vector<double> v;
+    for (std::size_t i = 0; i < t.times.size(); ++i) v.push_back(t.values[i * std::size_t(dim) + std::size_t(k)]);
+    return TimeTable::from(t.times, v, t.linear);
+  };
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    const auto& e = spec.body_extra[b];
+    if (!e.tool) continue;
+    solid::ToolProgram<D> tp;
+    tp.body = bodies[b].id;
+    tp.force_driven = e.force_free;
+    for (int k = 0; k < D; ++k) {
+      tp.velocity[k] = e.velocity_table.given() ? component(e.velocity_table, k, D) : TimeTable::constant(Real(e.velocity[std::size_t(k)]));
+      tp.force[k] = e.force_table.given() ? component(e.force_table, k, D) : TimeTable::constant(0);
+    }
+    c.loads.tools.push_back(tp);
+  }
+}
 }  // namespace
 
 template <int D>
@@ -101,6 +130,9 @@ SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
     }();
     for (std::size_t b = 0; b < bodies.size(); ++b)
       if (spec.body_extra[b].tool) c.tools.emplace_back(bodies[b].name, bodies[b].id);
+    set_load_program<D>(spec, c);
+    if (!c.loads.pressures.empty() && !host.has(solid::field::surface_load))
+      throw std::invalid_argument("the checkpoint has no surface_load field, the case has [[loads]]");
     c.stepper = make_solid_stepper<D>(spec, host, backend);
     c.stable_dt = c.stepper->stable_dt(Real(spec.solid.cfl));
     return c;
@@ -138,6 +170,21 @@ SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
     }
   }
   if (any_membrane) host.template add<Mat<D>>(solid::field::collision_stress);
+  const auto& loads = [&]() -> const auto& { if constexpr (D == 2) return spec.loads2; else return spec.loads3; }();
+  std::vector<Index> loaded(loads.size(), 0);
+  if (!loads.empty()) {
+    auto load = host.template add<Index>(solid::field::surface_load);
+    for (Index i = 0; i < host.size(); ++i) {
+      load[i] = -1;
+      for (std::size_t k = 0; k < loads.size(); ++k)  // later tables win
+        if (loads[k].body == body[i] && shapes::contains(loads[k].region, x[i])) load[i] = Index(k);
+      if (load[i] >= 0) ++loaded[std::size_t(load[i])];
+    }
+    for (std::size_t k = 0; k < loads.size(); ++k)
+      if (loaded[k] == 0)
+        throw std::invalid_argument("loads[" + std::to_string(k) + "] ('" + loads[k].name + "'): its region holds no particle of body '" +
+                                    bodies[std::size_t(loads[k].body)].name + "'");
+  }
   for (Index i = 0; i < host.size(); ++i) {
     const auto& e = spec.body_extra[std::size_t(body[i])];
     kin[i] = e.tool ? ParticleKind::tool : e.membrane ? ParticleKind::membrane : ParticleKind::deformable;
@@ -155,6 +202,7 @@ SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
       if (con.body == body[i] && shapes::contains(con.region, x[i])) fixed[i] |= con.mask;
   }
 
+  set_load_program<D>(spec, c);
   c.stepper = make_solid_stepper<D>(spec, host, backend);
   c.stable_dt = c.stepper->stable_dt(Real(spec.solid.cfl));
   return c;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "case_file.hpp"
+#include "geosph/solid/loads/load_program.hpp"
 #include "geosph/solid/tl/tl_solid.hpp"
 
 namespace geosph::app {
@@ -15,6 +16,8 @@ struct SolidCase {
   std::unique_ptr<solid::SolidStepper<D>> stepper;
   Real stable_dt = 0;  // at the case's cfl
   std::vector<std::pair<std::string, Index>> tools;  // name, body id
+  solid::LoadProgram<D> loads;          // surface pressures and every tool's program, by time
+  std::vector<std::string> load_names;  // [[loads]] in order (load k: field surface_load = k)
 };
 
 /// Builds the stepper for `host` (generated bodies, with tool flags and velocities applied).

@@ -111,6 +111,7 @@ void build_water(WaterCase<D>& c) {
     c.water = fluid::make_pore_water<D, Space>(ps, c.params);
     c.seepage = std::make_unique<coupling::UwpSeepage<D>>(*c.water);
     c.coupled = coupling::make_coupled_stepper<D, Space>(*c.solid.stepper, c.seepage.get());
+    c.coupled->set_loads(c.solid.loads);
     return 0;
   });
 }

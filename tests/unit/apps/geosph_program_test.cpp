@@ -607,15 +607,25 @@ TEST_F(ProgramTest, SolidCaseRunsAndTheToolFeelsTheLoad) {
   std::getline(probes, header);
   EXPECT_NE(header.find("plate_fy"), std::string::npos) << header;
   while (std::getline(probes, line)) last = line;
-  // Columns: time, step, kinetic_energy, uncorrected, plate_fx, plate_fy, base_fx, base_fy.
-  // The plate squeezes the block onto the fixed base: the block pushes the plate up and the
-  // base down, never pulls.
+  // Columns by name: time, step, kinetic_energy, uncorrected, each tool's force (plate_fx, ...)
+  // and travel (plate_ux, ...). The plate squeezes the block onto the fixed base: the block
+  // pushes the plate up and the base down, never pulls; the plate has moved at its velocity.
   std::vector<double> v;
-  std::stringstream ls(last);
+  std::vector<std::string> names;
+  std::stringstream ls(last), hs(header);
   for (std::string cell; std::getline(ls, cell, ',');) v.push_back(std::stod(cell));
-  ASSERT_EQ(v.size(), 8u) << last;
-  EXPECT_GT(v[5], 0.0) << last;
-  EXPECT_LT(v[7], 0.0) << last;
+  for (std::string cell; std::getline(hs, cell, ',');) names.push_back(cell);
+  ASSERT_EQ(v.size(), names.size()) << last;
+  auto col = [&](const std::string& n) {
+    for (std::size_t k = 0; k < names.size(); ++k)
+      if (names[k] == n) return v[k];
+    ADD_FAILURE() << "no column " << n << " in " << header;
+    return 0.0;
+  };
+  EXPECT_GT(col("plate_fy"), 0.0) << last;
+  EXPECT_LT(col("base_fy"), 0.0) << last;
+  EXPECT_NEAR(col("plate_uy"), -0.5 * col("time"), 1e-9 * 0.5 * col("time")) << last;  // velocity [0, -0.5]
+  EXPECT_EQ(col("base_uy"), 0.0) << last;
   const auto j = nlohmann::json::parse(std::ifstream(dir / "s" / "run.json"));
   EXPECT_NE(j["run"]["modules_built"].get<std::string>().find("UL contact"), std::string::npos);
   EXPECT_GT(j["run"]["stable_dt"].get<double>(), 0.0);
