@@ -168,6 +168,14 @@ std::vector<BodySpec<D>> read_bodies(const Node& root, const SolidSpec& solid, s
       }
       e.material = k;
     }
+    if (b.has("geostatic_stress")) {
+      if (kind != "sample") b.fail("geostatic_stress", "only a sample body has an initial stress");
+      if (b.has("initial_stress")) b.fail("geostatic_stress", "give either initial_stress or geostatic_stress, not both");
+      const Node g = b.table("geostatic_stress");
+      e.geostatic = true;
+      e.geostatic_surface = g.get<double>("surface");
+      e.geostatic_k0 = g.get<double>("k0", Bound<double>::in(0.0, 10.0));
+    }
     if (b.has("initial_stress")) {
       if (kind != "sample") b.fail("initial_stress", "only a sample body has an initial stress");
       e.initial_stress = b.get<std::vector<double>>("initial_stress");
@@ -224,6 +232,44 @@ Index body_index(const Node& t, std::string_view key, const std::vector<std::str
     if (names[b] == name) return Index(b);
   t.fail(key, "no body named '" + name + "'");
   return -1;
+}
+
+/// [[initial_velocity]]: velocities of sample particles by region or by a profile along an axis.
+template <int D>
+std::vector<InitialVelocitySpec<D>> read_initial_velocity(const Node& root, const std::vector<BodySpec<D>>& bodies,
+                                                          const std::vector<BodyExtra>& extra) {
+  std::vector<InitialVelocitySpec<D>> out;
+  std::vector<std::string> names;
+  for (const auto& b : bodies) names.push_back(b.name);
+  for (const auto& t : root.tables("initial_velocity")) {
+    InitialVelocitySpec<D> v;
+    v.body = body_index(t, "body", names);
+    if (extra[std::size_t(v.body)].tool || extra[std::size_t(v.body)].membrane)
+      t.fail("body", "an initial velocity is for a sample body (a tool's velocity is its program)");
+    if (t.has("region")) {
+      v.has_region = true;
+      v.region = read_shape<D>(t.table("region"));
+    }
+    if (t.has("velocity") == t.has("profile")) t.fail("velocity", "give either `velocity` (D numbers) or `profile`");
+    if (t.has("velocity")) {
+      v.velocity = t.get<std::vector<double>>("velocity");
+      if (v.velocity.size() != std::size_t(D)) t.fail("velocity", "expected " + std::to_string(D) + " numbers");
+    } else {
+      const Node p = t.table("profile");
+      const auto a = D == 2 ? p.get_choice("axis", {"x", "y"}) : p.get_choice("axis", {"x", "y", "z"});
+      v.axis = a == "x" ? 0 : a == "y" ? 1 : 2;
+      v.coordinates = p.get<std::vector<double>>("coordinates");
+      v.values = p.get<std::vector<double>>("velocities");
+      if (v.coordinates.size() < 2) p.fail("coordinates", "expected at least 2 coordinates");
+      for (std::size_t k = 1; k < v.coordinates.size(); ++k)
+        if (!(v.coordinates[k] > v.coordinates[k - 1])) p.fail("coordinates", "must increase strictly");
+      if (v.values.size() != v.coordinates.size() * std::size_t(D))
+        p.fail("velocities", "expected " + std::to_string(D) + " numbers per coordinate (flat), " +
+                                 std::to_string(v.coordinates.size() * std::size_t(D)) + " in all; got " + std::to_string(v.values.size()));
+    }
+    out.push_back(std::move(v));
+  }
+  return out;
 }
 
 /// [[loads]]: surface pressures on regions of sample bodies.
@@ -311,6 +357,12 @@ void read_water(const Node& root, CaseSpec& c, const std::vector<BodySpec<D>>& b
     return;
   }
   if (!c.solid.enabled) wt->fail("rho_w", "[water] needs a solid case ([material] or [[materials]])");
+  if (c.solid.stage_iterations > 0)
+    root.table("solid").fail("stage_iterations", "a case with [water] has its own stage: water.geostatic_iterations");
+  for (std::size_t b = 0; b < c.body_extra.size(); ++b)
+    if (c.body_extra[b].geostatic)
+      root.tables("bodies")[b].fail("geostatic_stress", "is the dry lithostatic stress; a case with [water] builds its "
+                                                        "effective stress in its geostatic stage (water.geostatic_iterations)");
   w.enabled = true;
   w.rho_w = wt->get_or<double>("rho_w", 1000.0, Bound<double>::positive());
   double g = 0;
@@ -448,6 +500,10 @@ CaseSpec read_case(const config::Document& doc) {
     c.solid.gravity = sol ? sol->get_or<std::vector<double>>("gravity", std::vector<double>(std::size_t(c.dimension), 0.0))
                           : std::vector<double>(std::size_t(c.dimension), 0.0);
     if (c.solid.gravity.size() != std::size_t(c.dimension)) sol->fail("gravity", "expected " + std::to_string(c.dimension) + " numbers");
+    if (sol) {
+      c.solid.stage_iterations = sol->get_or<std::int64_t>("stage_iterations", 0, Bound<std::int64_t>::at_least(0));
+      c.solid.stage_damping = sol->get_or<double>("stage_damping", 0.02, Bound<double>::in(0.0, 1.0));
+    }
   }
 
   const Node time = root.table("time");
@@ -468,12 +524,14 @@ CaseSpec read_case(const config::Document& doc) {
     c.constraints2 = read_constraints<2>(root, c.bodies2, c.body_extra);
     c.material_regions2 = read_material_regions<2>(root, c.solid, c.bodies2, c.body_extra);
     c.loads2 = read_loads<2>(root, c.solid, c.bodies2, c.body_extra);
+    c.initial_velocity2 = read_initial_velocity<2>(root, c.bodies2, c.body_extra);
     read_water<2>(root, c, c.bodies2, c.zones2, c.walls2, c.sealed2, c.excavation2, c.probes2);
   } else {
     c.bodies3 = read_bodies<3>(root, c.solid, c.body_extra);
     c.constraints3 = read_constraints<3>(root, c.bodies3, c.body_extra);
     c.material_regions3 = read_material_regions<3>(root, c.solid, c.bodies3, c.body_extra);
     c.loads3 = read_loads<3>(root, c.solid, c.bodies3, c.body_extra);
+    c.initial_velocity3 = read_initial_velocity<3>(root, c.bodies3, c.body_extra);
     read_water<3>(root, c, c.bodies3, c.zones3, c.walls3, c.sealed3, c.excavation3, c.probes3);
   }
   if (c.solid.enabled) {

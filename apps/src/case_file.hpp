@@ -50,6 +50,8 @@ struct SolidSpec {
   bool detachment_keeps_stress = false;  // a detaching particle's contact starts at its stress
   bool detach_fragments = false;         // a particle left with <= D joined T neighbours detaches
   std::vector<double> gravity;
+  std::int64_t stage_iterations = 0;  // dry cases: self-weight stage (dynamic relaxation) before t = 0
+  double stage_damping = 0.02;        // velocities scaled by (1 - damping) after each stage step
   bool force_dt = false;
   bool dt_given = false;
 };
@@ -71,6 +73,21 @@ struct BodyExtra {
   Index force_free = 0;           // tool, force_control: bit k: component k follows the force balance
   VectorTableSpec force_table;    // tool, force_control: the applied force by time [N; N/m in 2D]
   std::vector<double> initial_stress;  // Cauchy stress along the axes [Pa] (xx, yy, zz), or empty
+  // geostatic_stress: sigma_v = -rho |g| (surface - y) on the last axis, K0 sigma_v on the others.
+  bool geostatic = false;
+  double geostatic_surface = 0, geostatic_k0 = 0;
+};
+
+/// Initial velocity of the sample particles of a body inside a region: constant, or a
+/// piecewise-linear profile along one axis (a mode shape) ([[initial_velocity]], applied in order).
+template <int D>
+struct InitialVelocitySpec {
+  Index body = 0;
+  bool has_region = false;
+  shapes::Shape<D> region;
+  std::vector<double> velocity;             // D numbers, or empty with a profile
+  int axis = 0;                             // profile: along this axis
+  std::vector<double> coordinates, values;  // profile: values D per coordinate (flat)
 };
 
 /// Velocity components held at zero for the deformable particles of a body inside a region
@@ -180,6 +197,8 @@ struct CaseSpec {
   std::vector<ConstraintSpec<2>> constraints2;
   std::vector<ConstraintSpec<3>> constraints3;
   SolidSpec solid;
+  std::vector<InitialVelocitySpec<2>> initial_velocity2;
+  std::vector<InitialVelocitySpec<3>> initial_velocity3;
   std::vector<SurfaceLoadSpec<2>> loads2;
   std::vector<SurfaceLoadSpec<3>> loads3;
   std::vector<MaterialRegionSpec<2>> material_regions2;

@@ -425,7 +425,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   ParticleSet<D> host0 = initial_particles<D>(spec, opt, time, step, resumed_metadata);
   std::unique_ptr<Runnable<D>> stepper;
   double dt = spec.time.dt;
-  double geostatic_wall = 0;
+  double geostatic_wall = 0, stage_wall = 0;
   if (spec.water.enabled) {
     if (opt.resume && !host0.has(fluid::field::porosity0))
       throw Failure(exit_bad_input, opt.resume->string() + ": the checkpoint has no pore-water fields (porosity0), the case has [water]");
@@ -473,6 +473,16 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     set_solid_probes<D>(spec, opt, host0, *r);
     const double bound = double(r->c.stable_dt);
     dt = checked_dt(spec, opt, bound);
+    output_fields(spec, opt, r->host_copy());
+    // The self-weight stage (solid.stage_iterations): no simulated time; tools at rest, loads at
+    // their t = 0 pressure (CoupledStepper::geostatic). A resumed run has it in its checkpoint.
+    if (!opt.resume && spec.solid.stage_iterations > 0) {
+      const auto t_stage = clock_type::now();
+      r->loop->geostatic(int(spec.solid.stage_iterations), Real(dt), Real(spec.solid.stage_damping));
+      stage_wall = since(t_stage);
+      if (!r->all_finite()) throw Failure(exit_run_failed, "self-weight stage: the state is not finite after the stage");
+      if (!opt.quiet) fmt::print(stderr, "geosph: self-weight stage {} iterations in {:.1f} s\n", spec.solid.stage_iterations, stage_wall);
+    }
     stepper = std::move(r);
   } else {
     refuse_demo_probes<D>(spec, opt);
@@ -509,6 +519,10 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   info.set("run.particles", n);
   info.set("run.dt", dt);
   if (spec.water.enabled) info.set("performance.geostatic_wall_seconds", geostatic_wall);
+  if (spec.solid.stage_iterations > 0 && !spec.water.enabled) {
+    info.set("solid.stage_iterations", spec.solid.stage_iterations);
+    info.set("performance.stage_wall_seconds", stage_wall);
+  }
   info.set("run.status", std::string("running"));
   if (opt.resume) info.set("run.resumed_from", opt.resume->string());
   info.write(opt.out_dir / "run.json");

@@ -1,5 +1,6 @@
 #include "solid_case.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -50,6 +51,46 @@ void set_initial_stress(ParticleSet<D>& host, Index i, const std::vector<double>
     host.template get<Real>(solid::field::kirchhoff_stress_zz)[i] = t[2];
   }
 }
+/// The lithostatic stress of a dry body at x (geostatic_stress): sigma_v = -rho |g| (surface - z)
+/// on the last axis (z the last coordinate, zero above the surface), K0 sigma_v on the other axes
+/// and, in 2D, out of plane. Gravity must point along the last axis.
+template <int D>
+std::vector<double> geostatic_stress(const CaseSpec& spec, const BodySpec<D>& b, const BodyExtra& e, const Vec<D>& x) {
+  double g = 0, g_other = 0;
+  for (int k = 0; k < D; ++k) (k == D - 1 ? g : g_other) += spec.solid.gravity[std::size_t(k)] * spec.solid.gravity[std::size_t(k)];
+  if (!(g > 0) || g_other > 0)
+    throw std::invalid_argument("bodies '" + b.name + "': geostatic_stress needs solid.gravity along the last axis (" +
+                                (D == 2 ? "y" : "z") + ")");
+  const double depth = std::max(0.0, e.geostatic_surface - double(x[D - 1]));
+  const double sv = -double(b.density) * std::sqrt(g) * depth, sh = e.geostatic_k0 * sv;
+  return D == 2 ? std::vector<double>{sh, sv, sh} : std::vector<double>{sh, sh, sv};
+}
+
+/// [[initial_velocity]] on a host set, in order (later tables win).
+template <int D>
+void set_initial_velocities(const CaseSpec& spec, ParticleSet<D>& host) {
+  const auto& tables = [&]() -> const auto& { if constexpr (D == 2) return spec.initial_velocity2; else return spec.initial_velocity3; }();
+  auto v = host.template get<Vec<D>>(geosph::field::velocity);
+  const auto x = host.template get<Vec<D>>(geosph::field::position);
+  const auto body = host.template get<Index>(geosph::field::body);
+  for (const auto& t : tables)
+    for (Index i = 0; i < host.size(); ++i) {
+      if (body[i] != t.body || (t.has_region && !shapes::contains(t.region, x[i]))) continue;
+      if (!t.velocity.empty()) {
+        for (int k = 0; k < D; ++k) v[i][k] = Real(t.velocity[std::size_t(k)]);
+        continue;
+      }
+      // Piecewise linear in the coordinate along the axis, constant beyond the ends.
+      const double c = double(x[i][t.axis]);
+      const auto& cs = t.coordinates;
+      std::size_t j = 0;
+      while (j + 2 < cs.size() && c > cs[j + 1]) ++j;
+      const double s = std::clamp((c - cs[j]) / (cs[j + 1] - cs[j]), 0.0, 1.0);
+      for (int k = 0; k < D; ++k)
+        v[i][k] = Real((1 - s) * t.values[j * D + std::size_t(k)] + s * t.values[(j + 1) * D + std::size_t(k)]);
+    }
+}
+
 /// The case's programs of time: each [[loads]] table's pressure, each tool's velocity (constant,
 /// or its velocity_table) and force control.
 template <int D>
@@ -155,7 +196,7 @@ SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
   bool any_initial_stress = false, any_membrane = false;
   for (std::size_t b = 0; b < bodies.size(); ++b) {
     if (spec.body_extra[b].tool) c.tools.emplace_back(bodies[b].name, bodies[b].id);
-    any_initial_stress = any_initial_stress || !spec.body_extra[b].initial_stress.empty();
+    any_initial_stress = any_initial_stress || !spec.body_extra[b].initial_stress.empty() || spec.body_extra[b].geostatic;
     any_membrane = any_membrane || spec.body_extra[b].membrane;
   }
   if (any_initial_stress) {
@@ -192,9 +233,10 @@ SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
     for (const auto& r : material_regions)
       if (r.body == body[i] && shapes::contains(r.region, x[i])) mat[i] = r.material;
     for (int k = 0; k < D; ++k) v[i][k] = Real(e.velocity[std::size_t(k)]);
-    if (!e.initial_stress.empty()) {
-      const auto& m = spec.solid.materials[std::size_t(e.material)];
-      set_initial_stress<D>(host, i, e.initial_stress, solid::Elastic::from_E_nu(Real(m.E), Real(m.nu)));
+    if (!e.initial_stress.empty() || e.geostatic) {
+      const auto& m = spec.solid.materials[std::size_t(mat[i])];
+      const auto sigma = e.geostatic ? geostatic_stress<D>(spec, bodies[std::size_t(body[i])], e, x[i]) : e.initial_stress;
+      set_initial_stress<D>(host, i, sigma, solid::Elastic::from_E_nu(Real(m.E), Real(m.nu)));
     }
     if (e.membrane)  // prescribed collision stress -p0 I (tension positive)
       host.template get<Mat<D>>(solid::field::collision_stress)[i] = -Real(e.membrane_pressure) * Mat<D>::Identity();
@@ -202,6 +244,7 @@ SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
       if (con.body == body[i] && shapes::contains(con.region, x[i])) fixed[i] |= con.mask;
   }
 
+  set_initial_velocities<D>(spec, host);
   set_load_program<D>(spec, c);
   c.stepper = make_solid_stepper<D>(spec, host, backend);
   c.stable_dt = c.stepper->stable_dt(Real(spec.solid.cfl));

@@ -1,0 +1,238 @@
+// The case format's loads, stages and initial fields, through the geosph program (docs/case-file.md
+// "[[loads]]", "Tools", "[solid] stage", "geostatic_stress", "[[initial_velocity]]"): each key does
+// what the page says, checked against a closed-form value, and each misuse is a located error.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "geosph_test/case_driver.hpp"
+#include "geosph_test/temp_dir.hpp"
+
+namespace fs = std::filesystem;
+using geosph_test::shell;
+
+namespace {
+
+/// probes.csv as columns by name.
+std::map<std::string, std::vector<double>> read_probes(const fs::path& file) {
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  std::stringstream hs(line);
+  for (std::string c; std::getline(hs, c, ',');) names.push_back(c);
+  std::map<std::string, std::vector<double>> cols;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::size_t k = 0;
+    for (std::string c; std::getline(ls, c, ',') && k < names.size(); ++k) cols[names[k]].push_back(std::stod(c));
+  }
+  return cols;
+}
+
+// A dry ground 0.2 m x 0.1 m (d = 5 mm, 800 particles) on a fixed base between lateral rollers,
+// under gravity. E = 10 MPa, nu = 0.25, rho = 2000: c_p = 77.5 m/s, dt = 1.94e-5 s at cfl 0.3.
+std::string ground(const std::string& body_extra, const std::string& tail) {
+  return R"([case]
+name = "ground"
+dimension = 2
+[particles]
+spacing = 0.005
+[material]
+model = "elastic"
+E = 1e7
+nu = 0.25
+[solid]
+gravity = [0.0, -9.81]
+)" + tail.substr(0, tail.find("#BODIES")) + R"(
+[[bodies]]
+name = "ground"
+density = 2000
+shape = { type = "box", min = [0.0, 0.0], max = [0.2, 0.1] }
+)" + body_extra + R"(
+[[constraints]]
+body = "ground"
+region = { type = "box", min = [-1.0, -1.0], max = [0.005, 1.0] }
+fix = ["x"]
+[[constraints]]
+body = "ground"
+region = { type = "box", min = [0.195, -1.0], max = [1.0, 1.0] }
+fix = ["x"]
+[[constraints]]
+body = "ground"
+region = { type = "box", min = [-1.0, -1.0], max = [1.0, 0.005] }
+fix = ["x", "y"]
+[[probes]]
+name = "mid"
+point = [0.1, 0.0476]
+)" + (tail.find("#BODIES") == std::string::npos ? std::string() : tail.substr(tail.find("#BODIES") + 7));
+}
+
+struct Run {
+  geosph_test::Shell r;
+  std::map<std::string, std::vector<double>> probes;
+  nlohmann::json info;
+};
+
+Run run_case(const fs::path& dir, const std::string& text, const std::string& args = "") {
+  std::ofstream(dir / "case.toml") << text;
+  Run out;
+  out.r = shell(geosph_test::geosph_program.string() + " run " + (dir / "case.toml").string() + " --out " +
+                (dir / "out").string() + " --overwrite --quiet --device serial " + args);
+  if (out.r.code == 0) {
+    out.probes = read_probes(dir / "out" / "probes.csv");
+    out.info = nlohmann::json::parse(std::ifstream(dir / "out" / "run.json"));
+  }
+  return out;
+}
+
+double max_of(const std::vector<double>& v) {
+  double m = 0;
+  for (double x : v) m = std::max(m, std::abs(x));
+  return m;
+}
+
+// The probe "mid" follows the particle at (0.0975, 0.0475): depth 0.0525 m, continuum
+// sigma_yy = -rho g 0.0525 = -1030 Pa. The discrete ground's equilibrium differs from the continuum
+// by about the weight of one particle layer at its free surface, rho g d = 98 Pa (the top row's
+// stress cannot vanish in the kernel sums): that is the resolution the tolerances below state.
+constexpr double rho_g = 2000 * 9.81, mid_depth = 0.1 - 0.0475, layer = rho_g * 0.005;
+
+// geostatic_stress: the ground starts in its lithostatic state (sigma_v = -rho g depth, sigma_h =
+// K0 sigma_v with the elastic K0 = nu / (1 - nu)). Released without it, the ground rings about
+// its static state at full amplitude; with it, only the surface layer's imbalance moves anything:
+// measured, the kinetic energy over 300 steps peaks at 0.034 of the released ground's (asserted
+// below 0.1), and the probe stays at the continuum stress to 0.6% (asserted 1.5%).
+TEST(CaseLoads, GeostaticStressStartsTheGroundAtRest) {
+  geosph_test::TempDir dir;
+  const std::string time = "[time]\nsteps = 300\n[output]\nprobe_every = 10\n";
+  const auto at_rest = run_case(dir.path(), ground("geostatic_stress = { surface = 0.1, k0 = 0.3333333333333333 }\n", time));
+  ASSERT_EQ(at_rest.r.code, 0) << at_rest.r.output;
+  const auto released = run_case(dir.path(), ground("", time));
+  ASSERT_EQ(released.r.code, 0) << released.r.output;
+  const double ke_rest = max_of(at_rest.probes.at("kinetic_energy")), ke_free = max_of(released.probes.at("kinetic_energy"));
+  const double s_mid = at_rest.probes.at("mid_syy").back(), s_exact = -rho_g * mid_depth;
+  std::printf("kinetic energy: at rest %.3g J/m, released %.3g J/m; mid sigma_yy %.5g Pa (exact %.5g)\n", ke_rest, ke_free,
+              s_mid, s_exact);
+  EXPECT_GT(ke_free, 0.0);
+  EXPECT_LT(ke_rest, 0.1 * ke_free);
+  EXPECT_NEAR(s_mid, s_exact, 0.015 * std::abs(s_exact));
+}
+
+// [solid] stage_iterations: the self-weight stage (damped steps, then v = 0 and t = 0) brings the
+// released ground to its static state before the run: at the run's first row the clock and the
+// kinetic energy are zero and the probe is at the discrete equilibrium, within half a surface
+// layer's weight of the continuum stress (measured 0.16 layer, 1.5%; without the stage the first
+// row is at zero stress, 10.5 layers off).
+TEST(CaseLoads, SelfWeightStageBringsTheGroundToRest) {
+  geosph_test::TempDir dir;
+  const auto r = run_case(dir.path(), ground("", "stage_iterations = 800\n[time]\nsteps = 20\n[output]\nprobe_every = 10\n"));
+  ASSERT_EQ(r.r.code, 0) << r.r.output;
+  const double s_exact = -rho_g * mid_depth;
+  std::printf("after the stage: t = %g, KE %.3g J/m, mid sigma_yy %.5g Pa (exact %.5g)\n", r.probes.at("time")[0],
+              r.probes.at("kinetic_energy")[0], r.probes.at("mid_syy")[0], s_exact);
+  EXPECT_EQ(r.probes.at("time")[0], 0.0);
+  EXPECT_EQ(r.probes.at("kinetic_energy")[0], 0.0);
+  EXPECT_NEAR(r.probes.at("mid_syy")[0], s_exact, 0.5 * layer);
+  EXPECT_EQ(r.info["solid"]["stage_iterations"].get<int>(), 800);
+}
+
+// [[loads]]: a pressure on the middle of the surface, 8 particle columns (0.04 m) wide, ramped
+// linearly: its resultant (probe footing_fy) is -p(t) x 0.04 m at each row to 0.5% (the column test
+// of tests/unit/solid/loads measures 1e-5), and the point under it settles.
+TEST(CaseLoads, SurfaceLoadResultantFollowsItsTable) {
+  geosph_test::TempDir dir;
+  const auto r = run_case(dir.path(), ground("geostatic_stress = { surface = 0.1, k0 = 0.3333333333333333 }\n",
+                                             "[time]\nsteps = 200\n[output]\nprobe_every = 50\n#BODIES"
+                                             "[[loads]]\nname = \"footing\"\nbody = \"ground\"\n"
+                                             "region = { type = \"box\", min = [0.08, 0.085], max = [0.12, 0.2] }\n"
+                                             "times = [0.0, 0.01]\npressures = [0.0, 5e4]\n"));
+  ASSERT_EQ(r.r.code, 0) << r.r.output;
+  const auto& t = r.probes.at("time");
+  const auto& f = r.probes.at("footing_fy");
+  ASSERT_GE(t.size(), 4u);
+  for (std::size_t k = 1; k < t.size(); ++k) {
+    // The load of a step is that of its start (t - dt): the row at t shows p(t - dt).
+    const double dt = r.info["run"]["dt"].get<double>();
+    const double p = 5e4 * std::min(1.0, (t[k] - dt) / 0.01);
+    EXPECT_NEAR(f[k], -p * 0.04, 0.005 * p * 0.04 + 1e-9) << "t = " << t[k];
+  }
+  EXPECT_LT(r.probes.at("mid_uy").back(), 0.0);
+}
+
+// [[initial_velocity]] with a profile: v_y linear in x from 0 at x = 0 to 0.2 m/s at x = 0.2 m.
+// The first row's kinetic energy is sum 1/2 m v^2 over the lattice (x_i = (i + 1/2) d), exactly.
+TEST(CaseLoads, InitialVelocityProfileSetsTheModeShape) {
+  geosph_test::TempDir dir;
+  const auto r = run_case(dir.path(), ground("", "[time]\nsteps = 1\n#BODIES[[initial_velocity]]\nbody = \"ground\"\n"
+                                                 "profile = { axis = \"x\", coordinates = [0.0, 0.2], velocities = [0.0, 0.0, 0.0, 0.2] }\n"));
+  ASSERT_EQ(r.r.code, 0) << r.r.output;
+  double ke = 0;
+  const double d = 0.005, m = 2000 * d * d;
+  for (int i = 0; i < 40; ++i) {  // 20 particles in each column, all at v_y(x_i)
+    const double v = 0.2 * (i + 0.5) * d / 0.2;
+    ke += 20 * 0.5 * m * v * v;
+  }
+  EXPECT_NEAR(r.probes.at("kinetic_energy")[0], ke, 1e-9 * ke);
+}
+
+// A force-controlled plate (free in y) set on the ground with a constant applied load W plus its
+// weight: it settles and ends, averaged over its last rows, carried by the ground (contact force
+// -(W + M g) in y) to 3%; a velocity-table tool travels its table's integral.
+TEST(CaseLoads, ForceControlledPlateIsCarriedByTheGround) {
+  geosph_test::TempDir dir;
+  const std::string plate = R"(
+[[bodies]]
+name = "plate"
+kind = "tool"
+density = 2000
+shape = { type = "box", min = [0.06, 0.1], max = [0.14, 0.11] }
+force_control = { free = ["y"], times = [0.0, 0.02], forces = [0.0, 0.0, 0.0, -2000.0] }
+)";
+  const auto r = run_case(dir.path(), ground("geostatic_stress = { surface = 0.1, k0 = 0.3333333333333333 }\n",
+                                             "stage_iterations = 0\n[time]\nsteps = 2500\n[output]\nprobe_every = 25\n#BODIES" + plate));
+  ASSERT_EQ(r.r.code, 0) << r.r.output;
+  const auto& fy = r.probes.at("plate_fy");
+  const double Mg = 2000 * 0.08 * 0.01 * 9.81;
+  double mean = 0;
+  const std::size_t n = fy.size(), last = n / 4;
+  for (std::size_t k = n - last; k < n; ++k) mean += fy[k];
+  mean /= double(last);
+  std::printf("plate: contact force %.5g N/m over the last quarter (W + M g = %.5g), settlement %.4g m\n", mean, 2000 + Mg,
+              r.probes.at("plate_uy").back());
+  EXPECT_NEAR(mean, 2000 + Mg, 0.03 * (2000 + Mg));
+  EXPECT_LT(r.probes.at("plate_uy").back(), 0.0);
+}
+
+// Misuse is a located error (exit 2) naming the key.
+TEST(CaseLoads, MisuseIsALocatedError) {
+  geosph_test::TempDir dir;
+  const std::string time = "[time]\nsteps = 1\n";
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {ground("velocity_table = { times = [0.0], velocities = [0.0, 0.0] }\n", time), "velocity_table"},
+      {ground("", time + "#BODIES[[loads]]\nname = \"a\"\nbody = \"ground\"\nregion = { type = \"box\", min = [5.0, 5.0], max = [6.0, 6.0] }\npressure = 1e3\n"),
+       "holds no particle"},
+      {ground("", time + "#BODIES[[loads]]\nname = \"a\"\nbody = \"ground\"\nregion = { type = \"box\", min = [0.0, 0.0], max = [1.0, 1.0] }\npressure = 1e3\ntimes = [0.0]\n"),
+       "pressure"},
+      {ground("", time + "#BODIES[[loads]]\nname = \"a\"\nbody = \"ground\"\nregion = { type = \"box\", min = [0.0, 0.0], max = [1.0, 1.0] }\ntimes = [0.0, 0.0]\npressures = [1.0, 2.0]\n"),
+       "increase strictly"},
+      {ground("", time + "#BODIES[[initial_velocity]]\nbody = \"ground\"\nprofile = { axis = \"x\", coordinates = [0.0, 0.2], velocities = [0.0, 0.0, 0.0] }\n"),
+       "velocities"},
+      {ground("geostatic_stress = { surface = 0.1 }\n", time), "k0"},
+  };
+  for (const auto& [text, key] : bad) {
+    const auto r = run_case(dir.path(), text);
+    EXPECT_EQ(r.r.code, 2) << r.r.output;
+    EXPECT_NE(r.r.output.find(key), std::string::npos) << r.r.output;
+    EXPECT_NE(r.r.output.find("case.toml"), std::string::npos) << r.r.output;
+  }
+}
+
+}  // namespace
