@@ -500,6 +500,16 @@ CaseSpec read_case(const config::Document& doc) {
     c.solid.gravity = sol ? sol->get_or<std::vector<double>>("gravity", std::vector<double>(std::size_t(c.dimension), 0.0))
                           : std::vector<double>(std::size_t(c.dimension), 0.0);
     if (c.solid.gravity.size() != std::size_t(c.dimension)) sol->fail("gravity", "expected " + std::to_string(c.dimension) + " numbers");
+    if (sol && sol->has("contact_friction")) {
+      c.solid.contact_friction = sol->get<double>("contact_friction", Bound<double>::non_negative());
+      if (!(c.solid.contact_friction < 1))
+        sol->fail("contact_friction", "must be below 1 (mu = sin of the contact layer's friction angle; docs/solid.md)");
+    }
+    if (sol && sol->has("artificial_viscosity")) {
+      const Node av = sol->table("artificial_viscosity");
+      c.solid.viscosity_alpha = av.get_or<double>("alpha", 0.0, Bound<double>::in(0.0, 10.0));
+      c.solid.viscosity_beta = av.get_or<double>("beta", 0.0, Bound<double>::in(0.0, 10.0));
+    }
     if (sol) {
       c.solid.stage_iterations = sol->get_or<std::int64_t>("stage_iterations", 0, Bound<std::int64_t>::at_least(0));
       c.solid.stage_damping = sol->get_or<double>("stage_damping", 0.02, Bound<double>::in(0.0, 1.0));

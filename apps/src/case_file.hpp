@@ -49,6 +49,8 @@ struct SolidSpec {
   bool contact_yield = false;           // collision strain through the material's return (docs/solid.md)
   bool detachment_keeps_stress = false;  // a detaching particle's contact starts at its stress
   bool detach_fragments = false;         // a particle left with <= D joined T neighbours detaches
+  double contact_friction = -1;          // Coulomb coefficient of contact; < 0: none (rough)
+  double viscosity_alpha = 0, viscosity_beta = 0;  // Monaghan's artificial viscosity (none by default)
   std::vector<double> gravity;
   std::int64_t stage_iterations = 0;  // dry cases: self-weight stage (dynamic relaxation) before t = 0
   double stage_damping = 0.02;        // velocities scaled by (1 - damping) after each stage step

@@ -122,8 +122,9 @@ struct SolidRun final : Runnable<D> {
   NonFiniteValue non_finite() override { return first_non_finite<D>(c.stepper->particles()); }
   Index size() const override { return c.stepper->particles().size(); }
   std::vector<std::string> probe_columns() const override {
-    std::vector<std::string> cols{"kinetic_energy", "uncorrected_particles"};
+    std::vector<std::string> cols{"kinetic_energy", "uncorrected_particles", "strain_energy"};
     const char* axis[] = {"x", "y", "z"};
+    for (int k = 0; k < D; ++k) cols.push_back(std::string("momentum_") + axis[k]);
     for (const auto& t : c.tools)
       for (int k = 0; k < D; ++k) cols.push_back(t.first + "_f" + axis[k]);
     for (const auto& t : c.tools)
@@ -137,7 +138,9 @@ struct SolidRun final : Runnable<D> {
     return cols;
   }
   std::vector<double> probe_values() override {
-    std::vector<double> v{c.stepper->kinetic_energy(), double(c.stepper->uncorrected_count())};
+    std::vector<double> v{c.stepper->kinetic_energy(), double(c.stepper->uncorrected_count()), c.stepper->strain_energy()};
+    const Vec<D> p = c.stepper->momentum();
+    for (int k = 0; k < D; ++k) v.push_back(double(p[k]));
     for (const auto& t : c.tools) {
       const auto f = c.stepper->body_force(t.second);
       for (int k = 0; k < D; ++k) v.push_back(double(f[k]));

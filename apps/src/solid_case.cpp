@@ -133,6 +133,9 @@ std::unique_ptr<solid::SolidStepper<D>> make_solid_stepper(const CaseSpec& spec,
   p.contact_yield = spec.solid.contact_yield;
   p.detachment_keeps_stress = spec.solid.detachment_keeps_stress;
   p.detach_fragments = spec.solid.detach_fragments;
+  p.contact_friction = Real(spec.solid.contact_friction);
+  p.viscosity_alpha = Real(spec.solid.viscosity_alpha);
+  p.viscosity_beta = Real(spec.solid.viscosity_beta);
   for (int k = 0; k < D; ++k) p.gravity[k] = Real(spec.solid.gravity[std::size_t(k)]);
   const auto& s = spec.solid;
   const std::string& family = s.model();

@@ -48,6 +48,7 @@ class TLSolid final : public SolidStepper<D> {
     // The solid's own per-particle arrays (not particle fields: rebuilt here, so a checkpoint or
     // a new stepper never carries stale moments).
     allocate_kept_arrays();
+    friction_ = ContactFriction::from(ElasticTable::from(mt_), mt_.count, p.contact_friction);
     if (ps_.has(field::surface_load) && ps_.size() > 0) {
       loads_ = 1 + exec::reduce_max(Space{}, exec::View<const Index>(ps_.template get<Index>(field::surface_load)));
       if (loads_ > SurfacePressures::capacity)
@@ -66,10 +67,11 @@ class TLSolid final : public SolidStepper<D> {
     }
     const TLState<D> s = state();
     const MaterialTable<Model> mt = mt_;
+    const ContactFriction friction = friction_;
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { tl_gather<D>(i, s); },
                    exec::MinBlocksPerSM<GEOSPH_MIN_BLOCKS_GATHER>{});
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { constitutive_update<D>(i, s, mt); });
-    if (s.contact) exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { contact_update<D>(i, s, mt, dt); });
+    if (s.contact) exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { contact_update<D>(i, s, mt, friction, dt); });
     if (s.damage_on) exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { update_damage<D>(i, s); });
     lap(times_.stress, t0);
   }
@@ -102,14 +104,25 @@ class TLSolid final : public SolidStepper<D> {
     exec::View<const Vec<D>> f_ext;
     if (has_ext) f_ext = ps_.template get<Vec<D>>(field::external_force);
     auto t0 = std::chrono::steady_clock::now();
-    exec::for_each(
-        Space{}, ps_.size(),
-        [=] GEOSPH_HD(Index i) {
-          Vec<D> f = internal_force<D>(i, s, alpha);
-          if (has_ext) f += f_ext[i];
-          a[i] = f / s.m[i] + g;
-        },
-        exec::MinBlocksPerSM<GEOSPH_MIN_BLOCKS_FORCE>{});
+    const ArtificialViscosity av{params_.viscosity_alpha, params_.viscosity_beta, params_.spacing};
+    if (av.on())
+      exec::for_each(
+          Space{}, ps_.size(),
+          [=] GEOSPH_HD(Index i) {
+            Vec<D> f = internal_force<D, true>(i, s, alpha, av);
+            if (has_ext) f += f_ext[i];
+            a[i] = f / s.m[i] + g;
+          },
+          exec::MinBlocksPerSM<GEOSPH_MIN_BLOCKS_FORCE>{});
+    else
+      exec::for_each(
+          Space{}, ps_.size(),
+          [=] GEOSPH_HD(Index i) {
+            Vec<D> f = internal_force<D>(i, s, alpha);
+            if (has_ext) f += f_ext[i];
+            a[i] = f / s.m[i] + g;
+          },
+          exec::MinBlocksPerSM<GEOSPH_MIN_BLOCKS_FORCE>{});
     if (loads_ > 0) add_surface_loads(s, a);
     lap(times_.forces, t0);
   }
@@ -179,6 +192,20 @@ class TLSolid final : public SolidStepper<D> {
     auto m = ps_.template get<Real>(geosph::field::mass);
     exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { w[i] = Real(0.5) * m[i] * v[i].squaredNorm(); });
     return exec::reduce_sum(Space{}, exec::View<const Real>(w));
+  }
+
+  double strain_energy() override {
+    const TLState<D> s = state();
+    return sum_over([=] GEOSPH_HD(Index i) { return stored_energy<D>(i, s); });
+  }
+
+  Vec<D> momentum() override {
+    auto m = ps_.template get<Real>(geosph::field::mass);
+    auto v = ps_.template get<Vec<D>>(geosph::field::velocity);
+    auto kin = ps_.template get<Index>(field::kinematic);
+    Vec<D> p;
+    for (int c = 0; c < D; ++c) p[c] = sum_over([=] GEOSPH_HD(Index i) { return kin[i] == deformable ? m[i] * v[i][c] : Real(0); });
+    return p;
   }
 
   double body_mass(Index b) override {
@@ -261,7 +288,9 @@ class TLSolid final : public SolidStepper<D> {
     exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) {
       c[i] = kin[i] == deformable ? et.el[mat[i]].p_modulus() * V0[i] / m[i] : Real(0);
     });
-    const Real c_max = std::sqrt(exec::reduce_max(Space{}, exec::View<const Real>(c)));
+    // With artificial viscosity, Monaghan's bound dt = cfl h / (c + 0.6 alpha c) (its beta term
+    // grows with the compression rate, unknown here: a run at large beta may need a lower cfl).
+    const Real c_max = std::sqrt(exec::reduce_max(Space{}, exec::View<const Real>(c))) * (1 + Real(0.6) * params_.viscosity_alpha);
     return c_max > 0 ? cfl * params_.spacing / c_max : Real(INFINITY);
   }
 
@@ -380,6 +409,7 @@ class TLSolid final : public SolidStepper<D> {
   exec::Array<Real> work_;
   exec::Array<Mat<D>> M_T_, F_next_, PL_;
   exec::Array<Index> joined_;
+  ContactFriction friction_;       // Coulomb friction of contact (off: the seed's rough contact)
   Index loads_ = 0;                // surface loads (field surface_load)
   SurfacePressures pressures_;     // their pressures now
   exec::Array<Vec<D>> f_load_;     // the force each particle got from its load in the last pass

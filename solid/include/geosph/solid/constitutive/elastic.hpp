@@ -52,6 +52,15 @@ GEOSPH_HD inline VecT<T, 3> hencky_principal_stress(const VecT<T, 3>& eps_e,
   return detail::hencky3(eps_e, el.K, el.G);
 }
 
+/// Stored energy per reference volume of the Hencky model, psi = K/2 (tr eps)^2 + G |dev eps|^2,
+/// from the principal elastic log strains (tau = d psi / d eps).
+template <class T>
+GEOSPH_HD inline T hencky_energy(const VecT<T, 3>& eps_e, const ElasticT<T>& el) {
+  const T tr = eps_e(0) + eps_e(1) + eps_e(2), m = tr / T(3);
+  const T d0 = eps_e(0) - m, d1 = eps_e(1) - m, d2 = eps_e(2) - m;
+  return T(0.5) * el.K * tr * tr + el.G * (d0 * d0 + d1 * d1 + d2 * d2);
+}
+
 /// Inverse: eps_i = p / (3K) + s_i / (2G), p = tr(tau)/3, s = tau - p.
 template <class T>
 GEOSPH_HD inline VecT<T, 3> hencky_principal_strain(const VecT<T, 3>& tau,

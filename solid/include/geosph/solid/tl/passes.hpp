@@ -9,7 +9,7 @@
 //                            F^{n+1} = <grad0 x>_i;
 //   constitutive_update:     dF = F^{n+1} (F^n)^-1, B_e^trial = dF B_e dF^T, return mapping,
 //                            P = tau F^-T, PL = P L;
-//   contact_update:          the mixed correction Lc_i (T and U moments, seed eq. 5), the
+//   contact_update:          the mixed correction Lc_i (T moment pushed forward and U moment, seed eq. 5), the
 //                            contact velocity gradient and the collision stress.
 //   update_damage:           D_i = min(1, eps_p / eps_limit), after the stress pass.
 //   follow_sample:           a membrane ghost takes the velocity of its nearest sample
@@ -28,6 +28,7 @@
 #include "geosph/core/kernel/cubic_spline.hpp"
 #include "geosph/solid/constitutive/stress_update.hpp"
 #include "geosph/solid/contact/collision_stress.hpp"
+#include "geosph/solid/contact/friction.hpp"
 #include "geosph/core/operators/corrected_gradient.hpp"
 #include "geosph/solid/tl/materials.hpp"
 
@@ -205,6 +206,9 @@ GEOSPH_HD void constitutive_update(Index i, const TLState<D>& s, const MaterialT
     // moments): a particle without intact T neighbours
     // (isolated, or its neighbours all detached) or one whose F collapsed (J <= 0). It carries no
     // internal stress; F and B_e keep their last values (output, and a later recovery of J).
+    // A rigid tool's F is the gradient of its motion (a rotation and translation; it carries no
+    // stress): kept so that its T moment can be pushed forward in contact_update.
+    if (s.kinematic[i] == tool && s.corrected[i] == 1 && J > 0) s.F[i] = F_new;
     s.corrected[i] = (s.damage[i] >= 1 || s.kinematic[i]) ? -1 : 0;
     s.L[i] = Mat<D>::Identity();
     s.tau[i] = Mat<D>::Zero();
@@ -214,15 +218,32 @@ GEOSPH_HD void constitutive_update(Index i, const TLState<D>& s, const MaterialT
   }
 }
 
+/// The T moment of particle i pushed to the current configuration, F^-T M_T F^T, so that it can be
+/// added to the U moment (current positions): M_T = sum_j V0_j gradW0_ij (x) X_ji is built once
+/// from reference positions (tl_gather), and with x_ji = F X_ji and grad_x W = F^-T grad_X W over
+/// the same reference volumes V0 that the U moment uses, its current form is F^-T M_T F^T. Without
+/// the push the sum mixed two frames: a body rotated by Q in contact got a different contact
+/// correction than the same scene rotated as a whole (test TLSolid.ContactOfARotatedBodyIsObjective;
+/// review item 1). A particle without a current F (detached: M_T = 0 anyway; a failed correction:
+/// its last F) uses the F it has; a tool's F is its rigid motion's (constitutive_update).
+template <int D>
+GEOSPH_HD Mat<D> current_T_moment(Index i, const TLState<D>& s) {
+  const Mat<D> F = s.F[i];
+  Mat<D> F_inv;
+  if (!(invert_small<D>(F, F_inv) > 0)) return s.M_T[i];
+  return F_inv.transpose() * s.M_T[i] * F.transpose();
+}
+
 /// Stress pass, part 3 of 3 (the gather over the U row; only where the scene has contact): the
 /// mixed correction Lc_i from the T moments kept by tl_gather and the U moments, then the
-/// collision stress. `dt` drives the collision strain.
+/// collision stress. `dt` drives the collision strain; `friction` limits its shear (off by default).
 template <int D, class Model>
-GEOSPH_HD void contact_update(Index i, const TLState<D>& s, const MaterialTable<Model>& mt, Real dt) {
+GEOSPH_HD void contact_update(Index i, const TLState<D>& s, const MaterialTable<Model>& mt, const ContactFriction& friction,
+                              Real dt) {
   const ContactPair<D> cp = contact_pairs(s);
   const Row<D> urow{s.ul_neighbours.data(), s.ul_offsets[i], s.ul_offsets[i + 1], s.x, s.V0};
   Mat<D> Lc;
-  correction_from_moment<D>(s.M_T[i] + moment_matrix<D>(i, urow, s.w, cp), Lc);
+  correction_from_moment<D>(current_T_moment(i, s) + moment_matrix<D>(i, urow, s.w, cp), Lc);
   if (!correction_is_bounded<D>(Lc, Real(3))) Lc = Mat<D>::Identity();
   s.Lc[i] = Lc;
   if (s.kinematic[i] == membrane) return;  // its collision stress is prescribed (-p0 I)
@@ -244,13 +265,18 @@ GEOSPH_HD void contact_update(Index i, const TLState<D>& s, const MaterialTable<
   const Mat<D> grad_v = vector_gradient<D>(i, urow, s.v, Lc, s.w, scp);
   const Real Bc_zz = D == 2 ? s.Bc_zz[i] : Real(1);
   CollisionUpdate<D> c;
+  const Index k = s.material[i];
   if (s.contact_yield && s.kinematic[i] == deformable) {
     // Contact yield (collision_stress.hpp): the material's return at the particle's plastic
-    // strain (softening: debris of a softened material is at its residual strength).
-    const Model& model = mt.model[s.material[i]];
+    // strain (softening: debris of a softened material is at its residual strength), then the
+    // contact friction's (two returns in turn: admissible for the second, not the closest point
+    // of the intersection).
+    const Model& model = mt.model[k];
     const Real eps_p = s.eps_p[i];
     c = collision_stress_update<D>(s.Bc[i], Bc_zz, grad_v, dt, s.el(i),
-                                   [&](const Vec3& e) { return Vec3(model(e, eps_p).eps_e); });
+                                   [&](const Vec3& e) { return friction(k, Vec3(model(e, eps_p).eps_e)); });
+  } else if (friction.on) {
+    c = collision_stress_update<D>(s.Bc[i], Bc_zz, grad_v, dt, s.el(i), [&](const Vec3& e) { return friction(k, e); });
   } else {
     c = collision_stress_update<D>(s.Bc[i], Bc_zz, grad_v, dt, s.el(i));
   }
@@ -314,10 +340,38 @@ GEOSPH_HD Mat<D> contact_stress_relative(Index i, const TLState<D>& s) {
   return s.tau_c[i] + s.mats.ambient_pressure[s.material[i]] * Mat<D>::Identity();
 }
 
-/// Force on particle i: TL internal force with hourglass control of strength `hourglass`
-/// (Ganzenmüller, CMAME 286, 2015, eq. 23; E the Young's modulus) and UL contact force.
+/// Monaghan's artificial viscosity on the joined T pairs (optional; off by default): alpha for the
+/// linear (bulk) term, beta for the quadratic (shock) term, h the smoothing length (the spacing).
+struct ArtificialViscosity {
+  Real alpha = 0, beta = 0, h = 0;
+  bool on() const { return alpha > 0 || beta > 0; }
+};
+
+/// The viscous force on i from its pair with j (Monaghan 1992, as TLSPH codes use it: LAMMPS
+/// smd/tlsph's Q1, Q2): for an approaching pair (v_ij . x_ij < 0), with mu = h v_ij . x_ij /
+/// (|x_ij|^2 + 0.01 h^2), Pi = (-alpha c mu + beta mu^2) / rho and f_i = -m_i m_j Pi gradW(x_ij):
+/// central and equal and opposite, so momentum and angular momentum are kept, and zero under
+/// any rigid motion (v_ij . x_ij = 0). c and rho are the pair's mean P-wave speed and reference
+/// density (small-strain values: the term damps, it measures nothing).
 template <int D>
-GEOSPH_HD Vec<D> internal_force(Index i, const TLState<D>& s, Real hourglass) {
+GEOSPH_HD Vec<D> viscous_pair_force(Index i, Index j, const TLState<D>& s, const ArtificialViscosity& av) {
+  const Vec<D> x_ij = s.x[i] - s.x[j];
+  const Real vx = (s.v[i] - s.v[j]).dot(x_ij);
+  if (!(vx < 0)) return Vec<D>::Zero();
+  const Real r2 = x_ij.squaredNorm();
+  const Real mu = av.h * vx / (r2 + Real(0.01) * av.h * av.h);
+  const Real rho_i = s.m[i] / s.V0[i], rho_j = s.m[j] / s.V0[j];
+  const Real c = Real(0.5) * (std::sqrt(s.el(i).p_modulus() / rho_i) + std::sqrt(s.el(j).p_modulus() / rho_j));
+  const Real Pi = (-av.alpha * c * mu + av.beta * mu * mu) / (Real(0.5) * (rho_i + rho_j));
+  return -s.m[i] * s.m[j] * Pi * s.w.gradient(x_ij);
+}
+
+/// Force on particle i: TL internal force with hourglass control of strength `hourglass`
+/// (Ganzenmüller, CMAME 286, 2015, eq. 23; E the Young's modulus), the artificial viscosity when
+/// `Viscous` (a kernel of its own, so scenes without it run the pass as it was), and the UL
+/// contact force.
+template <int D, bool Viscous = false>
+GEOSPH_HD Vec<D> internal_force(Index i, const TLState<D>& s, Real hourglass, const ArtificialViscosity& av = {}) {
   Vec<D> f = Vec<D>::Zero();
   const Intact intact{s.damage};
   const Vec<D> Xi = s.X[i], xi = s.x[i];
@@ -336,6 +390,7 @@ GEOSPH_HD Vec<D> internal_force(Index i, const TLState<D>& s, Real hourglass) {
     const Vec<D> gradW = (-s.w.derivative(R) * inv_R) * X_ij;  // d W(|X_i - X_j|) / d X_i
     const Real VV = s.V0[i] * s.V0[j];
     f += VV * (PLi + s.PL[j]) * gradW;
+    if constexpr (Viscous) f += viscous_pair_force<D>(i, j, s, av);
     if (hourglass > 0) {
       // Error of the separation the two deformation gradients predict against the actual one,
       // projected on the pair: a zero-energy mode shows as a nonzero error. Only a current F
@@ -373,6 +428,19 @@ GEOSPH_HD Vec<D> internal_force(Index i, const TLState<D>& s, Real hourglass) {
     f += s.V0[i] * s.V0[j] * (Ti + contact_stress_relative(j, s) * s.Lc[j]) * s.w.gradient(xi - s.x[j]);
   }
   return f;
+}
+
+/// Elastic energy stored in particle i, V0_i psi(B_e) (hencky_energy; probes). Deformable
+/// particles with a TL description only: a detached or uncorrected particle carries no stress.
+template <int D>
+GEOSPH_HD Real stored_energy(Index i, const TLState<D>& s) {
+  if (s.kinematic[i] != deformable || s.corrected[i] != 1) return 0;
+  PrincipalState<D> ps;
+  if constexpr (D == 2)
+    ps = principal_state(Mat<2>(s.Be[i]), s.Be_zz[i]);
+  else
+    ps = principal_state(Mat<3>(s.Be[i]));
+  return s.V0[i] * hencky_energy(ps.eps, s.el(i));
 }
 
 /// The pressures of the surface loads (field `surface_load`: the load a particle belongs to, or

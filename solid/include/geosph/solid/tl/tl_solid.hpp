@@ -32,6 +32,12 @@ struct SolidParams {
   // A particle the damage has left with D or fewer joined T neighbours (a fragment) detaches
   // (docs/solid.md "Fragments"); off by default.
   bool detach_fragments = false;
+  // Coulomb friction coefficient mu of contact, in [0, 1) (contact/friction.hpp); < 0: none, the
+  // seed's contact, whose shear nothing limits (perfectly rough platens).
+  Real contact_friction = -1;
+  // Monaghan's artificial viscosity on the joined T pairs (tl/passes.hpp viscous_pair_force):
+  // linear (alpha) and quadratic (beta) coefficients; both 0 (the default): none.
+  Real viscosity_alpha = 0, viscosity_beta = 0;
 };
 
 /// Fields the solid adds to a particle set (besides x, X, v, m, V0, body).
@@ -104,6 +110,10 @@ class SolidStepper {
   virtual Vec<D> body_force(Index body) = 0;
   /// Total kinetic energy (watchdog, stability checks).
   virtual double kinetic_energy() = 0;
+  /// Elastic energy stored in the deformable particles, sum V0 psi(B_e) (Hencky; probes).
+  virtual double strain_energy() = 0;
+  /// Momentum sum m v of the deformable particles (tools' and ghosts' velocities are given).
+  virtual Vec<D> momentum() = 0;
   /// Mass of one body (a force-driven tool's inertia).
   virtual double body_mass(Index body) = 0;
   /// Mass-weighted mean displacement x - X of one body (a tool's travel, a plate's settlement).
