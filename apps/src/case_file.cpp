@@ -272,6 +272,23 @@ std::vector<InitialVelocitySpec<D>> read_initial_velocity(const Node& root, cons
   return out;
 }
 
+/// [[region_probes]]: means over the particles of a region (solid cases).
+template <int D>
+std::vector<RegionProbeSpec<D>> read_region_probes(const Node& root, const CaseSpec& c) {
+  std::vector<RegionProbeSpec<D>> out;
+  for (const auto& t : root.tables("region_probes")) {
+    if (!c.solid.enabled) t.fail("name", "region probes need a solid case ([material] or [[materials]])");
+    RegionProbeSpec<D> r;
+    r.name = t.get<std::string>("name");
+    for (const auto& o : out)
+      if (o.name == r.name) t.fail("name", "region probe '" + r.name + "' is defined twice");
+    r.region = read_shape<D>(t.table("region"));
+    out.push_back(std::move(r));
+  }
+  if (out.size() > 30) root.fail("region_probes", "at most 30 region probes");
+  return out;
+}
+
 /// [[loads]]: surface pressures on regions of sample bodies.
 template <int D>
 std::vector<SurfaceLoadSpec<D>> read_loads(const Node& root, const SolidSpec& solid, const std::vector<BodySpec<D>>& bodies,
@@ -359,6 +376,8 @@ void read_water(const Node& root, CaseSpec& c, const std::vector<BodySpec<D>>& b
   if (!c.solid.enabled) wt->fail("rho_w", "[water] needs a solid case ([material] or [[materials]])");
   if (c.solid.stage_iterations > 0)
     root.table("solid").fail("stage_iterations", "a case with [water] has its own stage: water.geostatic_iterations");
+  if (!root.tables("region_probes").empty())
+    root.tables("region_probes")[0].fail("name", "region probes are written for dry solid cases only (a case with [water] has its point [[probes]])");
   for (std::size_t b = 0; b < c.body_extra.size(); ++b)
     if (c.body_extra[b].geostatic)
       root.tables("bodies")[b].fail("geostatic_stress", "is the dry lithostatic stress; a case with [water] builds its "
@@ -535,6 +554,7 @@ CaseSpec read_case(const config::Document& doc) {
     c.material_regions2 = read_material_regions<2>(root, c.solid, c.bodies2, c.body_extra);
     c.loads2 = read_loads<2>(root, c.solid, c.bodies2, c.body_extra);
     c.initial_velocity2 = read_initial_velocity<2>(root, c.bodies2, c.body_extra);
+    c.region_probes2 = read_region_probes<2>(root, c);
     read_water<2>(root, c, c.bodies2, c.zones2, c.walls2, c.sealed2, c.excavation2, c.probes2);
   } else {
     c.bodies3 = read_bodies<3>(root, c.solid, c.body_extra);
@@ -542,6 +562,7 @@ CaseSpec read_case(const config::Document& doc) {
     c.material_regions3 = read_material_regions<3>(root, c.solid, c.bodies3, c.body_extra);
     c.loads3 = read_loads<3>(root, c.solid, c.bodies3, c.body_extra);
     c.initial_velocity3 = read_initial_velocity<3>(root, c.bodies3, c.body_extra);
+    c.region_probes3 = read_region_probes<3>(root, c);
     read_water<3>(root, c, c.bodies3, c.zones3, c.walls3, c.sealed3, c.excavation3, c.probes3);
   }
   if (c.solid.enabled) {

@@ -156,6 +156,13 @@ struct PointProbeSpec {
   Vec<D> point;
 };
 
+/// A region probe: means over the deformable particles whose initial position lies in a region.
+template <int D>
+struct RegionProbeSpec {
+  std::string name;
+  shapes::Shape<D> region;
+};
+
 /// [water]: the pore water (u-w-p, docs/fluid.md) and the coupled run. Absent: no water.
 struct WaterSpec {
   bool enabled = false;
@@ -216,6 +223,8 @@ struct CaseSpec {
   std::vector<ExcavationSpec<3>> excavation3;
   std::vector<PointProbeSpec<2>> probes2;
   std::vector<PointProbeSpec<3>> probes3;
+  std::vector<RegionProbeSpec<2>> region_probes2;
+  std::vector<RegionProbeSpec<3>> region_probes3;
 };
 
 /// Reads the whole case; every unknown key, wrong type, missing key or out-of-range value is a

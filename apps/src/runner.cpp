@@ -115,6 +115,7 @@ struct SolidRun final : Runnable<D> {
   // so a resumed run finds the same ones); columns NAME_ux, _uy(, _uz), NAME_sxx, _syy(, _szz).
   std::vector<std::string> probe_names;
   std::vector<Index> probe_index;
+  std::vector<std::string> region_probe_names;  // [[region_probes]]: bit k of field probe_regions
   void step(double dt) override { loop->step(Real(dt)); }
   ParticleSet<D> host_copy() const override { return c.stepper->host_copy(); }
   // Kinetic energy is a sum over every velocity: NaN or inf anywhere shows in it.
@@ -131,6 +132,11 @@ struct SolidRun final : Runnable<D> {
       for (int k = 0; k < D; ++k) cols.push_back(t.first + "_u" + axis[k]);
     for (const auto& n : c.load_names)
       for (int k = 0; k < D; ++k) cols.push_back(n + "_f" + axis[k]);
+    for (const auto& n : region_probe_names) {
+      for (int k = 0; k < D; ++k) cols.push_back(n + "_mean_u" + axis[k]);
+      for (int k = 0; k < D; ++k) cols.push_back(n + "_mean_s" + axis[k] + axis[k]);
+      cols.push_back(n + "_mean_eps_p");
+    }
     for (const auto& n : probe_names) {
       for (int k = 0; k < D; ++k) cols.push_back(n + "_u" + axis[k]);
       for (int k = 0; k < D; ++k) cols.push_back(n + "_s" + axis[k] + axis[k]);
@@ -152,6 +158,10 @@ struct SolidRun final : Runnable<D> {
     for (std::size_t l = 0; l < c.load_names.size(); ++l) {
       const auto f = c.stepper->surface_load_force(Index(l));
       for (int k = 0; k < D; ++k) v.push_back(double(f[k]));
+    }
+    for (std::size_t r = 0; r < region_probe_names.size(); ++r) {
+      const auto m = c.stepper->region_mean(Index(r));
+      for (int k = 0; k < 2 * D + 1; ++k) v.push_back(m[std::size_t(k)]);
     }
     const auto& ps = c.stepper->particles();
     for (Index i : probe_index) {
@@ -383,6 +393,8 @@ void set_solid_probes(const CaseSpec& spec, const RunOptions& opt, const Particl
     r.probe_names.push_back(p.name);
     r.probe_index.push_back(best);
   }
+  const auto& regions = [&]() -> const auto& { if constexpr (D == 2) return spec.region_probes2; else return spec.region_probes3; }();
+  for (const auto& p : regions) r.region_probe_names.push_back(p.name);
 }
 
 /// A [[probes]] table that would do nothing is an error, never silently accepted (issue 22).

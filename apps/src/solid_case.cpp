@@ -247,6 +247,16 @@ SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
       if (con.body == body[i] && shapes::contains(con.region, x[i])) fixed[i] |= con.mask;
   }
 
+  const auto& region_probes = [&]() -> const auto& { if constexpr (D == 2) return spec.region_probes2; else return spec.region_probes3; }();
+  if (!region_probes.empty()) {
+    auto mask = host.template add<Index>(solid::field::probe_regions);
+    for (std::size_t k = 0; k < region_probes.size(); ++k) {
+      Index count = 0;
+      for (Index i = 0; i < host.size(); ++i)
+        if (kin[i] == ParticleKind::deformable && shapes::contains(region_probes[k].region, x[i])) mask[i] |= Index(1) << k, ++count;
+      if (count == 0) throw std::invalid_argument("region_probes[" + std::to_string(k) + "] ('" + region_probes[k].name + "'): its region holds no sample particle");
+    }
+  }
   set_initial_velocities<D>(spec, host);
   set_load_program<D>(spec, c);
   c.stepper = make_solid_stepper<D>(spec, host, backend);

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "geosph/core/exec/algorithms.hpp"
+#include "geosph/core/math/tensor.hpp"
 #include "geosph/core/exec/for_each.hpp"
 #include "geosph/core/neighbours/neighbour_list.hpp"
 #include "geosph/solid/constitutive/constitutive.hpp"
@@ -192,6 +193,33 @@ class TLSolid final : public SolidStepper<D> {
     auto m = ps_.template get<Real>(geosph::field::mass);
     exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { w[i] = Real(0.5) * m[i] * v[i].squaredNorm(); });
     return exec::reduce_sum(Space{}, exec::View<const Real>(w));
+  }
+
+  std::vector<double> region_mean(Index k) override {
+    std::vector<double> out(2 * D + 2, 0.0);
+    if (!ps_.has(field::probe_regions)) return out;
+    auto mask = exec::View<const Index>(ps_.template get<Index>(field::probe_regions));
+    auto kin = ps_.template get<Index>(field::kinematic);
+    auto V0 = ps_.template get<Real>(geosph::field::ref_volume);
+    auto x = ps_.template get<Vec<D>>(geosph::field::position);
+    auto X = ps_.template get<Vec<D>>(geosph::field::ref_position);
+    auto tau = ps_.template get<Mat<D>>(field::kirchhoff_stress);
+    auto F = ps_.template get<Mat<D>>(field::deformation_gradient);
+    auto eps_p = ps_.template get<Real>(field::plastic_strain);
+    auto in = [=] GEOSPH_HD(Index i) { return kin[i] == deformable && (mask[i] >> k & 1); };
+    const double V = sum_over([=] GEOSPH_HD(Index i) { return in(i) ? V0[i] : Real(0); });
+    out[2 * D + 1] = sum_over([=] GEOSPH_HD(Index i) { return in(i) ? Real(1) : Real(0); });
+    if (!(V > 0)) return out;
+    for (int c = 0; c < D; ++c) {
+      out[std::size_t(c)] = sum_over([=] GEOSPH_HD(Index i) { return in(i) ? V0[i] * (x[i][c] - X[i][c]) : Real(0); }) / V;
+      out[std::size_t(D + c)] = sum_over([=] GEOSPH_HD(Index i) {
+        if (!in(i)) return Real(0);
+        const Real J = math::det<D>(Mat<D>(F[i]));
+        return J > 0 ? V0[i] * tau[i](c, c) / J : Real(0);
+      }) / V;
+    }
+    out[2 * D] = sum_over([=] GEOSPH_HD(Index i) { return in(i) ? V0[i] * eps_p[i] : Real(0); }) / V;
+    return out;
   }
 
   double strain_energy() override {

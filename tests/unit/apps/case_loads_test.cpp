@@ -211,6 +211,29 @@ force_control = { free = ["y"], times = [0.0, 0.02], forces = [0.0, 0.0, 0.0, -2
   EXPECT_LT(r.probes.at("plate_uy").back(), 0.0);
 }
 
+// [[region_probes]]: the means over a region, device reductions. The ground in its K0 state: at
+// the first row (before any step) the lower half's mean sigma_yy is -rho g times the mean depth of
+// its particles (0.075 m) and sigma_xx K0 = 1/3 of it, exactly (the prescribed state; 1e-9);
+// 20 steps later within 3% (the surface layer's imbalance moving the ground: measured 1.5%, 1.9%).
+TEST(CaseLoads, RegionProbeMeansTheStateOfItsParticles) {
+  geosph_test::TempDir dir;
+  const auto r = run_case(dir.path(), ground("geostatic_stress = { surface = 0.1, k0 = 0.3333333333333333 }\n",
+                                             "[time]\nsteps = 20\n[output]\nprobe_every = 10\n#BODIES[[region_probes]]\nname = \"lower\"\n"
+                                             "region = { type = \"box\", min = [-1.0, -1.0], max = [1.0, 0.05] }\n"));
+  ASSERT_EQ(r.r.code, 0) << r.r.output;
+  const double s_v = -rho_g * 0.075, s_h = s_v / 3;
+  const auto& syy = r.probes.at("lower_mean_syy");
+  const auto& sxx = r.probes.at("lower_mean_sxx");
+  std::printf("lower half: mean sigma_yy %.6g then %.5g Pa (-rho g 0.075 = %.6g), mean sigma_xx %.6g then %.5g\n", syy.front(),
+              syy.back(), s_v, sxx.front(), sxx.back());
+  EXPECT_NEAR(syy.front(), s_v, 1e-9 * std::abs(s_v));
+  EXPECT_NEAR(sxx.front(), s_h, 1e-9 * std::abs(s_h));
+  EXPECT_NEAR(syy.back(), s_v, 0.03 * std::abs(s_v));
+  EXPECT_NEAR(sxx.back(), s_h, 0.03 * std::abs(s_h));
+  EXPECT_EQ(r.probes.at("lower_mean_eps_p").back(), 0.0);
+  EXPECT_LT(std::abs(r.probes.at("lower_mean_uy").back()), 1e-5);
+}
+
 // Misuse is a located error (exit 2) naming the key.
 TEST(CaseLoads, MisuseIsALocatedError) {
   geosph_test::TempDir dir;
@@ -226,6 +249,8 @@ TEST(CaseLoads, MisuseIsALocatedError) {
       {ground("", time + "#BODIES[[initial_velocity]]\nbody = \"ground\"\nprofile = { axis = \"x\", coordinates = [0.0, 0.2], velocities = [0.0, 0.0, 0.0] }\n"),
        "velocities"},
       {ground("geostatic_stress = { surface = 0.1 }\n", time), "k0"},
+      {ground("", time + "#BODIES[[region_probes]]\nname = \"r\"\nregion = { type = \"box\", min = [5.0, 5.0], max = [6.0, 6.0] }\n"),
+       "holds no sample particle"},
   };
   for (const auto& [text, key] : bad) {
     const auto r = run_case(dir.path(), text);

@@ -60,6 +60,9 @@ inline constexpr const char* contact_correction = "Lc";
 inline constexpr const char* kinematic = "kinematic";  // ParticleKind: 0 deformable, 1 tool, 2 membrane
 inline constexpr const char* material = "material";    // index into the solid's material table
 inline constexpr const char* fixed = "fixed";          // bit k: velocity component k held at zero
+/// Optional: bit k set when the particle belongs to region probe k (region_mean). Present only in
+/// scenes with region probes.
+inline constexpr const char* probe_regions = "probe_regions";
 /// Optional: the surface load (index < SurfacePressures::capacity) a deformable particle belongs
 /// to, or -1 (docs/solid.md "Surface loads"). Present only in scenes with loads.
 inline constexpr const char* surface_load = "surface_load";
@@ -110,6 +113,10 @@ class SolidStepper {
   virtual Vec<D> body_force(Index body) = 0;
   /// Total kinetic energy (watchdog, stability checks).
   virtual double kinetic_energy() = 0;
+  /// Means over the deformable particles with bit k of field `probe_regions`, weighted by V0:
+  /// displacement x - X (D), Cauchy stress diagonal tau_aa / J (D), plastic strain eps_p; and the
+  /// particle count last. Device reductions.
+  virtual std::vector<double> region_mean(Index k) = 0;
   /// Elastic energy stored in the deformable particles, sum V0 psi(B_e) (Hencky; probes).
   virtual double strain_energy() = 0;
   /// Momentum sum m v of the deformable particles (tools' and ghosts' velocities are given).
