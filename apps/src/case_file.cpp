@@ -234,6 +234,33 @@ Index body_index(const Node& t, std::string_view key, const std::vector<std::str
   return -1;
 }
 
+/// [[initial_stress]]: stresses of sample particles by region (after the bodies' own).
+template <int D>
+std::vector<InitialStressSpec<D>> read_initial_stress(const Node& root, const CaseSpec& c, const std::vector<BodySpec<D>>& bodies) {
+  std::vector<InitialStressSpec<D>> out;
+  std::vector<std::string> names;
+  for (const auto& b : bodies) names.push_back(b.name);
+  for (const auto& t : root.tables("initial_stress")) {
+    InitialStressSpec<D> r;
+    r.body = body_index(t, "body", names);
+    if (c.body_extra[std::size_t(r.body)].tool || c.body_extra[std::size_t(r.body)].membrane)
+      t.fail("body", "only a sample body has an initial stress");
+    r.region = read_shape<D>(t.table("region"));
+    if (t.has("stress") == t.has("geostatic")) t.fail("stress", "give either `stress` (3 numbers) or `geostatic = { surface, k0 }`");
+    if (t.has("stress")) {
+      r.stress = t.get<std::vector<double>>("stress");
+      if (r.stress.size() != 3) t.fail("stress", "expected 3 numbers: the Cauchy stress xx, yy, zz in Pa (tension positive)");
+    } else {
+      const Node g = t.table("geostatic");
+      r.geostatic = true;
+      r.surface = g.get<double>("surface");
+      r.k0 = g.get<double>("k0", Bound<double>::in(0.0, 10.0));
+    }
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
 /// [[initial_velocity]]: velocities of sample particles by region or by a profile along an axis.
 template <int D>
 std::vector<InitialVelocitySpec<D>> read_initial_velocity(const Node& root, const std::vector<BodySpec<D>>& bodies,
@@ -376,6 +403,9 @@ void read_water(const Node& root, CaseSpec& c, const std::vector<BodySpec<D>>& b
   if (!c.solid.enabled) wt->fail("rho_w", "[water] needs a solid case ([material] or [[materials]])");
   if (c.solid.stage_iterations > 0)
     root.table("solid").fail("stage_iterations", "a case with [water] has its own stage: water.geostatic_iterations");
+  for (const auto& t : root.tables("initial_stress"))
+    if (t.has("geostatic"))
+      t.fail("geostatic", "is the dry lithostatic stress; a case with [water] builds its effective stress in its geostatic stage");
   if (!root.tables("region_probes").empty())
     root.tables("region_probes")[0].fail("name", "region probes are written for dry solid cases only (a case with [water] has its point [[probes]])");
   for (std::size_t b = 0; b < c.body_extra.size(); ++b)
@@ -555,6 +585,7 @@ CaseSpec read_case(const config::Document& doc) {
     c.loads2 = read_loads<2>(root, c.solid, c.bodies2, c.body_extra);
     c.initial_velocity2 = read_initial_velocity<2>(root, c.bodies2, c.body_extra);
     c.region_probes2 = read_region_probes<2>(root, c);
+    c.initial_stress2 = read_initial_stress<2>(root, c, c.bodies2);
     read_water<2>(root, c, c.bodies2, c.zones2, c.walls2, c.sealed2, c.excavation2, c.probes2);
   } else {
     c.bodies3 = read_bodies<3>(root, c.solid, c.body_extra);
@@ -563,6 +594,7 @@ CaseSpec read_case(const config::Document& doc) {
     c.loads3 = read_loads<3>(root, c.solid, c.bodies3, c.body_extra);
     c.initial_velocity3 = read_initial_velocity<3>(root, c.bodies3, c.body_extra);
     c.region_probes3 = read_region_probes<3>(root, c);
+    c.initial_stress3 = read_initial_stress<3>(root, c, c.bodies3);
     read_water<3>(root, c, c.bodies3, c.zones3, c.walls3, c.sealed3, c.excavation3, c.probes3);
   }
   if (c.solid.enabled) {

@@ -80,6 +80,17 @@ struct BodyExtra {
   double geostatic_surface = 0, geostatic_k0 = 0;
 };
 
+/// Initial stress of the sample particles of a body inside a region ([[initial_stress]], applied
+/// after the bodies' own, in order): along the axes, or lithostatic by depth.
+template <int D>
+struct InitialStressSpec {
+  Index body = 0;
+  shapes::Shape<D> region;
+  std::vector<double> stress;  // xx, yy, zz, or empty with geostatic
+  bool geostatic = false;
+  double surface = 0, k0 = 0;
+};
+
 /// Initial velocity of the sample particles of a body inside a region: constant, or a
 /// piecewise-linear profile along one axis (a mode shape) ([[initial_velocity]], applied in order).
 template <int D>
@@ -206,6 +217,8 @@ struct CaseSpec {
   std::vector<ConstraintSpec<2>> constraints2;
   std::vector<ConstraintSpec<3>> constraints3;
   SolidSpec solid;
+  std::vector<InitialStressSpec<2>> initial_stress2;
+  std::vector<InitialStressSpec<3>> initial_stress3;
   std::vector<InitialVelocitySpec<2>> initial_velocity2;
   std::vector<InitialVelocitySpec<3>> initial_velocity3;
   std::vector<SurfaceLoadSpec<2>> loads2;

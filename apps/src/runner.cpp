@@ -427,6 +427,28 @@ double float_ulps_per_step(const CaseSpec& spec, const ParticleSet<D>& host, dou
 }
 constexpr double float_ulps_per_step_min = 10;
 
+/// `check`: each surface load's resultant at 1 Pa on the initial configuration, the area vector
+/// its region loads (p times it is the load; a region that misses part of the face shows here).
+template <int D>
+void report_load_areas(SolidCase<D>& c) {
+  auto& s = *c.stepper;
+  const Index n = s.surface_loads();
+  const auto h = s.host_copy();
+  for (Index k = 0; k < n; ++k) {
+    for (Index j = 0; j < n; ++j) s.set_surface_pressure(j, j == k ? Real(1) : Real(0));
+    s.compute_acceleration(0);
+    const Vec<D> a = s.surface_load_force(k);
+    Index count = 0;
+    if (h.has(solid::field::surface_load)) {
+      const auto l = h.template get<Index>(solid::field::surface_load);
+      for (Index i = 0; i < h.size(); ++i) count += l[i] == k ? 1 : 0;
+    }
+    fmt::print("load '{}': {} particles; resultant at 1 Pa: ({:.4g}{}{}) {} (its loaded face; times p(t) it is the load)\n",
+               c.load_names[std::size_t(k)], count, double(a[0]), D > 1 ? fmt::format(", {:.4g}", double(a[1])) : "",
+               D > 2 ? fmt::format(", {:.4g}", double(a[D - 1])) : "", D == 2 ? "m (per m out of plane)" : "m^2");
+  }
+}
+
 template <int D>
 int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   const auto t_start = clock_type::now();
@@ -705,6 +727,7 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
         grains = 1 - (w.body_porosity[b] >= 0 ? w.body_porosity[b] : w.material_porosity[std::size_t(e.material)]);
       c_p = std::max(c_p, std::sqrt(M / (grains * bodies[b].density)));
     }
+    c_p *= 1 + 0.6 * spec.solid.viscosity_alpha;  // the solid's bound with artificial viscosity (stable_dt)
     const double bound = spec.solid.cfl * spec.demo.spacing / c_p;
     for (const auto& m : spec.solid.materials)
       fmt::print("material '{}': {} (E = {:g} Pa, nu = {:g}, eps_limit = {:g})\n", m.name, m.model, m.E, m.nu, m.eps_limit);
@@ -781,6 +804,7 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
       r.c = make_solid_case<D>(spec, host, exec::Backend::openmp);
       set_solid_probes<D>(spec, opt, host, r);
       output_fields(spec, opt, r.host_copy());
+      report_load_areas<D>(r.c);
     } else {
       refuse_demo_probes<D>(spec, opt);
       DemoRun<D> r;

@@ -55,14 +55,14 @@ void set_initial_stress(ParticleSet<D>& host, Index i, const std::vector<double>
 /// on the last axis (z the last coordinate, zero above the surface), K0 sigma_v on the other axes
 /// and, in 2D, out of plane. Gravity must point along the last axis.
 template <int D>
-std::vector<double> geostatic_stress(const CaseSpec& spec, const BodySpec<D>& b, const BodyExtra& e, const Vec<D>& x) {
+std::vector<double> geostatic_stress(const CaseSpec& spec, const BodySpec<D>& b, double surface, double k0, const Vec<D>& x) {
   double g = 0, g_other = 0;
   for (int k = 0; k < D; ++k) (k == D - 1 ? g : g_other) += spec.solid.gravity[std::size_t(k)] * spec.solid.gravity[std::size_t(k)];
   if (!(g > 0) || g_other > 0)
     throw std::invalid_argument("bodies '" + b.name + "': geostatic_stress needs solid.gravity along the last axis (" +
                                 (D == 2 ? "y" : "z") + ")");
-  const double depth = std::max(0.0, e.geostatic_surface - double(x[D - 1]));
-  const double sv = -double(b.density) * std::sqrt(g) * depth, sh = e.geostatic_k0 * sv;
+  const double depth = std::max(0.0, surface - double(x[D - 1]));
+  const double sv = -double(b.density) * std::sqrt(g) * depth, sh = k0 * sv;
   return D == 2 ? std::vector<double>{sh, sv, sh} : std::vector<double>{sh, sh, sv};
 }
 
@@ -202,6 +202,8 @@ SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
     any_initial_stress = any_initial_stress || !spec.body_extra[b].initial_stress.empty() || spec.body_extra[b].geostatic;
     any_membrane = any_membrane || spec.body_extra[b].membrane;
   }
+  const auto& region_stress = [&]() -> const auto& { if constexpr (D == 2) return spec.initial_stress2; else return spec.initial_stress3; }();
+  any_initial_stress = any_initial_stress || !region_stress.empty();
   if (any_initial_stress) {
     // The solid keeps fields that are present: set B_e and tau before it is made.
     auto Be = host.template add<Mat<D>>(solid::field::elastic_left_cauchy_green);
@@ -238,9 +240,16 @@ SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
     for (int k = 0; k < D; ++k) v[i][k] = Real(e.velocity[std::size_t(k)]);
     if (!e.initial_stress.empty() || e.geostatic) {
       const auto& m = spec.solid.materials[std::size_t(mat[i])];
-      const auto sigma = e.geostatic ? geostatic_stress<D>(spec, bodies[std::size_t(body[i])], e, x[i]) : e.initial_stress;
+      const auto sigma = e.geostatic ? geostatic_stress<D>(spec, bodies[std::size_t(body[i])], e.geostatic_surface, e.geostatic_k0, x[i])
+                                     : e.initial_stress;
       set_initial_stress<D>(host, i, sigma, solid::Elastic::from_E_nu(Real(m.E), Real(m.nu)));
     }
+    for (const auto& r : region_stress)  // [[initial_stress]], in order (later tables win)
+      if (r.body == body[i] && shapes::contains(r.region, x[i])) {
+        const auto& m = spec.solid.materials[std::size_t(mat[i])];
+        const auto sigma = r.geostatic ? geostatic_stress<D>(spec, bodies[std::size_t(body[i])], r.surface, r.k0, x[i]) : r.stress;
+        set_initial_stress<D>(host, i, sigma, solid::Elastic::from_E_nu(Real(m.E), Real(m.nu)));
+      }
     if (e.membrane)  // prescribed collision stress -p0 I (tension positive)
       host.template get<Mat<D>>(solid::field::collision_stress)[i] = -Real(e.membrane_pressure) * Mat<D>::Identity();
     for (const auto& con : constraints)

@@ -234,6 +234,51 @@ TEST(CaseLoads, RegionProbeMeansTheStateOfItsParticles) {
   EXPECT_LT(std::abs(r.probes.at("lower_mean_uy").back()), 1e-5);
 }
 
+// [[initial_stress]] by region: the lower half of the ground given its K0 state, the upper half an
+// axis stress: the first row's region means are exactly what the tables say (later tables win).
+TEST(CaseLoads, InitialStressByRegion) {
+  geosph_test::TempDir dir;
+  const auto r = run_case(dir.path(), ground("", "[time]\nsteps = 1\n#BODIES"
+      "[[initial_stress]]\nbody = \"ground\"\nregion = { type = \"box\", min = [-1.0, -1.0], max = [1.0, 0.05] }\n"
+      "geostatic = { surface = 0.1, k0 = 0.5 }\n"
+      "[[initial_stress]]\nbody = \"ground\"\nregion = { type = \"box\", min = [-1.0, 0.05], max = [1.0, 1.0] }\n"
+      "stress = [-300.0, -700.0, -300.0]\n"
+      "[[region_probes]]\nname = \"lower\"\nregion = { type = \"box\", min = [-1.0, -1.0], max = [1.0, 0.05] }\n"
+      "[[region_probes]]\nname = \"upper\"\nregion = { type = \"box\", min = [-1.0, 0.05], max = [1.0, 1.0] }\n"));
+  ASSERT_EQ(r.r.code, 0) << r.r.output;
+  EXPECT_NEAR(r.probes.at("lower_mean_syy").front(), -rho_g * 0.075, 1e-9 * rho_g * 0.075);
+  EXPECT_NEAR(r.probes.at("lower_mean_sxx").front(), -0.5 * rho_g * 0.075, 1e-9 * rho_g * 0.075);
+  EXPECT_NEAR(r.probes.at("upper_mean_syy").front(), -700.0, 1e-9 * 700);
+  EXPECT_NEAR(r.probes.at("upper_mean_sxx").front(), -300.0, 1e-9 * 300);
+}
+
+// `check` reports what each load's region loads, its resultant at 1 Pa on the initial surface:
+// the 8 particle columns of the footing, (0, -0.04) m (the resultant test above: to 0.5%). And
+// check's dt bound is the run's with artificial viscosity (c_p (1 + 0.6 alpha)), to the 4 digits
+// it prints.
+TEST(CaseLoads, CheckReportsEachLoadsAreaAndTheRunsBound) {
+  geosph_test::TempDir dir;
+  const std::string text = ground("", "artificial_viscosity = { alpha = 1.0 }\n[time]\nsteps = 2\n#BODIES"
+                                      "[[loads]]\nname = \"footing\"\nbody = \"ground\"\n"
+                                      "region = { type = \"box\", min = [0.08, 0.085], max = [0.12, 0.2] }\npressure = 1e4\n");
+  std::ofstream(dir.path() / "case.toml") << text;
+  const auto c = shell(geosph_test::geosph_program.string() + " check " + (dir.path() / "case.toml").string());
+  ASSERT_EQ(c.code, 0) << c.output;
+  const auto at = c.output.find("load 'footing': 24 particles; resultant at 1 Pa: (");
+  ASSERT_NE(at, std::string::npos) << c.output;
+  double fx = 0, fy = 0;
+  ASSERT_EQ(std::sscanf(c.output.c_str() + at, "load 'footing': 24 particles; resultant at 1 Pa: (%lf, %lf)", &fx, &fy), 2);
+  EXPECT_NEAR(fx, 0.0, 1e-6);
+  EXPECT_NEAR(fy, -0.04, 0.005 * 0.04);
+  const auto b = c.output.find("stable dt bound: ");
+  ASSERT_NE(b, std::string::npos);
+  const double bound = std::stod(c.output.substr(b + 17));
+  const auto r = run_case(dir.path(), text);
+  ASSERT_EQ(r.r.code, 0) << r.r.output;
+  EXPECT_NEAR(r.info["run"]["stable_dt"].get<double>(), bound, 1e-3 * bound);
+  EXPECT_NEAR(bound, 0.3 * 0.005 / (std::sqrt(1.2e7 / 2000) * 1.6), 1e-3 * bound);  // M = K + 4G/3 = 12 MPa at nu = 0.25
+}
+
 // Misuse is a located error (exit 2) naming the key.
 TEST(CaseLoads, MisuseIsALocatedError) {
   geosph_test::TempDir dir;
