@@ -392,6 +392,7 @@ void read_water(const Node& root, CaseSpec& c, const std::vector<BodySpec<D>>& b
     for (const auto& o : probes)
       if (o.name == p.name) t.fail("name", "probe '" + p.name + "' is defined twice");
     p.point = vec<D>(t, "point");
+    p.fields = t.get_or<std::vector<std::string>>("fields", {});
     probes.push_back(std::move(p));
   }
   const auto wt = root.optional_table("water");
@@ -406,6 +407,8 @@ void read_water(const Node& root, CaseSpec& c, const std::vector<BodySpec<D>>& b
   for (const auto& t : root.tables("initial_stress"))
     if (t.has("geostatic"))
       t.fail("geostatic", "is the dry lithostatic stress; a case with [water] builds its effective stress in its geostatic stage");
+  for (const auto& t : root.tables("probes"))
+    if (t.has("fields")) t.fail("fields", "fields of a point probe are written for dry solid cases only (a water case's probe columns are fixed)");
   if (!root.tables("region_probes").empty())
     root.tables("region_probes")[0].fail("name", "region probes are written for dry solid cases only (a case with [water] has its point [[probes]])");
   for (std::size_t b = 0; b < c.body_extra.size(); ++b)

@@ -165,6 +165,7 @@ template <int D>
 struct PointProbeSpec {
   std::string name;
   Vec<D> point;
+  std::vector<std::string> fields;  // solid cases: particle fields read at the probe's particle
 };
 
 /// A region probe: means over the deformable particles whose initial position lies in a region.

@@ -116,6 +116,8 @@ struct SolidRun final : Runnable<D> {
   std::vector<std::string> probe_names;
   std::vector<Index> probe_index;
   std::vector<std::string> region_probe_names;  // [[region_probes]]: bit k of field probe_regions
+  // [[probes]] fields: for each point probe, the particle fields read at its particle.
+  std::vector<std::vector<FieldInfo>> probe_fields;
   void step(double dt) override { loop->step(Real(dt)); }
   ParticleSet<D> host_copy() const override { return c.stepper->host_copy(); }
   // Kinetic energy is a sum over every velocity: NaN or inf anywhere shows in it.
@@ -137,9 +139,15 @@ struct SolidRun final : Runnable<D> {
       for (int k = 0; k < D; ++k) cols.push_back(n + "_mean_s" + axis[k] + axis[k]);
       cols.push_back(n + "_mean_eps_p");
     }
-    for (const auto& n : probe_names) {
+    for (std::size_t p = 0; p < probe_names.size(); ++p) {
+      const auto& n = probe_names[p];
       for (int k = 0; k < D; ++k) cols.push_back(n + "_u" + axis[k]);
       for (int k = 0; k < D; ++k) cols.push_back(n + "_s" + axis[k] + axis[k]);
+      for (const auto& f : probe_fields[p]) {  // NAME_FIELD, NAME_FIELD_x, NAME_FIELD_xy (row-major)
+        if (f.components == 1) cols.push_back(n + "_" + f.name);
+        else if (f.components == D) for (int a = 0; a < D; ++a) cols.push_back(n + "_" + f.name + "_" + axis[a]);
+        else for (int a = 0; a < D; ++a) for (int b = 0; b < D; ++b) cols.push_back(n + "_" + f.name + "_" + axis[a] + axis[b]);
+      }
     }
     return cols;
   }
@@ -172,6 +180,23 @@ struct SolidRun final : Runnable<D> {
       for (int k = 0; k < D; ++k) v.push_back(double(x[k] - X[k]));
       for (int k = 0; k < D; ++k) v.push_back(J > 0 ? double(tau(k, k)) / J : 0.0);  // Cauchy sigma = tau / J
     }
+    // The probes' extra fields, one element each from wherever the set lives.
+    for (std::size_t p = 0; p < probe_index.size(); ++p)
+      for (const auto& f : probe_fields[p]) {
+        const Index i = probe_index[p];
+        if (f.type == FieldType::index) {
+          v.push_back(double(element_of<Index, D>(ps, f.name.c_str(), i)));
+        } else if (f.components == 1) {
+          v.push_back(double(element_of<Real, D>(ps, f.name.c_str(), i)));
+        } else if (f.components == D) {
+          const Vec<D> e = element_of<Vec<D>, D>(ps, f.name.c_str(), i);
+          for (int a = 0; a < D; ++a) v.push_back(double(e[a]));
+        } else {
+          const Mat<D> e = element_of<Mat<D>, D>(ps, f.name.c_str(), i);
+          for (int a = 0; a < D; ++a)
+            for (int b = 0; b < D; ++b) v.push_back(double(e(a, b)));
+        }
+      }
     return v;
   }
   void record(io::RunJson& info) const override {
@@ -392,6 +417,22 @@ void set_solid_probes(const CaseSpec& spec, const RunOptions& opt, const Particl
     if (best < 0) throw Failure(exit_bad_input, opt.case_file.string() + ": probe '" + p.name + "' finds no particle");
     r.probe_names.push_back(p.name);
     r.probe_index.push_back(best);
+    // Extra fields: each must be a field of the run's particles (as output.fields).
+    const auto all = r.c.stepper->particles().fields();
+    std::vector<FieldInfo> chosen;
+    for (const auto& name : p.fields) {
+      const FieldInfo* found = nullptr;
+      for (const auto& f : all)
+        if (f.name == name) found = &f;
+      if (!found) {
+        std::string known;
+        for (const auto& f : all) known += (known.empty() ? "" : ", ") + f.name;
+        throw Failure(exit_bad_input, opt.case_file.string() + ": probes '" + p.name + "'.fields: no particle field '" + name +
+                                          "' in this case (fields: " + known + ")");
+      }
+      chosen.push_back(*found);
+    }
+    r.probe_fields.push_back(chosen);
   }
   const auto& regions = [&]() -> const auto& { if constexpr (D == 2) return spec.region_probes2; else return spec.region_probes3; }();
   for (const auto& p : regions) r.region_probe_names.push_back(p.name);

@@ -252,6 +252,29 @@ TEST(CaseLoads, InitialStressByRegion) {
   EXPECT_NEAR(r.probes.at("upper_mean_sxx").front(), -300.0, 1e-9 * 300);
 }
 
+// A point probe's `fields`: any particle field read at its particle, one column per component.
+// The ground released under gravity: its particle's v_y is 0 at the first row and negative once it
+// falls, F starts at the identity, eps_p stays 0 in an elastic ground, the kind is deformable (0),
+// and a field the case lacks is a located error.
+TEST(CaseLoads, PointProbeFieldsAreReadAtTheParticle) {
+  geosph_test::TempDir dir;
+  std::string text = ground("", "[time]\nsteps = 40\n[output]\nprobe_every = 20\n");
+  text.replace(text.find("point = [0.1, 0.0476]"), 21, "point = [0.1, 0.0476]\nfields = [\"v\", \"F\", \"eps_p\", \"kinematic\"]");
+  const auto r = run_case(dir.path(), text);
+  ASSERT_EQ(r.r.code, 0) << r.r.output;
+  EXPECT_EQ(r.probes.at("mid_F_xx").front(), 1.0);
+  EXPECT_EQ(r.probes.at("mid_F_xy").front(), 0.0);
+  EXPECT_EQ(r.probes.at("mid_v_y").front(), 0.0);
+  EXPECT_LT(r.probes.at("mid_v_y").back(), 0.0);  // falling under gravity
+  EXPECT_EQ(r.probes.at("mid_eps_p").back(), 0.0);
+  EXPECT_EQ(r.probes.at("mid_kinematic").back(), 0.0);
+  std::string bad = text;
+  bad.replace(bad.find("\"eps_p\""), 7, "\"bogus\"");
+  const auto b = run_case(dir.path(), bad);
+  EXPECT_EQ(b.r.code, 2) << b.r.output;
+  EXPECT_NE(b.r.output.find("probes 'mid'.fields: no particle field 'bogus'"), std::string::npos) << b.r.output;
+}
+
 // `check` reports what each load's region loads, its resultant at 1 Pa on the initial surface:
 // the 8 particle columns of the footing, (0, -0.04) m (the resultant test above: to 0.5%). And
 // check's dt bound is the run's with artificial viscosity (c_p (1 + 0.6 alpha)), to the 4 digits
