@@ -223,7 +223,7 @@ GEOSPH_HD void constitutive_update(Index i, const TLState<D>& s, const MaterialT
 /// from reference positions (tl_gather), and with x_ji = F X_ji and grad_x W = F^-T grad_X W over
 /// the same reference volumes V0 that the U moment uses, its current form is F^-T M_T F^T. Without
 /// the push the sum mixed two frames: a body rotated by Q in contact got a different contact
-/// correction than the same scene rotated as a whole (test TLSolid.ContactOfARotatedBodyIsObjective;
+/// correction than the same scene rotated as a whole (test ContactObjectivity.ContactOfARotatedBodyIsObjective;
 /// review item 1). A particle without a current F (detached: M_T = 0 anyway; a failed correction:
 /// its last F) uses the F it has; a tool's F is its rigid motion's (constitutive_update).
 template <int D>
@@ -467,7 +467,7 @@ GEOSPH_HD Mat<D> nanson_correction(Index i, const TLState<D>& s) {
 /// pair sums cancel inside a body and leave the traction -p n da on its deformed free surface,
 /// so a load acts where the region meets the surface (its particles within a kernel radius of
 /// it), normal to the surface as it deforms (a follower load). With the region the whole body
-/// this equals the ambient pressure to round-off (test TLSolid.SurfacePressureOnTheWholeBodyIsTheAmbientPressure).
+/// this equals the ambient pressure to round-off (test SolidLoads.SurfacePressureOnTheWholeBodyIsTheAmbientPressure).
 template <int D>
 GEOSPH_HD Vec<D> surface_pressure_force(Index i, const TLState<D>& s, Real p) {
   Vec<D> f = Vec<D>::Zero();
