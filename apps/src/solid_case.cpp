@@ -91,6 +91,50 @@ void set_initial_velocities(const CaseSpec& spec, ParticleSet<D>& host) {
     }
 }
 
+/// A particle set from a checkpoint, checked against the case before anything indexes by it:
+/// body ids, particle kinds (the body's), support bits, load and region-probe memberships. A
+/// corrupted or foreign checkpoint is bad input naming the field and particle, never a run that
+/// treats a particle as a body the case does not have.
+template <int D>
+void check_checkpoint_particles(const CaseSpec& spec, const ParticleSet<D>& host) {
+  const auto& bodies = [&]() -> const auto& { if constexpr (D == 2) return spec.bodies2; else return spec.bodies3; }();
+  const auto& loads = [&]() -> const auto& { if constexpr (D == 2) return spec.loads2; else return spec.loads3; }();
+  const auto& regions = [&]() -> const auto& { if constexpr (D == 2) return spec.region_probes2; else return spec.region_probes3; }();
+  auto bad = [](const char* field, Index i, long value, const std::string& why) {
+    throw std::invalid_argument("the checkpoint's field '" + std::string(field) + "' holds " + std::to_string(value) + " at particle " +
+                                std::to_string(i) + ": " + why);
+  };
+  const auto body = host.template get<Index>(geosph::field::body);
+  const auto kin = host.template get<Index>(solid::field::kinematic);
+  const Index nb = Index(bodies.size());
+  for (Index i = 0; i < host.size(); ++i) {
+    if (body[i] < 0 || body[i] >= nb) bad(geosph::field::body, i, body[i], "the case has " + std::to_string(nb) + " bodies");
+    const auto& e = spec.body_extra[std::size_t(body[i])];
+    const Index want = e.tool ? solid::ParticleKind::tool : e.membrane ? solid::ParticleKind::membrane : solid::ParticleKind::deformable;
+    if (kin[i] != want)
+      bad(solid::field::kinematic, i, kin[i], "body '" + bodies[std::size_t(body[i])].name + "' is of kind " + std::to_string(want));
+  }
+  if (host.has(solid::field::fixed)) {
+    const auto fixed = host.template get<Index>(solid::field::fixed);
+    for (Index i = 0; i < host.size(); ++i)
+      if (fixed[i] < 0 || fixed[i] >= (Index(1) << D)) bad(solid::field::fixed, i, fixed[i], "support bits are 0.." + std::to_string((1 << D) - 1));
+  }
+  if (host.has(solid::field::surface_load)) {
+    const auto l = host.template get<Index>(solid::field::surface_load);
+    for (Index i = 0; i < host.size(); ++i)
+      if (l[i] < -1 || l[i] >= Index(loads.size()))
+        bad(solid::field::surface_load, i, l[i], "the case has " + std::to_string(loads.size()) + " [[loads]]");
+  }
+  if (!regions.empty() && !host.has(solid::field::probe_regions))
+    throw std::invalid_argument("the checkpoint has no probe_regions field, the case has [[region_probes]]");
+  if (host.has(solid::field::probe_regions)) {
+    const auto r = host.template get<Index>(solid::field::probe_regions);
+    for (Index i = 0; i < host.size(); ++i)
+      if (r[i] < 0 || r[i] >= (Index(1) << regions.size()))
+        bad(solid::field::probe_regions, i, r[i], "the case has " + std::to_string(regions.size()) + " [[region_probes]]");
+  }
+}
+
 /// The case's programs of time: each [[loads]] table's pressure, each tool's velocity (constant,
 /// or its velocity_table) and force control.
 template <int D>
@@ -177,6 +221,7 @@ SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
     set_load_program<D>(spec, c);
     if (!c.loads.pressures.empty() && !host.has(solid::field::surface_load))
       throw std::invalid_argument("the checkpoint has no surface_load field, the case has [[loads]]");
+    check_checkpoint_particles<D>(spec, host);
     c.stepper = make_solid_stepper<D>(spec, host, backend);
     c.stable_dt = c.stepper->stable_dt(Real(spec.solid.cfl));
     return c;

@@ -302,6 +302,31 @@ TEST(CaseLoads, CheckReportsEachLoadsAreaAndTheRunsBound) {
   EXPECT_NEAR(bound, 0.3 * 0.005 / (std::sqrt(1.2e7 / 2000) * 1.6), 1e-3 * bound);  // M = K + 4G/3 = 12 MPa at nu = 0.25
 }
 
+// A checkpoint whose particles do not fit the case (a body id out of range, a particle kind that
+// is not its body's, support bits beyond D, a load index the case lacks) is refused on --resume with
+// exit 2, naming the field and the particle; before, the first three ran to "completed".
+TEST(CaseLoads, ResumeRefusesCheckpointParticlesThatDoNotFitTheCase) {
+  if (!geosph_test::case_tools_available()) return;
+  geosph_test::TempDir dir;
+  const std::string text = ground("", "[time]\nsteps = 2\n#BODIES[[loads]]\nname = \"top\"\nbody = \"ground\"\n"
+                                      "region = { type = \"box\", min = [-1.0, 0.085], max = [1.0, 1.0] }\npressure = 1e3\n");
+  const auto first = run_case(dir.path(), text);
+  ASSERT_EQ(first.r.code, 0) << first.r.output;
+  const fs::path ck = dir.path() / "out" / "checkpoint.h5", bad = dir.path() / "bad.h5";
+  for (const auto& [field, value] : std::vector<std::pair<std::string, int>>{
+           {"body", 99}, {"body", -1}, {"kinematic", 7}, {"fixed", 9}, {"surface_load", 4}}) {
+    fs::copy_file(ck, bad, fs::copy_options::overwrite_existing);
+    const auto edit = shell("/usr/bin/python3 -c \"import h5py; f = h5py.File('" + bad.string() + "', 'r+'); d = f['fields/" + field +
+                            "']; a = d[...]; a[5] = " + std::to_string(value) + "; d[...] = a\"");
+    ASSERT_EQ(edit.code, 0) << edit.output;
+    std::ofstream(dir.path() / "case.toml") << text;
+    const auto r = shell(geosph_test::geosph_program.string() + " run " + (dir.path() / "case.toml").string() + " --out " +
+                         (dir.path() / "resumed").string() + " --overwrite --quiet --device serial --resume " + bad.string());
+    EXPECT_EQ(r.code, 2) << field << " = " << value << ": " << r.output;
+    EXPECT_NE(r.output.find("field '" + field + "' holds " + std::to_string(value) + " at particle 5"), std::string::npos) << r.output;
+  }
+}
+
 // Misuse is a located error (exit 2) naming the key.
 TEST(CaseLoads, MisuseIsALocatedError) {
   geosph_test::TempDir dir;
