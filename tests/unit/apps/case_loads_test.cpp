@@ -327,6 +327,19 @@ TEST(CaseLoads, ResumeRefusesCheckpointParticlesThatDoNotFitTheCase) {
   }
 }
 
+// The worked cases of cases/loads pass `check` (built as `run` builds them): the format they show
+// a user stays the format the program reads. Their results are in docs/cases/loads.md.
+TEST(CaseLoads, WorkedCasesPassCheck) {
+  for (const char* name : {"plate-load-test-2d.toml", "footing-on-slope-2d.toml", "cantilever-mode-2d.toml"}) {
+    const auto r = shell(geosph_test::geosph_program.string() + " check " + (geosph_test::source_dir / "cases" / "loads" / name).string());
+    EXPECT_EQ(r.code, 0) << name << "\n" << r.output;
+    EXPECT_NE(r.output.find("set-up: built as `run` builds it"), std::string::npos) << name << "\n" << r.output;
+  }
+  const auto footing = shell(geosph_test::geosph_program.string() + " check " +
+                             (geosph_test::source_dir / "cases" / "loads" / "footing-on-slope-2d.toml").string());
+  EXPECT_NE(footing.output.find("load 'footing': "), std::string::npos) << footing.output;
+}
+
 // Misuse is a located error (exit 2) naming the key.
 TEST(CaseLoads, MisuseIsALocatedError) {
   geosph_test::TempDir dir;
