@@ -73,7 +73,9 @@ TYPED_TEST(SolidLoads, SurfacePressureOnTheWholeBodyIsTheAmbientPressure) {
     moved = std::max(moved, double((xa[i] - X[i]).norm()));
   }
   std::printf("largest displacement %.4g m, largest difference %.3g m\n", moved, diff);
-  EXPECT_GT(moved, 0.1 * p / double(el.K) * 0.05);  // the block was squeezed (p / K of its half width)
+  // The block was squeezed: its ends move by about (p / K) times its half length (0.05 m), 1.2e-3 m
+  // at first; a tenth of that rules out a load that did nothing.
+  EXPECT_GT(moved, 0.1 * p / double(el.K) * 0.05);
   EXPECT_LT(diff, 1e-9 * moved);
 }
 

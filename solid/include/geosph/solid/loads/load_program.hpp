@@ -74,6 +74,7 @@ class LoadProgram {
   std::vector<double> mass_;             // per tool, read once (rigid: constant)
   std::vector<Vec<D>> velocity_;         // per tool: the velocity it was last given
   std::vector<char> known_;              // velocity_ valid (else read from the particles once)
+  std::vector<char> set_once_;           // the particles were given velocity_ by this program
 
   double mass(SolidStepper<D>& s, std::size_t k) {
     if (mass_.size() != tools.size()) mass_.assign(tools.size(), -1.0);
@@ -86,6 +87,7 @@ class LoadProgram {
     if (velocity_.size() != tools.size()) {
       velocity_.assign(tools.size(), Vec<D>::Zero());
       known_.assign(tools.size(), 0);
+      set_once_.assign(tools.size(), 0);
     }
     if (!known_[k]) {
       const double M = mass(s, k);
@@ -94,9 +96,12 @@ class LoadProgram {
     }
     return velocity_[k];
   }
+  /// Gives the tool velocity v; a pass over the particles only when it changes (a constant tool
+  /// is set once, not every step: nothing else writes a tool's velocity).
   void set_tool_velocity(SolidStepper<D>& s, std::size_t k, const Vec<D>& v) {
-    tool_velocity(s, k);
+    if (tool_velocity(s, k) == v && set_once_[k]) return;
     velocity_[k] = v;
+    set_once_[k] = 1;
     s.set_body_velocity(tools[k].body, v);
   }
 };
