@@ -226,12 +226,66 @@ Index axes_mask(const Node& t, std::string_view key, int D) {
   return mask;
 }
 
+template <int D>
+std::vector<std::string> body_names(const std::vector<BodySpec<D>>& bodies) {
+  std::vector<std::string> names;
+  for (const auto& b : bodies) names.push_back(b.name);
+  return names;
+}
+
 Index body_index(const Node& t, std::string_view key, const std::vector<std::string>& names) {
   const auto name = t.get<std::string>(key);
   for (std::size_t b = 0; b < names.size(); ++b)
     if (names[b] == name) return Index(b);
   t.fail(key, "no body named '" + name + "'");
   return -1;
+}
+
+/// [[solid.friction_pairs]]: a contact coefficient for one pair of bodies (a body with itself: its
+/// debris), beside [solid] contact_friction for the others (docs/case-file.md).
+std::vector<solid::ContactFrictionPair> read_friction_pairs(const Node& root, const std::vector<std::string>& names, double mu_default) {
+  std::vector<solid::ContactFrictionPair> out;
+  const auto sol = root.optional_table("solid");
+  if (!sol) return out;
+  for (const auto& t : sol->tables("friction_pairs")) {
+    const auto pair = t.get<std::vector<std::string>>("bodies");
+    if (pair.size() != 2) t.fail("bodies", "expected two body names (the same name twice: a body's debris on itself)");
+    solid::ContactFrictionPair fp;
+    Index ids[2];
+    for (int k = 0; k < 2; ++k) {
+      ids[k] = -1;
+      for (std::size_t b = 0; b < names.size(); ++b)
+        if (names[b] == pair[std::size_t(k)]) ids[k] = Index(b);
+      if (ids[k] < 0) t.fail("bodies", "no body named '" + pair[std::size_t(k)] + "'");
+      if (ids[k] >= solid::ContactFriction::body_capacity)
+        t.fail("bodies", "body '" + pair[std::size_t(k)] + "' is body " + std::to_string(ids[k] + 1) + "; friction pairs name the first " +
+                             std::to_string(solid::ContactFriction::body_capacity) + " bodies only");
+    }
+    fp.a = ids[0];
+    fp.b = ids[1];
+    const bool rough = t.get_or<bool>("rough", false);
+    if (rough == t.has("mu")) t.fail(rough ? "mu" : "bodies", "give either `mu` (0 <= mu < 1) or `rough = true`");
+    if (!rough) {
+      fp.mu = Real(t.get<double>("mu", Bound<double>::non_negative()));
+      if (!(fp.mu < 1)) t.fail("mu", "must be below 1 (mu = sin of the contact layer's friction angle; docs/solid.md)");
+    }
+    for (const auto& o : out)
+      if ((o.a == fp.a && o.b == fp.b) || (o.a == fp.b && o.b == fp.a))
+        t.fail("bodies", "the pair '" + pair[0] + "', '" + pair[1] + "' is given twice");
+    out.push_back(fp);
+  }
+  std::vector<Real> distinct;  // the coefficients the solid keeps (friction.hpp level_capacity)
+  auto keep = [&](Real m) {
+    bool seen = m < 0;
+    for (Real d : distinct) seen = seen || d == m;
+    if (!seen) distinct.push_back(m);
+  };
+  keep(Real(mu_default));
+  for (const auto& o : out) keep(o.mu);
+  if (int(distinct.size()) > solid::ContactFriction::level_capacity)
+    sol->fail("friction_pairs", "at most " + std::to_string(solid::ContactFriction::level_capacity) +
+                                    " distinct coefficients (contact_friction included)");
+  return out;
 }
 
 /// [[initial_stress]]: stresses of sample particles by region (after the bodies' own).
@@ -583,6 +637,7 @@ CaseSpec read_case(const config::Document& doc) {
 
   if (c.dimension == 2) {
     c.bodies2 = read_bodies<2>(root, c.solid, c.body_extra);
+    c.solid.friction_pairs = read_friction_pairs(root, body_names(c.bodies2), c.solid.contact_friction);
     c.constraints2 = read_constraints<2>(root, c.bodies2, c.body_extra);
     c.material_regions2 = read_material_regions<2>(root, c.solid, c.bodies2, c.body_extra);
     c.loads2 = read_loads<2>(root, c.solid, c.bodies2, c.body_extra);
@@ -592,6 +647,7 @@ CaseSpec read_case(const config::Document& doc) {
     read_water<2>(root, c, c.bodies2, c.zones2, c.walls2, c.sealed2, c.excavation2, c.probes2);
   } else {
     c.bodies3 = read_bodies<3>(root, c.solid, c.body_extra);
+    c.solid.friction_pairs = read_friction_pairs(root, body_names(c.bodies3), c.solid.contact_friction);
     c.constraints3 = read_constraints<3>(root, c.bodies3, c.body_extra);
     c.material_regions3 = read_material_regions<3>(root, c.solid, c.bodies3, c.body_extra);
     c.loads3 = read_loads<3>(root, c.solid, c.bodies3, c.body_extra);

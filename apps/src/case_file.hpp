@@ -7,6 +7,7 @@
 #include "demo_stepper.hpp"
 #include "geosph/core/config/document.hpp"
 #include "geosph/core/particles/generate.hpp"
+#include "geosph/solid/contact/friction.hpp"
 
 namespace geosph::app {
 
@@ -50,6 +51,7 @@ struct SolidSpec {
   bool detachment_keeps_stress = false;  // a detaching particle's contact starts at its stress
   bool detach_fragments = false;         // a particle left with <= D joined T neighbours detaches
   double contact_friction = -1;          // Coulomb coefficient of contact; < 0: none (rough)
+  std::vector<solid::ContactFrictionPair> friction_pairs;  // [[solid.friction_pairs]]
   double viscosity_alpha = 0, viscosity_beta = 0;  // Monaghan's artificial viscosity (none by default)
   std::vector<double> gravity;
   std::int64_t stage_iterations = 0;  // dry cases: self-weight stage (dynamic relaxation) before t = 0

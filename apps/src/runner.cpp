@@ -138,6 +138,7 @@ struct SolidRun final : Runnable<D> {
       for (int k = 0; k < D; ++k) cols.push_back(n + "_mean_u" + axis[k]);
       for (int k = 0; k < D; ++k) cols.push_back(n + "_mean_s" + axis[k] + axis[k]);
       cols.push_back(n + "_mean_eps_p");
+      for (int k = 0; k < D; ++k) cols.push_back(n + "_mean_v" + axis[k]);
     }
     for (std::size_t p = 0; p < probe_names.size(); ++p) {
       const auto& n = probe_names[p];
@@ -169,7 +170,7 @@ struct SolidRun final : Runnable<D> {
     }
     for (std::size_t r = 0; r < region_probe_names.size(); ++r) {
       const auto m = c.stepper->region_mean(Index(r));
-      for (int k = 0; k < 2 * D + 1; ++k) v.push_back(m[std::size_t(k)]);
+      for (int k = 0; k < 3 * D + 1; ++k) v.push_back(m[std::size_t(k)]);
     }
     const auto& ps = c.stepper->particles();
     for (Index i : probe_index) {
@@ -557,6 +558,8 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     if (!opt.resume && spec.solid.stage_iterations > 0) {
       const auto t_stage = clock_type::now();
       r->loop->geostatic(int(spec.solid.stage_iterations), Real(dt), Real(spec.solid.stage_damping));
+      // The stage ends at rest; the run starts from the case's initial velocities.
+      restore_initial_velocities<D>(host0, *r->c.stepper);
       stage_wall = since(t_stage);
       if (!r->all_finite()) throw Failure(exit_run_failed, "self-weight stage: the state is not finite after the stage");
       if (!opt.quiet) fmt::print(stderr, "geosph: self-weight stage {} iterations in {:.1f} s\n", spec.solid.stage_iterations, stage_wall);

@@ -178,6 +178,7 @@ std::unique_ptr<solid::SolidStepper<D>> make_solid_stepper(const CaseSpec& spec,
   p.detachment_keeps_stress = spec.solid.detachment_keeps_stress;
   p.detach_fragments = spec.solid.detach_fragments;
   p.contact_friction = Real(spec.solid.contact_friction);
+  p.contact_friction_pairs = spec.solid.friction_pairs;
   p.viscosity_alpha = Real(spec.solid.viscosity_alpha);
   p.viscosity_beta = Real(spec.solid.viscosity_beta);
   for (int k = 0; k < D; ++k) p.gravity[k] = Real(spec.solid.gravity[std::size_t(k)]);
@@ -318,6 +319,31 @@ SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
   return c;
 }
 
+template <int D>
+bool restore_initial_velocities(const ParticleSet<D>& host0, solid::SolidStepper<D>& stepper) {
+  const auto v0 = host0.template get<Vec<D>>(geosph::field::velocity);
+  const auto kin = host0.template get<Index>(solid::field::kinematic);
+  bool any = false;
+  for (Index i = 0; i < host0.size() && !any; ++i) any = kin[i] == solid::ParticleKind::deformable && v0[i] != Vec<D>::Zero();
+  if (!any) return false;
+  auto& ps = stepper.particles();
+  ParticleSet<D> now = ps.to_host();
+  auto v = now.template get<Vec<D>>(geosph::field::velocity);
+  const auto fixed = now.template get<Index>(solid::field::fixed);
+  for (Index i = 0; i < now.size(); ++i) {
+    if (kin[i] != solid::ParticleKind::deformable) continue;
+    v[i] = v0[i];
+    for (int k = 0; k < D; ++k)
+      if (fixed[i] >> k & 1) v[i][k] = 0;
+  }
+  auto& dst = ps.raw(geosph::field::velocity).reals;
+  exec::copy_bytes(ps.space(), dst.data(), exec::MemorySpace::host, now.raw(geosph::field::velocity).reals.data(),
+                   sizeof(Real) * std::size_t(dst.size()));
+  return true;
+}
+
+template bool restore_initial_velocities(const ParticleSet<2>&, solid::SolidStepper<2>&);
+template bool restore_initial_velocities(const ParticleSet<3>&, solid::SolidStepper<3>&);
 template std::unique_ptr<solid::SolidStepper<2>> make_solid_stepper(const CaseSpec&, const ParticleSet<2>&, exec::Backend);
 template std::unique_ptr<solid::SolidStepper<3>> make_solid_stepper(const CaseSpec&, const ParticleSet<3>&, exec::Backend);
 template SolidCase<2> make_solid_case(const CaseSpec&, ParticleSet<2>&, exec::Backend);

@@ -31,4 +31,11 @@ SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
 template <int D>
 std::unique_ptr<solid::SolidStepper<D>> make_solid_stepper(const CaseSpec& spec, const ParticleSet<D>& host, exec::Backend backend);
 
+/// After a self-weight stage (which ends at rest): the sample particles get the velocities of
+/// `host0` (the case's body velocities and [[initial_velocity]] tables) again, held components at
+/// zero, so the run starts from the case's initial state on its settled ground. False (nothing
+/// written) when no sample particle of `host0` moves.
+template <int D>
+bool restore_initial_velocities(const ParticleSet<D>& host0, solid::SolidStepper<D>& stepper);
+
 }  // namespace geosph::app

@@ -49,7 +49,7 @@ class TLSolid final : public SolidStepper<D> {
     // The solid's own per-particle arrays (not particle fields: rebuilt here, so a checkpoint or
     // a new stepper never carries stale moments).
     allocate_kept_arrays();
-    friction_ = ContactFriction::from(ElasticTable::from(mt_), mt_.count, p.contact_friction);
+    friction_ = ContactFriction::from(ElasticTable::from(mt_), mt_.count, p.contact_friction, p.contact_friction_pairs);
     if (ps_.has(field::surface_load) && ps_.size() > 0) {
       loads_ = 1 + exec::reduce_max(Space{}, exec::View<const Index>(ps_.template get<Index>(field::surface_load)));
       if (loads_ > SurfacePressures::capacity)
@@ -196,7 +196,7 @@ class TLSolid final : public SolidStepper<D> {
   }
 
   std::vector<double> region_mean(Index k) override {
-    std::vector<double> out(2 * D + 2, 0.0);
+    std::vector<double> out(3 * D + 2, 0.0);
     if (!ps_.has(field::probe_regions)) return out;
     auto mask = exec::View<const Index>(ps_.template get<Index>(field::probe_regions));
     auto kin = ps_.template get<Index>(field::kinematic);
@@ -206,9 +206,10 @@ class TLSolid final : public SolidStepper<D> {
     auto tau = ps_.template get<Mat<D>>(field::kirchhoff_stress);
     auto F = ps_.template get<Mat<D>>(field::deformation_gradient);
     auto eps_p = ps_.template get<Real>(field::plastic_strain);
+    auto v = ps_.template get<Vec<D>>(geosph::field::velocity);
     auto in = [=] GEOSPH_HD(Index i) { return kin[i] == deformable && (mask[i] >> k & 1); };
     const double V = sum_over([=] GEOSPH_HD(Index i) { return in(i) ? V0[i] : Real(0); });
-    out[2 * D + 1] = sum_over([=] GEOSPH_HD(Index i) { return in(i) ? Real(1) : Real(0); });
+    out[3 * D + 1] = sum_over([=] GEOSPH_HD(Index i) { return in(i) ? Real(1) : Real(0); });
     if (!(V > 0)) return out;
     for (int c = 0; c < D; ++c) {
       out[std::size_t(c)] = sum_over([=] GEOSPH_HD(Index i) { return in(i) ? V0[i] * (x[i][c] - X[i][c]) : Real(0); }) / V;
@@ -219,6 +220,8 @@ class TLSolid final : public SolidStepper<D> {
       }) / V;
     }
     out[2 * D] = sum_over([=] GEOSPH_HD(Index i) { return in(i) ? V0[i] * eps_p[i] : Real(0); }) / V;
+    for (int c = 0; c < D; ++c)
+      out[std::size_t(2 * D + 1 + c)] = sum_over([=] GEOSPH_HD(Index i) { return in(i) ? V0[i] * v[i][c] : Real(0); }) / V;
     return out;
   }
 

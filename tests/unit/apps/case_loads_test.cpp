@@ -340,6 +340,67 @@ TEST(CaseLoads, WorkedCasesPassCheck) {
   EXPECT_NE(footing.output.find("load 'footing': "), std::string::npos) << footing.output;
 }
 
+// [[solid.friction_pairs]]: two blocks (40 x 20 mm, d = 2 mm) slide at 0.5 m/s over one rigid
+// floor under 10 g, the default coefficient 0.3, the pair of the floor with the block "slippery"
+// given mu = 0, after a self-weight stage that settles them on it (the run then starts from the
+// bodies' velocities). From the region probes' mean velocities after 10 ms, the difference of the
+// two mean decelerations must be mu g: 15% as in the solver's own test (friction_test.cpp: the
+// increment is resolution-dependent, 0.30 g at this d).
+TEST(CaseLoads, FrictionPairsSlipOnTheirPairAlone) {
+  geosph_test::TempDir dir;
+  const double g = 98.1;
+  const std::string block = R"(density = 2000
+velocity = [0.5, 0.0]
+)";
+  const auto r = run_case(dir.path(), R"([case]
+name = "pairs"
+dimension = 2
+[particles]
+spacing = 0.002
+[material]
+model = "elastic"
+E = 1e7
+nu = 0.3
+[solid]
+gravity = [0.0, -98.1]
+contact_friction = 0.3
+stage_iterations = 800
+[[solid.friction_pairs]]
+bodies = ["floor", "slippery"]
+mu = 0.0
+[[bodies]]
+name = "floor"
+kind = "tool"
+density = 7800
+shape = { type = "box", min = [0.0, 0.0], max = [0.3, 0.006] }
+[[bodies]]
+name = "slippery"
+)" + block + R"(shape = { type = "box", min = [0.02, 0.006], max = [0.06, 0.026] }
+[[bodies]]
+name = "frictional"
+)" + block + R"(shape = { type = "box", min = [0.14, 0.006], max = [0.18, 0.026] }
+[[region_probes]]
+name = "s"
+region = { type = "box", min = [0.0, 0.006], max = [0.1, 0.1] }
+[[region_probes]]
+name = "f"
+region = { type = "box", min = [0.12, 0.006], max = [0.3, 0.1] }
+[time]
+steps = 1400
+[output]
+probe_every = 1400
+)");
+  ASSERT_EQ(r.r.code, 0) << r.r.output;
+  const double t1 = 1400 * r.info["run"]["dt"].get<double>();  // the dt bound, 7.3e-6 s
+  const double vs = r.probes.at("s_mean_vx").back(), vf = r.probes.at("f_mean_vx").back();
+  const double da = (vs - vf) / t1;
+  std::printf("mean velocity after %.4g s: slippery %.6g m/s, frictional %.6g m/s (v0 = 0.5); deceleration difference %.4f g\n", t1, vs,
+              vf, da / g);
+  EXPECT_NEAR(da, 0.3 * g, 0.15 * 0.3 * g);
+  const double us = r.probes.at("s_mean_ux").back(), uf = r.probes.at("f_mean_ux").back();
+  EXPECT_LT(uf, us);
+}
+
 // Misuse is a located error (exit 2) naming the key.
 TEST(CaseLoads, MisuseIsALocatedError) {
   geosph_test::TempDir dir;
@@ -357,6 +418,10 @@ TEST(CaseLoads, MisuseIsALocatedError) {
       {ground("geostatic_stress = { surface = 0.1 }\n", time), "k0"},
       {ground("", time + "#BODIES[[region_probes]]\nname = \"r\"\nregion = { type = \"box\", min = [5.0, 5.0], max = [6.0, 6.0] }\n"),
        "holds no sample particle"},
+      {ground("", time + "#BODIES[[solid.friction_pairs]]\nbodies = [\"ground\", \"nobody\"]\nmu = 0.1\n"), "no body named 'nobody'"},
+      {ground("", time + "#BODIES[[solid.friction_pairs]]\nbodies = [\"ground\", \"ground\"]\nmu = 1.5\n"), "below 1"},
+      {ground("", time + "#BODIES[[solid.friction_pairs]]\nbodies = [\"ground\", \"ground\"]\n"), "either `mu`"},
+      {ground("", time + "#BODIES[[solid.friction_pairs]]\nbodies = [\"ground\"]\nmu = 0.1\n"), "two body names"},
   };
   for (const auto& [text, key] : bad) {
     const auto r = run_case(dir.path(), text);

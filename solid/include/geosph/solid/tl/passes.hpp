@@ -250,11 +250,21 @@ GEOSPH_HD void contact_update(Index i, const TLState<D>& s, const MaterialTable<
   // The collision strain of a particle is driven by the bodies it meets, not by membrane ghosts:
   // a ghost copies a sample velocity, and that copy must not strain the sample's contact.
   const SampleContactPair<D> scp{cp, s.kinematic};
+  // Touching: some contact neighbour within the touch distance. With friction by pair, every
+  // touching neighbour's body is looked at: the particle takes the smallest coefficient (friction.hpp).
   bool touching = false;
+  Real mu = friction.mu_default;
+  bool first = true;
   const Real touch2 = s.touch_distance * s.touch_distance;
-  for (Index k = urow.begin; k < urow.end && !touching; ++k) {
+  for (Index k = urow.begin; k < urow.end && (friction.by_pair || !touching); ++k) {
     const Index j = urow.nb[k];
-    touching = scp(i, j) && (s.x[i] - s.x[j]).squaredNorm() < touch2;
+    if (!(scp(i, j) && (s.x[i] - s.x[j]).squaredNorm() < touch2)) continue;
+    touching = true;
+    if (friction.by_pair) {
+      const Real m = friction.mu(s.body[i], s.body[j]);
+      mu = first ? m : ContactFriction::slipperier(mu, m);
+      first = false;
+    }
   }
   if (!touching) {
     s.Bc[i] = Mat<D>::Identity();
@@ -274,9 +284,9 @@ GEOSPH_HD void contact_update(Index i, const TLState<D>& s, const MaterialTable<
     const Model& model = mt.model[k];
     const Real eps_p = s.eps_p[i];
     c = collision_stress_update<D>(s.Bc[i], Bc_zz, grad_v, dt, s.el(i),
-                                   [&](const Vec3& e) { return friction(k, Vec3(model(e, eps_p).eps_e)); });
-  } else if (friction.on) {
-    c = collision_stress_update<D>(s.Bc[i], Bc_zz, grad_v, dt, s.el(i), [&](const Vec3& e) { return friction(k, e); });
+                                   [&](const Vec3& e) { return friction(k, mu, Vec3(model(e, eps_p).eps_e)); });
+  } else if (mu >= 0) {
+    c = collision_stress_update<D>(s.Bc[i], Bc_zz, grad_v, dt, s.el(i), [&](const Vec3& e) { return friction(k, mu, e); });
   } else {
     c = collision_stress_update<D>(s.Bc[i], Bc_zz, grad_v, dt, s.el(i));
   }

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "geosph/core/particles/particle_set.hpp"
+#include "geosph/solid/contact/friction.hpp"
 #include "geosph/solid/tl/materials.hpp"
 
 namespace geosph::solid {
@@ -35,6 +36,8 @@ struct SolidParams {
   // Coulomb friction coefficient mu of contact, in [0, 1) (contact/friction.hpp); < 0: none, the
   // seed's contact, whose shear nothing limits (perfectly rough platens).
   Real contact_friction = -1;
+  // Pairs of bodies with their own coefficient (mu < 0: rough), the rest take contact_friction.
+  std::vector<ContactFrictionPair> contact_friction_pairs;
   // Monaghan's artificial viscosity on the joined T pairs (tl/passes.hpp viscous_pair_force):
   // linear (alpha) and quadratic (beta) coefficients; both 0 (the default): none.
   Real viscosity_alpha = 0, viscosity_beta = 0;
@@ -114,8 +117,8 @@ class SolidStepper {
   /// Total kinetic energy (watchdog, stability checks).
   virtual double kinetic_energy() = 0;
   /// Means over the deformable particles with bit k of field `probe_regions`, weighted by V0:
-  /// displacement x - X (D), Cauchy stress diagonal tau_aa / J (D), plastic strain eps_p; and the
-  /// particle count last. Device reductions.
+  /// displacement x - X (D), Cauchy stress diagonal tau_aa / J (D), plastic strain eps_p,
+  /// velocity (D: a sliding mass's speed); and the particle count last. Device reductions.
   virtual std::vector<double> region_mean(Index k) = 0;
   /// Elastic energy stored in the deformable particles, sum V0 psi(B_e) (Hencky; probes).
   virtual double strain_energy() = 0;
