@@ -1,5 +1,6 @@
 #include "case_file.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "geosph/fluid/uwp.hpp"
@@ -288,6 +289,23 @@ std::vector<solid::ContactFrictionPair> read_friction_pairs(const Node& root, co
   return out;
 }
 
+/// `profile = { axis, coordinates, <values_key> }`: `width` values per coordinate (flat).
+ProfileSpec read_profile(const Node& p, std::string_view values_key, std::size_t width, int D) {
+  ProfileSpec v;
+  const auto a = D == 2 ? p.get_choice("axis", {"x", "y"}) : p.get_choice("axis", {"x", "y", "z"});
+  v.axis = a == "x" ? 0 : a == "y" ? 1 : 2;
+  v.width = width;
+  v.coordinates = p.get<std::vector<double>>("coordinates");
+  v.values = p.get<std::vector<double>>(values_key);
+  if (v.coordinates.size() < 2) p.fail("coordinates", "expected at least 2 coordinates");
+  for (std::size_t k = 1; k < v.coordinates.size(); ++k)
+    if (!(v.coordinates[k] > v.coordinates[k - 1])) p.fail("coordinates", "must increase strictly");
+  if (v.values.size() != v.coordinates.size() * width)
+    p.fail(values_key, "expected " + std::to_string(width) + " numbers per coordinate (flat), " +
+                           std::to_string(v.coordinates.size() * width) + " in all; got " + std::to_string(v.values.size()));
+  return v;
+}
+
 /// [[initial_stress]]: stresses of sample particles by region (after the bodies' own).
 template <int D>
 std::vector<InitialStressSpec<D>> read_initial_stress(const Node& root, const CaseSpec& c, const std::vector<BodySpec<D>>& bodies) {
@@ -300,8 +318,11 @@ std::vector<InitialStressSpec<D>> read_initial_stress(const Node& root, const Ca
     if (c.body_extra[std::size_t(r.body)].tool || c.body_extra[std::size_t(r.body)].membrane)
       t.fail("body", "only a sample body has an initial stress");
     r.region = read_shape<D>(t.table("region"));
-    if (t.has("stress") == t.has("geostatic")) t.fail("stress", "give either `stress` (3 numbers) or `geostatic = { surface, k0 }`");
-    if (t.has("stress")) {
+    if (int(t.has("stress")) + int(t.has("geostatic")) + int(t.has("profile")) != 1)
+      t.fail("stress", "give one of `stress` (3 numbers), `geostatic = { surface, k0 }` or `profile = { axis, coordinates, stresses }`");
+    if (t.has("profile")) {
+      r.profile = read_profile(t.table("profile"), "stresses", 3, D);
+    } else if (t.has("stress")) {
       r.stress = t.get<std::vector<double>>("stress");
       if (r.stress.size() != 3) t.fail("stress", "expected 3 numbers: the Cauchy stress xx, yy, zz in Pa (tension positive)");
     } else {
@@ -336,17 +357,7 @@ std::vector<InitialVelocitySpec<D>> read_initial_velocity(const Node& root, cons
       v.velocity = t.get<std::vector<double>>("velocity");
       if (v.velocity.size() != std::size_t(D)) t.fail("velocity", "expected " + std::to_string(D) + " numbers");
     } else {
-      const Node p = t.table("profile");
-      const auto a = D == 2 ? p.get_choice("axis", {"x", "y"}) : p.get_choice("axis", {"x", "y", "z"});
-      v.axis = a == "x" ? 0 : a == "y" ? 1 : 2;
-      v.coordinates = p.get<std::vector<double>>("coordinates");
-      v.values = p.get<std::vector<double>>("velocities");
-      if (v.coordinates.size() < 2) p.fail("coordinates", "expected at least 2 coordinates");
-      for (std::size_t k = 1; k < v.coordinates.size(); ++k)
-        if (!(v.coordinates[k] > v.coordinates[k - 1])) p.fail("coordinates", "must increase strictly");
-      if (v.values.size() != v.coordinates.size() * std::size_t(D))
-        p.fail("velocities", "expected " + std::to_string(D) + " numbers per coordinate (flat), " +
-                                 std::to_string(v.coordinates.size() * std::size_t(D)) + " in all; got " + std::to_string(v.values.size()));
+      v.profile = read_profile(t.table("profile"), "velocities", std::size_t(D), D);
     }
     out.push_back(std::move(v));
   }
@@ -663,6 +674,15 @@ CaseSpec read_case(const config::Document& doc) {
   }
   doc.check_no_unknown_keys();
   return c;
+}
+
+std::vector<double> ProfileSpec::at(double c) const {
+  std::size_t j = 0;
+  while (j + 2 < coordinates.size() && c > coordinates[j + 1]) ++j;
+  const double s = std::clamp((c - coordinates[j]) / (coordinates[j + 1] - coordinates[j]), 0.0, 1.0);
+  std::vector<double> out(width);
+  for (std::size_t k = 0; k < width; ++k) out[k] = (1 - s) * values[j * width + k] + s * values[(j + 1) * width + k];
+  return out;
 }
 
 }  // namespace geosph::app

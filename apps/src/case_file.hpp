@@ -82,15 +82,28 @@ struct BodyExtra {
   double geostatic_surface = 0, geostatic_k0 = 0;
 };
 
+/// A piecewise-linear profile along one axis, `width` values per coordinate (flat), constant
+/// beyond the ends: a mode shape ([[initial_velocity]]), a measured in-situ stress by depth
+/// ([[initial_stress]]).
+struct ProfileSpec {
+  int axis = 0;
+  std::size_t width = 0;
+  std::vector<double> coordinates, values;
+  bool empty() const { return coordinates.empty(); }
+  /// The `width` values at coordinate c.
+  std::vector<double> at(double c) const;
+};
+
 /// Initial stress of the sample particles of a body inside a region ([[initial_stress]], applied
 /// after the bodies' own, in order): along the axes, or lithostatic by depth.
 template <int D>
 struct InitialStressSpec {
   Index body = 0;
   shapes::Shape<D> region;
-  std::vector<double> stress;  // xx, yy, zz, or empty with geostatic
+  std::vector<double> stress;  // xx, yy, zz, or empty with geostatic or a profile
   bool geostatic = false;
   double surface = 0, k0 = 0;
+  ProfileSpec profile;         // xx, yy, zz per coordinate
 };
 
 /// Initial velocity of the sample particles of a body inside a region: constant, or a
@@ -100,9 +113,8 @@ struct InitialVelocitySpec {
   Index body = 0;
   bool has_region = false;
   shapes::Shape<D> region;
-  std::vector<double> velocity;             // D numbers, or empty with a profile
-  int axis = 0;                             // profile: along this axis
-  std::vector<double> coordinates, values;  // profile: values D per coordinate (flat)
+  std::vector<double> velocity;  // D numbers, or empty with a profile
+  ProfileSpec profile;           // D values per coordinate
 };
 
 /// Velocity components held at zero for the deformable particles of a body inside a region

@@ -80,14 +80,8 @@ void set_initial_velocities(const CaseSpec& spec, ParticleSet<D>& host) {
         for (int k = 0; k < D; ++k) v[i][k] = Real(t.velocity[std::size_t(k)]);
         continue;
       }
-      // Piecewise linear in the coordinate along the axis, constant beyond the ends.
-      const double c = double(x[i][t.axis]);
-      const auto& cs = t.coordinates;
-      std::size_t j = 0;
-      while (j + 2 < cs.size() && c > cs[j + 1]) ++j;
-      const double s = std::clamp((c - cs[j]) / (cs[j + 1] - cs[j]), 0.0, 1.0);
-      for (int k = 0; k < D; ++k)
-        v[i][k] = Real((1 - s) * t.values[j * D + std::size_t(k)] + s * t.values[(j + 1) * D + std::size_t(k)]);
+      const auto u = t.profile.at(double(x[i][t.profile.axis]));
+      for (int k = 0; k < D; ++k) v[i][k] = Real(u[std::size_t(k)]);
     }
 }
 
@@ -293,7 +287,9 @@ SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
     for (const auto& r : region_stress)  // [[initial_stress]], in order (later tables win)
       if (r.body == body[i] && shapes::contains(r.region, x[i])) {
         const auto& m = spec.solid.materials[std::size_t(mat[i])];
-        const auto sigma = r.geostatic ? geostatic_stress<D>(spec, bodies[std::size_t(body[i])], r.surface, r.k0, x[i]) : r.stress;
+        const auto sigma = r.geostatic         ? geostatic_stress<D>(spec, bodies[std::size_t(body[i])], r.surface, r.k0, x[i])
+                           : !r.profile.empty() ? r.profile.at(double(x[i][r.profile.axis]))
+                                                : r.stress;
         set_initial_stress<D>(host, i, sigma, solid::Elastic::from_E_nu(Real(m.E), Real(m.nu)));
       }
     if (e.membrane)  // prescribed collision stress -p0 I (tension positive)

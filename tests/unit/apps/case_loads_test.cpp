@@ -252,6 +252,25 @@ TEST(CaseLoads, InitialStressByRegion) {
   EXPECT_NEAR(r.probes.at("upper_mean_sxx").front(), -300.0, 1e-9 * 300);
 }
 
+// [[initial_stress]] by a profile (a measured in-situ stress by depth): sigma linear in y from
+// (-600, -2000, -600) Pa at y = 0 to zero at y = 0.1. The mean over a half of uniformly spaced
+// particles is the profile at the half's mean height (0.025, 0.075 m), and the probe particle
+// (y = 0.0475) has the profile's value there: exact but for round-off (1e-9).
+TEST(CaseLoads, InitialStressByProfile) {
+  geosph_test::TempDir dir;
+  const auto r = run_case(dir.path(), ground("", "[time]\nsteps = 1\n#BODIES"
+      "[[initial_stress]]\nbody = \"ground\"\nregion = { type = \"box\", min = [-1.0, -1.0], max = [1.0, 1.0] }\n"
+      "profile = { axis = \"y\", coordinates = [0.0, 0.1], stresses = [-600.0, -2000.0, -600.0, 0.0, 0.0, 0.0] }\n"
+      "[[region_probes]]\nname = \"lower\"\nregion = { type = \"box\", min = [-1.0, -1.0], max = [1.0, 0.05] }\n"
+      "[[region_probes]]\nname = \"upper\"\nregion = { type = \"box\", min = [-1.0, 0.05], max = [1.0, 1.0] }\n"));
+  ASSERT_EQ(r.r.code, 0) << r.r.output;
+  EXPECT_NEAR(r.probes.at("lower_mean_syy").front(), -1500.0, 1e-9 * 1500);
+  EXPECT_NEAR(r.probes.at("lower_mean_sxx").front(), -450.0, 1e-9 * 450);
+  EXPECT_NEAR(r.probes.at("upper_mean_syy").front(), -500.0, 1e-9 * 500);
+  EXPECT_NEAR(r.probes.at("mid_syy").front(), -2000.0 * (1 - 0.475), 1e-9 * 1050);
+  EXPECT_NEAR(r.probes.at("mid_sxx").front(), -600.0 * (1 - 0.475), 1e-9 * 315);
+}
+
 // A point probe's `fields`: any particle field read at its particle, one column per component.
 // The ground released under gravity: its particle's v_y is 0 at the first row and negative once it
 // falls, F starts at the identity, eps_p stays 0 in an elastic ground, the kind is deformable (0),
@@ -416,6 +435,9 @@ TEST(CaseLoads, MisuseIsALocatedError) {
       {ground("", time + "#BODIES[[initial_velocity]]\nbody = \"ground\"\nprofile = { axis = \"x\", coordinates = [0.0, 0.2], velocities = [0.0, 0.0, 0.0] }\n"),
        "velocities"},
       {ground("geostatic_stress = { surface = 0.1 }\n", time), "k0"},
+      {ground("", time + "#BODIES[[initial_stress]]\nbody = \"ground\"\nregion = { type = \"box\", min = [-1.0, -1.0], max = [1.0, 1.0] }\n"
+                         "profile = { axis = \"y\", coordinates = [0.0, 0.1], stresses = [-600.0, -2000.0, -600.0] }\n"),
+       "stresses"},
       {ground("", time + "#BODIES[[region_probes]]\nname = \"r\"\nregion = { type = \"box\", min = [5.0, 5.0], max = [6.0, 6.0] }\n"),
        "holds no sample particle"},
       {ground("", time + "#BODIES[[solid.friction_pairs]]\nbodies = [\"ground\", \"nobody\"]\nmu = 0.1\n"), "no body named 'nobody'"},
