@@ -9,12 +9,19 @@ option(GEOSPH_TESTS "Build the tests" ON)
 option(GEOSPH_BENCH "Build the benchmarks" ON)
 set(GEOSPH_REAL "double" CACHE STRING "Floating-point type of the physics: double or float")
 set_property(CACHE GEOSPH_REAL PROPERTY STRINGS double float)
+option(BUILD_SHARED_LIBS "Build the module libraries (geosph_core, ...) as shared libraries" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
+# Shared module libraries: the installed geosph program finds them next to itself.
+if(BUILD_SHARED_LIBS AND NOT DEFINED CMAKE_INSTALL_RPATH)
+  file(RELATIVE_PATH _geosph_bin_to_lib ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR})
+  set(CMAKE_INSTALL_RPATH "$ORIGIN/${_geosph_bin_to_lib}")
+endif()
 include(GeosphDependencies)
 
 # ---- modules -------------------------------------------------------------------------------
@@ -24,6 +31,8 @@ add_subdirectory(fluid)
 add_subdirectory(linalg)
 add_subdirectory(coupling)
 add_subdirectory(apps)
+# find_package(GeoSPH) / pkg-config geosph for other projects (docs/api/package.md).
+include(GeosphInstall)
 
 if(GEOSPH_TESTS)
   enable_testing()

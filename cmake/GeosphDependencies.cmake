@@ -138,5 +138,6 @@ if(GEOSPH_HAVE_CUDA)
   target_compile_options(geosph_options INTERFACE
     $<$<COMPILE_LANGUAGE:CUDA>:--expt-relaxed-constexpr --extended-lambda -Xcudafe=--diag_suppress=20012 -Xcudafe=--diag_suppress=20011 -Xcudafe=--diag_suppress=20014>)
 endif()
+# geosph's own warnings: not passed on to projects that use the installed package.
 target_compile_options(geosph_options INTERFACE
-  $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wno-unused-parameter>)
+  $<BUILD_INTERFACE:$<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wno-unused-parameter>>)

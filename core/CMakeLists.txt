@@ -14,4 +14,5 @@ target_include_directories(geosph_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(geosph_core
   PUBLIC geosph_options Eigen3::Eigen fmt::fmt OpenMP::OpenMP_CXX
-  PRIVATE geosph_thrust tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json hdf5::hdf5)
+  PRIVATE $<BUILD_INTERFACE:geosph_thrust>  # header-only, not part of the installed package
+          tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json hdf5::hdf5)

@@ -7,5 +7,6 @@ if(GEOSPH_HAVE_CUDA)
   target_sources(geosph_coupling PRIVATE ${GEOSPH_COUPLING_CU})
 endif()
 add_library(geosph::coupling ALIAS geosph_coupling)
-target_include_directories(geosph_coupling PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(geosph_coupling PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(geosph_coupling PUBLIC geosph::solid geosph::fluid geosph::linalg)

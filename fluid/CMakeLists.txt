@@ -8,5 +8,6 @@ if(GEOSPH_HAVE_CUDA)
   target_sources(geosph_fluid PRIVATE ${GEOSPH_FLUID_CU})
 endif()
 add_library(geosph::fluid ALIAS geosph_fluid)
-target_include_directories(geosph_fluid PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(geosph_fluid PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(geosph_fluid PUBLIC geosph::core geosph::linalg)

@@ -8,7 +8,7 @@ set(GEOSPH_LINALG_SRC
 if(GEOSPH_HAVE_CUDA)
   list(APPEND GEOSPH_LINALG_SRC src/assembly/laplacian_cuda.cu)
 endif()
-add_library(geosph_linalg STATIC ${GEOSPH_LINALG_SRC})
+add_library(geosph_linalg ${GEOSPH_LINALG_SRC})  # static unless BUILD_SHARED_LIBS
 add_library(geosph::linalg ALIAS geosph_linalg)
 target_include_directories(geosph_linalg PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)

@@ -38,3 +38,22 @@ if(GEOSPH_HAVE_CUDA)
     set_tests_properties(${name} PROPERTIES LABELS "gpu")
   endforeach()
 endif()
+
+# The installed package (docs/api/package.md): installs this build into a scratch prefix, then
+# builds and runs tests/package/consumer against it with find_package(GeoSPH) and with pkg-config.
+# Needs the libraries and the geosph program built (cmake --build first), like every test. Not in
+# CUDA builds yet: an installed CUDA build has not been tried by a consumer (docs/api/package.md).
+if(NOT GEOSPH_HAVE_CUDA)
+  find_program(GEOSPH_PKG_CONFIG NAMES pkg-config pkgconf)
+  add_test(NAME package_consumer
+           COMMAND ${CMAKE_COMMAND}
+                   -DGEOSPH_SOURCE_DIR=${PROJECT_SOURCE_DIR} -DGEOSPH_BINARY_DIR=${PROJECT_BINARY_DIR}
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package-work
+                   -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/package/consumer
+                   "-DGENERATOR=${CMAKE_GENERATOR}" -DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM}
+                   -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DBUILD_CONFIG=$<CONFIG>
+                   -DLIBDIR=${CMAKE_INSTALL_LIBDIR} -DSHARED=${BUILD_SHARED_LIBS}
+                   -DPKG_CONFIG=${GEOSPH_PKG_CONFIG}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_package_test.cmake)
+  set_tests_properties(package_consumer PROPERTIES LABELS "package" TIMEOUT 300)
+endif()
