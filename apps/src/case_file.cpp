@@ -463,7 +463,9 @@ void read_water(const Node& root, CaseSpec& c, const std::vector<BodySpec<D>>& b
   const auto wt = root.optional_table("water");
   auto& w = c.water;
   if (!wt) {
-    if (!exc.empty() && !c.solid.enabled) root.fail("excavation", "excavation needs a solid case");
+    if (!exc.empty())
+      root.tables("excavation")[0].fail("region", "excavation happens at the end of the geostatic stage of a case with [water] "
+                                                  "(water.geostatic_iterations); a dry case has none");
     return;
   }
   if (!c.solid.enabled) wt->fail("rho_w", "[water] needs a solid case ([material] or [[materials]])");
@@ -472,10 +474,19 @@ void read_water(const Node& root, CaseSpec& c, const std::vector<BodySpec<D>>& b
   for (const auto& t : root.tables("initial_stress"))
     if (t.has("geostatic"))
       t.fail("geostatic", "is the dry lithostatic stress; a case with [water] builds its effective stress in its geostatic stage");
-  for (const auto& t : root.tables("probes"))
-    if (t.has("fields")) t.fail("fields", "fields of a point probe are written for dry solid cases only (a water case's probe columns are fixed)");
-  if (!root.tables("region_probes").empty())
-    root.tables("region_probes")[0].fail("name", "region probes are written for dry solid cases only (a case with [water] has its point [[probes]])");
+  if (const auto sol = root.optional_table("solid"); sol && sol->has("stage_damping"))
+    sol->fail("stage_damping", "a case with [water] has its own stage: water.geostatic_damping");
+  if (!exc.empty()) {
+    // Excavation renumbers the particles after the stage, so the initial velocities (given by
+    // particle before it) could not be given back: the run would start at rest, unlike the case.
+    bool moving = !root.tables("initial_velocity").empty();
+    for (const auto& e : c.body_extra)
+      if (!e.tool && !e.membrane)
+        for (double v : e.velocity) moving = moving || v != 0;
+    if (moving)
+      root.tables("excavation")[0].fail("region", "a case with [[excavation]] starts at rest after its stage; initial velocities "
+                                                  "(body `velocity`, [[initial_velocity]]) are not kept across an excavation");
+  }
   for (std::size_t b = 0; b < c.body_extra.size(); ++b)
     if (c.body_extra[b].geostatic)
       root.tables("bodies")[b].fail("geostatic_stress", "is the dry lithostatic stress; a case with [water] builds its "
@@ -522,8 +533,11 @@ void read_water(const Node& root, CaseSpec& c, const std::vector<BodySpec<D>>& b
   for (const auto& t : wt->tables("bodies")) {
     const Index b = body_index(t, "name", names);
     w.body_dry[std::size_t(b)] = t.get_or<bool>("dry", w.body_dry[std::size_t(b)]);
+    if (!w.body_dry[std::size_t(b)] && (c.body_extra[std::size_t(b)].tool || c.body_extra[std::size_t(b)].membrane))
+      t.fail("dry", "tools and membranes are always dry (no pore water in a rigid tool or a ghost)");
     if (t.has("porosity")) w.body_porosity[std::size_t(b)] = t.get<double>("porosity", Bound<double>::in_open(0.0, 1.0));
   }
+  w.ppe_rtol = fluid::PpeOptions{}.rtol;  // with or without [water.ppe] (1e-5 in a float build)
   if (auto p = wt->optional_table("ppe")) {
     w.ppe_solver = p->get_choice_or("solver", "default", {"default", "petsc", "hypre", "eigen-cg"});
     if (w.ppe_solver == "default") w.ppe_solver.clear();
@@ -648,7 +662,7 @@ CaseSpec read_case(const config::Document& doc) {
 
   if (c.dimension == 2) {
     c.bodies2 = read_bodies<2>(root, c.solid, c.body_extra);
-    c.solid.friction_pairs = read_friction_pairs(root, body_names(c.bodies2), c.solid.contact_friction);
+    if (c.solid.enabled) c.solid.friction_pairs = read_friction_pairs(root, body_names(c.bodies2), c.solid.contact_friction);
     c.constraints2 = read_constraints<2>(root, c.bodies2, c.body_extra);
     c.material_regions2 = read_material_regions<2>(root, c.solid, c.bodies2, c.body_extra);
     c.loads2 = read_loads<2>(root, c.solid, c.bodies2, c.body_extra);
@@ -658,7 +672,7 @@ CaseSpec read_case(const config::Document& doc) {
     read_water<2>(root, c, c.bodies2, c.zones2, c.walls2, c.sealed2, c.excavation2, c.probes2);
   } else {
     c.bodies3 = read_bodies<3>(root, c.solid, c.body_extra);
-    c.solid.friction_pairs = read_friction_pairs(root, body_names(c.bodies3), c.solid.contact_friction);
+    if (c.solid.enabled) c.solid.friction_pairs = read_friction_pairs(root, body_names(c.bodies3), c.solid.contact_friction);
     c.constraints3 = read_constraints<3>(root, c.bodies3, c.body_extra);
     c.material_regions3 = read_material_regions<3>(root, c.solid, c.bodies3, c.body_extra);
     c.loads3 = read_loads<3>(root, c.solid, c.bodies3, c.body_extra);
@@ -666,6 +680,19 @@ CaseSpec read_case(const config::Document& doc) {
     c.region_probes3 = read_region_probes<3>(root, c);
     c.initial_stress3 = read_initial_stress<3>(root, c, c.bodies3);
     read_water<3>(root, c, c.bodies3, c.zones3, c.walls3, c.sealed3, c.excavation3, c.probes3);
+  }
+  // Keys of one kind of case are errors in the other, never silently ignored: the kinematic demo
+  // (no material) moves by [motion] alone; a solid or water case by its physics.
+  if (c.solid.enabled && root.optional_table("motion"))
+    root.fail("motion", "[motion] prescribes the rigid motion of the kinematic demo (a case without materials); a solid "
+                        "case moves by its physics (tools: `velocity`, `velocity_table`)");
+  if (!c.solid.enabled) {
+    const std::string why = "needs a solid case ([material] or [[materials]]); this kinematic demo moves by [motion] alone";
+    for (const char* k : {"constraints", "initial_stress", "initial_velocity"})
+      if (!root.tables(k).empty()) root.fail(k, why);
+    for (const auto& b : root.tables("bodies"))
+      for (const char* k : {"kind", "tool", "pressure", "velocity", "velocity_table", "force_control", "initial_stress", "geostatic_stress"})
+        if (b.has(k)) b.fail(k, why);
   }
   if (c.solid.enabled) {
     bool sample = false;

@@ -214,7 +214,7 @@ struct WaterSpec {
   std::int64_t excavation_relaxation_iterations = 0;  // damped steps after the excavation (own k, no zones)
   std::string ppe_solver;                    // empty: the build's default
   std::string ppe_options;
-  double ppe_rtol = 1e-10;                   // default: fluid::PpeOptions{}.rtol (1e-5 in a float build)
+  double ppe_rtol = 0;  // read_water: [water.ppe] rtol, else fluid::PpeOptions{}.rtol (1e-5 in a float build)
   std::int64_t ppe_max_iterations = 2000;
   std::int64_t ppe_setup_interval = 1;
   bool ppe_warm_start = true;

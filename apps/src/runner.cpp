@@ -1,5 +1,6 @@
 #include "runner.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -26,6 +27,7 @@
 #include "geosph/fluid/ppe.hpp"
 #include "geosph/core/math/tensor.hpp"
 #include "geosph/coupling/coupled_stepper.hpp"
+#include "scene_probes.hpp"
 #include "with_backend.hpp"
 
 namespace geosph::app {
@@ -97,27 +99,16 @@ struct DemoRun final : Runnable<D> {
   }
 };
 
-/// One element of a particle field, copied from wherever the set lives (a probe reads a few
-/// particles, never the whole set).
-template <class T, int D>
-T element_of(const ParticleSet<D>& ps, const char* name, Index i) {
-  T out{};
-  const auto v = ps.template get<T>(name);
-  exec::copy_bytes(exec::MemorySpace::host, &out, ps.space(), v.data() + i, sizeof(T));
-  return out;
-}
-
 template <int D>
 struct SolidRun final : Runnable<D> {
   SolidCase<D> c;
   std::unique_ptr<coupling::CoupledStepper<D>> loop;  // the time loop: clock, loads, tools' programs, stage
   // [[probes]]: the particle nearest to each point at the start (by X, constant in a solid case,
-  // so a resumed run finds the same ones); columns NAME_ux, _uy(, _uz), NAME_sxx, _syy(, _szz).
-  std::vector<std::string> probe_names;
+  // so a resumed run finds the same ones); columns NAME_ux, _uy(, _uz), NAME_sxx, _syy(, _szz),
+  // then the probe's `fields`.
   std::vector<Index> probe_index;
-  std::vector<std::string> region_probe_names;  // [[region_probes]]: bit k of field probe_regions
-  // [[probes]] fields: for each point probe, the particle fields read at its particle.
-  std::vector<std::vector<FieldInfo>> probe_fields;
+  PointProbeFields<D> point_fields;
+  SceneProbes<D> scene;  // energies, momentum, tools, loads, region means
   void step(double dt) override { loop->step(Real(dt)); }
   ParticleSet<D> host_copy() const override { return c.stepper->host_copy(); }
   // Kinetic energy is a sum over every velocity: NaN or inf anywhere shows in it.
@@ -125,79 +116,28 @@ struct SolidRun final : Runnable<D> {
   NonFiniteValue non_finite() override { return first_non_finite<D>(c.stepper->particles()); }
   Index size() const override { return c.stepper->particles().size(); }
   std::vector<std::string> probe_columns() const override {
-    std::vector<std::string> cols{"kinetic_energy", "uncorrected_particles", "strain_energy"};
-    const char* axis[] = {"x", "y", "z"};
-    for (int k = 0; k < D; ++k) cols.push_back(std::string("momentum_") + axis[k]);
-    for (const auto& t : c.tools)
-      for (int k = 0; k < D; ++k) cols.push_back(t.first + "_f" + axis[k]);
-    for (const auto& t : c.tools)
-      for (int k = 0; k < D; ++k) cols.push_back(t.first + "_u" + axis[k]);
-    for (const auto& n : c.load_names)
-      for (int k = 0; k < D; ++k) cols.push_back(n + "_f" + axis[k]);
-    for (const auto& n : region_probe_names) {
-      for (int k = 0; k < D; ++k) cols.push_back(n + "_mean_u" + axis[k]);
-      for (int k = 0; k < D; ++k) cols.push_back(n + "_mean_s" + axis[k] + axis[k]);
-      cols.push_back(n + "_mean_eps_p");
-      for (int k = 0; k < D; ++k) cols.push_back(n + "_mean_v" + axis[k]);
+    std::vector<std::string> cols{"kinetic_energy", "uncorrected_particles"};
+    scene.columns(cols);
+    for (const auto& n : point_fields.names) {
+      for (int k = 0; k < D; ++k) cols.push_back(n + "_u" + probe_axis[k]);
+      for (int k = 0; k < D; ++k) cols.push_back(n + "_s" + probe_axis[k] + probe_axis[k]);
     }
-    for (std::size_t p = 0; p < probe_names.size(); ++p) {
-      const auto& n = probe_names[p];
-      for (int k = 0; k < D; ++k) cols.push_back(n + "_u" + axis[k]);
-      for (int k = 0; k < D; ++k) cols.push_back(n + "_s" + axis[k] + axis[k]);
-      for (const auto& f : probe_fields[p]) {  // NAME_FIELD, NAME_FIELD_x, NAME_FIELD_xy (row-major)
-        if (f.components == 1) cols.push_back(n + "_" + f.name);
-        else if (f.components == D) for (int a = 0; a < D; ++a) cols.push_back(n + "_" + f.name + "_" + axis[a]);
-        else for (int a = 0; a < D; ++a) for (int b = 0; b < D; ++b) cols.push_back(n + "_" + f.name + "_" + axis[a] + axis[b]);
-      }
-    }
+    point_fields.columns(cols);
     return cols;
   }
   std::vector<double> probe_values() override {
-    std::vector<double> v{c.stepper->kinetic_energy(), double(c.stepper->uncorrected_count()), c.stepper->strain_energy()};
-    const Vec<D> p = c.stepper->momentum();
-    for (int k = 0; k < D; ++k) v.push_back(double(p[k]));
-    for (const auto& t : c.tools) {
-      const auto f = c.stepper->body_force(t.second);
-      for (int k = 0; k < D; ++k) v.push_back(double(f[k]));
-    }
-    for (const auto& t : c.tools) {
-      const auto u = c.stepper->body_displacement(t.second);
-      for (int k = 0; k < D; ++k) v.push_back(double(u[k]));
-    }
-    for (std::size_t l = 0; l < c.load_names.size(); ++l) {
-      const auto f = c.stepper->surface_load_force(Index(l));
-      for (int k = 0; k < D; ++k) v.push_back(double(f[k]));
-    }
-    for (std::size_t r = 0; r < region_probe_names.size(); ++r) {
-      const auto m = c.stepper->region_mean(Index(r));
-      for (int k = 0; k < 3 * D + 1; ++k) v.push_back(m[std::size_t(k)]);
-    }
+    std::vector<double> v{c.stepper->kinetic_energy(), double(c.stepper->uncorrected_count())};
+    scene.values(*c.stepper, v);
     const auto& ps = c.stepper->particles();
     for (Index i : probe_index) {
-      const Vec<D> x = element_of<Vec<D>>(ps, field::position, i), X = element_of<Vec<D>>(ps, field::ref_position, i);
-      const Mat<D> tau = element_of<Mat<D>>(ps, solid::field::kirchhoff_stress, i);
-      const Mat<D> F = element_of<Mat<D>>(ps, solid::field::deformation_gradient, i);
+      const Vec<D> x = element_of<Vec<D>, D>(ps, field::position, i), X = element_of<Vec<D>, D>(ps, field::ref_position, i);
+      const Mat<D> tau = element_of<Mat<D>, D>(ps, solid::field::kirchhoff_stress, i);
+      const Mat<D> F = element_of<Mat<D>, D>(ps, solid::field::deformation_gradient, i);
       const double J = double(math::det<D>(F));
       for (int k = 0; k < D; ++k) v.push_back(double(x[k] - X[k]));
       for (int k = 0; k < D; ++k) v.push_back(J > 0 ? double(tau(k, k)) / J : 0.0);  // Cauchy sigma = tau / J
     }
-    // The probes' extra fields, one element each from wherever the set lives.
-    for (std::size_t p = 0; p < probe_index.size(); ++p)
-      for (const auto& f : probe_fields[p]) {
-        const Index i = probe_index[p];
-        if (f.type == FieldType::index) {
-          v.push_back(double(element_of<Index, D>(ps, f.name.c_str(), i)));
-        } else if (f.components == 1) {
-          v.push_back(double(element_of<Real, D>(ps, f.name.c_str(), i)));
-        } else if (f.components == D) {
-          const Vec<D> e = element_of<Vec<D>, D>(ps, f.name.c_str(), i);
-          for (int a = 0; a < D; ++a) v.push_back(double(e[a]));
-        } else {
-          const Mat<D> e = element_of<Mat<D>, D>(ps, f.name.c_str(), i);
-          for (int a = 0; a < D; ++a)
-            for (int b = 0; b < D; ++b) v.push_back(double(e(a, b)));
-        }
-      }
+    point_fields.values(ps, probe_index, v);
     return v;
   }
   void record(io::RunJson& info) const override {
@@ -224,41 +164,40 @@ struct WaterRun final : Runnable<D> {
   }
   NonFiniteValue non_finite() override { return first_non_finite<D>(c.solid.stepper->particles()); }
   Index size() const override { return c.solid.stepper->particles().size(); }
+  SceneProbes<D> scene;  // energies, momentum, tools, loads, region means (with the mean pore pressure)
+  PointProbeFields<D> point_fields;
   std::vector<std::string> probe_columns() const override {
     std::vector<std::string> cols{"kinetic_energy", "uncorrected_particles", "ppe_iterations", "ppe_relative_residual",
                                   "ppe_dirichlet_rows", "p_max", "displacement_max"};
+    scene.columns(cols);
     for (const auto& n : c.probe_names)
       for (const char* q : {"_p", "_sxx_eff", "_syy_eff", "_ux", "_uy"}) cols.push_back(n + q);
+    point_fields.columns(cols);
     return cols;
   }
   std::vector<double> probe_values() override {
-    std::vector<double> v{c.solid.stepper->kinetic_energy(), double(c.solid.stepper->uncorrected_count()),
-                          double(c.last.iterations), c.last.relative_residual, double(c.last.dirichlet)};
-    const auto h = c.solid.stepper->host_copy();
-    const auto p = h.template get<Real>(fluid::field::pressure);
-    const auto x = h.template get<Vec<D>>(field::position);
-    const auto X = h.template get<Vec<D>>(field::ref_position);
-    const auto tau = h.template get<Mat<D>>(solid::field::kirchhoff_stress);
-    const auto F = h.template get<Mat<D>>(solid::field::deformation_gradient);
-    double pmax = 0, umax = 0;
-    for (Index i = 0; i < h.size(); ++i) {
-      pmax = std::max(pmax, double(p[i]));
-      umax = std::max(umax, double((x[i] - X[i]).norm()));
-    }
-    v.push_back(pmax);
-    v.push_back(umax);
+    auto& s = *c.solid.stepper;
+    std::vector<double> v{s.kinetic_energy(), double(s.uncorrected_count()), double(c.last.iterations), c.last.relative_residual,
+                          double(c.last.dirichlet)};
+    v.push_back(std::max(0.0, s.field_max(fluid::field::pressure)));
+    v.push_back(s.displacement_max());
+    scene.values(s, v);
+    const auto& ps = s.particles();
     for (Index i : c.probe_index) {
       if (i < 0) {  // excavated
         for (int k = 0; k < 5; ++k) v.push_back(std::nan(""));
         continue;
       }
-      const double J = double(math::det<D>(Mat<D>(F[i])));
-      v.push_back(double(p[i]));
-      v.push_back(double(tau[i](0, 0)) / J);  // effective Cauchy stress sigma' = tau / J
-      v.push_back(double(tau[i](D - 1, D - 1)) / J);
-      v.push_back(double(x[i][0] - X[i][0]));
-      v.push_back(double(x[i][D - 1] - X[i][D - 1]));
+      const Vec<D> x = element_of<Vec<D>, D>(ps, field::position, i), X = element_of<Vec<D>, D>(ps, field::ref_position, i);
+      const Mat<D> tau = element_of<Mat<D>, D>(ps, solid::field::kirchhoff_stress, i);
+      const double J = double(math::det<D>(element_of<Mat<D>, D>(ps, solid::field::deformation_gradient, i)));
+      v.push_back(double(element_of<Real, D>(ps, fluid::field::pressure, i)));
+      v.push_back(double(tau(0, 0)) / J);  // effective Cauchy stress sigma' = tau / J
+      v.push_back(double(tau(D - 1, D - 1)) / J);
+      v.push_back(double(x[0] - X[0]));
+      v.push_back(double(x[D - 1] - X[D - 1]));
     }
+    point_fields.values(ps, c.probe_index, v);
     return v;
   }
   std::map<std::string, std::string> checkpoint_metadata() const override {
@@ -376,6 +315,21 @@ void refuse_earlier_run(const RunOptions& opt) {
                                      "' holds an earlier run (run.json); pass --overwrite or another --out");
 }
 
+/// probes.csv names each column once: a tool, a load, a point probe and a region probe that share
+/// a name (or a probe field named like a fixed column) would write two columns of one name.
+template <int D>
+void check_probe_columns(const RunOptions& opt, const Runnable<D>& r) {
+  std::vector<std::string> cols = r.probe_columns();
+  cols.push_back("time");
+  cols.push_back("step");
+  std::sort(cols.begin(), cols.end());
+  for (std::size_t k = 1; k < cols.size(); ++k)
+    if (cols[k] == cols[k - 1])
+      throw Failure(exit_bad_input, opt.case_file.string() + ": probes.csv would have two columns '" + cols[k] +
+                                        "': give the tools, [[loads]], [[probes]] and [[region_probes]] distinct names "
+                                        "(and a probe's `fields` none of its fixed columns)");
+}
+
 /// The output directory is made only once the case has passed every validation (issue 26: a
 /// rejected run leaves no directory behind).
 void create_out_dir(const RunOptions& opt) {
@@ -402,6 +356,43 @@ std::vector<std::string> output_fields(const CaseSpec& spec, const RunOptions& o
   return fields;
 }
 
+/// Each point probe's `fields`, each a field of the run's particles (as output.fields).
+template <int D>
+PointProbeFields<D> point_probe_fields(const CaseSpec& spec, const RunOptions& opt, const ParticleSet<D>& ps) {
+  const auto& probes = [&]() -> const auto& { if constexpr (D == 2) return spec.probes2; else return spec.probes3; }();
+  PointProbeFields<D> out;
+  const auto all = ps.fields();
+  for (const auto& p : probes) {
+    std::vector<FieldInfo> chosen;
+    for (const auto& name : p.fields) {
+      const FieldInfo* found = nullptr;
+      for (const auto& f : all)
+        if (f.name == name) found = &f;
+      if (!found) {
+        std::string known;
+        for (const auto& f : all) known += (known.empty() ? "" : ", ") + f.name;
+        throw Failure(exit_bad_input, opt.case_file.string() + ": probes '" + p.name + "'.fields: no particle field '" + name +
+                                          "' in this case (fields: " + known + ")");
+      }
+      chosen.push_back(*found);
+    }
+    out.names.push_back(p.name);
+    out.fields.push_back(chosen);
+  }
+  return out;
+}
+
+/// The scene-wide probes of a case with a solid: its tools, loads and region probes.
+template <int D>
+SceneProbes<D> scene_probes(const CaseSpec& spec, const SolidCase<D>& c) {
+  SceneProbes<D> out;
+  out.tools = c.tools;
+  out.load_names = c.load_names;
+  const auto& regions = [&]() -> const auto& { if constexpr (D == 2) return spec.region_probes2; else return spec.region_probes3; }();
+  for (const auto& p : regions) out.region_names.push_back(p.name);
+  return out;
+}
+
 /// [[probes]] of a solid case: the particle nearest to each point by X (constant in a solid
 /// case, so a resumed run finds the same ones).
 template <int D>
@@ -416,27 +407,10 @@ void set_solid_probes(const CaseSpec& spec, const RunOptions& opt, const Particl
       if (dd < d2) d2 = dd, best = i;
     }
     if (best < 0) throw Failure(exit_bad_input, opt.case_file.string() + ": probe '" + p.name + "' finds no particle");
-    r.probe_names.push_back(p.name);
     r.probe_index.push_back(best);
-    // Extra fields: each must be a field of the run's particles (as output.fields).
-    const auto all = r.c.stepper->particles().fields();
-    std::vector<FieldInfo> chosen;
-    for (const auto& name : p.fields) {
-      const FieldInfo* found = nullptr;
-      for (const auto& f : all)
-        if (f.name == name) found = &f;
-      if (!found) {
-        std::string known;
-        for (const auto& f : all) known += (known.empty() ? "" : ", ") + f.name;
-        throw Failure(exit_bad_input, opt.case_file.string() + ": probes '" + p.name + "'.fields: no particle field '" + name +
-                                          "' in this case (fields: " + known + ")");
-      }
-      chosen.push_back(*found);
-    }
-    r.probe_fields.push_back(chosen);
   }
-  const auto& regions = [&]() -> const auto& { if constexpr (D == 2) return spec.region_probes2; else return spec.region_probes3; }();
-  for (const auto& p : regions) r.region_probe_names.push_back(p.name);
+  r.point_fields = point_probe_fields<D>(spec, opt, r.c.stepper->particles());
+  r.scene = scene_probes<D>(spec, r.c);
 }
 
 /// A [[probes]] table that would do nothing is an error, never silently accepted (issue 22).
@@ -511,6 +485,10 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     auto r = std::make_unique<WaterRun<D>>();
     try {
       r->c = make_water_case<D>(spec, host0, opt.backend);
+      r->scene = scene_probes<D>(spec, r->c.solid);
+      r->scene.region_fields = {{"p", fluid::field::pressure}};
+      r->point_fields = point_probe_fields<D>(spec, opt, r->c.solid.stepper->particles());
+      check_probe_columns<D>(opt, *r);
       if (opt.resume) {
         const auto it = resumed_metadata.find("water.probe_particles");
         if (it == resumed_metadata.end())
@@ -529,6 +507,9 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     const auto t_geo = clock_type::now();
     if (!opt.resume) try {
       const Index removed = geostatic_and_excavate<D>(spec, r->c, Real(dt));
+      // The stage ends at rest; the run starts from the case's initial velocities (a case with
+      // an excavation has none: case_file.cpp refuses them, the particles are renumbered).
+      if (spec.water.geostatic_iterations > 0 && removed == 0) restore_initial_velocities<D>(host0, *r->c.solid.stepper);
       if (!opt.quiet)
         fmt::print(stderr, "geosph: geostatic stage {} iterations in {:.1f} s; {} particles excavated\n",
                    spec.water.geostatic_iterations, since(t_geo), removed);
@@ -550,6 +531,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
       throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
     }
     set_solid_probes<D>(spec, opt, host0, *r);
+    check_probe_columns<D>(opt, *r);
     const double bound = double(r->c.stable_dt);
     dt = checked_dt(spec, opt, bound);
     output_fields(spec, opt, r->host_copy());
@@ -842,11 +824,16 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
     if (spec.water.enabled) {
       WaterRun<D> r;
       r.c = make_water_case<D>(spec, host, exec::Backend::openmp);
+      r.point_fields = point_probe_fields<D>(spec, opt, r.c.solid.stepper->particles());
+      r.scene = scene_probes<D>(spec, r.c.solid);
+      r.scene.region_fields = {{"p", fluid::field::pressure}};
+      check_probe_columns<D>(opt, r);
       output_fields(spec, opt, r.host_copy());
     } else if (spec.solid.enabled) {
       SolidRun<D> r;
       r.c = make_solid_case<D>(spec, host, exec::Backend::openmp);
       set_solid_probes<D>(spec, opt, host, r);
+      check_probe_columns<D>(opt, r);
       output_fields(spec, opt, r.host_copy());
       report_load_areas<D>(r.c);
     } else {

@@ -225,6 +225,32 @@ class TLSolid final : public SolidStepper<D> {
     return out;
   }
 
+  double region_field_mean(Index k, const std::string& real_field) override {
+    if (!ps_.has(field::probe_regions)) return 0;
+    auto mask = exec::View<const Index>(ps_.template get<Index>(field::probe_regions));
+    auto kin = ps_.template get<Index>(field::kinematic);
+    auto V0 = ps_.template get<Real>(geosph::field::ref_volume);
+    auto f = ps_.template get<Real>(real_field);
+    auto in = [=] GEOSPH_HD(Index i) { return kin[i] == deformable && (mask[i] >> k & 1); };
+    const double V = sum_over([=] GEOSPH_HD(Index i) { return in(i) ? V0[i] : Real(0); });
+    if (!(V > 0)) return 0;
+    return sum_over([=] GEOSPH_HD(Index i) { return in(i) ? V0[i] * f[i] : Real(0); }) / V;
+  }
+
+  double field_max(const std::string& real_field) override {
+    return double(exec::reduce_max(Space{}, exec::View<const Real>(ps_.template get<Real>(real_field))));
+  }
+
+  double displacement_max() override {
+    const Index n = ps_.size();
+    if (work_.size() != n) work_ = exec::Array<Real>(Space::memory, n, "solid reductions");
+    auto w = work_.view();
+    auto x = ps_.template get<Vec<D>>(geosph::field::position);
+    auto X = ps_.template get<Vec<D>>(geosph::field::ref_position);
+    exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { w[i] = (x[i] - X[i]).norm(); });
+    return n > 0 ? double(exec::reduce_max(Space{}, exec::View<const Real>(w))) : 0.0;
+  }
+
   double strain_energy() override {
     const TLState<D> s = state();
     return sum_over([=] GEOSPH_HD(Index i) { return stored_energy<D>(i, s); });

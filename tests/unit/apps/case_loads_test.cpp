@@ -420,6 +420,89 @@ probe_every = 1400
   EXPECT_LT(uf, us);
 }
 
+// A case with [water] writes the scene probes too (issue 22, "Probes in every case"): a saturated
+// column 2 m x 3 m (d = 0.25 m; sides and base sealed, impermeable walls) after a drained
+// geostatic stage is hydrostatic, so the region probes' mean pore pressure is
+// rho_w g (y_s - y_mean), y_s = H - d/2 the surface row (docs/fluid.md V6: the surface row holds
+// p = 0); tolerance 1% of rho_w g H, the discretisation's at this d (measured 0.2% and 0.5%). A point probe's `fields` read at its particle, and the strain energy of the
+// settled skeleton is positive.
+TEST(CaseLoads, WaterCaseWritesTheSceneProbes) {
+  geosph_test::TempDir dir;
+  const auto r = run_case(dir.path(), R"([case]
+name = "wet-column"
+dimension = 2
+[particles]
+spacing = 0.25
+[material]
+model = "elastic"
+E = 20e6
+nu = 0.3
+[solid]
+gravity = [0.0, -9.81]
+[[bodies]]
+name = "soil"
+density = 2000
+shape = { type = "box", min = [0.0, 0.0], max = [2.0, 3.0] }
+[[constraints]]
+body = "soil"
+region = { type = "box", min = [-1.0, -1.0], max = [3.0, 0.25] }
+fix = ["x", "y"]
+[[constraints]]
+body = "soil"
+region = { type = "box", min = [-1.0, -1.0], max = [0.25, 4.0] }
+fix = ["x"]
+[[constraints]]
+body = "soil"
+region = { type = "box", min = [1.75, -1.0], max = [3.0, 4.0] }
+fix = ["x"]
+[water]
+porosity = 0.5
+permeability = 1e-6
+geostatic_iterations = 400
+geostatic_permeability = 0.1
+[[water.impermeable_faces]]
+region = { type = "box", min = [-1.0, -1.0], max = [0.25, 4.0] }
+[[water.impermeable_faces]]
+region = { type = "box", min = [1.75, -1.0], max = [3.0, 4.0] }
+[[water.impermeable_faces]]
+region = { type = "box", min = [-1.0, -1.0], max = [3.0, 0.25] }
+[[water.walls]]
+region = { type = "box", min = [-1.0, -1.0], max = [0.25, 4.0] }
+hold = ["x"]
+[[water.walls]]
+region = { type = "box", min = [1.75, -1.0], max = [3.0, 4.0] }
+hold = ["x"]
+[[water.walls]]
+region = { type = "box", min = [-1.0, -1.0], max = [3.0, 0.25] }
+hold = ["x", "y"]
+[[probes]]
+name = "mid"
+point = [1.125, 1.625]
+fields = ["v", "eps_p"]
+[[region_probes]]
+name = "lower"
+region = { type = "box", min = [-1.0, -1.0], max = [3.0, 1.5] }
+[[region_probes]]
+name = "upper"
+region = { type = "box", min = [-1.0, 1.5], max = [3.0, 4.0] }
+[time]
+steps = 20
+[output]
+probe_every = 10
+)");
+  ASSERT_EQ(r.r.code, 0) << r.r.output;
+  const double rho_w_g = 1000 * 9.81, ys = 3.0 - 0.125;
+  const double lower = r.probes.at("lower_mean_p").back(), upper = r.probes.at("upper_mean_p").back();
+  std::printf("mean pore pressure: lower %.6g Pa (hydrostatic %.6g), upper %.6g Pa (%.6g); mid v_y %.3g m/s\n", lower,
+              rho_w_g * (ys - 0.75), upper, rho_w_g * (ys - 2.25), r.probes.at("mid_v_y").back());
+  EXPECT_NEAR(lower, rho_w_g * (ys - 0.75), 0.01 * rho_w_g * 3.0);
+  EXPECT_NEAR(upper, rho_w_g * (ys - 2.25), 0.01 * rho_w_g * 3.0);
+  EXPECT_GT(r.probes.at("strain_energy").back(), 0.0);
+  EXPECT_LT(std::abs(r.probes.at("mid_v_y").back()), 1e-3);  // at rest after the stage
+  EXPECT_EQ(r.probes.at("mid_eps_p").back(), 0.0);            // elastic
+  EXPECT_LT(r.probes.at("lower_mean_syy").back(), 0.0);       // the effective stress carries the buoyant weight
+}
+
 // Misuse is a located error (exit 2) naming the key.
 TEST(CaseLoads, MisuseIsALocatedError) {
   geosph_test::TempDir dir;
@@ -444,6 +527,17 @@ TEST(CaseLoads, MisuseIsALocatedError) {
       {ground("", time + "#BODIES[[solid.friction_pairs]]\nbodies = [\"ground\", \"ground\"]\nmu = 1.5\n"), "below 1"},
       {ground("", time + "#BODIES[[solid.friction_pairs]]\nbodies = [\"ground\", \"ground\"]\n"), "either `mu`"},
       {ground("", time + "#BODIES[[solid.friction_pairs]]\nbodies = [\"ground\"]\nmu = 0.1\n"), "two body names"},
+      {ground("", time + "#BODIES[[region_probes]]\nname = \"mid\"\nregion = { type = \"box\", min = [0.0, 0.0], max = [1.0, 1.0] }\n"
+                         "[[loads]]\nname = \"mid_mean\"\nbody = \"ground\"\nregion = { type = \"box\", min = [0.0, 0.09], max = [1.0, 1.0] }\n"
+                         "pressure = 1e3\n[[probes]]\nname = \"mid_mean\"\npoint = [0.1, 0.05]\n"),
+       "two columns 'mid_mean_"},
+      {ground("", time + "#BODIES[motion]\nangular_velocity = 1.0\n"), "kinematic demo"},
+      {"[case]\nname = \"demo\"\ndimension = 2\n[particles]\nspacing = 0.01\n[[bodies]]\nname = \"a\"\ndensity = 1000\n"
+       "velocity = [1.0, 0.0]\nshape = { type = \"box\", min = [0.0, 0.0], max = [0.1, 0.1] }\n" + time + "dt = 0.001\n",
+       "bodies[0].velocity: needs a solid case"},
+      {ground("", time + "[water]\nporosity = 0.3\npermeability = 1e-5\n[[excavation]]\nregion = { type = \"box\", min = [0.0, 0.09], max = [1.0, 1.0] }\n"
+                         "[[initial_velocity]]\nbody = \"ground\"\nvelocity = [0.1, 0.0]\n"),
+       "not kept across an excavation"},
   };
   for (const auto& [text, key] : bad) {
     const auto r = run_case(dir.path(), text);

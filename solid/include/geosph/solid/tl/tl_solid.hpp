@@ -9,6 +9,7 @@
 // Deformable particles may have velocity components held at zero (field `fixed`, bit k for
 // component k): supports and rollers of a body that still carry its stress.
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "geosph/core/particles/particle_set.hpp"
@@ -120,6 +121,14 @@ class SolidStepper {
   /// displacement x - X (D), Cauchy stress diagonal tau_aa / J (D), plastic strain eps_p,
   /// velocity (D: a sliding mass's speed); and the particle count last. Device reductions.
   virtual std::vector<double> region_mean(Index k) = 0;
+  /// V0-weighted mean of a scalar particle field (any Real field of the set, e.g. the pore
+  /// pressure of a coupled scene) over region probe k's deformable particles; 0 for an empty
+  /// region. Device reductions. Throws std::logic_error for a field the set lacks.
+  virtual double region_field_mean(Index k, const std::string& real_field) = 0;
+  /// Largest value of a scalar particle field over every particle (device reduction).
+  virtual double field_max(const std::string& real_field) = 0;
+  /// Largest displacement |x - X| over every particle (device reduction).
+  virtual double displacement_max() = 0;
   /// Elastic energy stored in the deformable particles, sum V0 psi(B_e) (Hencky; probes).
   virtual double strain_energy() = 0;
   /// Momentum sum m v of the deformable particles (tools' and ghosts' velocities are given).
