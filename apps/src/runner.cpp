@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <map>
 #include <omp.h>
@@ -238,6 +239,60 @@ struct WaterRun final : Runnable<D> {
   }
 };
 
+/// What a case's particles will need, told from its shapes before anything is generated or
+/// allocated (issue 26: a case too large for the machine is refused with the estimate).
+struct MemoryEstimate {
+  double particles = 0;  // sum over the bodies of volume / d^D
+  double bytes = 0;
+};
+
+template <int D>
+MemoryEstimate estimate_memory(const CaseSpec& spec) {
+  MemoryEstimate e;
+  const double d = spec.demo.spacing;
+  for (const auto& b : bodies_of<D>(spec)) e.particles += shapes::volume<D>(b.shape) / std::pow(d, D);
+  // Per particle: x, X, v, m, V0, body; ~(2 (h_inf / d + skin))^D neighbour entries of 4 bytes in
+  // the Verlet list, its offsets, cell keys and order (16 bytes and a Real).
+  const double reach = 2 * (spec.demo.radius_factor + spec.demo.skin_factor);
+  const double entries = std::pow(reach, D) * (D == 3 ? 3.14159265 / 6 : 3.14159265 / 4);
+  double per = (3.0 * D + 2) * sizeof(Real) + sizeof(Index) + entries * 4 + 16 + sizeof(Real);
+  // The solid's own fields: F, Be, tau, P, L, Bc, tau_c, Lc (D x D each), a, eps_p, damage,
+  // Be_zz, tau_zz, Bc_zz, flags, and the T list (~h_inf^D neighbours of 4 bytes).
+  if (spec.solid.enabled) per += (8.0 * D * D + D + 7) * sizeof(Real) + 8 + entries * 4;
+  // The pore water: v_w and its predictor, grad p (D each), ~8 scalars (p, n, n0, k, volumes,
+  // flags), and the PPE matrix (one row of ~entries / 2 values and column indices).
+  if (spec.water.enabled) per += (3.0 * D + 8) * sizeof(Real) + entries / 2 * (sizeof(double) + 8);
+  e.bytes = e.particles * per;
+  return e;
+}
+
+/// The memory a run on `backend` can use: what the machine has free (the GPU's too on cuda), at
+/// most GEOSPH_MEMORY_LIMIT_MIB when set (a share of a shared machine). 0: unknown.
+double memory_available(exec::Backend backend) {
+  double avail = double(exec::available_bytes(exec::MemorySpace::host));
+  if (backend == exec::Backend::cuda) {
+    const double dev = double(exec::available_bytes(exec::MemorySpace::device));
+    if (dev > 0) avail = avail > 0 ? std::min(avail, dev) : dev;
+  }
+  if (const char* lim = std::getenv("GEOSPH_MEMORY_LIMIT_MIB"); lim && *lim) {
+    const double mib = std::atof(lim);
+    if (mib > 0) avail = avail > 0 ? std::min(avail, mib * (1 << 20)) : mib * (1 << 20);
+  }
+  return avail;
+}
+
+/// Refuses a case whose estimate exceeds the memory available, before generating a particle.
+template <int D>
+void refuse_too_large(const CaseSpec& spec, const RunOptions& opt, exec::Backend backend) {
+  const auto e = estimate_memory<D>(spec);
+  const double avail = memory_available(backend);
+  if (avail > 0 && e.bytes > avail)
+    throw Failure(exit_bad_input, fmt::format("{}: the case needs about {:.3g} GiB ({:.3g} particles at spacing {:g} m), "
+                                              "more than the {:.3g} GiB available{}; use a larger spacing or a larger machine",
+                                              opt.case_file.string(), e.bytes / double(1 << 30), e.particles, spec.demo.spacing,
+                                              avail / double(1 << 30), backend == exec::Backend::cuda ? " (host and GPU)" : ""));
+}
+
 template <int D>
 ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, double& time, std::int64_t& step,
                                  std::map<std::string, std::string>& metadata) {
@@ -471,6 +526,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   check_backend(opt.backend);
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
   refuse_earlier_run(opt);
+  if (!opt.resume) refuse_too_large<D>(spec, opt, opt.backend);
 
   double time = 0;
   std::int64_t step = 0;
@@ -720,19 +776,16 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
 template <int D>
 int check_dim(const CaseSpec& spec, const RunOptions& opt) {
   bool refused = false;  // a validation `run` would fail
-  auto host = generate_bodies<D>(bodies_of<D>(spec), Real(spec.demo.spacing));  // the set-up below adds fields
-  // Per particle: the fields, plus ~(2 h_inf / d + skin)^D neighbour entries of 4 bytes in the
-  // Verlet list, its offsets, cell keys and order (12 bytes).
-  const double reach = 2 * (spec.demo.radius_factor + spec.demo.skin_factor);
-  const double entries = std::pow(reach, D) * (D == 3 ? 3.14159265 / 6 : 3.14159265 / 4);
-  double bytes = double(host.bytes()) + host.size() * (entries * 4 + 16 + sizeof(Real));
-  // The solid's own fields: F, Be, tau, P, L, Bc, tau_c, Lc (D x D each), a, eps_p, damage,
-  // Be_zz, tau_zz, Bc_zz, flags, and the T list (~h_inf^D neighbours of 4 bytes).
-  if (spec.solid.enabled) bytes += host.size() * ((8.0 * D * D + D + 7) * sizeof(Real) + 8 + entries * 4);
+  // The memory first, from the shapes alone: a case too large is refused before a particle is made.
+  const auto mem = estimate_memory<D>(spec);
+  const double avail = memory_available(opt.backend);
   fmt::print("case '{}' ({}D) from {}\n", spec.name, D, opt.case_file.string());
   for (const auto& b : bodies_of<D>(spec)) fmt::print("  body '{}': density {:g} kg/m^3\n", b.name, double(b.density));
+  fmt::print("memory estimate: {:.1f} MiB for {:.4g} particles ({:.1f} MiB available here)\n", mem.bytes / (1 << 20), mem.particles,
+             avail / (1 << 20));
+  refuse_too_large<D>(spec, opt, opt.backend);
+  auto host = generate_bodies<D>(bodies_of<D>(spec), Real(spec.demo.spacing));  // the set-up below adds fields
   fmt::print("particles: {}\n", host.size());
-  fmt::print("memory estimate: {:.1f} MiB\n", bytes / (1 << 20));
   if (spec.solid.dt_given)
     fmt::print("steps: {} of dt = {:g} s (end time {:g} s)\n", spec.time.steps, spec.time.dt, spec.time.dt * spec.time.steps);
   else
@@ -863,6 +916,9 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
 int check_case(const CaseSpec& spec, const RunOptions& opt) {
   try {
     return spec.dimension == 2 ? check_dim<2>(spec, opt) : check_dim<3>(spec, opt);
+  } catch (const Failure& f) {  // what `run` refuses, with run's exit code
+    fmt::print(stderr, "geosph: error: {}\n", f.what());
+    return f.code;
   } catch (const std::invalid_argument& e) {
     fmt::print(stderr, "geosph: error: {}: {}\n", opt.case_file.string(), e.what());
     return exit_bad_input;

@@ -21,6 +21,15 @@ void device_copy(void* dst, const void* src, std::size_t bytes, CopyKind kind) {
 
 void device_zero(void* p, std::size_t bytes) { GEOSPH_CUDA_CHECK(cudaMemset(p, 0, bytes)); }
 
+std::size_t device_free_bytes() noexcept {
+  std::size_t free = 0, total = 0;
+  if (cudaMemGetInfo(&free, &total) != cudaSuccess) {
+    cudaGetLastError();
+    return 0;
+  }
+  return free;
+}
+
 int device_count() noexcept {
   int n = 0;
   if (cudaGetDeviceCount(&n) != cudaSuccess) {

@@ -12,5 +12,7 @@ enum class CopyKind { h2d, d2h, d2d };
 void device_copy(void* dst, const void* src, std::size_t bytes, CopyKind kind);
 void device_zero(void* p, std::size_t bytes);
 int device_count() noexcept;
+/// Free bytes on the current device (cudaMemGetInfo), 0 if it cannot be asked.
+std::size_t device_free_bytes() noexcept;
 std::vector<std::string> describe_devices();
 }  // namespace geosph::exec::cuda_detail

@@ -3,6 +3,8 @@
 #include "geosph/core/exec/counters.hpp"
 
 #include <atomic>
+#include <fstream>
+#include <string>
 #include <cstdlib>
 #include <new>
 
@@ -67,6 +69,23 @@ void copy_bytes(MemorySpace dst_space, void* dst, MemorySpace src_space, const v
   cuda_detail::device_copy(dst, src, bytes, k);
 #else
   no_cuda();
+#endif
+}
+
+std::size_t available_bytes(MemorySpace space) {
+  if (space == MemorySpace::host) {
+    std::ifstream in("/proc/meminfo");
+    std::string key;
+    std::size_t kib = 0;
+    std::string unit;
+    while (in >> key >> kib >> unit)
+      if (key == "MemAvailable:") return kib * 1024;
+    return 0;
+  }
+#if defined(GEOSPH_HAVE_CUDA)
+  return cuda_detail::device_free_bytes();
+#else
+  return 0;
 #endif
 }
 

@@ -27,9 +27,13 @@ struct Result {
   std::string output;
 };
 
-Result run(const std::string& args) {
+Result run_env(const std::string& env, const std::string& args);
+Result run(const std::string& args) { return run_env("", args); }
+
+/// `run` with environment assignments ("NAME=value ") before the program.
+Result run_env(const std::string& env, const std::string& args) {
   const fs::path log = fs::temp_directory_path() / ("geosph_cli_" + std::to_string(::getpid()) + ".log");
-  const std::string cmd = program.string() + " " + args + " > " + log.string() + " 2>&1";
+  const std::string cmd = env + program.string() + " " + args + " > " + log.string() + " 2>&1";
   const int status = std::system(cmd.c_str());
   std::ifstream in(log);
   std::stringstream ss;
@@ -677,6 +681,30 @@ TEST_F(ProgramTest, CheckRefusesAnOutputFieldTheRunWouldRefuse) {
   const auto ok = run("check " + selborne + " --set particles.spacing=1.0 --set 'output.fields=[\"p\", \"damage\"]'");
   EXPECT_EQ(ok.code, 0) << ok.output;
   EXPECT_NE(ok.output.find("set-up: built as `run` builds it"), std::string::npos) << ok.output;
+}
+
+// A case too large for the machine is refused from its shapes' estimate, before a particle is
+// generated or a directory made (issue 26): the Selborne slice at d = 0.5 mm (6.8e9 particles,
+// ~5000 GiB by the estimate) and, with GEOSPH_MEMORY_LIMIT_MIB = 1 (a share of a shared machine),
+// the slice at its own d (6840 particles, 5 MiB). Both check and run exit 2 and name the estimate
+// and the spacing; run leaves no output directory; at d = 0.5 m with no limit the case passes.
+// (Without the estimate the generator would try to allocate 6.8e9 particles.)
+TEST_F(ProgramTest, CaseTooLargeForTheMachineIsRefusedBeforeAllocating) {
+  const std::string selborne = std::string(GEOSPH_SOURCE_DIR) + "/cases/selborne/selborne-2d.toml";
+  for (const std::string& how : {std::string("--set particles.spacing=0.0005"), std::string("")}) {
+    const std::string env = how.empty() ? "GEOSPH_MEMORY_LIMIT_MIB=1 " : "";
+    const auto checked = run_env(env, "check " + selborne + " " + how);
+    EXPECT_EQ(checked.code, 2) << checked.output;
+    EXPECT_NE(checked.output.find("the case needs about"), std::string::npos) << checked.output;
+    EXPECT_NE(checked.output.find("GiB available"), std::string::npos) << checked.output;
+    const auto ran = run_env(env, "run " + selborne + " " + how + " --quiet --out " + (dir / "big").string());
+    EXPECT_EQ(ran.code, 2) << ran.output;
+    EXPECT_NE(ran.output.find("at spacing"), std::string::npos) << ran.output;
+    EXPECT_FALSE(fs::exists(dir / "big"));
+  }
+  const auto fits = run("check " + selborne);
+  EXPECT_EQ(fits.code, 0) << fits.output;
+  EXPECT_NE(fits.output.find("memory estimate: "), std::string::npos) << fits.output;
 }
 
 // What float costs (docs/performance.md): check reports how many float ulps of the largest

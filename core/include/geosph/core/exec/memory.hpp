@@ -36,6 +36,9 @@ void deallocate(MemorySpace space, void* p) noexcept;
 void copy_bytes(MemorySpace dst_space, void* dst, MemorySpace src_space, const void* src,
                 std::size_t bytes);
 void fill_bytes_zero(MemorySpace space, void* p, std::size_t bytes);
+/// Bytes a new allocation in `space` can have now: the host's MemAvailable (/proc/meminfo), the
+/// device's free memory (cudaMemGetInfo). 0 when it cannot be told (no /proc, no device).
+std::size_t available_bytes(MemorySpace space);
 
 enum class MirrorMode { separate, alias };
 void set_mirror_mode(MirrorMode m);
