@@ -1,9 +1,13 @@
 // The TL solid on the GPU (label gpu) against the same solid on the host: a jittered 3D block
 // and a 2D block with random initial velocities, 100 steps each; every field must agree to a
 // few ulps times the number of steps (same operations; only FMA contraction and the order of
-// library reductions differ between nvcc and g++).
+// library reductions differ between nvcc and g++). The scene features of the case format
+// (friction by pair, surface loads, artificial viscosity, the probes' reductions) run in a
+// crushed block of their own.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "geosph/core/exec/spaces.hpp"
@@ -124,6 +128,55 @@ void compare_solids(const ParticleSet<D>& ps, const std::vector<Material<Model>>
   expect_same_fields<D>(a, b);
 }
 
+/// The crushed block with what a case can add (docs/case-file.md): contact friction 0.3 with the
+/// plate-block pair frictionless and the block's debris at 0.5, a surface load on the block's
+/// left face (40 kPa), Monaghan viscosity (alpha 0.5, beta 1), a region probe over the upper half.
+/// Every field and every reduction the probes read must agree with the host's.
+template <int D>
+void compare_scene_features() {
+  if (!exec::cuda_available()) GTEST_SKIP() << "no CUDA device";
+  auto ps = crushed_block<D>();
+  auto load = ps.template add<Index>(solid::field::surface_load);
+  auto regions = ps.template add<Index>(solid::field::probe_regions);
+  const auto X = ps.template get<Vec<D>>(geosph::field::ref_position);
+  const auto body = ps.template get<Index>(geosph::field::body);
+  for (Index i = 0; i < ps.size(); ++i) {
+    load[i] = body[i] == 0 && X[i][0] < Real(0.02) ? 0 : -1;
+    regions[i] = body[i] == 0 && X[i][1] > Real(0.05) ? 1 : 0;
+  }
+  SolidParams p{Real(0.01)};
+  p.contact_friction = Real(0.3);
+  p.contact_friction_pairs = {{0, 1, Real(0)}, {0, 0, Real(0.5)}};
+  p.viscosity_alpha = Real(0.5);
+  p.viscosity_beta = Real(1);
+  const auto mats = crushed_materials();
+  auto cpu = make_tl_solid<D, exec::Serial, MohrCoulomb>(ps, mats, p);
+  auto gpu = make_tl_solid<D, exec::Cuda, MohrCoulomb>(ps, mats, p);
+  cpu->set_surface_pressure(0, Real(4e4));
+  gpu->set_surface_pressure(0, Real(4e4));
+  const Real dt = cpu->stable_dt(Real(0.3));
+  EXPECT_EQ(dt, gpu->stable_dt(Real(0.3)));
+  for (int k = 0; k < 60; ++k) {
+    cpu->step(dt);
+    gpu->step(dt);
+  }
+  expect_same_fields<D>(cpu->host_copy(), gpu->host_copy());
+  auto near = [](double a, double b, const char* what) { EXPECT_NEAR(a, b, 1e-9 * std::max(std::abs(a), 1e-30)) << what; };
+  const auto ma = cpu->region_mean(0), mb = gpu->region_mean(0);
+  ASSERT_EQ(ma.size(), mb.size());
+  for (std::size_t k = 0; k < ma.size(); ++k) near(ma[k], mb[k], "region_mean");
+  near(cpu->region_field_mean(0, solid::field::plastic_strain), gpu->region_field_mean(0, solid::field::plastic_strain), "region_field_mean");
+  near(cpu->field_max(solid::field::damage), gpu->field_max(solid::field::damage), "field_max");
+  near(cpu->displacement_max(), gpu->displacement_max(), "displacement_max");
+  near(cpu->strain_energy(), gpu->strain_energy(), "strain_energy");
+  for (int c = 0; c < D; ++c) {
+    near(double(cpu->momentum()[c]), double(gpu->momentum()[c]), "momentum");
+    near(double(cpu->body_force(1)[c]), double(gpu->body_force(1)[c]), "body_force");
+    near(double(cpu->surface_load_force(0)[c]), double(gpu->surface_load_force(0)[c]), "surface_load_force");
+  }
+  EXPECT_GT(std::abs(double(cpu->surface_load_force(0)[0])), 0.0);  // the load acted
+}
+
 template <int D, class Model>
 void compare(const Model& model) {
   if (!exec::cuda_available()) GTEST_SKIP() << "no CUDA device";
@@ -172,3 +225,6 @@ TEST(TLSolidGpu, CrushedStrataWithDebrisRulesMatchHost2D) {
 TEST(TLSolidGpu, CrushedStrataWithDebrisRulesMatchHost3D) {
   compare_solids<3, MohrCoulomb>(crushed_block<3>(), crushed_materials(), 150, 1, true);
 }
+
+TEST(TLSolidGpu, SceneFeaturesMatchHost2D) { compare_scene_features<2>(); }
+TEST(TLSolidGpu, SceneFeaturesMatchHost3D) { compare_scene_features<3>(); }
