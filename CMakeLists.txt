@@ -41,5 +41,7 @@ endif()
 if(GEOSPH_BENCH)
   add_subdirectory(bench)
 endif()
+# The Python module geosph (python/, docs/api/python.md; option GEOSPH_PYTHON).
+include(GeosphPython)
 
 message(STATUS "geosph: real=${GEOSPH_REAL} cuda=${GEOSPH_HAVE_CUDA} petsc=${GEOSPH_HAVE_PETSC} hypre=${GEOSPH_HAVE_HYPRE}")

@@ -56,7 +56,7 @@ foreach(f ${cmakedir}/GeoSPHConfig.cmake ${cmakedir}/GeoSPHConfigVersion.cmake
           ${cmakedir}/GeoSPHTargets.cmake ${prefix}/${LIBDIR}/pkgconfig/geosph.pc
           ${prefix}/include/geosph/core/types.hpp ${prefix}/include/geosph/solid/tl/tl_solid.hpp
           ${prefix}/include/geosph/fluid/uwp.hpp ${prefix}/include/geosph/linalg/poisson_solver.hpp
-          ${prefix}/include/geosph/coupling/coupled_stepper.hpp)
+          ${prefix}/include/geosph/coupling/coupled_stepper.hpp ${prefix}/include/geosph/coupling/seepage.hpp)
   if(NOT EXISTS ${f})
     message(FATAL_ERROR "package test: the install lacks ${f}")
   endif()

@@ -4,12 +4,17 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <type_traits>
 #include <vector>
 
 #include "geosph/core/particles/generate.hpp"
+#include "geosph/core/math/tensor.hpp"
 #include "geosph/core/versions.hpp"
+#include "geosph/coupling/coupled_stepper.hpp"
+#include "geosph/coupling/seepage.hpp"
+#include "geosph/fluid/water.hpp"
 #include "geosph/linalg/poisson_solver.hpp"
 #include "geosph/solid/constitutive/elastic.hpp"
 #include "geosph/solid/constitutive/elastic_only.hpp"
@@ -155,6 +160,120 @@ void poisson_solvers() {
     check_near(name + ": max |x - x*|", err, 0, std::is_same_v<Real, float> ? 1e-2 : 1e-7);
   }
 }
+
+// 4. An external seepage model (geosph/coupling/seepage.hpp), written here as another group would
+//    write theirs: hydrostatic pore water p = rho_w g (H - y), grad p = (0, -rho_w g), on a
+//    saturated 2D column (oedometric: x held everywhere; two dry support rows below y = 0, held
+//    in y), particle mass = the saturated mass rho_sat V0 (the water moves with the skeleton,
+//    docs/coupling.md). ExternalSeepage turns p into f_ext = -V grad p, the coupled stepper runs
+//    a damped geostatic stage from zero stress, then 1000 free steps. At rest the skeleton must
+//    carry the buoyant weight, sigma'_yy = -(rho_sat - rho_w) g depth, not the total weight
+//    -rho_sat g depth (the two differ by rho_w g depth, ~50% of rho' g H at mid-depth).
+class HydrostaticPorePressure final : public coupling::PorePressureModel<2> {
+ public:
+  HydrostaticPorePressure(double H, double rho_w, double g) : H_(H), rho_w_(rho_w), g_(g) {}
+  Provides provides() const override { return Provides::pressure_and_gradient; }
+  void evaluate(double /*t*/, const std::vector<Vec2>& x, std::vector<Real>& p, std::vector<Vec2>& grad_p) override {
+    ++calls;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      p[i] = Real(rho_w_ * g_ * (H_ - double(x[i](1))));
+      grad_p[i] = Vec2(0, Real(-rho_w_ * g_));
+    }
+  }
+  int calls = 0;
+
+ private:
+  double H_, rho_w_, g_;
+};
+
+void external_seepage_column() {
+  const double d = 0.01, H = 0.3, width = 4 * d, E = 5e7, nu = 0.3;
+  const double rho_s = 2650, n0 = 0.4, rho_w = 1000, g = 9.81;
+  const double rho_sat = (1 - n0) * rho_s + n0 * rho_w, rho_b = rho_sat - rho_w;  // 1990, 990
+  const int stage = 3000, rest = 1000;
+
+  // Particles (core), saturated mass, water fields (fluid), supports, then the solid.
+  auto ps = generate_bodies<2>({{shapes::Box<2>{Vec2(0, Real(-2 * d)), Vec2(Real(width), Real(H))}, Real(rho_sat), 0, "column"}},
+                               Real(d));
+  fluid::add_water_fields<2>(ps, Real(n0));  // wet = 1, n = n0, p = 0, v_w = 0
+  auto fixed = ps.add<Index>(solid::field::fixed);
+  auto wet = ps.get<Index>(fluid::field::wet);
+  auto X0 = ps.get<Vec2>(geosph::field::ref_position);
+  for (Index i = 0; i < ps.size(); ++i) {
+    fixed[i] = 1;           // bit 0: v_x held (lateral walls)
+    if (X0[i](1) < 0) {     // support rows: v_y held too, dry
+      fixed[i] |= 2;
+      wet[i] = 0;
+    }
+  }
+  solid::SolidParams sp;
+  sp.spacing = Real(d);
+  sp.gravity = Vec3(0, Real(-g), 0);
+  auto solid = solid::make_tl_solid<2, exec::Serial>(ps, solid::ElasticOnly{solid::Elastic::from_E_nu(Real(E), Real(nu))}, sp);
+
+  // The external model, coupled: ExternalSeepage on the solid's particles, then the stepper.
+  auto& particles = solid->particles();
+  auto model = std::make_shared<HydrostaticPorePressure>(H, rho_w, g);
+  coupling::ExternalSeepage<2> seepage(particles, model, fluid::make_pressure_force<2, exec::Serial>(particles, Real(d), Real(1.99)));
+  auto stepper = coupling::make_coupled_stepper<2, exec::Serial>(*solid, &seepage);
+  const Real dt = solid->stable_dt(Real(0.3));
+  stepper->geostatic(stage, dt, Real(0.02));  // dynamic relaxation, then v = 0
+  for (int k = 0; k < rest; ++k) stepper->step(dt);
+
+  auto h = solid->host_copy();
+  auto tau = h.get<Mat2>(solid::field::kirchhoff_stress);
+  auto F = h.get<Mat2>(solid::field::deformation_gradient);
+  auto X = h.get<Vec2>(geosph::field::ref_position);
+  auto x = h.get<Vec2>(geosph::field::position);
+  auto v = h.get<Vec2>(geosph::field::velocity);
+  auto p = h.get<Real>(fluid::field::pressure);
+  const int rows = int(std::lround(H / d));
+  std::vector<double> sum(std::size_t(rows), 0.0), cnt(std::size_t(rows), 0.0);
+  double vmax = 0, p_err = 0;
+  for (Index i = 0; i < h.size(); ++i) {
+    vmax = std::max(vmax, double(v[i].norm()));
+    p_err = std::max(p_err, std::abs(double(p[i]) - rho_w * g * (H - double(x[i](1)))));
+    const int k = int(std::floor(double(X[i](1)) / d));
+    if (k < 0 || k >= rows) continue;
+    sum[std::size_t(k)] += double(tau[i](1, 1)) / double(math::det<2>(F[i]));  // Cauchy sigma'_yy
+    cnt[std::size_t(k)] += 1;
+  }
+  // Mean of two adjacent rows = the stress carried across the section between them (it cancels
+  // the odd-even pattern the solid settles into next to its fixed supports). Rows k, k + 1 meet
+  // at y = (k + 1) d: depth H - (k + 1) d. The two top rows (truncated kernel) are left out of
+  // the profile.
+  auto pair_mean = [&](int k) {
+    return 0.5 * (sum[std::size_t(k)] / cnt[std::size_t(k)] + sum[std::size_t(k + 1)] / cnt[std::size_t(k + 1)]);
+  };
+  const double scale = rho_b * g * H;  // rho' g H, the buoyant stress at the base
+  const int mid = rows / 2 - 1;        // rows 14, 15: depth H / 2
+  const double depth_mid = H - (mid + 1) * d;
+  const double s_mid = pair_mean(mid), want_mid = -rho_b * g * depth_mid, total_mid = -rho_sat * g * depth_mid;
+  double profile_err = 0;
+  for (int k = 0; k + 1 < rows - 2; ++k)
+    profile_err = std::max(profile_err, std::abs(pair_mean(k) - (-rho_b * g * (H - (k + 1) * d))) / scale);
+  // Tolerances from the in-tree test of the same column (CouplingExternal.*, docs/coupling.md
+  // "Measured"): its row-pair profile is within 0.97% of rho' g H of the buoyant stress (bounded
+  // there at 2%), the error set by the boundaries, not the coupling: the truncated kernel at the
+  // free top (about half a row's weight, d / 2H = 1.7%) and the supports' odd-even pattern. The
+  // mid-depth pair is one of that profile's pairs, 14 rows from either boundary: 1% (the measured
+  // profile maximum) for it, 2% for the whole profile. The total weight lies 50% of rho' g H away
+  // at mid-depth, so the checks tell the two apart.
+  const double tol_mid = 0.01, tol = 0.02;
+  std::printf("     external seepage column: %d particles, dt %.3g s, %d + %d steps; sigma'_yy(H/2) %.1f Pa "
+              "(buoyant %.1f, total %.1f); profile error %.4f of rho' g H\n",
+              int(h.size()), double(dt), stage, rest, s_mid, want_mid, total_mid, profile_err);
+  check(model->calls == stage + rest, "seepage: model evaluated once per step", model->calls, stage + rest);
+  // p was evaluated at the start of the last step; its drift has moved x by at most vmax dt since.
+  check_near("seepage: max |p - rho_w g (H - y)| on the particles", p_err, 0,
+             rho_w * g * (vmax * double(dt) + 100 * tol_real * H));
+  check_near("seepage: sigma'_yy at H/2 / (rho' g H)", s_mid / scale, want_mid / scale, tol_mid);
+  check(std::abs(s_mid - total_mid) > 10 * tol * scale, "seepage: sigma'_yy at H/2 far from the total weight",
+        s_mid / scale, total_mid / scale);
+  check_near("seepage: row-pair profile max |sigma'_yy - buoyant| / (rho' g H)", profile_err, 0, tol);
+  // At rest: after `rest` free steps the speeds are below 1% of a free fall's g t over them.
+  check_near("seepage: max |v| after the rest steps / (g t_rest)", vmax / (g * rest * double(dt)), 0, 0.01);
+}
 }  // namespace
 
 int main() {
@@ -164,6 +283,7 @@ int main() {
     hencky_closed_form();
     tl_solid_stretch_and_momentum();
     poisson_solvers();
+    external_seepage_column();
   } catch (const std::exception& e) {
     std::printf("FAIL exception: %s\n", e.what());
     return 2;

@@ -1,0 +1,15 @@
+# The Python module geosph (docs/api/python.md), added by cmake/GeosphPython.cmake when
+# GEOSPH_PYTHON is on. Built in <build>/python/ (PYTHONPATH=<build>/python); not installed yet.
+# The target is geosph_python (the program is `geosph`); the file geosph.<EXT_SUFFIX>.
+pybind11_add_module(geosph_python MODULE NO_EXTRAS src/geosph_python.cpp)
+set_target_properties(geosph_python PROPERTIES OUTPUT_NAME geosph)
+target_link_libraries(geosph_python PRIVATE geosph::coupling)
+target_compile_definitions(geosph_python PRIVATE GEOSPH_PYTHON_VERSION="${PROJECT_VERSION}")
+
+if(GEOSPH_TESTS)
+  # The external seepage column from Python against its closed form (python/tests/).
+  add_test(NAME python_external_seepage
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/external_seepage_test.py)
+  set_tests_properties(python_external_seepage PROPERTIES LABELS "python" TIMEOUT 120
+                       ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:geosph_python>;OMP_NUM_THREADS=2")
+endif()
