@@ -113,7 +113,7 @@ TEST(CouplingExternal, HydrostaticModelKeepsBuoyantEffectiveStress2DOpenMP) {
 }
 
 // The comparison can fail: without pore pressure the skeleton carries the saturated weight,
-// rho_w / rho' = 63% of rho' g H away from the buoyant stress at the base. The same run, checked
+// rho_w / rho' = 1000 / 990 = 101% of rho' g H away from the buoyant stress at the base. The same run, checked
 // against the buoyant stress, is far off; against the total weight it passes.
 TEST(CouplingExternal, WithoutPressureTheSkeletonCarriesTheTotalWeight2D) {
   const Result r = run<2, exec::Serial>(true, 0.0);
