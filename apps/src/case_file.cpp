@@ -244,7 +244,8 @@ Index body_index(const Node& t, std::string_view key, const std::vector<std::str
 
 /// [[solid.friction_pairs]]: a contact coefficient for one pair of bodies (a body with itself: its
 /// debris), beside [solid] contact_friction for the others (docs/case-file.md).
-std::vector<solid::ContactFrictionPair> read_friction_pairs(const Node& root, const std::vector<std::string>& names, double mu_default) {
+std::vector<solid::ContactFrictionPair> read_friction_pairs(const Node& root, const std::vector<std::string>& names,
+                                                            const std::vector<BodyExtra>& extra, double mu_default) {
   std::vector<solid::ContactFrictionPair> out;
   const auto sol = root.optional_table("solid");
   if (!sol) return out;
@@ -262,6 +263,11 @@ std::vector<solid::ContactFrictionPair> read_friction_pairs(const Node& root, co
         t.fail("bodies", "body '" + pair[std::size_t(k)] + "' is body " + std::to_string(ids[k] + 1) + "; friction pairs name the first " +
                              std::to_string(solid::ContactFriction::body_capacity) + " bodies only");
     }
+    for (int k = 0; k < 2; ++k)
+      if (extra[std::size_t(ids[k])].membrane)
+        t.fail("bodies", "'" + pair[std::size_t(k)] + "' is a membrane: its ghosts carry a prescribed stress and take no part in contact friction");
+    if (ids[0] == ids[1] && extra[std::size_t(ids[0])].tool)
+      t.fail("bodies", "a rigid tool has no contact with itself");
     fp.a = ids[0];
     fp.b = ids[1];
     const bool rough = t.get_or<bool>("rough", false);
@@ -662,7 +668,7 @@ CaseSpec read_case(const config::Document& doc) {
 
   if (c.dimension == 2) {
     c.bodies2 = read_bodies<2>(root, c.solid, c.body_extra);
-    if (c.solid.enabled) c.solid.friction_pairs = read_friction_pairs(root, body_names(c.bodies2), c.solid.contact_friction);
+    if (c.solid.enabled) c.solid.friction_pairs = read_friction_pairs(root, body_names(c.bodies2), c.body_extra, c.solid.contact_friction);
     c.constraints2 = read_constraints<2>(root, c.bodies2, c.body_extra);
     c.material_regions2 = read_material_regions<2>(root, c.solid, c.bodies2, c.body_extra);
     c.loads2 = read_loads<2>(root, c.solid, c.bodies2, c.body_extra);
@@ -672,7 +678,7 @@ CaseSpec read_case(const config::Document& doc) {
     read_water<2>(root, c, c.bodies2, c.zones2, c.walls2, c.sealed2, c.excavation2, c.probes2);
   } else {
     c.bodies3 = read_bodies<3>(root, c.solid, c.body_extra);
-    if (c.solid.enabled) c.solid.friction_pairs = read_friction_pairs(root, body_names(c.bodies3), c.solid.contact_friction);
+    if (c.solid.enabled) c.solid.friction_pairs = read_friction_pairs(root, body_names(c.bodies3), c.body_extra, c.solid.contact_friction);
     c.constraints3 = read_constraints<3>(root, c.bodies3, c.body_extra);
     c.material_regions3 = read_material_regions<3>(root, c.solid, c.bodies3, c.body_extra);
     c.loads3 = read_loads<3>(root, c.solid, c.bodies3, c.body_extra);

@@ -70,6 +70,9 @@ struct Runnable {
   virtual NonFiniteValue non_finite() { return {}; }
   virtual Index size() const = 0;
   virtual std::vector<std::string> probe_columns() const = 0;
+  /// Probe columns that read NaN by design now (a point probe whose particle was excavated): the
+  /// watchdog passes over them.
+  virtual std::vector<std::string> vanished_probe_columns() const { return {}; }
   virtual std::vector<double> probe_values() = 0;  // without time and step
   virtual void record(io::RunJson& info) const = 0;
   /// What a resumed run needs beyond the fields (a checkpoint's string metadata).
@@ -174,6 +177,16 @@ struct WaterRun final : Runnable<D> {
     for (const auto& n : c.probe_names)
       for (const char* q : {"_p", "_sxx_eff", "_syy_eff", "_ux", "_uy"}) cols.push_back(n + q);
     point_fields.columns(cols);
+    return cols;
+  }
+  std::vector<std::string> vanished_probe_columns() const override {
+    std::vector<std::string> cols;
+    for (std::size_t p = 0; p < c.probe_index.size(); ++p) {
+      if (c.probe_index[p] >= 0) continue;
+      const auto& n = c.probe_names[p];
+      for (const char* q : {"_p", "_sxx_eff", "_syy_eff", "_ux", "_uy"}) cols.push_back(n + q);
+      if (p < point_fields.names.size()) PointProbeFields<D>{{point_fields.names[p]}, {point_fields.fields[p]}}.columns(cols);
+    }
     return cols;
   }
   std::vector<double> probe_values() override {
@@ -660,9 +673,13 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     std::vector<double> row{time, double(step)};
     std::string bad;
     const std::vector<double> values = stepper->probe_values();
+    const std::vector<std::string> vanished = stepper->vanished_probe_columns();
     for (std::size_t k = 0; k < values.size(); ++k) {
       row.push_back(values[k]);
-      if (bad.empty() && !std::isfinite(values[k])) bad = k < probe_names.size() ? probe_names[k] : std::to_string(k);
+      if (bad.empty() && !std::isfinite(values[k])) {
+        const std::string name = k < probe_names.size() ? probe_names[k] : std::to_string(k);
+        if (std::find(vanished.begin(), vanished.end(), name) == vanished.end()) bad = name;
+      }
     }
     probes.row(row);
     t_output += since(t0);

@@ -8,7 +8,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
+#include <vector>
 
 #include "geosph/core/exec/spaces.hpp"
 #include "geosph/core/particles/generate.hpp"
@@ -67,12 +69,12 @@ void expect_same_fields(const ParticleSet<D>& a, const ParticleSet<D>& b) {
 /// materials, damage and detachment all run. The weak upper stratum yields and detaches within
 /// the steps compared.
 template <int D>
-ParticleSet<D> crushed_block() {
+ParticleSet<D> crushed_block(double plate_gap = 0.015) {
   const double d = 0.01;
   Vec<D> lo = Vec<D>::Zero(), hi = Vec<D>::Constant(Real(0.1));
   Vec<D> plo = lo, phi = hi, glo = lo, ghi = hi;
-  plo[1] = Real(0.1 + 0.015);
-  phi[1] = Real(0.1 + 0.035);
+  plo[1] = Real(0.1 + plate_gap);
+  phi[1] = Real(0.1 + plate_gap + 0.02);
   glo[0] = Real(0.1);
   ghi[0] = Real(0.12);
   auto ps = generate_bodies<D>({{shapes::Box<D>{lo, hi}, Real(2000), 0, "block"},
@@ -135,7 +137,9 @@ void compare_solids(const ParticleSet<D>& ps, const std::vector<Material<Model>>
 template <int D>
 void compare_scene_features() {
   if (!exec::cuda_available()) GTEST_SKIP() << "no CUDA device";
-  auto ps = crushed_block<D>();
+  // The plate's lowest row 7 mm above the block's top row: in contact from the first steps (the
+  // touch distance is 1.5 d), so the pair coefficients act within the steps compared.
+  auto ps = crushed_block<D>(0.002);
   auto load = ps.template add<Index>(solid::field::surface_load);
   auto regions = ps.template add<Index>(solid::field::probe_regions);
   const auto X = ps.template get<Vec<D>>(geosph::field::ref_position);
@@ -160,21 +164,54 @@ void compare_scene_features() {
     cpu->step(dt);
     gpu->step(dt);
   }
-  expect_same_fields<D>(cpu->host_copy(), gpu->host_copy());
-  auto near = [](double a, double b, const char* what) { EXPECT_NEAR(a, b, 1e-9 * std::max(std::abs(a), 1e-30)) << what; };
+  const auto a = cpu->host_copy();
+  expect_same_fields<D>(a, gpu->host_copy());
+  // The features ran: the plate is in contact (a collision stress on its particles), particles
+  // detached (the debris pair), the load pushed.
+  double plate_tc = 0;
+  Index detached = 0;
+  const auto tc = a.template get<Mat<D>>(solid::field::collision_stress);
+  const auto dmg = a.template get<Real>(solid::field::damage);
+  const auto b = a.template get<Index>(geosph::field::body);
+  for (Index i = 0; i < a.size(); ++i) {
+    if (b[i] == 1) plate_tc = std::max(plate_tc, double(tc[i].norm()));
+    detached += dmg[i] >= 1;
+  }
+  EXPECT_GT(plate_tc, 0.0) << "the plate should be in contact within the steps compared";
+  EXPECT_GT(std::abs(double(cpu->surface_load_force(0)[0])), 0.0);
+  // Reductions: each group of values against the group's largest magnitude (a component that is
+  // zero by symmetry, as z in the 3D scene, is a cancellation residue whose digits differ
+  // between a serial sum and a tree reduction), 1e-9 as the fields.
+  auto same = [](const std::vector<double>& x, const std::vector<double>& y, const char* what) {
+    ASSERT_EQ(x.size(), y.size()) << what;
+    double scale = 0;
+    for (double v : x) scale = std::max(scale, std::abs(v));
+    for (std::size_t k = 0; k < x.size(); ++k) EXPECT_NEAR(x[k], y[k], 1e-9 * scale + 1e-300) << what << "[" << k << "]";
+  };
+  auto vec = [](const Vec<D>& v) {
+    std::vector<double> o;
+    for (int c = 0; c < D; ++c) o.push_back(double(v[c]));
+    return o;
+  };
   const auto ma = cpu->region_mean(0), mb = gpu->region_mean(0);
   ASSERT_EQ(ma.size(), mb.size());
-  for (std::size_t k = 0; k < ma.size(); ++k) near(ma[k], mb[k], "region_mean");
-  near(cpu->region_field_mean(0, solid::field::plastic_strain), gpu->region_field_mean(0, solid::field::plastic_strain), "region_field_mean");
-  near(cpu->field_max(solid::field::damage), gpu->field_max(solid::field::damage), "field_max");
-  near(cpu->displacement_max(), gpu->displacement_max(), "displacement_max");
-  near(cpu->strain_energy(), gpu->strain_energy(), "strain_energy");
-  for (int c = 0; c < D; ++c) {
-    near(double(cpu->momentum()[c]), double(gpu->momentum()[c]), "momentum");
-    near(double(cpu->body_force(1)[c]), double(gpu->body_force(1)[c]), "body_force");
-    near(double(cpu->surface_load_force(0)[c]), double(gpu->surface_load_force(0)[c]), "surface_load_force");
-  }
-  EXPECT_GT(std::abs(double(cpu->surface_load_force(0)[0])), 0.0);  // the load acted
+  auto part = [](const std::vector<double>& m, std::size_t from, std::size_t n) {
+    return std::vector<double>(m.begin() + std::ptrdiff_t(from), m.begin() + std::ptrdiff_t(from + n));
+  };
+  same(part(ma, 0, D), part(mb, 0, D), "region mean u");
+  same(part(ma, D, D), part(mb, D, D), "region mean sigma");
+  same(part(ma, 2 * D, 1), part(mb, 2 * D, 1), "region mean eps_p");
+  same(part(ma, 2 * D + 1, D), part(mb, 2 * D + 1, D), "region mean v");
+  EXPECT_EQ(ma.back(), mb.back());  // particle count
+  same({cpu->region_field_mean(0, solid::field::plastic_strain)}, {gpu->region_field_mean(0, solid::field::plastic_strain)},
+       "region_field_mean");
+  same({cpu->field_max(solid::field::damage)}, {gpu->field_max(solid::field::damage)}, "field_max");
+  same({cpu->displacement_max()}, {gpu->displacement_max()}, "displacement_max");
+  same({cpu->strain_energy()}, {gpu->strain_energy()}, "strain_energy");
+  same(vec(cpu->momentum()), vec(gpu->momentum()), "momentum");
+  same(vec(cpu->body_force(1)), vec(gpu->body_force(1)), "plate force");
+  same(vec(cpu->surface_load_force(0)), vec(gpu->surface_load_force(0)), "load resultant");
+  std::printf("scene features: plate |tau_c| max %.3g Pa, %d detached\n", plate_tc, int(detached));
 }
 
 template <int D, class Model>

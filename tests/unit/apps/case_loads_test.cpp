@@ -420,15 +420,9 @@ probe_every = 1400
   EXPECT_LT(uf, us);
 }
 
-// A case with [water] writes the scene probes too (issue 22, "Probes in every case"): a saturated
-// column 2 m x 3 m (d = 0.25 m; sides and base sealed, impermeable walls) after a drained
-// geostatic stage is hydrostatic, so the region probes' mean pore pressure is
-// rho_w g (y_s - y_mean), y_s = H - d/2 the surface row (docs/fluid.md V6: the surface row holds
-// p = 0); tolerance 1% of rho_w g H, the discretisation's at this d (measured 0.2% and 0.5%). A point probe's `fields` read at its particle, and the strain energy of the
-// settled skeleton is positive.
-TEST(CaseLoads, WaterCaseWritesTheSceneProbes) {
-  geosph_test::TempDir dir;
-  const auto r = run_case(dir.path(), R"([case]
+/// The saturated column of WaterCaseWritesTheSceneProbes, with `extra` appended.
+std::string wet_column(const std::string& extra) {
+  return R"([case]
 name = "wet-column"
 dimension = 2
 [particles]
@@ -489,7 +483,18 @@ region = { type = "box", min = [-1.0, 1.5], max = [3.0, 4.0] }
 steps = 20
 [output]
 probe_every = 10
-)");
+)" + extra;
+}
+
+// A case with [water] writes the scene probes too (issue 22, "Probes in every case"): a saturated
+// column 2 m x 3 m (d = 0.25 m; sides and base sealed, impermeable walls) after a drained
+// geostatic stage is hydrostatic, so the region probes' mean pore pressure is
+// rho_w g (y_s - y_mean), y_s = H - d/2 the surface row (docs/fluid.md V6: the surface row holds
+// p = 0); tolerance 1% of rho_w g H, the discretisation's at this d (measured 0.2% and 0.5%). A point probe's `fields` read at its particle, and the strain energy of the
+// settled skeleton is positive.
+TEST(CaseLoads, WaterCaseWritesTheSceneProbes) {
+  geosph_test::TempDir dir;
+  const auto r = run_case(dir.path(), wet_column(""));
   ASSERT_EQ(r.r.code, 0) << r.r.output;
   const double rho_w_g = 1000 * 9.81, ys = 3.0 - 0.125;
   const double lower = r.probes.at("lower_mean_p").back(), upper = r.probes.at("upper_mean_p").back();
@@ -501,6 +506,25 @@ probe_every = 10
   EXPECT_LT(std::abs(r.probes.at("mid_v_y").back()), 1e-3);  // at rest after the stage
   EXPECT_EQ(r.probes.at("mid_eps_p").back(), 0.0);            // elastic
   EXPECT_LT(r.probes.at("lower_mean_syy").back(), 0.0);       // the effective stress carries the buoyant weight
+}
+
+// A point probe whose particle is excavated reads NaN by design (docs/case-file.md), in its fixed
+// columns and its fields; the watchdog passes over those columns: the run completes (exit 0) and
+// the other probes stay finite.
+TEST(CaseLoads, ExcavatedProbeReadsNaNAndTheRunGoesOn) {
+  geosph_test::TempDir dir;
+  const auto r = run_case(dir.path(), wet_column(R"([[excavation]]
+region = { type = "box", min = [-1.0, 2.5], max = [1.0, 4.0] }
+[[probes]]
+name = "gone"
+point = [0.375, 2.875]
+fields = ["v"]
+)"));
+  ASSERT_EQ(r.r.code, 0) << r.r.output;
+  EXPECT_TRUE(std::isnan(r.probes.at("gone_p").back()));
+  EXPECT_TRUE(std::isnan(r.probes.at("gone_v_x").back()));
+  EXPECT_TRUE(std::isfinite(r.probes.at("mid_p").back()));
+  EXPECT_TRUE(std::isfinite(r.probes.at("lower_mean_p").back()));
 }
 
 // Misuse is a located error (exit 2) naming the key.

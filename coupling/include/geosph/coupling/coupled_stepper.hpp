@@ -54,10 +54,13 @@ class CoupledStepper {
     ++steps_;
   }
 
-  /// I_init steps, v and v_w scaled by (1 - damping) after each, then v = v_w = 0. The clock
-  /// and step count are reset afterwards (the stage is no part of the simulated time).
+  /// I_init steps from rest, v and v_w scaled by (1 - damping) after each, then v = v_w = 0. The
+  /// clock and step count are reset afterwards (the stage is no part of the simulated time). The
+  /// stage starts at rest too: an initial velocity belongs to the run after it (the program gives
+  /// it back then), and carried into the stage it would move the ground while it settles.
   void geostatic(int iterations, Real dt, Real damping) {
     if (loads_) loads_->hold(solid_);
+    scale_velocities(0);
     staging_ = true;
     for (int k = 0; k < iterations; ++k) {
       step(dt);

@@ -30,22 +30,24 @@ TYPED_TEST_SUITE(ContactFrictionTest, geosph_test::HostSpaces, geosph_test::Spac
 /// A 40 x 20 mm elastic block (E = 10 MPa) on a rigid floor under 10 g, settled by a damped
 /// stage, then given v0 = 0.5 m/s along the floor; returns its mean velocity after 10 ms.
 template <class Space>
-std::vector<double> blocks_sliding(Real mu, const std::vector<ContactFrictionPair>& pairs, double g, double d, int blocks);
+std::vector<double> blocks_sliding(Real mu, const std::vector<ContactFrictionPair>& pairs, double g, double d, int blocks,
+                                   double first_x0 = 0.02);
 
 template <class Space>
 double velocity_after_sliding(Real mu, double g, double d = 0.002) {
   return blocks_sliding<Space>(mu, {}, g, d, 1)[0];
 }
 
-/// As velocity_after_sliding, with `blocks` blocks (bodies 1.., 0.12 m apart) and coefficients by
-/// pair; the mean velocity of each block after 10 ms.
+/// As velocity_after_sliding, with `blocks` blocks (bodies 1.., 0.12 m apart, the first at
+/// first_x0) and coefficients by pair; the mean velocity of each block after 10 ms.
 template <class Space>
-std::vector<double> blocks_sliding(Real mu, const std::vector<ContactFrictionPair>& pairs, double g, double d, int blocks) {
+std::vector<double> blocks_sliding(Real mu, const std::vector<ContactFrictionPair>& pairs, double g, double d, int blocks,
+                                   double first_x0) {
   constexpr int D = 2;
   const double v0 = 0.5, t1 = 0.01;
   std::vector<BodySpec<D>> specs{{shapes::Box<D>{vec<D>(0, 0), vec<D>(0.3, 0.006)}, Real(7800), 0, "floor"}};
   for (int b = 1; b <= blocks; ++b) {
-    const double x0 = 0.02 + 0.12 * (b - 1);
+    const double x0 = first_x0 + 0.12 * (b - 1);
     specs.push_back({shapes::Box<D>{vec<D>(x0, 0.006), vec<D>(x0 + 0.04, 0.026)}, Real(2000), Index(b), "block" + std::to_string(b)});
   }
   auto ps = generate_bodies<D>(specs, Real(d));
@@ -96,14 +98,15 @@ TYPED_TEST(ContactFrictionTest, SlidingBlockDeceleratesAtMuG) {
 
 // Two blocks on one floor, their pairs with it given different coefficients, the default rough:
 // block 1 (mu = 0.3) must decelerate by mu g more than block 2 (mu = 0), each as in the scene with
-// one global coefficient (the same 15% of mu g as above), and each exactly as a single block with
-// that coefficient given globally (the blocks are 0.08 m apart, out of each other's reach, so the
-// pair table alone decides: agreement to round-off, 1e-12 m/s).
+// one global coefficient (the same 15% of mu g as above), and each exactly as a single block at its
+// place with that coefficient given globally (the blocks are 0.08 m apart, out of each other's
+// reach, so the pair table alone decides: the same operations in the same order, agreement to
+// round-off, 1e-12 m/s).
 TYPED_TEST(ContactFrictionTest, CoefficientsByPairActOnTheirPairAlone) {
   const double g = 98.1, t1 = 0.01, d = 0.002;
   const auto v = blocks_sliding<TypeParam>(Real(-1), {{0, 1, Real(0.3)}, {0, 2, Real(0)}}, g, d, 2);
   const double v1_alone = velocity_after_sliding<TypeParam>(Real(0.3), g, d);
-  const double v2_alone = velocity_after_sliding<TypeParam>(Real(0), g, d);
+  const double v2_alone = blocks_sliding<TypeParam>(Real(0), {}, g, d, 1, 0.14)[0];  // block 2 where it is in the pair scene
   std::printf("by pair: block 1 (mu 0.3) %.6f m/s (alone %.6f), block 2 (mu 0) %.6f m/s (alone %.6f); increment %.4f g\n", v[0],
               v1_alone, v[1], v2_alone, (v[1] - v[0]) / t1 / g);
   EXPECT_NEAR((v[1] - v[0]) / t1, 0.3 * g, 0.15 * 0.3 * g);

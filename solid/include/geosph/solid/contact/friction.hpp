@@ -12,11 +12,14 @@
 // pushes along the contact normal alone. Without friction (the seed's, the default) contact shear
 // is limited by nothing: platens and caps are perfectly rough.
 //
-// By pair of bodies: mu(a, b) for the contact of body a with body b (a == b: the debris of a body
-// on itself), a default for the pairs not named. A particle carries one collision stress whatever
-// it touches, so it takes the smallest coefficient of the pairs it is in contact with (a rough
-// pair counts as no limit): the two sides of one interface use the same mu, and a particle at a
-// junction of a slippery and a rough interface slips.
+// By pair of bodies: mu(a, b) for the contact of body a with body b (a == b: a body's contact with
+// itself: its debris, or parts that were more than 2h apart in the reference configuration), a
+// default for the pairs not named. A particle carries one collision stress whatever it touches,
+// so it takes the smallest coefficient of the pairs it is in contact with (a rough pair counts as
+// no limit). Away from junctions both sides of an interface then use the interface's mu; a
+// particle at a junction of a slippery and a rough interface slips, while its rough neighbour
+// across the junction may not.
+#include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -77,6 +80,12 @@ struct ContactFriction {
   /// coefficients than level_capacity.
   static ContactFriction from(const ElasticTable& t, int count, Real mu_default,
                               const std::vector<ContactFrictionPair>& pairs = {}) {
+    auto check = [](Real m) {
+      if (std::isnan(double(m)) || m >= 1)
+        throw std::invalid_argument("contact friction: mu must be in [0, 1) (or < 0: rough), got " + std::to_string(double(m)));
+    };
+    check(mu_default);
+    for (const auto& p : pairs) check(p.mu);
     ContactFriction f;
     for (int k = 0; k < count; ++k) f.el[k] = t.el[k];
     f.mu_default = mu_default < 0 ? Real(-1) : mu_default;

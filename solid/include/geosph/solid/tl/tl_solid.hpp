@@ -38,7 +38,7 @@ struct SolidParams {
   // seed's contact, whose shear nothing limits (perfectly rough platens).
   Real contact_friction = -1;
   // Pairs of bodies with their own coefficient (mu < 0: rough), the rest take contact_friction.
-  std::vector<ContactFrictionPair> contact_friction_pairs;
+  std::vector<ContactFrictionPair> contact_friction_pairs{};
   // Monaghan's artificial viscosity on the joined T pairs (tl/passes.hpp viscous_pair_force):
   // linear (alpha) and quadratic (beta) coefficients; both 0 (the default): none.
   Real viscosity_alpha = 0, viscosity_beta = 0;
@@ -122,8 +122,9 @@ class SolidStepper {
   /// velocity (D: a sliding mass's speed); and the particle count last. Device reductions.
   virtual std::vector<double> region_mean(Index k) = 0;
   /// V0-weighted mean of a scalar particle field (any Real field of the set, e.g. the pore
-  /// pressure of a coupled scene) over region probe k's deformable particles; 0 for an empty
-  /// region. Device reductions. Throws std::logic_error for a field the set lacks.
+  /// pressure of a coupled scene: dry particles of the region count with their p = 0) over region
+  /// probe k's deformable particles; 0 for an empty region or a set without region probes. Device
+  /// reductions. Throws std::logic_error for a field the set lacks (where it has region probes).
   virtual double region_field_mean(Index k, const std::string& real_field) = 0;
   /// Largest value of a scalar particle field over every particle (device reduction).
   virtual double field_max(const std::string& real_field) = 0;
