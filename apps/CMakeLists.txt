@@ -30,7 +30,7 @@ add_dependencies(geosph_app geosph_git_revision)
 add_library(geosph::app ALIAS geosph_app)
 target_include_directories(geosph_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src
                                              ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(geosph_app PUBLIC geosph::core geosph::coupling PRIVATE fmt::fmt)
+target_link_libraries(geosph_app PUBLIC geosph::core geosph::coupling PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
 
 add_executable(geosph geosph/main.cpp)
 target_link_libraries(geosph PRIVATE geosph_app CLI11::CLI11 fmt::fmt)

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fmt/format.h>
+#include <toml++/toml.h>
 
 #include "build_info.hpp"
 #include "exit_codes.hpp"
@@ -306,6 +307,33 @@ void refuse_too_large(const CaseSpec& spec, const RunOptions& opt, exec::Backend
                                               avail / double(1 << 30), backend == exec::Backend::cuda ? " (host and GPU)" : ""));
 }
 
+/// The first key that makes the particle set and differs between two effective case texts
+/// (`[particles]`, and per body its name, shape, density, kind/tool and material), as
+/// "bodies[k].shape"; "" when they agree or a text cannot be read (an older record).
+std::string particle_set_difference(const std::string& was_text, const std::string& now_text) {
+  toml::table was, now;
+  try {
+    was = toml::parse(was_text);
+    now = toml::parse(now_text);
+  } catch (const std::exception&) {
+    return "";
+  }
+  for (const char* k : {"spacing", "radius_factor", "skin_factor"})
+    if (was["particles"][k] != now["particles"][k]) return std::string("particles.") + k;
+  const toml::array* wb = was["bodies"].as_array();
+  const toml::array* nb = now["bodies"].as_array();
+  if (!wb || !nb) return "";
+  if (wb->size() != nb->size()) return "number of bodies (" + std::to_string(wb->size()) + ", now " + std::to_string(nb->size()) + ")";
+  for (std::size_t b = 0; b < wb->size(); ++b) {
+    const toml::table* tw = (*wb)[b].as_table();
+    const toml::table* tn = (*nb)[b].as_table();
+    if (!tw || !tn) continue;
+    for (const char* k : {"name", "shape", "density", "kind", "tool", "material"})
+      if ((*tw)[k] != (*tn)[k]) return "bodies[" + std::to_string(b) + "]." + k;
+  }
+  return "";
+}
+
 template <int D>
 ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, double& time, std::int64_t& step,
                                  std::map<std::string, std::string>& metadata) {
@@ -344,6 +372,12 @@ ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, do
     if (spacing > 0 && spacing != spec.demo.spacing)
       throw Failure(exit_bad_input, fmt::format("{}: the checkpoint's particles.spacing is {:g}, the case's {:g}: a resume "
                                                 "cannot change the particle set", ck, spacing, spec.demo.spacing));
+    const std::string differs = particle_set_difference(it->second, opt.effective_config);
+    if (!differs.empty())
+      throw Failure(exit_bad_input, fmt::format("{}: the checkpoint's {} differs from the case's: a resume cannot change the "
+                                                "particle set (bodies, shapes, densities, kinds, materials by body, the "
+                                                "lattice); steps, output, loads and solver keys may change",
+                                                ck, differs));
   }
   time = c.time;
   step = c.step;

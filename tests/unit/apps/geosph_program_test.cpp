@@ -339,23 +339,38 @@ probe_every = 10
   EXPECT_EQ(j["water"]["geostatic_steps"], 0);  // the stage ran once, before the checkpoint
   // A checkpoint without the water's fields (a run of a solid case) is refused, naming the file.
   const fs::path dry = dir / "dry.toml";
-  // The same case name as the water case, so that the resume reaches the field check (a
-  // checkpoint of another case name is refused before it: ResumeRefusesACheckpointOfAnotherCase).
+  // The same case name and bodies as the water case, so that the resume reaches the field check
+  // (a checkpoint of another case or particle set is refused before it:
+  // ResumeRefusesACheckpointOfAnotherCase).
   std::ofstream(dry) << R"([case]
 name = "water-resume"
 dimension = 2
 [particles]
 spacing = 0.25
-[material]
+[[materials]]
+name = "clay"
 model = "mohr_coulomb"
 E = 20e6
 nu = 0.3
 cohesion = 2e4
 friction_angle = 26
+[[materials]]
+name = "base"
+model = "mohr_coulomb"
+E = 20e6
+nu = 0.3
+cohesion = 1e9
+friction_angle = 26
 [[bodies]]
 name = "soil"
 density = 2000
+material = "clay"
 shape = { type = "box", min = [0.0, 0.0], max = [2.0, 3.0] }
+[[bodies]]
+name = "base"
+density = 2000
+material = "base"
+shape = { type = "box", min = [0.0, -0.5], max = [2.0, 0.0] }
 [time]
 dt = 4e-4
 steps = 2
@@ -442,7 +457,8 @@ TEST_F(ProgramTest, NonFiniteValuesNamesAndCommandLineAreCheckedCleanly) {
 }
 
 // A checkpoint belongs to its case (issue 26): --resume refuses one of another case name,
-// dimension or particle spacing, naming what differs, and writes nothing; steps may change.
+// dimension, particle spacing or body (shape, density, kind, material), naming what differs, and
+// writes nothing; steps may change.
 TEST_F(ProgramTest, ResumeRefusesACheckpointOfAnotherCase) {
   const auto c = write_case(small_case);
   ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "a").string() + " --quiet").code, 0);
@@ -453,6 +469,10 @@ TEST_F(ProgramTest, ResumeRefusesACheckpointOfAnotherCase) {
   const auto spacing = run("run " + c.string() + ck + " --set particles.spacing=0.02");
   EXPECT_EQ(spacing.code, 2) << spacing.output;
   EXPECT_NE(spacing.output.find("particles.spacing is 0.01, the case's 0.02"), std::string::npos) << spacing.output;
+  // A changed shape or density would resume the old particles under the new case's name: refused.
+  const auto shape = run("run " + c.string() + ck + " --set bodies[0].density=1234");
+  EXPECT_EQ(shape.code, 2) << shape.output;
+  EXPECT_NE(shape.output.find("the checkpoint's bodies[0].density differs"), std::string::npos) << shape.output;
   EXPECT_FALSE(fs::exists(dir / "b" / "run.json"));
   const auto longer = run("run " + c.string() + ck + " --set time.steps=60");
   EXPECT_EQ(longer.code, 0) << longer.output;
