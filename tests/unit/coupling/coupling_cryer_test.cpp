@@ -158,7 +158,9 @@ TEST(CouplingCryer, CentrePressureRisesAboveTheLoadThenFalls) {
     peak = std::max(peak, pc);
     std::printf("[ measured ] Cryer d = a/8, T = %.2f (%lld steps): centre p %.4f q, reference %.4f q\n", Ts[m],
                 (long long)s.cs->steps(), pc, ref[m]);
-    if (Ts[m] >= 0.1) EXPECT_NEAR(pc, ref[m], 0.1) << "T = " << Ts[m];
+    if (Ts[m] >= 0.1) {
+      EXPECT_NEAR(pc, ref[m], 0.1) << "T = " << Ts[m];
+    }
   }
   EXPECT_GT(peak, 1.1) << "no rise of the centre's pressure above the load";
 }
