@@ -316,8 +316,7 @@ ProfileSpec read_profile(const Node& p, std::string_view values_key, std::size_t
 template <int D>
 std::vector<InitialStressSpec<D>> read_initial_stress(const Node& root, const CaseSpec& c, const std::vector<BodySpec<D>>& bodies) {
   std::vector<InitialStressSpec<D>> out;
-  std::vector<std::string> names;
-  for (const auto& b : bodies) names.push_back(b.name);
+  const std::vector<std::string> names = body_names(bodies);
   for (const auto& t : root.tables("initial_stress")) {
     InitialStressSpec<D> r;
     r.body = body_index(t, "body", names);
@@ -347,8 +346,7 @@ template <int D>
 std::vector<InitialVelocitySpec<D>> read_initial_velocity(const Node& root, const std::vector<BodySpec<D>>& bodies,
                                                           const std::vector<BodyExtra>& extra) {
   std::vector<InitialVelocitySpec<D>> out;
-  std::vector<std::string> names;
-  for (const auto& b : bodies) names.push_back(b.name);
+  const std::vector<std::string> names = body_names(bodies);
   for (const auto& t : root.tables("initial_velocity")) {
     InitialVelocitySpec<D> v;
     v.body = body_index(t, "body", names);
@@ -392,8 +390,7 @@ template <int D>
 std::vector<SurfaceLoadSpec<D>> read_loads(const Node& root, const SolidSpec& solid, const std::vector<BodySpec<D>>& bodies,
                                            const std::vector<BodyExtra>& extra) {
   std::vector<SurfaceLoadSpec<D>> out;
-  std::vector<std::string> names;
-  for (const auto& b : bodies) names.push_back(b.name);
+  const std::vector<std::string> names = body_names(bodies);
   for (const auto& t : root.tables("loads")) {
     if (!solid.enabled) t.fail("body", "loads need a solid case ([material] or [[materials]])");
     SurfaceLoadSpec<D> l;
@@ -431,8 +428,7 @@ std::vector<MaterialRegionSpec<D>> read_material_regions(const Node& root, const
                                                          const std::vector<BodySpec<D>>& bodies,
                                                          const std::vector<BodyExtra>& extra) {
   std::vector<MaterialRegionSpec<D>> out;
-  std::vector<std::string> names;
-  for (const auto& b : bodies) names.push_back(b.name);
+  const std::vector<std::string> names = body_names(bodies);
   for (const auto& t : root.tables("material_regions")) {
     if (!solid.enabled) t.fail("material", "the case defines no [material] or [[materials]]");
     MaterialRegionSpec<D> r;
@@ -454,8 +450,7 @@ std::vector<MaterialRegionSpec<D>> read_material_regions(const Node& root, const
 template <int D>
 void read_water(const Node& root, CaseSpec& c, const std::vector<BodySpec<D>>& bodies, std::vector<PressureZoneSpec<D>>& zones,
                 std::vector<WallSpec<D>>& walls, std::vector<SealedFaceSpec<D>>& sealed, std::vector<ExcavationSpec<D>>& exc, std::vector<PointProbeSpec<D>>& probes) {
-  std::vector<std::string> names;
-  for (const auto& b : bodies) names.push_back(b.name);
+  const std::vector<std::string> names = body_names(bodies);
   for (const auto& t : root.tables("excavation")) exc.push_back({read_shape<D>(t.table("region"))});
   for (const auto& t : root.tables("probes")) {
     PointProbeSpec<D> p;

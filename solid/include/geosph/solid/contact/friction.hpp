@@ -42,7 +42,6 @@ struct ContactFriction {
   static constexpr int body_capacity = 16;
   static constexpr int level_capacity = 8;  // distinct coefficients in one scene
 
-  bool on = false;       // some contact is limited
   bool by_pair = false;  // some pair differs from the default
   Real mu_default = -1;  // < 0: rough
   Real level_mu[level_capacity] = {};
@@ -89,7 +88,6 @@ struct ContactFriction {
     ContactFriction f;
     for (int k = 0; k < count; ++k) f.el[k] = t.el[k];
     f.mu_default = mu_default < 0 ? Real(-1) : mu_default;
-    f.on = mu_default >= 0;
     if (pairs.empty()) return f;
     int levels = 0;
     auto level_of = [&](Real m) -> std::int8_t {
@@ -109,7 +107,6 @@ struct ContactFriction {
         throw std::invalid_argument("contact friction: pairs name bodies 0.." + std::to_string(body_capacity - 1) + " only");
       const std::int8_t l = level_of(p.mu < 0 ? Real(-1) : p.mu);
       f.pair_level[p.a][p.b] = f.pair_level[p.b][p.a] = l;
-      f.on = f.on || p.mu >= 0;
     }
     f.by_pair = true;
     return f;
