@@ -65,7 +65,12 @@ class Run:
         vy = sorted((b["velocity"][1], b["name"]) for b in tools)
         self.bottom, self.top = vy[-1][1], vy[0][1]  # bottom moves up (+), top moves down (-)
         self.closing_speed = vy[-1][0] - vy[0][0]
-        rows = list(csv.DictReader(open(self.out / "probes.csv")))
+        # A run the time limit killed leaves probes.csv.partial (geosph renames it when the run
+        # ends): read it, and let run.json's status ("running") say the run did not finish.
+        probes = self.out / "probes.csv"
+        if not probes.exists() and (self.out / "probes.csv.partial").exists():
+            probes = self.out / "probes.csv.partial"
+        rows = list(csv.DictReader(open(probes)))
         self.time = np.array([float(r["time"]) for r in rows])
         self.P = 0.5 * (np.array([float(r[f"{self.top}_fy"]) for r in rows])
                         - np.array([float(r[f"{self.bottom}_fy"]) for r in rows]))
