@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <limits>
 #include <map>
+#include <sstream>
 #include <omp.h>
 #include <unistd.h>
 
@@ -83,6 +84,12 @@ struct Runnable {
 template <int D>
 struct DemoRun final : Runnable<D> {
   std::unique_ptr<DemoStepper<D>> s;
+  // Neighbour builds before this process (a resumed run's count goes on from its checkpoint's;
+  // the resume's own first build counts as one, as the uninterrupted run's next build would).
+  std::int64_t builds_before = 0;
+  std::map<std::string, std::string> checkpoint_metadata() const override {
+    return {{"demo.neighbour_builds", std::to_string(builds_before + s->neighbour_builds())}};
+  }
   void step(double dt) override { s->step(dt); }
   ParticleSet<D> host_copy() const override { return s->host_copy(); }
   bool all_finite() override { return s->all_finite(); }
@@ -92,7 +99,7 @@ struct DemoRun final : Runnable<D> {
   }
   std::vector<double> probe_values() override {
     const auto st = s->density_stats();
-    return {double(s->neighbour_builds()), double(s->neighbour_entries()), st.min, st.mean, st.max};
+    return {double(builds_before + s->neighbour_builds()), double(s->neighbour_entries()), st.min, st.mean, st.max};
   }
   void record(io::RunJson& info) const override {
     info.set("run.modules_built", std::string("core (particles, neighbours, io); demo kinematics"));
@@ -334,12 +341,107 @@ std::string particle_set_difference(const std::string& was_text, const std::stri
   return "";
 }
 
+/// The keys (dotted paths, array items by index) whose values differ between two effective case
+/// texts, for run.json of a resumed run ("time.steps", "output.snapshot_every"); empty when a
+/// text cannot be read.
+std::vector<std::string> config_differences(const std::string& was_text, const std::string& now_text) {
+  std::map<std::string, std::string> was, now;
+  auto flatten = [](const toml::node& node, const std::string& at, std::map<std::string, std::string>& out,
+                    const auto& self) -> void {
+    if (const toml::table* t = node.as_table()) {
+      for (const auto& [k, v] : *t) self(v, at.empty() ? std::string(k.str()) : at + "." + std::string(k.str()), out, self);
+    } else if (const toml::array* a = node.as_array(); a && a->is_array_of_tables()) {
+      for (std::size_t i = 0; i < a->size(); ++i) self(*a->get(i), at + "[" + std::to_string(i) + "]", out, self);
+    } else {
+      std::ostringstream ss;
+      node.visit([&](const auto& v) { ss << v; });
+      out[at] = ss.str();
+    }
+  };
+  try {
+    flatten(toml::parse(was_text), "", was, flatten);
+    flatten(toml::parse(now_text), "", now, flatten);
+  } catch (const std::exception&) {
+    return {};
+  }
+  std::vector<std::string> keys;
+  for (const auto& [k, v] : now)
+    if (const auto it = was.find(k); it == was.end() || it->second != v) keys.push_back(k);
+  for (const auto& [k, v] : was)
+    if (!now.count(k)) keys.push_back(k);
+  std::sort(keys.begin(), keys.end());
+  return keys;
+}
+
+/// A 64-bit FNV-1a hash (hex) of a text: the checkpoint's record of its configuration text, so
+/// that an edited record is noticed. Not cryptographic (nothing here needs to resist forgery).
+std::string text_hash(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return fmt::format("{:016x}", h);
+}
+
+/// The names of a checkpoint record's "fields" attribute ("x,v,F,...").
+std::vector<std::string> split_names(const std::string& list) {
+  std::vector<std::string> out;
+  std::size_t at = 0;
+  while (at <= list.size()) {
+    const std::size_t comma = std::min(list.find(',', at), list.size());
+    if (comma > at) out.push_back(list.substr(at, comma - at));
+    at = comma + 1;
+  }
+  return out;
+}
+
+/// A checkpoint checked against its own record (issue 26): the fields it lists are the fields it
+/// holds, each of the recorded particle count, and its configuration text hashes to the recorded
+/// hash. An older checkpoint without the record passes (the case checks still apply).
+void check_checkpoint_record(const io::Checkpoint& c, const std::string& ck) {
+  if (const auto it = c.metadata.find("fields"); it != c.metadata.end()) {
+    const std::vector<std::string> listed = split_names(it->second);
+    for (const auto& name : listed)
+      if (!c.find(name))
+        throw Failure(exit_bad_input, fmt::format("{}: the checkpoint records the field '{}' but holds no such dataset "
+                                                  "(an edited or cut file)", ck, name));
+    for (const auto& f : c.fields)
+      if (std::find(listed.begin(), listed.end(), f.name) == listed.end())
+        throw Failure(exit_bad_input, fmt::format("{}: the checkpoint holds a field '{}' its record does not list "
+                                                  "(an edited file)", ck, f.name));
+  }
+  if (const auto it = c.metadata.find("particles"); it != c.metadata.end()) {
+    const long long n = std::atoll(it->second.c_str());
+    for (const auto& f : c.fields)
+      if (f.n != n)
+        throw Failure(exit_bad_input, fmt::format("{}: the checkpoint's field '{}' has {} particles, its record {}", ck,
+                                                  f.name, f.n, n));
+  }
+  if (const auto it = c.metadata.find("config_hash"); it != c.metadata.end()) {
+    const auto cfg = c.metadata.find("config");
+    if (cfg == c.metadata.end() || text_hash(cfg->second) != it->second)
+      throw Failure(exit_bad_input, fmt::format("{}: the checkpoint's configuration record does not match its hash "
+                                                "(an edited file)", ck));
+  }
+}
+
+/// A run resumed in place: --resume names the checkpoint in the output directory itself, so the
+/// run continues that directory's snapshot series and probe file instead of starting new ones.
+bool resumes_in_place(const RunOptions& opt) {
+  if (!opt.resume) return false;
+  std::error_code ec;
+  const std::filesystem::path from = opt.resume->has_parent_path() ? opt.resume->parent_path() : ".";
+  return std::filesystem::equivalent(from, opt.out_dir, ec) && !ec;
+}
+
 template <int D>
 ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, double& time, std::int64_t& step,
-                                 std::map<std::string, std::string>& metadata) {
+                                 std::map<std::string, std::string>& metadata, std::vector<std::string>& field_names) {
   time = 0;
   step = 0;
   metadata.clear();
+  field_names.clear();
   if (!opt.resume) {
     try {
       return generate_bodies<D>(bodies_of<D>(spec), Real(spec.demo.spacing));
@@ -354,6 +456,7 @@ ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, do
     throw Failure(exit_io_error, e.what());
   }
   if (!c.conversion_note.empty()) fmt::print(stderr, "geosph: note: {}\n", c.conversion_note);
+  check_checkpoint_record(c, opt.resume->string());
   // A checkpoint belongs to one case: its name, dimension and particle spacing (the spacing makes
   // the particle set; steps, output and solver keys may change on a resume).
   const std::string ck = opt.resume->string();
@@ -382,6 +485,7 @@ ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, do
   time = c.time;
   step = c.step;
   metadata = c.metadata;
+  for (const auto& f : c.fields) field_names.push_back(f.name);
   try {
     return particles_from_checkpoint<D>(c, opt.resume->string());
   } catch (const std::invalid_argument& e) {
@@ -412,6 +516,7 @@ void check_backend(exec::Backend b) {
 
 /// An earlier run in the output directory is refused before anything else happens.
 void refuse_earlier_run(const RunOptions& opt) {
+  if (resumes_in_place(opt)) return;  // the continuation of that run (issue 26)
   if (std::filesystem::exists(opt.out_dir / "run.json") && !opt.overwrite)
     throw Failure(exit_io_error, "output directory '" + opt.out_dir.string() +
                                      "' holds an earlier run (run.json); pass --overwrite or another --out");
@@ -578,7 +683,8 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   double time = 0;
   std::int64_t step = 0;
   std::map<std::string, std::string> resumed_metadata;
-  ParticleSet<D> host0 = initial_particles<D>(spec, opt, time, step, resumed_metadata);
+  std::vector<std::string> resumed_fields;
+  ParticleSet<D> host0 = initial_particles<D>(spec, opt, time, step, resumed_metadata, resumed_fields);
   std::unique_ptr<Runnable<D>> stepper;
   double dt = spec.time.dt;
   double geostatic_wall = 0, stage_wall = 0;
@@ -654,6 +760,8 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     refuse_demo_probes<D>(spec, opt);
     auto r = std::make_unique<DemoRun<D>>();
     r->s = with_backend(opt.backend, [&](auto space) { return make_demo_stepper<D, decltype(space)>(host0, spec.demo); });
+    if (const auto it = resumed_metadata.find("demo.neighbour_builds"); it != resumed_metadata.end())
+      r->builds_before = std::atoll(it->second.c_str());
     stepper = std::move(r);
   }
   const Index n = stepper->size();
@@ -666,12 +774,34 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   }
 
   const std::vector<std::string> fields = output_fields(spec, opt, stepper->host_copy());
+  // A resumed run has every field the case's run keeps: one the checkpoint lacks would start
+  // from its default (zero stress, no damage, ...) without a word (issue 26).
+  std::vector<std::string> resumed_overrides;
+  if (opt.resume) {
+    for (const auto& f : field_refs(stepper->host_copy()))
+      if (std::find(resumed_fields.begin(), resumed_fields.end(), f.name) == resumed_fields.end())
+        throw Failure(exit_bad_input, fmt::format("{}: the checkpoint has no field '{}', which this case's run keeps "
+                                                  "(written by another case or build, or cut)", opt.resume->string(), f.name));
+    if (const auto it = resumed_metadata.find("config"); it != resumed_metadata.end())
+      resumed_overrides = config_differences(it->second, opt.effective_config);
+  }
 
+  // Resumed in place, the run continues its directory's probe file and snapshot series (the
+  // probe file first: its columns must match, and nothing is removed before that is known).
+  const bool in_place = resumes_in_place(opt);
   create_out_dir(opt);
-  io::SnapshotSeries snapshots(opt.out_dir, D);
   std::vector<std::string> columns{"time", "step"};
   for (const auto& c : stepper->probe_columns()) columns.push_back(c);
-  io::ProbeCsv probes(opt.out_dir / "probes.csv", columns);
+  io::ProbeCsv probes = [&] {
+    if (!in_place) return io::ProbeCsv(opt.out_dir / "probes.csv", columns);
+    try {
+      return io::ProbeCsv::continuing(opt.out_dir / "probes.csv", columns, step);
+    } catch (const std::invalid_argument& e) {
+      throw Failure(exit_bad_input, e.what());
+    }
+  }();
+  io::SnapshotSeries snapshots(opt.out_dir, D);
+  const std::int64_t last_snapshot_step = in_place ? snapshots.continue_after(step) : -1;
   io::RunJson info;
   info.set("geosph.version", build_info::version);
   info.set("geosph.git_revision", build_info::git_revision);
@@ -690,7 +820,14 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     info.set("performance.stage_wall_seconds", stage_wall);
   }
   info.set("run.status", std::string("running"));
-  if (opt.resume) info.set("run.resumed_from", opt.resume->string());
+  if (opt.resume) {
+    info.set("run.resumed_from", opt.resume->string());
+    info.set("run.resumed_at_step", step);
+    info.set("run.resumed_in_place", in_place);
+    std::string keys;
+    for (const auto& k : resumed_overrides) keys += (keys.empty() ? "" : ", ") + k;
+    info.set("run.resumed_overrides", keys);  // the keys that differ from the checkpoint's case
+  }
   info.write(opt.out_dir / "run.json");
 
   double t_output = 0;
@@ -723,14 +860,21 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     const auto t0 = clock_type::now();
     const auto h = stepper->host_copy();
     auto meta = stepper->checkpoint_metadata();
-    meta.insert({{"case", spec.name}, {"geosph", build_info::version}, {"config", opt.effective_config}});
+    // What the checkpoint belongs to (checked on --resume): the case, its configuration text and
+    // that text's hash, the particle and body counts and the field set.
+    std::string names;
+    for (const auto& f : field_refs(h)) names += (names.empty() ? "" : ",") + f.name;
+    meta.insert({{"case", spec.name}, {"geosph", build_info::version}, {"config", opt.effective_config},
+                 {"config_hash", text_hash(opt.effective_config)}, {"particles", std::to_string(h.size())},
+                 {"bodies", std::to_string(D == 2 ? spec.bodies2.size() : spec.bodies3.size())}, {"fields", names}});
     io::write_checkpoint(opt.out_dir / "checkpoint.h5", time, step, D, field_refs(h), meta);
     t_output += since(t0);
   };
 
   const double setup = since(t_start);
-  write_snapshot();
-  write_probe();
+  // (a run resumed in place has these rows already when its checkpoint step was an output step)
+  if (last_snapshot_step != step) write_snapshot();
+  if (!in_place || probes.last_step() != step) write_probe();
   const std::int64_t first_step = step;
   const auto t_loop = clock_type::now();
   auto last_print = t_loop;

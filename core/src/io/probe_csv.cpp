@@ -1,6 +1,8 @@
 #include "geosph/core/io/probe_csv.hpp"
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <iterator>
 #include <stdexcept>
 #include <utility>
@@ -22,6 +24,25 @@ std::string csv_quoted(const std::string& s) {
   return q;
 }
 
+std::string header_line(const std::vector<std::string>& columns) {
+  std::string header;
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (i) header += ',';
+    header += csv_quoted(columns[i]);
+  }
+  return header + '\n';
+}
+
+std::string read_text(const std::filesystem::path& p) {
+  std::string text;
+  std::FILE* f = std::fopen(p.c_str(), "rb");
+  if (!f) return text;
+  char buf[65536];
+  for (std::size_t got; (got = std::fread(buf, 1, sizeof buf, f)) > 0;) text.append(buf, got);
+  std::fclose(f);
+  return text;
+}
+
 }  // namespace
 
 ProbeCsv::ProbeCsv(std::filesystem::path path, std::vector<std::string> columns)
@@ -29,14 +50,51 @@ ProbeCsv::ProbeCsv(std::filesystem::path path, std::vector<std::string> columns)
   // Throwing here destroys file_, which removes the .partial: nothing is left behind.
   if (columns.empty())
     throw std::invalid_argument(fmt::format("probe file '{}': no columns", file_.path().string()));
-  std::string header;
-  for (std::size_t i = 0; i < columns.size(); ++i) {
-    if (i) header += ',';
-    header += csv_quoted(columns[i]);
-  }
-  header += '\n';
-  file_.write(header);
+  file_.write(header_line(columns));
   file_.flush();
+}
+
+ProbeCsv ProbeCsv::continuing(std::filesystem::path path, std::vector<std::string> columns, std::int64_t step) {
+  // The earlier run's rows, read before the new .partial truncates the old one. A killed run
+  // left only the .partial; a finished one the final file (a .partial beside it is a later,
+  // interrupted attempt, and newer).
+  std::error_code ec;
+  const std::filesystem::path partial = partial_path(path);
+  const std::filesystem::path source = std::filesystem::exists(partial, ec) ? partial : path;
+  const std::string text = read_text(source);
+  std::string kept;
+  std::int64_t last = -1;
+  if (!text.empty()) {
+    const std::string header = header_line(columns);
+    const std::size_t eol = text.find('\n');
+    const std::string was = eol == std::string::npos ? text : text.substr(0, eol + 1);
+    if (was != header) {
+      std::size_t k = 0;  // the first column that differs, for the message
+      std::string a = was, b = header;
+      for (std::size_t i = 0; i < std::min(a.size(), b.size()) && a[i] == b[i]; ++i)
+        if (a[i] == ',') ++k;
+      throw std::invalid_argument(fmt::format(
+          "probe file '{}': its columns differ from this run's (from column {}: '{}' here), so the resumed run cannot "
+          "continue it; resume into another --out", source.string(), k + 1, k < columns.size() ? columns[k] : "(none)"));
+    }
+    // Rows up to `step`: the second field of each line is the step (written with %.17g).
+    for (std::size_t at = was.size(); at < text.size();) {
+      const std::size_t end = text.find('\n', at);
+      if (end == std::string::npos) break;  // a row the kill cut short
+      const std::size_t comma = text.find(',', at);
+      if (comma == std::string::npos || comma > end) break;
+      const double s = std::strtod(text.c_str() + comma + 1, nullptr);
+      if (s > double(step)) break;
+      kept.append(text, at, end + 1 - at);
+      last = std::int64_t(s);
+      at = end + 1;
+    }
+  }
+  ProbeCsv csv(std::move(path), std::move(columns));
+  csv.file_.write(kept);
+  csv.file_.flush();
+  csv.last_step_ = last;
+  return csv;
 }
 
 ProbeCsv::~ProbeCsv() {
@@ -59,6 +117,7 @@ void ProbeCsv::row(const std::vector<double>& values) {
   line.push_back('\n');
   file_.write(std::string_view(line.data(), line.size()));
   file_.flush();
+  if (values.size() > 1) last_step_ = std::int64_t(values[1]);
 }
 
 void ProbeCsv::close() {

@@ -1,6 +1,8 @@
 #include "geosph/core/io/snapshot.hpp"
 
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <numeric>
 #include <stdexcept>
 #include <system_error>
@@ -202,6 +204,48 @@ fs::path SnapshotSeries::write(double time, std::int64_t step, const std::vector
     throw;
   }
   return path;
+}
+
+std::int64_t SnapshotSeries::continue_after(std::int64_t step) {
+  if (!grids_.empty()) throw std::logic_error("snapshot series: continue_after() after write()");
+  const fs::path xdmf = xdmf_path();
+  std::error_code ec;
+  if (!fs::exists(xdmf, ec)) return -1;
+  std::string text;
+  {
+    std::FILE* f = std::fopen(xdmf.c_str(), "rb");
+    if (!f) throw std::runtime_error(fmt::format("snapshot series: cannot read '{}'", xdmf.string()));
+    char buf[65536];
+    for (std::size_t got; (got = std::fread(buf, 1, sizeof buf, f)) > 0;) text.append(buf, got);
+    std::fclose(f);
+  }
+  // The <Grid> elements write() made, one per snapshot, in index order (the format is ours: a
+  // block from its opening line to its closing line, with the step as an Information element).
+  const std::string open = "      <Grid Name=\"" + xml_escaped(basename_) + "_";
+  const std::string close = "      </Grid>\n";
+  const std::string step_key = "<Information Name=\"step\" Value=\"";
+  std::int64_t last = -1;
+  for (std::size_t at = text.find(open); at != std::string::npos; at = text.find(open, at)) {
+    const std::size_t end = text.find(close, at);
+    const std::size_t sk = text.find(step_key, at);
+    if (end == std::string::npos || sk == std::string::npos || sk > end)
+      throw std::runtime_error(fmt::format("snapshot series: '{}' is not a series geosph wrote (grid {} is incomplete)",
+                                           xdmf.string(), grids_.size()));
+    const std::string block = text.substr(at, end + close.size() - at);
+    const std::int64_t index = std::strtoll(text.c_str() + at + open.size(), nullptr, 10);
+    const std::int64_t s = std::strtoll(text.c_str() + sk + step_key.size(), nullptr, 10);
+    at = end + close.size();
+    if (index != count())
+      throw std::runtime_error(fmt::format("snapshot series: '{}' lists snapshot {} where {} belongs", xdmf.string(),
+                                           index, count()));
+    if (s > step || !fs::exists(snapshot_path(index), ec)) break;
+    grids_.push_back(block);
+    last = s;
+  }
+  // Snapshots past the kept ones are the earlier run's output beyond the checkpoint.
+  for (std::int64_t k = count(); fs::exists(snapshot_path(k), ec); ++k) fs::remove(snapshot_path(k), ec);
+  write_text_atomically(xdmf, xdmf_text());
+  return last;
 }
 
 std::string SnapshotSeries::xdmf_text() const {

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <algorithm>
+#include <map>
 
 #include <cmath>
 #include <nlohmann/json.hpp>
@@ -476,6 +478,111 @@ TEST_F(ProgramTest, ResumeRefusesACheckpointOfAnotherCase) {
   EXPECT_FALSE(fs::exists(dir / "b" / "run.json"));
   const auto longer = run("run " + c.string() + ck + " --set time.steps=60");
   EXPECT_EQ(longer.code, 0) << longer.output;
+}
+
+namespace {
+std::string file_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+}  // namespace
+
+// A run resumed in place (--resume names the checkpoint in --out itself) continues that
+// directory's snapshot numbering and probe file (issue 26). The directory is made to look like a
+// run killed at step 30 after its step-20 checkpoint: outputs to step 30, probes in the .partial
+// file, the checkpoint of step 20. The resumed run must drop the rows and snapshots past step
+// 20, continue from there without an --overwrite, and end with the uninterrupted run's probe
+// file byte for byte (this case is bit-identical on resume) and its snapshot series, step by step.
+TEST_F(ProgramTest, ResumedInPlaceContinuesTheSnapshotsAndTheProbeFile) {
+  const auto c = write_case(small_case);
+  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "full").string() + " --quiet --device serial").code, 0);
+  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "cut").string() + " --quiet --device serial --set time.steps=30").code, 0);
+  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "h20").string() + " --quiet --device serial --set time.steps=20").code, 0);
+  fs::copy_file(dir / "h20" / "checkpoint.h5", dir / "cut" / "checkpoint.h5", fs::copy_options::overwrite_existing);
+  fs::rename(dir / "cut" / "probes.csv", dir / "cut" / "probes.csv.partial");
+  ASSERT_TRUE(fs::exists(dir / "cut" / "particles_000003.h5"));  // step 30, past the checkpoint
+
+  const auto r = run("run " + c.string() + " --out " + (dir / "cut").string() + " --quiet --device serial --resume " +
+                     (dir / "cut" / "checkpoint.h5").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "cut" / "probes.csv.partial"));
+  EXPECT_EQ(file_text(dir / "cut" / "probes.csv"), file_text(dir / "full" / "probes.csv"));
+  // Snapshots 0-4 at steps 0, 10, 20, 30, 40 as in the uninterrupted run (the XDMF names the
+  // same steps and times), and no sixth.
+  const std::string xf = file_text(dir / "full" / "particles.xdmf"), xc = file_text(dir / "cut" / "particles.xdmf");
+  EXPECT_EQ(xc, xf);
+  EXPECT_TRUE(fs::exists(dir / "cut" / "particles_000004.h5"));
+  EXPECT_FALSE(fs::exists(dir / "cut" / "particles_000005.h5"));
+  const std::string json = file_text(dir / "cut" / "run.json");
+  EXPECT_NE(json.find("\"resumed_in_place\": true"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"resumed_at_step\": 20"), std::string::npos) << json;
+  // The case differs from the checkpoint's (steps = 20 there, 40 here): run.json lists the key.
+  EXPECT_NE(json.find("\"resumed_overrides\": \"time.steps\""), std::string::npos) << json;
+}
+
+// A checkpoint records what it holds (issue 26): the fields, the particle count and a hash of
+// its configuration text. A file whose datasets or record were edited is refused on --resume,
+// naming what is wrong, exit 2, nothing written; so is one that lacks a field the run keeps.
+TEST_F(ProgramTest, ResumeRefusesACheckpointThatDisagreesWithItsRecord) {
+  const auto c = write_case(R"([case]
+name = "solid-record"
+dimension = 2
+[particles]
+spacing = 0.01
+[material]
+model = "mohr_coulomb"
+E = 1e7
+nu = 0.3
+cohesion = 2e4
+friction_angle = 30.0
+[[bodies]]
+name = "sample"
+density = 2000.0
+shape = { type = "box", min = [0.0, 0.0], max = [0.1, 0.1] }
+[solid]
+gravity = [0.0, -9.81]
+[time]
+steps = 20
+)");
+  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "a").string() + " --quiet").code, 0);
+  const auto ck = geosph::io::read_checkpoint(dir / "a" / "checkpoint.h5");
+  ASSERT_TRUE(ck.metadata.count("fields") && ck.metadata.count("config_hash") && ck.metadata.count("particles"));
+  auto rewrite = [&](const fs::path& p, std::vector<geosph::io::OwnedField> fields, std::map<std::string, std::string> meta) {
+    std::vector<geosph::io::FieldRef> refs;
+    for (const auto& f : fields) refs.push_back(f.ref());
+    geosph::io::write_checkpoint(p, ck.time, ck.step, ck.dimension, refs, meta);
+  };
+  auto resume = [&](const fs::path& p) {
+    return run("run " + c.string() + " --quiet --out " + (dir / "b").string() + " --resume " + p.string());
+  };
+  // A dataset removed, the record left listing it.
+  auto less = ck.fields;
+  less.erase(std::find_if(less.begin(), less.end(), [](const auto& f) { return f.name == "eps_p"; }));
+  rewrite(dir / "cut.h5", less, ck.metadata);
+  const auto cut = resume(dir / "cut.h5");
+  EXPECT_EQ(cut.code, 2) << cut.output;
+  EXPECT_NE(cut.output.find("records the field 'eps_p' but holds no such dataset"), std::string::npos) << cut.output;
+  // The configuration record edited (the hash no longer matches).
+  auto meta = ck.metadata;
+  meta["config"] += "\n# edited";
+  rewrite(dir / "edited.h5", ck.fields, meta);
+  const auto edited = resume(dir / "edited.h5");
+  EXPECT_EQ(edited.code, 2) << edited.output;
+  EXPECT_NE(edited.output.find("configuration record does not match its hash"), std::string::npos) << edited.output;
+  // No record (an older file) and a field missing: the run would start it from its default.
+  meta = ck.metadata;
+  meta.erase("fields");
+  rewrite(dir / "old.h5", less, meta);
+  const auto old = resume(dir / "old.h5");
+  EXPECT_EQ(old.code, 2) << old.output;
+  EXPECT_NE(old.output.find("has no field 'eps_p', which this case's run keeps"), std::string::npos) << old.output;
+  EXPECT_FALSE(fs::exists(dir / "b" / "run.json"));
+  // The file as written resumes (to more steps).
+  const auto good = run("run " + c.string() + " --quiet --out " + (dir / "b").string() + " --set time.steps=30 --resume " +
+                        (dir / "a" / "checkpoint.h5").string());
+  EXPECT_EQ(good.code, 0) << good.output;
 }
 
 // A water case checks its output fields before the geostatic stage (2000 iterations on 6840

@@ -474,6 +474,41 @@ TEST(IoSnapshot, XdmfDescribesEverySnapshot) {
   }
 }
 
+// A run resumed in place continues the series: the snapshots up to the resume step stay with
+// their indices, later ones are removed, the next write takes the next index and the XDMF file
+// lists exactly the kept and the new snapshots.
+TEST(IoSnapshot, ContinueAfterKeepsTheSnapshotsUpToTheStep) {
+  TempDir tmp;
+  const fs::path dir = tmp.path() / "out";
+  const Index n = 4;
+  const auto x = random_reals(2 * std::size_t(n), 7);
+  auto write_series = [&](SnapshotSeries& s, std::int64_t from, std::int64_t to) {
+    for (std::int64_t step = from; step <= to; step += 10) s.write(0.1 * double(step), step, {real_field("x", x.data(), n, 2)});
+  };
+  {
+    SnapshotSeries first(dir, 2);
+    write_series(first, 0, 40);  // indices 0-4 at steps 0-40
+  }
+  SnapshotSeries again(dir, 2);
+  EXPECT_EQ(again.continue_after(25), 20);
+  EXPECT_EQ(again.count(), 3);
+  EXPECT_TRUE(fs::exists(again.snapshot_path(2)));
+  EXPECT_FALSE(fs::exists(again.snapshot_path(3)));
+  EXPECT_FALSE(fs::exists(again.snapshot_path(4)));
+  EXPECT_EQ(parse_xml(slurp(again.xdmf_path())).one("Xdmf").one("Domain").one("Grid").all("Grid").size(), 3u);
+  write_series(again, 30, 30);
+  EXPECT_TRUE(fs::exists(again.snapshot_path(3)));
+  const Xml doc = parse_xml(slurp(again.xdmf_path()));
+  const auto grids = doc.one("Xdmf").one("Domain").one("Grid").all("Grid");
+  ASSERT_EQ(grids.size(), 4u);
+  EXPECT_EQ(grids[3]->attrs.at("Name"), "particles_000003");
+  EXPECT_EQ(grids[2]->attrs.at("Name"), "particles_000002");
+  // No series in a directory: nothing kept, nothing removed.
+  SnapshotSeries none(tmp.path() / "empty", 2);
+  EXPECT_EQ(none.continue_after(100), -1);
+  EXPECT_EQ(none.count(), 0);
+}
+
 TEST(IoSnapshot, RejectsBadFieldsWithoutWritingAnything) {
   TempDir tmp;
   SnapshotSeries series(tmp.path(), 2);

@@ -249,6 +249,43 @@ TEST(IoProbeCsv, DestructorClosesTheFile) {
   EXPECT_EQ(slurp(path), "t\n42\n");
 }
 
+// A run resumed in place continues its probe file: the rows up to the resume step stay, later
+// ones (the earlier run went past its checkpoint) and a row the kill cut short go, and a file
+// with other columns is refused, naming the column, without touching it.
+TEST(IoProbeCsv, ContinuingKeepsTheRowsUpToTheStep) {
+  TempDir tmp;
+  const fs::path path = tmp.path() / "p.csv";
+  // A killed run's .partial: rows at steps 0, 10, 20, 30 and a cut one.
+  {
+    std::ofstream(partial_path(path)) << "time,step,E\n0,0,1\n0.5,10,2\n1,20,3\n1.5,30,4\n2,4";
+  }
+  {
+    ProbeCsv csv = ProbeCsv::continuing(path, {"time", "step", "E"}, 20);
+    EXPECT_EQ(csv.last_step(), 20);
+    csv.row({1.5, 30, 40});
+    EXPECT_EQ(csv.last_step(), 30);
+  }
+  EXPECT_EQ(slurp(path), "time,step,E\n0,0,1\n0.5,10,2\n1,20,3\n1.5,30,40\n");
+  EXPECT_FALSE(fs::exists(partial_path(path)));
+  // A finished run's file, continued from a step between two rows.
+  {
+    ProbeCsv csv = ProbeCsv::continuing(path, {"time", "step", "E"}, 25);
+    EXPECT_EQ(csv.last_step(), 20);
+  }
+  EXPECT_EQ(slurp(path), "time,step,E\n0,0,1\n0.5,10,2\n1,20,3\n");
+  // Other columns: refused, the file as it was.
+  try {
+    ProbeCsv::continuing(path, {"time", "step", "Ek"}, 20);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_TRUE(contains(e.what(), "from column 3: 'Ek'")) << e.what();
+  }
+  EXPECT_EQ(slurp(path), "time,step,E\n0,0,1\n0.5,10,2\n1,20,3\n");
+  // Nothing to continue: a new series.
+  ProbeCsv fresh = ProbeCsv::continuing(tmp.path() / "new.csv", {"time", "step"}, 20);
+  EXPECT_EQ(fresh.last_step(), -1);
+}
+
 // ---- run.json -------------------------------------------------------------------------------------
 
 TEST(IoRunJson, NestedKeysRoundTripThroughAParser) {

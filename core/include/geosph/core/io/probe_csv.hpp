@@ -1,9 +1,11 @@
 #pragma once
-// Time series of probe values (one row per output step) as CSV.
+// Time series of probe values (one row per output step) as CSV. The first two columns are the
+// time and the step (continuing() and last_step() read the step there).
 //
 // While the run is going the file is `<path>.partial`, flushed after every row, so a killed run
 // leaves its data under a name that says it is unfinished; close() renames it onto `path`.
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -17,6 +19,15 @@ class ProbeCsv {
   /// Opens `<path>.partial` and writes the header line. Column names containing a comma, quote
   /// or line break are quoted (RFC 4180). Throws std::invalid_argument for no columns.
   ProbeCsv(std::filesystem::path path, std::vector<std::string> columns);
+  /// Continues the series an earlier run left at `path` (or the `<path>.partial` a killed run
+  /// left; a run resumed in place): its header must name `columns` (std::invalid_argument naming
+  /// the first column that differs otherwise), its rows up to and including `step` (the second
+  /// column) are kept and the later ones dropped (the earlier run went on past the checkpoint the
+  /// resume starts from). With neither file it starts a new series. last_step() tells where the
+  /// kept rows end.
+  static ProbeCsv continuing(std::filesystem::path path, std::vector<std::string> columns, std::int64_t step);
+  /// The step of the last row written or kept, -1 before the first.
+  std::int64_t last_step() const { return last_step_; }
   /// Calls close() if the file is still open (errors are reported on stderr, not thrown).
   /// A stop that bypasses destructors (a watchdog calling std::exit or std::quick_exit) must
   /// call close() itself, or the data stays in the .partial file.
@@ -38,6 +49,7 @@ class ProbeCsv {
  private:
   AtomicFile file_;
   std::size_t columns_ = 0;
+  std::int64_t last_step_ = -1;
 };
 
 }  // namespace geosph::io

@@ -26,6 +26,13 @@ class SnapshotSeries {
   /// (the series is unchanged then: the failed snapshot does not appear in the XDMF file).
   std::filesystem::path write(double time, std::int64_t step, const std::vector<FieldRef>& fields);
 
+  /// Continues the series an earlier run left in the directory (a run resumed in place): keeps
+  /// its snapshots up to and including `step`, in the order its XDMF file lists them, removes the
+  /// later ones (the earlier run went on past the checkpoint the resume starts from) and rewrites
+  /// the XDMF file; the next write() takes the next index. Returns the step of the last snapshot
+  /// kept, -1 when none (no XDMF file: nothing to continue). Call before the first write().
+  /// std::runtime_error naming the file for an XDMF file this class did not write.
+  std::int64_t continue_after(std::int64_t step);
   int dimension() const { return dimension_; }
   /// Number of snapshots written so far, which is also the index of the next one.
   std::int64_t count() const { return std::int64_t(grids_.size()); }
