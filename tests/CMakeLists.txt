@@ -57,3 +57,22 @@ if(NOT GEOSPH_HAVE_CUDA)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_package_test.cmake)
   set_tests_properties(package_consumer PROPERTIES LABELS "package" TIMEOUT 300)
 endif()
+
+# Fuzz harnesses (tests/fuzz, issue 26): our own mutation engine over the case reader and the
+# checkpoint reader / --resume. CI runs a short pass of each (label `fuzz`); scripts/fuzz runs
+# the long ones (1e6 inputs each) in the sanitizer build and records the result.
+if(GEOSPH_HOST_TESTS)
+  foreach(name fuzz_case fuzz_checkpoint)
+    add_executable(geosph_${name} fuzz/${name}.cpp)
+    target_link_libraries(geosph_${name} PRIVATE geosph::app)
+    target_include_directories(geosph_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+  endforeach()
+  # A few thousand inputs: seconds here, a smoke test of the harness and of the readers.
+  add_test(NAME fuzz_case_short
+           COMMAND geosph_fuzz_case --inputs 20000 --seed 16 --findings ${CMAKE_CURRENT_BINARY_DIR}
+                   ${PROJECT_SOURCE_DIR}/cases)
+  add_test(NAME fuzz_checkpoint_short
+           COMMAND geosph_fuzz_checkpoint --inputs 3000 --seed 16 --resume-every 10
+                   --findings ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(fuzz_case_short fuzz_checkpoint_short PROPERTIES LABELS "fuzz" TIMEOUT 600)
+endif()

@@ -384,7 +384,15 @@ std::string text_hash(const std::string& text) {
   return fmt::format("{:016x}", h);
 }
 
-/// The names of a checkpoint record's "fields" attribute ("x,v,F,...").
+/// A field's layout as the checkpoint record writes it: "real:2", "index:1".
+std::string field_layout(const io::OwnedField& f) {
+  return std::string(f.type == io::FieldRef::Type::real ? "real:" : "index:") + std::to_string(f.components);
+}
+std::string field_layout(const io::FieldRef& f) {
+  return std::string(f.type == io::FieldRef::Type::real ? "real:" : "index:") + std::to_string(f.components);
+}
+
+/// The entries of a checkpoint record's "fields" attribute ("x:real:2,v:real:2,...").
 std::vector<std::string> split_names(const std::string& list) {
   std::vector<std::string> out;
   std::size_t at = 0;
@@ -401,11 +409,20 @@ std::vector<std::string> split_names(const std::string& list) {
 /// hash. An older checkpoint without the record passes (the case checks still apply).
 void check_checkpoint_record(const io::Checkpoint& c, const std::string& ck) {
   if (const auto it = c.metadata.find("fields"); it != c.metadata.end()) {
-    const std::vector<std::string> listed = split_names(it->second);
-    for (const auto& name : listed)
-      if (!c.find(name))
+    // Entries "name:real:2" / "name:index:1": the name and the layout the writer gave it.
+    std::vector<std::string> listed;
+    for (const std::string& entry : split_names(it->second)) {
+      const std::size_t colon = entry.find(':');
+      const std::string name = entry.substr(0, colon);
+      listed.push_back(name);
+      const io::OwnedField* f = c.find(name);
+      if (!f)
         throw Failure(exit_bad_input, fmt::format("{}: the checkpoint records the field '{}' but holds no such dataset "
                                                   "(an edited or cut file)", ck, name));
+      if (colon != std::string::npos && entry.substr(colon + 1) != field_layout(*f))
+        throw Failure(exit_bad_input, fmt::format("{}: the checkpoint's field '{}' is {} where its record says {} "
+                                                  "(an edited file)", ck, name, field_layout(*f), entry.substr(colon + 1)));
+    }
     for (const auto& f : c.fields)
       if (std::find(listed.begin(), listed.end(), f.name) == listed.end())
         throw Failure(exit_bad_input, fmt::format("{}: the checkpoint holds a field '{}' its record does not list "
@@ -424,6 +441,12 @@ void check_checkpoint_record(const io::Checkpoint& c, const std::string& ck) {
       throw Failure(exit_bad_input, fmt::format("{}: the checkpoint's configuration record does not match its hash "
                                                 "(an edited file)", ck));
   }
+}
+
+/// A checkpoint field of the wrong type or shape for the case, found while the case was built.
+std::string misfit_message(const RunOptions& opt, const FieldLayoutError& e) {
+  return opt.resume->string() + ": the checkpoint's fields do not fit this case (" + e.what() +
+         "): written by another case or build, or edited";
 }
 
 /// A run resumed in place: --resume names the checkpoint in the output directory itself, so the
@@ -706,6 +729,9 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
       }
     } catch (const std::invalid_argument& e) {
       throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
+    } catch (const FieldLayoutError& e) {
+      if (!opt.resume) throw;
+      throw Failure(exit_bad_input, misfit_message(opt, e));
     }
     const double bound = double(r->c.solid.stable_dt);
     dt = checked_dt(spec, opt, bound);
@@ -738,6 +764,9 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
       if (opt.resume) r->loop->set_clock(time, step);
     } catch (const std::invalid_argument& e) {
       throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
+    } catch (const FieldLayoutError& e) {
+      if (!opt.resume) throw;
+      throw Failure(exit_bad_input, misfit_message(opt, e));
     }
     set_solid_probes<D>(spec, opt, host0, *r);
     check_probe_columns<D>(opt, *r);
@@ -759,7 +788,12 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   } else {
     refuse_demo_probes<D>(spec, opt);
     auto r = std::make_unique<DemoRun<D>>();
-    r->s = with_backend(opt.backend, [&](auto space) { return make_demo_stepper<D, decltype(space)>(host0, spec.demo); });
+    try {
+      r->s = with_backend(opt.backend, [&](auto space) { return make_demo_stepper<D, decltype(space)>(host0, spec.demo); });
+    } catch (const FieldLayoutError& e) {
+      if (!opt.resume) throw;
+      throw Failure(exit_bad_input, misfit_message(opt, e));
+    }
     if (const auto it = resumed_metadata.find("demo.neighbour_builds"); it != resumed_metadata.end())
       r->builds_before = std::atoll(it->second.c_str());
     stepper = std::move(r);
@@ -863,7 +897,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     // What the checkpoint belongs to (checked on --resume): the case, its configuration text and
     // that text's hash, the particle and body counts and the field set.
     std::string names;
-    for (const auto& f : field_refs(h)) names += (names.empty() ? "" : ",") + f.name;
+    for (const auto& f : field_refs(h)) names += (names.empty() ? "" : ",") + f.name + ":" + field_layout(f);
     meta.insert({{"case", spec.name}, {"geosph", build_info::version}, {"config", opt.effective_config},
                  {"config_hash", text_hash(opt.effective_config)}, {"particles", std::to_string(h.size())},
                  {"bodies", std::to_string(D == 2 ? spec.bodies2.size() : spec.bodies3.size())}, {"fields", names}});
@@ -1105,6 +1139,12 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
   } catch (const Failure& f) {
     fmt::print(stderr, "geosph: error: {}\n", f.what());
     return f.code;
+  } catch (const FieldLayoutError& e) {
+    // A resumed checkpoint without a field record (an older file) whose field has another layout
+    // than the case reads it with, met after set-up (the checks above catch it in a recorded one).
+    if (!opt.resume) throw;
+    fmt::print(stderr, "geosph: error: {}\n", misfit_message(opt, e));
+    return exit_bad_input;
   }
 }
 

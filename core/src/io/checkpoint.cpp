@@ -1,6 +1,10 @@
 #include "geosph/core/io/checkpoint.hpp"
 
+#include <algorithm>
+#include <cstdio>
 #include <limits>
+#include <string>
+#include <vector>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -16,6 +20,70 @@ namespace {
 
 constexpr const char* format_name = "geosph-checkpoint";
 constexpr int format_version = 1;
+
+// The seal (docs/output-format.md): HDF5 leaves the first `seal_bytes` of the file to us (its
+// user block); after the file is complete they receive a text header with the length and a
+// 64-bit FNV-1a hash of everything after them. The reader checks it before HDF5 parses a byte:
+// HDF5 is not hardened against damaged files (a flipped byte in a link table made it free a wild
+// pointer; fuzzing, issue 26), so a damaged checkpoint is refused here, cleanly.
+constexpr std::size_t seal_bytes = 512;
+constexpr const char* seal_magic = "geosph-checkpoint-seal 1\n";
+constexpr unsigned char hdf5_signature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+
+struct Tail {
+  std::uint64_t bytes = 0, hash = 1469598103934665603ull;
+};
+
+// Length and FNV-1a of the file from `from` to its end; the file must be open for reading.
+Tail hash_tail(std::FILE* f, std::size_t from) {
+  Tail t;
+  if (std::fseek(f, long(from), SEEK_SET) != 0) return t;
+  std::vector<unsigned char> buf(1 << 20);
+  for (std::size_t got; (got = std::fread(buf.data(), 1, buf.size(), f)) > 0;) {
+    for (std::size_t i = 0; i < got; ++i) {
+      t.hash ^= buf[i];
+      t.hash *= 1099511628211ull;
+    }
+    t.bytes += got;
+  }
+  return t;
+}
+
+void seal(const fs::path& partial) {
+  std::FILE* f = std::fopen(partial.c_str(), "r+b");
+  if (!f) throw std::runtime_error(fmt::format("cannot reopen '{}' to seal it", partial.string()));
+  const Tail t = hash_tail(f, seal_bytes);
+  std::string header = fmt::format("{}bytes {}\nfnv1a64 {:016x}\n", seal_magic, t.bytes, t.hash);
+  header.resize(seal_bytes, '\n');
+  const bool ok = std::fseek(f, 0, SEEK_SET) == 0 && std::fwrite(header.data(), 1, header.size(), f) == header.size();
+  if (std::fclose(f) != 0 || !ok) throw std::runtime_error(fmt::format("cannot seal '{}'", partial.string()));
+}
+
+// Checks the seal of a sealed checkpoint; an unsealed file (written before the seal existed)
+// starts with HDF5's signature and passes unchecked. runtime_error for a damaged file.
+void check_seal(const fs::path& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return;  // HDF5's open names the reason
+  std::string head(seal_bytes, '\0');
+  head.resize(std::fread(head.data(), 1, seal_bytes, f));
+  if (head.size() >= 8 && std::equal(hdf5_signature, hdf5_signature + 8, reinterpret_cast<const unsigned char*>(head.data()))) {
+    std::fclose(f);
+    return;
+  }
+  unsigned long long bytes = 0, hash = 0;
+  const std::size_t magic = std::char_traits<char>::length(seal_magic);
+  const bool sealed = head.size() == seal_bytes && head.compare(0, magic, seal_magic) == 0 &&
+                      std::sscanf(head.c_str() + magic, "bytes %llu\nfnv1a64 %llx", &bytes, &hash) == 2;
+  if (!sealed) {
+    std::fclose(f);
+    throw std::runtime_error("not a geosph checkpoint, or its header is damaged (no seal, no HDF5 signature)");
+  }
+  const Tail t = hash_tail(f, seal_bytes);
+  std::fclose(f);
+  if (t.bytes != bytes || t.hash != hash)
+    throw std::runtime_error(fmt::format("the file is damaged: {} bytes after its header where its seal records {}{}",
+                                         t.bytes, bytes, t.bytes == bytes ? ", and their checksum differs" : ""));
+}
 
 // Reads dataset `name` of group `fields` into an OwnedField, checking it against its attributes.
 // Errors name the dataset; the caller adds the file.
@@ -112,25 +180,28 @@ void write_checkpoint(const fs::path& path, double time, std::int64_t step, int 
   write_atomically(
       path,
       [&](const fs::path& partial) {
-        h5::WriteFile file(partial);
-        file.reserve(h5::file_size_estimate(raw_bytes, fields.size() + metadata.size() + 2));
-        h5::write_attribute(file, "format", std::string(format_name));
-        h5::write_attribute(file, "format_version", format_version);
-        h5::write_attribute(file, "time", time);
-        h5::write_attribute(file, "step", step);
-        h5::write_attribute(file, "dimension", dimension);
-        h5::write_attribute(file, "real_bytes", int(sizeof(Real)));
         {
-          h5::Handle group = h5::create_group(file, "fields", /*track_order=*/true);
-          for (const FieldRef& f : fields) {
-            // Stored unpadded; the "n" and "components" attributes next to the shape let the
-            // reader tell a damaged dataset from a valid one.
-            h5::write_dataset(group, f.name, h5::type_of(f.type), hsize_t(f.n), f.components, f.components, f.data);
+          h5::WriteFile file(partial, seal_bytes);
+          file.reserve(h5::file_size_estimate(raw_bytes, fields.size() + metadata.size() + 2));
+          h5::write_attribute(file, "format", std::string(format_name));
+          h5::write_attribute(file, "format_version", format_version);
+          h5::write_attribute(file, "time", time);
+          h5::write_attribute(file, "step", step);
+          h5::write_attribute(file, "dimension", dimension);
+          h5::write_attribute(file, "real_bytes", int(sizeof(Real)));
+          {
+            h5::Handle group = h5::create_group(file, "fields", /*track_order=*/true);
+            for (const FieldRef& f : fields) {
+              // Stored unpadded; the "n" and "components" attributes next to the shape let the
+              // reader tell a damaged dataset from a valid one.
+              h5::write_dataset(group, f.name, h5::type_of(f.type), hsize_t(f.n), f.components, f.components, f.data);
+            }
+            h5::Handle meta = h5::create_group(file, "metadata");
+            for (const auto& [key, value] : metadata) h5::write_attribute(meta, key, value);
           }
-          h5::Handle meta = h5::create_group(file, "metadata");
-          for (const auto& [key, value] : metadata) h5::write_attribute(meta, key, value);
+          file.close(fmt::format("cannot close '{}'", partial.string()));
         }
-        file.close(fmt::format("cannot close '{}'", partial.string()));
+        seal(partial);
       },
       Durability::fsync);
 }
@@ -138,6 +209,7 @@ void write_checkpoint(const fs::path& path, double time, std::int64_t step, int 
 Checkpoint read_checkpoint(const fs::path& path) {
   h5::QuietErrors quiet;
   try {
+    check_seal(path);
     h5::Handle file = h5::open_file_read(path);
     if (!h5::has_attribute(file, "format") || h5::read_string_attribute(file, "format") != format_name)
       throw std::runtime_error("not a geosph checkpoint (no format = \"geosph-checkpoint\" attribute)");

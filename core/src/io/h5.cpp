@@ -94,10 +94,18 @@ void abandon(hid_t id) noexcept {
 
 }  // namespace
 
-WriteFile::WriteFile(const std::filesystem::path& path)
+namespace {
+hid_t create_file(const std::filesystem::path& path, hsize_t userblock) {
+  if (userblock == 0) return H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  Handle fcpl(check(H5Pcreate(H5P_FILE_CREATE), "cannot create a file creation property list"), H5Pclose);
+  check_status(H5Pset_userblock(fcpl, userblock), fmt::format("cannot reserve a {}-byte user block", userblock));
+  return H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
+}
+}  // namespace
+
+WriteFile::WriteFile(const std::filesystem::path& path, hsize_t userblock)
     : path_(path),
-      id_(check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
-                fmt::format("cannot create HDF5 file '{}'", path.string()))) {}
+      id_(check(create_file(path, userblock), fmt::format("cannot create HDF5 file '{}'", path.string()))) {}
 
 WriteFile::~WriteFile() {
   if (id_ >= 0) abandon(std::exchange(id_, -1));

@@ -78,7 +78,9 @@ class Handle {
 /// exception is on its way): see abandon() in h5.cpp for why that is not a plain H5Fclose.
 class WriteFile {
  public:
-  explicit WriteFile(const std::filesystem::path& path);  // creates/truncates
+  /// Creates/truncates. `userblock`: bytes HDF5 leaves free at the start of the file (0, or a
+  /// power of two >= 512), for a header of the caller's (the checkpoint's seal).
+  explicit WriteFile(const std::filesystem::path& path, hsize_t userblock = 0);
   ~WriteFile();
   WriteFile(const WriteFile&) = delete;
   WriteFile& operator=(const WriteFile&) = delete;

@@ -39,7 +39,7 @@ typename ParticleSet<D>::Field& ParticleSet<D>::checked(const std::string& name,
                                                         int components) {
   Field& f = raw(name);
   if (f.info.type != type || f.info.components != components)
-    throw std::logic_error("particle field '" + name + "' has " +
+    throw FieldLayoutError("particle field '" + name + "' has " +
                            std::to_string(f.info.components) + " " +
                            (f.info.type == FieldType::real ? "real" : "index") +
                            " components, accessed as " + std::to_string(components) + " " +

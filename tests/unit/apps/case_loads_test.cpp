@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "geosph/core/io/checkpoint.hpp"
 #include "geosph_test/case_driver.hpp"
 #include "geosph_test/temp_dir.hpp"
 
@@ -334,10 +335,14 @@ TEST(CaseLoads, ResumeRefusesCheckpointParticlesThatDoNotFitTheCase) {
   const fs::path ck = dir.path() / "out" / "checkpoint.h5", bad = dir.path() / "bad.h5";
   for (const auto& [field, value] : std::vector<std::pair<std::string, int>>{
            {"body", 99}, {"body", -1}, {"kinematic", 7}, {"fixed", 9}, {"surface_load", 4}}) {
-    fs::copy_file(ck, bad, fs::copy_options::overwrite_existing);
-    const auto edit = shell("/usr/bin/python3 -c \"import h5py; f = h5py.File('" + bad.string() + "', 'r+'); d = f['fields/" + field +
-                            "']; a = d[...]; a[5] = " + std::to_string(value) + "; d[...] = a\"");
-    ASSERT_EQ(edit.code, 0) << edit.output;
+    // The value edited through the checkpoint writer, so the file is sealed and its record holds:
+    // what is refused is the particle that does not fit, not a damaged file.
+    geosph::io::Checkpoint c = geosph::io::read_checkpoint(ck);
+    for (auto& f : c.fields)
+      if (f.name == field) f.index.at(5) = value;
+    std::vector<geosph::io::FieldRef> refs;
+    for (const auto& f : c.fields) refs.push_back(f.ref());
+    geosph::io::write_checkpoint(bad, c.time, c.step, c.dimension, refs, c.metadata);
     std::ofstream(dir.path() / "case.toml") << text;
     const auto r = shell(geosph_test::geosph_program.string() + " run " + (dir.path() / "case.toml").string() + " --out " +
                          (dir.path() / "resumed").string() + " --overwrite --quiet --device serial --resume " + bad.string());

@@ -757,7 +757,7 @@ TEST(IoCheckpoint, DamagedOrForeignFilesAreErrorsNamingTheFile) {
 
   const fs::path text = tmp.path() / "text.h5";
   std::ofstream(text) << "this is not HDF5\n";
-  expect_error(text, "not an HDF5 file");
+  expect_error(text, "not a geosph checkpoint");
 
   const Index n = 5000;
   const auto v = random_reals(3 * n, 1);
@@ -768,7 +768,7 @@ TEST(IoCheckpoint, DamagedOrForeignFilesAreErrorsNamingTheFile) {
   const fs::path cut = tmp.path() / "cut.h5";
   const std::string bytes = slurp(good);
   std::ofstream(cut, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size() / 2));
-  expect_error(cut, "");
+  expect_error(cut, "the file is damaged");
 
   // A dataset whose shape disagrees with its recorded size.
   const fs::path bad_n = tmp.path() / "bad_n.h5";
@@ -783,7 +783,22 @@ TEST(IoCheckpoint, DamagedOrForeignFilesAreErrorsNamingTheFile) {
     H5Dclose(d);
     H5Fclose(f);
   }
-  expect_error(bad_n, "fields/v");
+  // The seal refuses it before HDF5 reads a byte (an unsealed file, as written before the seal,
+  // would reach the shape check, "fields/v").
+  expect_error(bad_n, "the file is damaged");
+
+  // One flipped bit anywhere after the header: refused by the seal's checksum.
+  const fs::path flipped = tmp.path() / "flipped.h5";
+  std::string damaged = bytes;
+  damaged[damaged.size() / 3] ^= 0x10;
+  std::ofstream(flipped, std::ios::binary).write(damaged.data(), std::streamsize(damaged.size()));
+  expect_error(flipped, "their checksum differs");
+  // The seal itself damaged (its text).
+  const fs::path header = tmp.path() / "header.h5";
+  damaged = bytes;
+  damaged[3] = 'X';
+  std::ofstream(header, std::ios::binary).write(damaged.data(), std::streamsize(damaged.size()));
+  expect_error(header, "its header is damaged");
 
   // Valid HDF5, but not a checkpoint.
   const fs::path foreign = tmp.path() / "foreign.h5";

@@ -4,6 +4,7 @@
 // where the run executes. Kernels get typed views; output and checkpoints see the same fields
 // through their names.
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,13 @@
 namespace geosph {
 
 enum class FieldType { real, index };
+
+/// A field accessed with another type or number of components than it has. In the program's own
+/// code a bug; on --resume, a checkpoint whose field does not fit the case (the driver reports
+/// that as bad input, naming the field).
+struct FieldLayoutError : std::logic_error {
+  using std::logic_error::logic_error;
+};
 
 struct FieldInfo {
   std::string name;
