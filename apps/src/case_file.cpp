@@ -585,6 +585,7 @@ CaseSpec read_case(const config::Document& doc) {
       c.name.find_first_of(std::string("\0", 1)) != std::string::npos)
     meta.fail("name", "is a name, not a path: no '/', '\\', '.' or '..' (give the output directory with --out)");
   c.dimension = int(meta.get<std::int64_t>("dimension", Bound<std::int64_t>::in(2, 3)));
+  c.allow_distant_bodies = meta.get_or<bool>("allow_distant_bodies", false);
 
   const Node part = root.table("particles");
   c.demo.spacing = part.get<double>("spacing", Bound<double>::positive());

@@ -223,6 +223,7 @@ struct WaterSpec {
 struct CaseSpec {
   std::string name;
   int dimension = 3;
+  bool allow_distant_bodies = false;  // case.allow_distant_bodies: no refusal of a far body
   DemoParams demo;
   TimeSpec time;
   OutputSpec output;

@@ -22,6 +22,7 @@
 #include "geosph/core/io/snapshot.hpp"
 #include "geosph/core/particles/finite_check.hpp"
 #include "geosph/core/particles/particle_io.hpp"
+#include "geosph/core/particles/placement.hpp"
 #include "geosph/core/particles/reorder.hpp"
 #include "geosph/solid/constitutive/elastic.hpp"
 #include "solid_case.hpp"
@@ -59,6 +60,11 @@ const std::vector<BodySpec<D>>& bodies_of(const CaseSpec& c) {
 struct Failure : std::runtime_error {
   int code;
   Failure(int c, const std::string& m) : std::runtime_error(m), code(c) {}
+};
+
+/// An output file that could not be written, met in the time loop (ends the run with exit 3).
+struct OutputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
 };
 
 /// What the run loop needs of a case, whatever physics it has.
@@ -458,6 +464,14 @@ bool resumes_in_place(const RunOptions& opt) {
   return std::filesystem::equivalent(from, opt.out_dir, ec) && !ec;
 }
 
+/// The bodies' names, in body order (the particles' body index).
+template <int D>
+std::vector<std::string> names_of(const CaseSpec& spec) {
+  std::vector<std::string> names;
+  for (const auto& b : bodies_of<D>(spec)) names.push_back(b.name);
+  return names;
+}
+
 template <int D>
 ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, double& time, std::int64_t& step,
                                  std::map<std::string, std::string>& metadata, std::vector<std::string>& field_names) {
@@ -467,7 +481,9 @@ ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, do
   field_names.clear();
   if (!opt.resume) {
     try {
-      return generate_bodies<D>(bodies_of<D>(spec), Real(spec.demo.spacing));
+      ParticleSet<D> ps = generate_bodies<D>(bodies_of<D>(spec), Real(spec.demo.spacing));
+      check_body_placement<D>(ps, names_of<D>(spec), Real(spec.demo.spacing), spec.allow_distant_bodies ? 0.0 : 10.0);
+      return ps;
     } catch (const std::invalid_argument& e) {
       throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
     }
@@ -868,7 +884,11 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   auto write_snapshot = [&] {
     const auto t0 = clock_type::now();
     const auto h = stepper->host_copy();
-    snapshots.write(time, step, field_refs(h, fields));
+    try {
+      snapshots.write(time, step, field_refs(h, fields));
+    } catch (const std::runtime_error& e) {
+      throw OutputError(e.what());
+    }
     t_output += since(t0);
   };
   // Writes a probe row; returns the first probe column whose value is not finite ("" if none).
@@ -886,7 +906,11 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
         if (std::find(vanished.begin(), vanished.end(), name) == vanished.end()) bad = name;
       }
     }
-    probes.row(row);
+    try {
+      probes.row(row);
+    } catch (const std::runtime_error& e) {
+      throw OutputError(e.what());
+    }
     t_output += since(t0);
     return bad;
   };
@@ -901,79 +925,95 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     meta.insert({{"case", spec.name}, {"geosph", build_info::version}, {"config", opt.effective_config},
                  {"config_hash", text_hash(opt.effective_config)}, {"particles", std::to_string(h.size())},
                  {"bodies", std::to_string(D == 2 ? spec.bodies2.size() : spec.bodies3.size())}, {"fields", names}});
-    io::write_checkpoint(opt.out_dir / "checkpoint.h5", time, step, D, field_refs(h), meta);
+    try {
+      io::write_checkpoint(opt.out_dir / "checkpoint.h5", time, step, D, field_refs(h), meta);
+    } catch (const std::runtime_error& e) {
+      throw OutputError(e.what());
+    }
     t_output += since(t0);
   };
 
   const double setup = since(t_start);
-  // (a run resumed in place has these rows already when its checkpoint step was an output step)
-  if (last_snapshot_step != step) write_snapshot();
-  if (!in_place || probes.last_step() != step) write_probe();
   const std::int64_t first_step = step;
-  const auto t_loop = clock_type::now();
-  auto last_print = t_loop;
-  const bool tty = isatty(fileno(stderr));
+  auto t_loop = clock_type::now();
   std::string status = "completed";
   int code = exit_ok;
-  // The initial state passes the watchdog too (a state made non-finite by set-up: no step is run).
-  if (const NonFiniteValue bad0 = stepper->non_finite(); bad0 && step < spec.time.steps) {
-    status = fmt::format("stopped: non-finite value in field '{}' (component {}) of particle {} in the initial state",
-                         bad0.field, bad0.component, bad0.particle);
-    code = exit_run_failed;
-  }
   exec::CounterValues in_steps;  // passes, host round trips and copies of the steps alone
-  while (code == exit_ok && step < spec.time.steps) {
-    try {
-      const exec::CounterValues before = exec::counter_values();
-      stepper->step(dt);
-      in_steps += exec::counter_values() - before;
-    } catch (const std::runtime_error& e) {
-      // A state gone bad inside a pass (e.g. a non-finite position reaching the neighbour
-      // search) stops the run like the watchdog does: message, last snapshot, exit code 1.
-      status = fmt::format("stopped at step {} (t = {:g} s): {}", step + 1, time + dt, e.what());
-      // Name what went bad where the watchdog can (the pass that threw knows only its own input).
-      if (const NonFiniteValue bad = stepper->non_finite())
-        status += fmt::format("; non-finite value in field '{}' (component {}) of particle {}", bad.field, bad.component,
-                              bad.particle);
+  // An output that cannot be written (disk full, a directory gone or read-only) ends the run with
+  // exit code 3 and run.json saying so; the files written before it stay complete.
+  try {
+    // (a run resumed in place has these rows already when its checkpoint step was an output step)
+    if (last_snapshot_step != step) write_snapshot();
+    if (!in_place || probes.last_step() != step) write_probe();
+    t_loop = clock_type::now();
+    auto last_print = t_loop;
+    const bool tty = isatty(fileno(stderr));
+    // The initial state passes the watchdog too (a state made non-finite by set-up: no step is run).
+    if (const NonFiniteValue bad0 = stepper->non_finite(); bad0 && step < spec.time.steps) {
+      status = fmt::format("stopped: non-finite value in field '{}' (component {}) of particle {} in the initial state",
+                           bad0.field, bad0.component, bad0.particle);
       code = exit_run_failed;
-      write_snapshot();
-      break;
     }
-    time += dt;
-    ++step;
-    const bool last = step == spec.time.steps;
-    if (step % spec.output.probe_every == 0 || last) {
-      // The watchdog: every real field of the state (stress, B_e, plastic strain, damage, pore
-      // pressure, water velocity, positions, ...), named with the particle, and the kinetic
-      // energy and the PPE's residual.
-      const std::string bad_probe = write_probe();  // the row is written either way (diagnosis)
-      const NonFiniteValue bad = stepper->non_finite();
-      if (bad || !bad_probe.empty() || !stepper->all_finite()) {
-        status = bad ? fmt::format("stopped: non-finite value in field '{}' (component {}) of particle {} at step {} (t = {:g} s)",
-                                   bad.field, bad.component, bad.particle, step, time)
-                 : !bad_probe.empty()
-                     ? fmt::format("stopped: probe '{}' is not finite at step {} (t = {:g} s)", bad_probe, step, time)
-                     : fmt::format("stopped: non-finite state (kinetic energy or the PPE residual) at step {} (t = {:g} s)", step, time);
+    while (code == exit_ok && step < spec.time.steps) {
+      try {
+        const exec::CounterValues before = exec::counter_values();
+        stepper->step(dt);
+        in_steps += exec::counter_values() - before;
+      } catch (const std::runtime_error& e) {
+        // A state gone bad inside a pass (e.g. a non-finite position reaching the neighbour
+        // search) stops the run like the watchdog does: message, last snapshot, exit code 1.
+        status = fmt::format("stopped at step {} (t = {:g} s): {}", step + 1, time + dt, e.what());
+        // Name what went bad where the watchdog can (the pass that threw knows only its own input).
+        if (const NonFiniteValue bad = stepper->non_finite())
+          status += fmt::format("; non-finite value in field '{}' (component {}) of particle {}", bad.field, bad.component,
+                                bad.particle);
         code = exit_run_failed;
-        write_snapshot();  // the failing state, for diagnosis
+        write_snapshot();
         break;
       }
+      time += dt;
+      ++step;
+      const bool last = step == spec.time.steps;
+      if (step % spec.output.probe_every == 0 || last) {
+        // The watchdog: every real field of the state (stress, B_e, plastic strain, damage, pore
+        // pressure, water velocity, positions, ...), named with the particle, and the kinetic
+        // energy and the PPE's residual.
+        const std::string bad_probe = write_probe();  // the row is written either way (diagnosis)
+        const NonFiniteValue bad = stepper->non_finite();
+        if (bad || !bad_probe.empty() || !stepper->all_finite()) {
+          status = bad ? fmt::format("stopped: non-finite value in field '{}' (component {}) of particle {} at step {} (t = {:g} s)",
+                                     bad.field, bad.component, bad.particle, step, time)
+                   : !bad_probe.empty()
+                       ? fmt::format("stopped: probe '{}' is not finite at step {} (t = {:g} s)", bad_probe, step, time)
+                       : fmt::format("stopped: non-finite state (kinetic energy or the PPE residual) at step {} (t = {:g} s)", step, time);
+          code = exit_run_failed;
+          write_snapshot();  // the failing state, for diagnosis
+          break;
+        }
+      }
+      if ((spec.output.snapshot_every > 0 && step % spec.output.snapshot_every == 0) || last) write_snapshot();
+      if (spec.output.checkpoint_every > 0 && step % spec.output.checkpoint_every == 0 && !last) write_checkpoint();
+      if (!opt.quiet && (since(last_print) > (tty ? 1.0 : 10.0) || last)) {
+        last_print = clock_type::now();
+        const double wall = since(t_loop), done = double(step - first_step);
+        const double mips = n * done / wall / 1e6;
+        const double eta = wall / done * double(spec.time.steps - step);
+        fmt::print(stderr, "{}t = {:.4e} s  step {}/{}  {:.2f} Mip/s  ETA {}{}", tty ? "\r" : "", time, step,
+                   spec.time.steps, mips, hms(eta), tty && !last ? "" : "\n");
+      }
     }
-    if ((spec.output.snapshot_every > 0 && step % spec.output.snapshot_every == 0) || last) write_snapshot();
-    if (spec.output.checkpoint_every > 0 && step % spec.output.checkpoint_every == 0 && !last) write_checkpoint();
-    if (!opt.quiet && (since(last_print) > (tty ? 1.0 : 10.0) || last)) {
-      last_print = clock_type::now();
-      const double wall = since(t_loop), done = double(step - first_step);
-      const double mips = n * done / wall / 1e6;
-      const double eta = wall / done * double(spec.time.steps - step);
-      fmt::print(stderr, "{}t = {:.4e} s  step {}/{}  {:.2f} Mip/s  ETA {}{}", tty ? "\r" : "", time, step,
-                 spec.time.steps, mips, hms(eta), tty && !last ? "" : "\n");
+    // A stopped run keeps its last periodic checkpoint: the state after a failed step is partly
+    // advanced (the step threw or went non-finite midway) and is no point to resume from.
+    if (code == exit_ok) write_checkpoint();
+    try {
+      probes.close();
+    } catch (const std::runtime_error& e) {
+      throw OutputError(e.what());
     }
+  } catch (const OutputError& e) {
+    status = std::string("failed: cannot write the output: ") + e.what();
+    code = exit_io_error;
   }
-  // A stopped run keeps its last periodic checkpoint: the state after a failed step is partly
-  // advanced (the step threw or went non-finite midway) and is no point to resume from.
-  if (code == exit_ok) write_checkpoint();
-  probes.close();
 
   const double wall = since(t_start), loop = since(t_loop);
   const std::int64_t steps_run = step - first_step;
@@ -994,7 +1034,13 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   info.set("performance.per_step.host_results", double(in_steps.host_results) * per);
   info.set("performance.per_step.copies", double(in_steps.copies) * per);
   stepper->record(info);
-  info.write(opt.out_dir / "run.json");
+  try {
+    info.write(opt.out_dir / "run.json");
+  } catch (const std::runtime_error& e) {  // the run.json of the start stays, saying "running"
+    fmt::print(stderr, "geosph: error: cannot write run.json: {}\n", e.what());
+    if (code == exit_ok) status = "failed: cannot write run.json";
+    code = exit_io_error;
+  }
   if (code != exit_ok) fmt::print(stderr, "geosph: {}\n", status);
   if (!opt.quiet)
     fmt::print(stderr, "geosph: {} particles, {} steps in {:.2f} s ({:.2f} Mip/s); results in {}\n", n, steps_run,
@@ -1014,6 +1060,7 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
              avail / (1 << 20));
   refuse_too_large<D>(spec, opt, opt.backend);
   auto host = generate_bodies<D>(bodies_of<D>(spec), Real(spec.demo.spacing));  // the set-up below adds fields
+  check_body_placement<D>(host, names_of<D>(spec), Real(spec.demo.spacing), spec.allow_distant_bodies ? 0.0 : 10.0);
   fmt::print("particles: {}\n", host.size());
   if (spec.solid.dt_given)
     fmt::print("steps: {} of dt = {:g} s (end time {:g} s)\n", spec.time.steps, spec.time.dt, spec.time.dt * spec.time.steps);

@@ -522,6 +522,25 @@ TEST_F(ProgramTest, ResumedInPlaceContinuesTheSnapshotsAndTheProbeFile) {
   EXPECT_NE(json.find("\"resumed_overrides\": \"time.steps\""), std::string::npos) << json;
 }
 
+// An output that cannot be written mid-run ends the run with exit code 3 and run.json saying so
+// (issue 26). The second snapshot's name is taken by a directory, so its rename fails (as a full
+// disk or a vanished directory would make it fail; a directory is used because the tests may run
+// as root, whom a read-only mode does not stop). The files written before stay complete.
+TEST_F(ProgramTest, AnOutputThatCannotBeWrittenEndsTheRunWithCode3) {
+  const auto c = write_case(small_case);
+  fs::create_directories(dir / "o" / "particles_000001.h5" / "blocker");
+  const auto r = run("run " + c.string() + " --out " + (dir / "o").string() + " --quiet --device serial");
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("cannot write the output"), std::string::npos) << r.output;
+  const auto json = nlohmann::json::parse(file_text(dir / "o" / "run.json"));
+  const std::string status = json["run"]["status"];
+  EXPECT_EQ(status.rfind("failed: cannot write the output", 0), 0u) << status;
+  EXPECT_EQ(json["run"]["final_step"].get<int>(), 10);  // the step of the snapshot that failed
+  EXPECT_TRUE(fs::exists(dir / "o" / "particles_000000.h5"));
+  EXPECT_TRUE(fs::exists(dir / "o" / "probes.csv"));  // closed: the rows up to the failure
+  EXPECT_FALSE(fs::exists(dir / "o" / "probes.csv.partial"));
+}
+
 // A checkpoint records what it holds (issue 26): the fields, the particle count and a hash of
 // its configuration text. A file whose datasets or record were edited is refused on --resume,
 // naming what is wrong, exit 2, nothing written; so is one that lacks a field the run keeps.

@@ -1,0 +1,150 @@
+#include "geosph/core/particles/placement.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace geosph {
+
+namespace {
+
+template <int D>
+struct Box {
+  std::array<double, D> lo, hi;
+  Box() {
+    lo.fill(std::numeric_limits<double>::infinity());
+    hi.fill(-std::numeric_limits<double>::infinity());
+  }
+  bool empty() const { return lo[0] > hi[0]; }
+  double size() const {
+    double s = 0;
+    for (int k = 0; k < D; ++k) s = std::max(s, hi[k] - lo[k]);
+    return s;
+  }
+  // Euclidean distance between two boxes (0 where they touch or overlap).
+  double gap(const Box& o) const {
+    double g2 = 0;
+    for (int k = 0; k < D; ++k) {
+      const double g = std::max({0.0, o.lo[k] - hi[k], lo[k] - o.hi[k]});
+      g2 += g * g;
+    }
+    return std::sqrt(g2);
+  }
+};
+
+std::string at(const double* p, int d) {
+  return d == 2 ? fmt::format("({:.4g}, {:.4g})", p[0], p[1]) : fmt::format("({:.4g}, {:.4g}, {:.4g})", p[0], p[1], p[2]);
+}
+
+}  // namespace
+
+template <int D>
+void check_body_placement(const ParticleSet<D>& ps, const std::vector<std::string>& names, Real spacing,
+                          double distant_factor) {
+  const Index n = ps.size();
+  if (n == 0 || names.size() < 2) return;
+  const auto x = ps.template get<Vec<D>>("x");
+  const auto body = ps.template get<Index>("body");
+  auto name = [&](Index b) { return b >= 0 && std::size_t(b) < names.size() ? names[std::size_t(b)] : std::to_string(b); };
+
+  // Overlap: particles of two bodies closer than d/2. Cells of d/2, sorted by key; each particle
+  // looks at the 3^D cells around its own. One lattice puts at most one particle of a body in a
+  // cell, so this is O(n log n).
+  const double h = 0.5 * double(spacing), h2 = h * h;
+  std::array<double, D> lo;
+  lo.fill(std::numeric_limits<double>::infinity());
+  for (Index i = 0; i < n; ++i)
+    for (int k = 0; k < D; ++k) lo[k] = std::min(lo[k], double(x[i][k]));
+  auto cell_of = [&](Index i) {
+    std::array<std::int64_t, D> c;
+    for (int k = 0; k < D; ++k) c[k] = std::int64_t(std::floor((double(x[i][k]) - lo[k]) / h));
+    return c;
+  };
+  // Keys pack 21 bits per axis (2^21 cells of d/2 per axis: a scene a million spacings wide);
+  // beyond that the overlap check is skipped (the distance check below still runs).
+  bool packable = true;
+  std::vector<std::pair<std::uint64_t, Index>> keys(static_cast<std::size_t>(n));
+  auto key_of = [](const std::array<std::int64_t, D>& c) {
+    std::uint64_t k = 0;
+    for (int a = 0; a < D; ++a) k = (k << 21) | std::uint64_t(c[std::size_t(a)]);
+    return k;
+  };
+  for (Index i = 0; i < n; ++i) {
+    const auto c = cell_of(i);
+    for (int k = 0; k < D; ++k) packable = packable && c[k] >= 0 && c[k] < (std::int64_t(1) << 21);
+    keys[std::size_t(i)] = {packable ? key_of(c) : 0, i};
+  }
+  if (packable) {
+    std::sort(keys.begin(), keys.end());
+    for (Index i = 0; i < n; ++i) {
+      const auto c = cell_of(i);
+      const int span = D == 2 ? 9 : 27;
+      for (int s = 0; s < span; ++s) {
+        std::array<std::int64_t, D> nc = c;
+        int r = s;
+        bool inside = true;
+        for (int k = 0; k < D; ++k, r /= 3) {
+          nc[k] += r % 3 - 1;
+          inside = inside && nc[k] >= 0 && nc[k] < (std::int64_t(1) << 21);
+        }
+        if (!inside) continue;
+        const std::uint64_t key = key_of(nc);
+        auto it = std::lower_bound(keys.begin(), keys.end(), std::make_pair(key, Index(0)));
+        for (; it != keys.end() && it->first == key; ++it) {
+          const Index j = it->second;
+          if (j <= i || body[j] == body[i]) continue;
+          double r2 = 0;
+          for (int k = 0; k < D; ++k) r2 += (double(x[i][k]) - double(x[j][k])) * (double(x[i][k]) - double(x[j][k]));
+          if (r2 < h2) {
+            double p[3] = {double(x[i][0]), double(x[i][1]), D > 2 ? double(x[i][D - 1]) : 0.0};
+            throw std::invalid_argument(fmt::format(
+                "bodies '{}' and '{}' overlap at the start: particles {:.3g} m apart near {}, less than half the "
+                "spacing ({:g} m); move one of them, or make one body with [[material_regions]]",
+                name(body[i]), name(body[j]), std::sqrt(r2), at(p, D), double(spacing)));
+          }
+        }
+      }
+    }
+  }
+
+  // Distance: each body's box against the nearest other body's.
+  if (distant_factor <= 0) return;
+  std::vector<Box<D>> boxes(names.size());
+  for (Index i = 0; i < n; ++i) {
+    const Index b = body[i];
+    if (b < 0 || std::size_t(b) >= boxes.size()) continue;
+    for (int k = 0; k < D; ++k) {
+      boxes[std::size_t(b)].lo[k] = std::min(boxes[std::size_t(b)].lo[k], double(x[i][k]));
+      boxes[std::size_t(b)].hi[k] = std::max(boxes[std::size_t(b)].hi[k], double(x[i][k]));
+    }
+  }
+  for (std::size_t a = 0; a < boxes.size(); ++a) {
+    if (boxes[a].empty()) continue;
+    double nearest = std::numeric_limits<double>::infinity(), allowed = 0;
+    std::size_t which = a;
+    for (std::size_t b = 0; b < boxes.size(); ++b) {
+      if (b == a || boxes[b].empty()) continue;
+      const double g = boxes[a].gap(boxes[b]);
+      if (g < nearest) {
+        nearest = g;
+        which = b;
+        allowed = distant_factor * std::max({boxes[a].size(), boxes[b].size(), double(spacing)});
+      }
+    }
+    if (which != a && nearest > allowed)
+      throw std::invalid_argument(fmt::format(
+          "body '{}' starts {:.4g} m from the nearest other body ('{}'), more than {:g} times the larger of the two "
+          "({:.4g} m): a coordinate in the wrong unit? (set case.allow_distant_bodies = true if it is meant)",
+          names[a], nearest, names[which], distant_factor, allowed / distant_factor));
+  }
+}
+
+template void check_body_placement(const ParticleSet<2>&, const std::vector<std::string>&, Real, double);
+template void check_body_placement(const ParticleSet<3>&, const std::vector<std::string>&, Real, double);
+
+}  // namespace geosph
