@@ -59,7 +59,7 @@ if(NOT GEOSPH_HAVE_CUDA)
 endif()
 
 # Fuzz harnesses (tests/fuzz, issue 26): our own mutation engine over the case reader and the
-# checkpoint reader / --resume. CI runs a short pass of each (label `fuzz`); scripts/fuzz runs
+# checkpoint reader / --resume. CI runs a short pass of each (label `fuzz`); scripts/sanitize runs
 # the long ones (1e6 inputs each) in the sanitizer build and records the result.
 if(GEOSPH_HOST_TESTS)
   foreach(name fuzz_case fuzz_checkpoint)

@@ -368,7 +368,7 @@ std::vector<std::string> config_differences(const std::string& was_text, const s
     flatten(toml::parse(was_text), "", was, flatten);
     flatten(toml::parse(now_text), "", now, flatten);
   } catch (const std::exception&) {
-    return {};
+    return {"(the checkpoint's case record cannot be read)"};
   }
   std::vector<std::string> keys;
   for (const auto& [k, v] : now)
@@ -435,7 +435,11 @@ void check_checkpoint_record(const io::Checkpoint& c, const std::string& ck) {
                                                   "(an edited file)", ck, f.name));
   }
   if (const auto it = c.metadata.find("particles"); it != c.metadata.end()) {
-    const long long n = std::atoll(it->second.c_str());
+    char* end = nullptr;
+    const long long n = std::strtoll(it->second.c_str(), &end, 10);
+    if (end == it->second.c_str() || *end != '\0' || n < 0)
+      throw Failure(exit_bad_input, fmt::format("{}: the checkpoint's particle count '{}' is not a count (an edited file)",
+                                                ck, it->second));
     for (const auto& f : c.fields)
       if (f.n != n)
         throw Failure(exit_bad_input, fmt::format("{}: the checkpoint's field '{}' has {} particles, its record {}", ck,
@@ -521,6 +525,9 @@ ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, do
                                                 "lattice); steps, output, loads and solver keys may change",
                                                 ck, differs));
   }
+  if (const auto it = c.metadata.find("bodies"); it != c.metadata.end() && it->second != std::to_string(names_of<D>(spec).size()))
+    throw Failure(exit_bad_input, fmt::format("{}: the checkpoint has {} bodies, the case {}", ck, it->second,
+                                              names_of<D>(spec).size()));
   time = c.time;
   step = c.step;
   metadata = c.metadata;
@@ -811,7 +818,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
       throw Failure(exit_bad_input, misfit_message(opt, e));
     }
     if (const auto it = resumed_metadata.find("demo.neighbour_builds"); it != resumed_metadata.end())
-      r->builds_before = std::atoll(it->second.c_str());
+      r->builds_before = std::max(0LL, std::strtoll(it->second.c_str(), nullptr, 10));
     stepper = std::move(r);
   }
   const Index n = stepper->size();
@@ -842,16 +849,28 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   create_out_dir(opt);
   std::vector<std::string> columns{"time", "step"};
   for (const auto& c : stepper->probe_columns()) columns.push_back(c);
+  io::SnapshotSeries snapshots(opt.out_dir, D);
+  std::int64_t last_snapshot_step = -1;
+  if (in_place) try {
+      last_snapshot_step = snapshots.continue_after(step);  // reads only: nothing changed yet
+    } catch (const std::runtime_error& e) {
+      throw Failure(exit_bad_input, std::string(e.what()) + " (resume with --out another directory)");
+    }
   io::ProbeCsv probes = [&] {
     if (!in_place) return io::ProbeCsv(opt.out_dir / "probes.csv", columns);
     try {
       return io::ProbeCsv::continuing(opt.out_dir / "probes.csv", columns, step);
     } catch (const std::invalid_argument& e) {
       throw Failure(exit_bad_input, e.what());
+    } catch (const std::exception& e) {
+      throw Failure(exit_io_error, e.what());
     }
   }();
-  io::SnapshotSeries snapshots(opt.out_dir, D);
-  const std::int64_t last_snapshot_step = in_place ? snapshots.continue_after(step) : -1;
+  if (in_place) try {
+      snapshots.drop_later();  // the probe file accepted: the earlier run's later snapshots go
+    } catch (const std::runtime_error& e) {
+      throw Failure(exit_io_error, e.what());
+    }
   io::RunJson info;
   info.set("geosph.version", build_info::version);
   info.set("geosph.git_revision", build_info::git_revision);
@@ -881,11 +900,11 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   info.write(opt.out_dir / "run.json");
 
   double t_output = 0;
-  auto write_snapshot = [&] {
+  auto write_snapshot = [&](bool failed = false) {
     const auto t0 = clock_type::now();
     const auto h = stepper->host_copy();
     try {
-      snapshots.write(time, step, field_refs(h, fields));
+      snapshots.write(time, step, field_refs(h, fields), failed);
     } catch (const std::runtime_error& e) {
       throw OutputError(e.what());
     }
@@ -968,7 +987,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
           status += fmt::format("; non-finite value in field '{}' (component {}) of particle {}", bad.field, bad.component,
                                 bad.particle);
         code = exit_run_failed;
-        write_snapshot();
+        write_snapshot(true);
         break;
       }
       time += dt;
@@ -987,7 +1006,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
                        ? fmt::format("stopped: probe '{}' is not finite at step {} (t = {:g} s)", bad_probe, step, time)
                        : fmt::format("stopped: non-finite state (kinetic energy or the PPE residual) at step {} (t = {:g} s)", step, time);
           code = exit_run_failed;
-          write_snapshot();  // the failing state, for diagnosis
+          write_snapshot(true);  // the failing state, for diagnosis
           break;
         }
       }
@@ -1011,8 +1030,12 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
       throw OutputError(e.what());
     }
   } catch (const OutputError& e) {
-    status = std::string("failed: cannot write the output: ") + e.what();
-    code = exit_io_error;
+    if (code == exit_ok) {
+      status = std::string("failed: cannot write the output: ") + e.what();
+      code = exit_io_error;
+    } else {  // the run had stopped already; its reason stays first
+      status += std::string("; and the output could not be written: ") + e.what();
+    }
   }
 
   const double wall = since(t_start), loop = since(t_loop);

@@ -44,7 +44,7 @@ std::vector<std::string> dictionary_of(const std::vector<std::string>& corpus) {
                                 "0", "-0", "-1", "1", "2", "3", "9223372036854775807", "-9223372036854775808",
                                 "18446744073709551616", "0x7fffffff", "1e-300", "true", "false", "[]", "{}",
                                 "[0.0, 0.0]", "[0.0, 0.0, 0.0]", "[1, 2, 3, 4]", "\"\"", "\"../../x\"", "\"a/b\"",
-                                "1979-05-27T07:32:00Z", "\xff\xfe", "\x00"};
+                                "1979-05-27T07:32:00Z", "\xff\xfe", std::string("\0", 1)};
   std::set<std::string> words;
   for (const auto& text : corpus) {
     std::string w;

@@ -32,12 +32,16 @@ constexpr unsigned char hdf5_signature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x
 
 struct Tail {
   std::uint64_t bytes = 0, hash = 1469598103934665603ull;
+  bool read_error = false;
 };
 
 // Length and FNV-1a of the file from `from` to its end; the file must be open for reading.
 Tail hash_tail(std::FILE* f, std::size_t from) {
   Tail t;
-  if (std::fseek(f, long(from), SEEK_SET) != 0) return t;
+  if (std::fseek(f, long(from), SEEK_SET) != 0) {
+    t.read_error = true;
+    return t;
+  }
   std::vector<unsigned char> buf(1 << 20);
   for (std::size_t got; (got = std::fread(buf.data(), 1, buf.size(), f)) > 0;) {
     for (std::size_t i = 0; i < got; ++i) {
@@ -46,6 +50,7 @@ Tail hash_tail(std::FILE* f, std::size_t from) {
     }
     t.bytes += got;
   }
+  t.read_error = std::ferror(f) != 0;
   return t;
 }
 
@@ -53,6 +58,10 @@ void seal(const fs::path& partial) {
   std::FILE* f = std::fopen(partial.c_str(), "r+b");
   if (!f) throw std::runtime_error(fmt::format("cannot reopen '{}' to seal it", partial.string()));
   const Tail t = hash_tail(f, seal_bytes);
+  if (t.read_error) {
+    std::fclose(f);
+    throw std::runtime_error(fmt::format("cannot read '{}' back to seal it", partial.string()));
+  }
   std::string header = fmt::format("{}bytes {}\nfnv1a64 {:016x}\n", seal_magic, t.bytes, t.hash);
   header.resize(seal_bytes, '\n');
   const bool ok = std::fseek(f, 0, SEEK_SET) == 0 && std::fwrite(header.data(), 1, header.size(), f) == header.size();
@@ -80,6 +89,7 @@ void check_seal(const fs::path& path) {
   }
   const Tail t = hash_tail(f, seal_bytes);
   std::fclose(f);
+  if (t.read_error) throw std::runtime_error("a read error while checking its seal");
   if (t.bytes != bytes || t.hash != hash)
     throw std::runtime_error(fmt::format("the file is damaged: {} bytes after its header where its seal records {}{}",
                                          t.bytes, bytes, t.bytes == bytes ? ", and their checksum differs" : ""));

@@ -69,13 +69,22 @@ ProbeCsv ProbeCsv::continuing(std::filesystem::path path, std::vector<std::strin
     const std::size_t eol = text.find('\n');
     const std::string was = eol == std::string::npos ? text : text.substr(0, eol + 1);
     if (was != header) {
-      std::size_t k = 0;  // the first column that differs, for the message
-      std::string a = was, b = header;
-      for (std::size_t i = 0; i < std::min(a.size(), b.size()) && a[i] == b[i]; ++i)
-        if (a[i] == ',') ++k;
+      // The first column that differs, for the message (a header is one line of names; quoting
+      // aside, which only a name with a comma needs, a split at commas names it).
+      std::vector<std::string> old_cols;
+      std::size_t at = 0;
+      const std::string line = was.substr(0, was.find_last_not_of("\r\n") + 1);
+      while (at <= line.size()) {
+        const std::size_t comma = std::min(line.find(',', at), line.size());
+        old_cols.push_back(line.substr(at, comma - at));
+        at = comma + 1;
+      }
+      std::size_t k = 0;
+      while (k < old_cols.size() && k < columns.size() && old_cols[k] == csv_quoted(columns[k])) ++k;
       throw std::invalid_argument(fmt::format(
-          "probe file '{}': its columns differ from this run's (from column {}: '{}' here), so the resumed run cannot "
-          "continue it; resume into another --out", source.string(), k + 1, k < columns.size() ? columns[k] : "(none)"));
+          "probe file '{}': its columns differ from this run's (column {}: '{}' there, '{}' here), so the resumed run "
+          "cannot continue it; resume into another --out", source.string(), k + 1,
+          k < old_cols.size() ? old_cols[k] : "(none)", k < columns.size() ? columns[k] : "(none)"));
     }
     // Rows up to `step`: the second field of each line is the step (written with %.17g).
     for (std::size_t at = was.size(); at < text.size();) {
@@ -84,17 +93,28 @@ ProbeCsv ProbeCsv::continuing(std::filesystem::path path, std::vector<std::strin
       const std::size_t comma = text.find(',', at);
       if (comma == std::string::npos || comma > end) break;
       const double s = std::strtod(text.c_str() + comma + 1, nullptr);
-      if (s > double(step)) break;
+      if (!(s >= 0 && s <= double(step))) break;  // later, or not a step (a damaged row): not kept
       kept.append(text, at, end + 1 - at);
       last = std::int64_t(s);
       at = end + 1;
     }
   }
-  ProbeCsv csv(std::move(path), std::move(columns));
-  csv.file_.write(kept);
-  csv.file_.flush();
-  csv.last_step_ = last;
-  return csv;
+  // A killed run's .partial is the only copy of its rows: moved aside while the new file is
+  // written, restored if that fails, removed once the kept rows are safely in the new one.
+  const std::filesystem::path aside = path.string() + ".resuming";
+  const bool moved = source == partial && !text.empty();
+  if (moved) std::filesystem::rename(partial, aside);
+  try {
+    ProbeCsv csv(path, std::move(columns));
+    csv.file_.write(kept);
+    csv.file_.flush();
+    csv.last_step_ = last;
+    if (moved) std::filesystem::remove(aside, ec);
+    return csv;
+  } catch (...) {
+    if (moved) std::filesystem::rename(aside, partial, ec);
+    throw;
+  }
 }
 
 ProbeCsv::~ProbeCsv() {

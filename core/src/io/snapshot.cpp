@@ -18,6 +18,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// The Information element that marks a snapshot of a failed state (a stopped run's last).
+constexpr const char* failed_tag = "<Information Name=\"state\" Value=\"failed\"/>";
+
 // Dataset holding the explicit 0..n-1 vertex connectivity of the Polyvertex topology.
 constexpr const char* connectivity_name = "connectivity";
 
@@ -111,7 +114,8 @@ fs::path SnapshotSeries::snapshot_path(std::int64_t index) const {
   return dir_ / fmt::format("{}_{:06d}.h5", basename_, index);
 }
 
-fs::path SnapshotSeries::write(double time, std::int64_t step, const std::vector<FieldRef>& fields) {
+fs::path SnapshotSeries::write(double time, std::int64_t step, const std::vector<FieldRef>& fields, bool failed) {
+  drop_later();
   const std::int64_t index = count();
   const fs::path path = snapshot_path(index);
   const std::string context = fmt::format("snapshot '{}'", path.string());
@@ -175,14 +179,14 @@ fs::path SnapshotSeries::write(double time, std::int64_t step, const std::vector
   std::string grid = fmt::format(
       "      <Grid Name=\"{}_{:06d}\" GridType=\"Uniform\">\n"
       "        <Time Value=\"{:.17g}\"/>\n"
-      "        <Information Name=\"step\" Value=\"{}\"/>\n"
+      "        <Information Name=\"step\" Value=\"{}\"/>\n{}"
       "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\">\n"
       "          {}\n"
       "        </Topology>\n"
       "        <Geometry GeometryType=\"{}\">\n"
       "          {}\n"
       "        </Geometry>\n",
-      xml_escaped(basename_), index, time, step, n,
+      xml_escaped(basename_), index, time, step, failed ? std::string("        ") + failed_tag + "\n" : std::string(), n,
       data_item(dims_of(n, 1), FieldRef::Type::index, file, connectivity_name), dimension_ == 2 ? "XY" : "XYZ",
       data_item(dims_of(n, dimension_), FieldRef::Type::real, file, "x"));
   for (const FieldRef& f : fields) {
@@ -225,27 +229,46 @@ std::int64_t SnapshotSeries::continue_after(std::int64_t step) {
   const std::string close = "      </Grid>\n";
   const std::string step_key = "<Information Name=\"step\" Value=\"";
   std::int64_t last = -1;
+  listed_ = 0;
+  bool keeping = true;
   for (std::size_t at = text.find(open); at != std::string::npos; at = text.find(open, at)) {
     const std::size_t end = text.find(close, at);
     const std::size_t sk = text.find(step_key, at);
     if (end == std::string::npos || sk == std::string::npos || sk > end)
       throw std::runtime_error(fmt::format("snapshot series: '{}' is not a series geosph wrote (grid {} is incomplete)",
-                                           xdmf.string(), grids_.size()));
+                                           xdmf.string(), listed_));
     const std::string block = text.substr(at, end + close.size() - at);
     const std::int64_t index = std::strtoll(text.c_str() + at + open.size(), nullptr, 10);
     const std::int64_t s = std::strtoll(text.c_str() + sk + step_key.size(), nullptr, 10);
     at = end + close.size();
-    if (index != count())
+    if (index != listed_)
       throw std::runtime_error(fmt::format("snapshot series: '{}' lists snapshot {} where {} belongs", xdmf.string(),
-                                           index, count()));
-    if (s > step || !fs::exists(snapshot_path(index), ec)) break;
+                                           index, listed_));
+    ++listed_;
+    // Kept: the snapshots up to `step`, in increasing steps, up to the first failure snapshot
+    // (the partly advanced state a stopped run leaves, tagged by write()).
+    if (!keeping || s > step || s <= last || block.find(failed_tag) != std::string::npos) {
+      keeping = false;
+      continue;
+    }
+    if (!fs::exists(snapshot_path(index), ec))
+      throw std::runtime_error(fmt::format("snapshot series: '{}' lists '{}', which is missing: the series cannot be "
+                                           "continued in place", xdmf.string(), snapshot_path(index).string()));
     grids_.push_back(block);
     last = s;
   }
-  // Snapshots past the kept ones are the earlier run's output beyond the checkpoint.
-  for (std::int64_t k = count(); fs::exists(snapshot_path(k), ec); ++k) fs::remove(snapshot_path(k), ec);
-  write_text_atomically(xdmf, xdmf_text());
+  continuing_ = true;
   return last;
+}
+
+void SnapshotSeries::drop_later() {
+  if (!continuing_) return;
+  continuing_ = false;
+  // The earlier run's snapshots past the kept ones (its output beyond the checkpoint), up to the
+  // last it listed and any written after that.
+  std::error_code ec;
+  for (std::int64_t k = count(); k < listed_ || fs::exists(snapshot_path(k), ec); ++k) fs::remove(snapshot_path(k), ec);
+  write_text_atomically(xdmf_path(), xdmf_text());
 }
 
 std::string SnapshotSeries::xdmf_text() const {

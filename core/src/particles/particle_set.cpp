@@ -25,7 +25,7 @@ std::vector<FieldInfo> ParticleSet<D>::fields() const {
 template <int D>
 typename ParticleSet<D>::Field& ParticleSet<D>::raw(const std::string& name) {
   auto it = fields_.find(name);
-  if (it == fields_.end()) throw std::logic_error("no particle field '" + name + "'");
+  if (it == fields_.end()) throw FieldLayoutError("no particle field '" + name + "'");
   return it->second;
 }
 

@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <utility>
+#include <vector>
 #include <limits>
 #include <stdexcept>
 
@@ -52,61 +54,43 @@ void check_body_placement(const ParticleSet<D>& ps, const std::vector<std::strin
   const auto body = ps.template get<Index>("body");
   auto name = [&](Index b) { return b >= 0 && std::size_t(b) < names.size() ? names[std::size_t(b)] : std::to_string(b); };
 
-  // Overlap: particles of two bodies closer than d/2. Cells of d/2, sorted by key; each particle
-  // looks at the 3^D cells around its own. One lattice puts at most one particle of a body in a
-  // cell, so this is O(n log n).
-  const double h = 0.5 * double(spacing), h2 = h * h;
+  // Overlap: particles of two bodies closer than d/2 (0.499 d: shapes that merely touch can put
+  // particles exactly d/2 apart, which rounding must not turn into a refusal). Cells of d/2,
+  // sorted by their integer coordinates; each particle looks at the 3^D cells around its own.
+  // One lattice puts at most one particle of a body in a cell, so this is O(n log n).
+  const double h = 0.5 * double(spacing), h2 = (0.998 * h) * (0.998 * h);
   std::array<double, D> lo;
   lo.fill(std::numeric_limits<double>::infinity());
   for (Index i = 0; i < n; ++i)
     for (int k = 0; k < D; ++k) lo[k] = std::min(lo[k], double(x[i][k]));
+  using Cell = std::array<std::int64_t, D>;
   auto cell_of = [&](Index i) {
-    std::array<std::int64_t, D> c;
+    Cell c;
     for (int k = 0; k < D; ++k) c[k] = std::int64_t(std::floor((double(x[i][k]) - lo[k]) / h));
     return c;
   };
-  // Keys pack 21 bits per axis (2^21 cells of d/2 per axis: a scene a million spacings wide);
-  // beyond that the overlap check is skipped (the distance check below still runs).
-  bool packable = true;
-  std::vector<std::pair<std::uint64_t, Index>> keys(static_cast<std::size_t>(n));
-  auto key_of = [](const std::array<std::int64_t, D>& c) {
-    std::uint64_t k = 0;
-    for (int a = 0; a < D; ++a) k = (k << 21) | std::uint64_t(c[std::size_t(a)]);
-    return k;
-  };
+  std::vector<std::pair<Cell, Index>> cells(static_cast<std::size_t>(n));
+  for (Index i = 0; i < n; ++i) cells[std::size_t(i)] = {cell_of(i), i};
+  std::sort(cells.begin(), cells.end());
   for (Index i = 0; i < n; ++i) {
-    const auto c = cell_of(i);
-    for (int k = 0; k < D; ++k) packable = packable && c[k] >= 0 && c[k] < (std::int64_t(1) << 21);
-    keys[std::size_t(i)] = {packable ? key_of(c) : 0, i};
-  }
-  if (packable) {
-    std::sort(keys.begin(), keys.end());
-    for (Index i = 0; i < n; ++i) {
-      const auto c = cell_of(i);
-      const int span = D == 2 ? 9 : 27;
-      for (int s = 0; s < span; ++s) {
-        std::array<std::int64_t, D> nc = c;
-        int r = s;
-        bool inside = true;
-        for (int k = 0; k < D; ++k, r /= 3) {
-          nc[k] += r % 3 - 1;
-          inside = inside && nc[k] >= 0 && nc[k] < (std::int64_t(1) << 21);
-        }
-        if (!inside) continue;
-        const std::uint64_t key = key_of(nc);
-        auto it = std::lower_bound(keys.begin(), keys.end(), std::make_pair(key, Index(0)));
-        for (; it != keys.end() && it->first == key; ++it) {
-          const Index j = it->second;
-          if (j <= i || body[j] == body[i]) continue;
-          double r2 = 0;
-          for (int k = 0; k < D; ++k) r2 += (double(x[i][k]) - double(x[j][k])) * (double(x[i][k]) - double(x[j][k]));
-          if (r2 < h2) {
-            double p[3] = {double(x[i][0]), double(x[i][1]), D > 2 ? double(x[i][D - 1]) : 0.0};
-            throw std::invalid_argument(fmt::format(
-                "bodies '{}' and '{}' overlap at the start: particles {:.3g} m apart near {}, less than half the "
-                "spacing ({:g} m); move one of them, or make one body with [[material_regions]]",
-                name(body[i]), name(body[j]), std::sqrt(r2), at(p, D), double(spacing)));
-          }
+    const Cell c = cell_of(i);
+    const int span = D == 2 ? 9 : 27;
+    for (int s = 0; s < span; ++s) {
+      Cell nc = c;
+      int r = s;
+      for (int k = 0; k < D; ++k, r /= 3) nc[k] += r % 3 - 1;
+      auto it = std::lower_bound(cells.begin(), cells.end(), std::make_pair(nc, Index(-1)));
+      for (; it != cells.end() && it->first == nc; ++it) {
+        const Index j = it->second;
+        if (j <= i || body[j] == body[i]) continue;
+        double r2 = 0;
+        for (int k = 0; k < D; ++k) r2 += (double(x[i][k]) - double(x[j][k])) * (double(x[i][k]) - double(x[j][k]));
+        if (r2 < h2) {
+          double p[3] = {double(x[i][0]), double(x[i][1]), D > 2 ? double(x[i][D - 1]) : 0.0};
+          throw std::invalid_argument(fmt::format(
+              "bodies '{}' and '{}' overlap at the start: particles {:.3g} m apart near {}, less than half the "
+              "spacing ({:g} m); move one of them, or make one body with [[material_regions]]",
+              name(body[i]), name(body[j]), std::sqrt(r2), at(p, D), double(spacing)));
         }
       }
     }

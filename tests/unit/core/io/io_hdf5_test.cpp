@@ -492,17 +492,31 @@ TEST(IoSnapshot, ContinueAfterKeepsTheSnapshotsUpToTheStep) {
   SnapshotSeries again(dir, 2);
   EXPECT_EQ(again.continue_after(25), 20);
   EXPECT_EQ(again.count(), 3);
+  // Nothing changed yet (the caller may still refuse the resume).
+  EXPECT_TRUE(fs::exists(again.snapshot_path(4)));
+  EXPECT_EQ(parse_xml(slurp(again.xdmf_path())).one("Xdmf").one("Domain").one("Grid").all("Grid").size(), 5u);
+  write_series(again, 30, 30);  // the first write drops the later snapshots
   EXPECT_TRUE(fs::exists(again.snapshot_path(2)));
-  EXPECT_FALSE(fs::exists(again.snapshot_path(3)));
-  EXPECT_FALSE(fs::exists(again.snapshot_path(4)));
-  EXPECT_EQ(parse_xml(slurp(again.xdmf_path())).one("Xdmf").one("Domain").one("Grid").all("Grid").size(), 3u);
-  write_series(again, 30, 30);
   EXPECT_TRUE(fs::exists(again.snapshot_path(3)));
+  EXPECT_FALSE(fs::exists(again.snapshot_path(4)));
   const Xml doc = parse_xml(slurp(again.xdmf_path()));
   const auto grids = doc.one("Xdmf").one("Domain").one("Grid").all("Grid");
   ASSERT_EQ(grids.size(), 4u);
   EXPECT_EQ(grids[3]->attrs.at("Name"), "particles_000003");
   EXPECT_EQ(grids[2]->attrs.at("Name"), "particles_000002");
+  // A stopped run's failure snapshot (tagged, its step not advanced) is never kept: the series
+  // continues from the last clean one.
+  {
+    SnapshotSeries stopped(tmp.path() / "stopped", 2);
+    write_series(stopped, 0, 20);
+    stopped.write(2.0, 20, {real_field("x", x.data(), n, 2)}, /*failed=*/true);
+  }
+  SnapshotSeries after(tmp.path() / "stopped", 2);
+  EXPECT_EQ(after.continue_after(20), 20);
+  EXPECT_EQ(after.count(), 3);
+  EXPECT_TRUE(fs::exists(after.snapshot_path(3)));  // removed only once the resume goes ahead
+  after.drop_later();
+  EXPECT_FALSE(fs::exists(after.snapshot_path(3)));
   // No series in a directory: nothing kept, nothing removed.
   SnapshotSeries none(tmp.path() / "empty", 2);
   EXPECT_EQ(none.continue_after(100), -1);
@@ -783,9 +797,47 @@ TEST(IoCheckpoint, DamagedOrForeignFilesAreErrorsNamingTheFile) {
     H5Dclose(d);
     H5Fclose(f);
   }
-  // The seal refuses it before HDF5 reads a byte (an unsealed file, as written before the seal,
-  // would reach the shape check, "fields/v").
+  // The seal refuses it before HDF5 reads a byte.
   expect_error(bad_n, "the file is damaged");
+  // Unsealed (as written before the seal): the reader's own shape check refuses it.
+  const fs::path unsealed = tmp.path() / "unsealed_bad_n.h5";
+  {
+    const hid_t f = H5Fcreate(unsealed.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    const hid_t scalar = H5Screate(H5S_SCALAR);
+    auto attr = [&](hid_t obj, const char* name, hid_t type, const void* value) {
+      const hid_t a = H5Acreate2(obj, name, type, scalar, H5P_DEFAULT, H5P_DEFAULT);
+      H5Awrite(a, type, value);
+      H5Aclose(a);
+    };
+    const hid_t str = H5Tcopy(H5T_C_S1);
+    H5Tset_size(str, H5T_VARIABLE);
+    const char* format = "geosph-checkpoint";
+    const int version = 1, dim = 3, bytes_real = int(sizeof(Real)), comps = 3;
+    const double time = 1.0;
+    const std::int64_t step = 1, wrong = n + 1;
+    attr(f, "format", str, &format);
+    attr(f, "format_version", H5T_NATIVE_INT, &version);
+    attr(f, "time", H5T_NATIVE_DOUBLE, &time);
+    attr(f, "step", H5T_NATIVE_INT64, &step);
+    attr(f, "dimension", H5T_NATIVE_INT, &dim);
+    attr(f, "real_bytes", H5T_NATIVE_INT, &bytes_real);
+    const hid_t g = H5Gcreate2(f, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    const hsize_t dims[2] = {hsize_t(n), 3};
+    const hid_t space = H5Screate_simple(2, dims, nullptr);
+    const hid_t real = sizeof(Real) == 8 ? H5T_NATIVE_DOUBLE : H5T_NATIVE_FLOAT;
+    const hid_t d = H5Dcreate2(g, "v", real, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    H5Dwrite(d, real, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    attr(d, "n", H5T_NATIVE_INT64, &wrong);
+    attr(d, "components", H5T_NATIVE_INT, &comps);
+    H5Dclose(d);
+    H5Sclose(space);
+    H5Gclose(g);
+    H5Gclose(H5Gcreate2(f, "metadata", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+    H5Tclose(str);
+    H5Sclose(scalar);
+    H5Fclose(f);
+  }
+  expect_error(unsealed, "fields/v");
 
   // One flipped bit anywhere after the header: refused by the seal's checksum.
   const fs::path flipped = tmp.path() / "flipped.h5";

@@ -278,7 +278,7 @@ TEST(IoProbeCsv, ContinuingKeepsTheRowsUpToTheStep) {
     ProbeCsv::continuing(path, {"time", "step", "Ek"}, 20);
     FAIL() << "expected std::invalid_argument";
   } catch (const std::invalid_argument& e) {
-    EXPECT_TRUE(contains(e.what(), "from column 3: 'Ek'")) << e.what();
+    EXPECT_TRUE(contains(e.what(), "column 3: 'E' there, 'Ek' here")) << e.what();
   }
   EXPECT_EQ(slurp(path), "time,step,E\n0,0,1\n0.5,10,2\n1,20,3\n");
   // Nothing to continue: a new series.

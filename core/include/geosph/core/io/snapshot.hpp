@@ -24,15 +24,21 @@ class SnapshotSeries {
   /// contain "x" (Real, `dimension` components); every field must have x's n. Returns the path
   /// of the .h5 file. std::invalid_argument for bad fields, std::runtime_error for I/O failures
   /// (the series is unchanged then: the failed snapshot does not appear in the XDMF file).
-  std::filesystem::path write(double time, std::int64_t step, const std::vector<FieldRef>& fields);
+  /// `failed`: the snapshot of a stopped run's failed state, tagged in the XDMF file (a state
+  /// continue_after() never keeps).
+  std::filesystem::path write(double time, std::int64_t step, const std::vector<FieldRef>& fields, bool failed = false);
 
   /// Continues the series an earlier run left in the directory (a run resumed in place): keeps
-  /// its snapshots up to and including `step`, in the order its XDMF file lists them, removes the
-  /// later ones (the earlier run went on past the checkpoint the resume starts from) and rewrites
-  /// the XDMF file; the next write() takes the next index. Returns the step of the last snapshot
-  /// kept, -1 when none (no XDMF file: nothing to continue). Call before the first write().
-  /// std::runtime_error naming the file for an XDMF file this class did not write.
+  /// its snapshots up to and including `step`, in the order its XDMF file lists them (in
+  /// increasing steps, none of a failed state); the next write() takes the next index. Changes no
+  /// file: drop_later() (or the next write()) removes the earlier run's later snapshots and
+  /// rewrites the XDMF file, so a caller can still refuse the resume after this call. Returns the
+  /// step of the last snapshot kept, -1 when none (no XDMF file: nothing to continue). Call
+  /// before the first write(). std::runtime_error naming the file for an XDMF file this class did
+  /// not write or a kept snapshot that is missing.
   std::int64_t continue_after(std::int64_t step);
+  /// Removes the snapshots continue_after() did not keep and rewrites the XDMF file (once).
+  void drop_later();
   int dimension() const { return dimension_; }
   /// Number of snapshots written so far, which is also the index of the next one.
   std::int64_t count() const { return std::int64_t(grids_.size()); }
@@ -46,6 +52,8 @@ class SnapshotSeries {
   std::string basename_;
   int dimension_;
   std::vector<std::string> grids_;  // the <Grid> element of each snapshot, ready to print
+  std::int64_t listed_ = 0;         // snapshots the continued series' XDMF file listed
+  bool continuing_ = false;         // continue_after() kept grids_; drop_later() not yet run
 };
 
 }  // namespace geosph::io

@@ -15,9 +15,9 @@ namespace geosph {
 
 enum class FieldType { real, index };
 
-/// A field accessed with another type or number of components than it has. In the program's own
-/// code a bug; on --resume, a checkpoint whose field does not fit the case (the driver reports
-/// that as bad input, naming the field).
+/// A field accessed that the set lacks, or with another type or number of components than it
+/// has. In the program's own code a bug; on --resume, a checkpoint whose fields do not fit the
+/// case (the driver reports that as bad input, naming the field).
 struct FieldLayoutError : std::logic_error {
   using std::logic_error::logic_error;
 };
