@@ -492,6 +492,12 @@ ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, do
       throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
     }
   }
+  // Only a sealed checkpoint is handed to HDF5, which does not defend itself against a damaged
+  // file: an unsealed one (written before the seal) cannot be checked, so it is not resumed.
+  if (std::filesystem::exists(*opt.resume) && !io::is_sealed_checkpoint(*opt.resume))
+    throw Failure(exit_bad_input, opt.resume->string() + ": not a sealed geosph checkpoint (one written before "
+                                  "checkpoints were sealed, or another file): its integrity cannot be checked, so "
+                                  "it is not resumed (docs/output-format.md, \"The seal\")");
   io::Checkpoint c;
   try {
     c = io::read_checkpoint(*opt.resume);

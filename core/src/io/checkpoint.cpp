@@ -216,6 +216,16 @@ void write_checkpoint(const fs::path& path, double time, std::int64_t step, int 
       Durability::fsync);
 }
 
+bool is_sealed_checkpoint(const fs::path& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return false;
+  const std::size_t magic = std::char_traits<char>::length(seal_magic);
+  std::string head(magic, '\0');
+  head.resize(std::fread(head.data(), 1, magic, f));
+  std::fclose(f);
+  return head == seal_magic;
+}
+
 Checkpoint read_checkpoint(const fs::path& path) {
   h5::QuietErrors quiet;
   try {

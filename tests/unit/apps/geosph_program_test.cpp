@@ -17,6 +17,8 @@
 #include <sstream>
 #include <utility>
 
+#include <hdf5.h>
+
 #include "geosph/core/io/checkpoint.hpp"
 
 namespace fs = std::filesystem;
@@ -598,6 +600,15 @@ steps = 20
   EXPECT_EQ(old.code, 2) << old.output;
   EXPECT_NE(old.output.find("has no field 'eps_p', which this case's run keeps"), std::string::npos) << old.output;
   EXPECT_FALSE(fs::exists(dir / "b" / "run.json"));
+  // An unsealed file (an HDF5 file, as checkpoints were before the seal) and a text file: refused
+  // before HDF5 reads them.
+  H5Fclose(H5Fcreate((dir / "unsealed.h5").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
+  std::ofstream(dir / "text.h5") << "not a checkpoint\n";
+  for (const char* f : {"unsealed.h5", "text.h5"}) {
+    const auto u = resume(dir / f);
+    EXPECT_EQ(u.code, 2) << u.output;
+    EXPECT_NE(u.output.find("not a sealed geosph checkpoint"), std::string::npos) << u.output;
+  }
   // The file as written resumes (to more steps).
   const auto good = run("run " + c.string() + " --quiet --out " + (dir / "b").string() + " --set time.steps=30 --resume " +
                         (dir / "a" / "checkpoint.h5").string());

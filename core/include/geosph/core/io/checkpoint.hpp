@@ -52,6 +52,12 @@ void write_checkpoint(const std::filesystem::path& path, double time, std::int64
                       const std::vector<FieldRef>& fields,
                       const std::map<std::string, std::string>& metadata = {});
 
+/// Whether `path` starts with a checkpoint seal (every checkpoint this version writes does; an
+/// older one starts with HDF5's signature). Reads the first 512 bytes only; false when the file
+/// cannot be read. read_checkpoint checks the seal of a sealed file and reads an unsealed one
+/// unchecked, where a damaged file can crash HDF5: the program resumes only sealed ones.
+bool is_sealed_checkpoint(const std::filesystem::path& path);
+
 /// Reads a checkpoint written by write_checkpoint. std::runtime_error naming the file (and the
 /// dataset, where one is at fault) for a missing, truncated or foreign file, or a dataset whose
 /// shape or type disagrees with its attributes.
