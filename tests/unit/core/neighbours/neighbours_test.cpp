@@ -56,3 +56,15 @@ TEST(NeighbourErrors, NonFinitePositionIsReported) {
   std::vector<Vec3> pts{Vec3(0, 0, 0), Vec3(std::nan(""), 0, 0)};
   EXPECT_THROW((list_for<exec::Serial, 3>(pts, 0.1)), std::runtime_error);
 }
+
+// Finite positions whose span overflows a double (+-1e308, found by fuzzing a checkpoint): an
+// error, not a grid of undefined size (UBSan saw the cell arrays indexed through a null view).
+TEST(NeighbourErrors, PositionsSpanningMoreThanADoubleAreReported) {
+  std::vector<Vec3> pts{Vec3(-1e308, 0, 0), Vec3(1e308, 0, 0), Vec3(0, 0, 0)};
+  try {
+    list_for<exec::Serial, 3>(pts, 0.1);
+    FAIL() << "expected std::runtime_error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("span more than a double can hold"), std::string::npos) << e.what();
+  }
+}

@@ -88,6 +88,10 @@ void build_cell_list(Space space, exec::View<const Vec<D>> x, Real radius, CellL
       const Real lo = -exec::reduce_max(space, exec::View<const Real>(t));
       g.origin[k] = lo;
       extent[k] = double(hi) - double(lo);
+      // Finite positions near +-1e308 (a damaged checkpoint, a blow-up) overflow the extent: no
+      // grid can hold them, and the cell counts below would be undefined (fuzzing, issue 26).
+      if (!std::isfinite(extent[k]))
+        throw std::runtime_error("cell list: the particle positions span more than a double can hold");
     }
     // Particles spread far apart (fragments thrown off a sample, a run blowing up) would make a
     // dense grid huge: enlarge the cells instead, so that there are at most ~4n + 65536 cells and
