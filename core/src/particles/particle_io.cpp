@@ -36,6 +36,7 @@ ParticleSet<D> particles_from_checkpoint(const io::Checkpoint& c, const std::str
                                 "D, the case is " + std::to_string(D) + "D");
   if (c.fields.empty()) throw std::invalid_argument(source + ": checkpoint holds no fields");
   const Index n = c.fields.front().n;
+  if (n <= 0) throw std::invalid_argument(source + ": checkpoint holds no particles");
   ParticleSet<D> ps(exec::MemorySpace::host, n);
   for (const auto& f : c.fields) {
     if (f.n != n)
@@ -44,9 +45,10 @@ ParticleSet<D> particles_from_checkpoint(const io::Checkpoint& c, const std::str
     const bool real = f.type == io::FieldRef::Type::real;
     ps.add_raw({f.name, real ? FieldType::real : FieldType::index, f.components});
     auto& dst = ps.raw(f.name);
-    if (real)
+    // (memcpy of zero bytes from or to a null pointer is still undefined: UBSan, fuzzing)
+    if (real && !f.real.empty())
       std::memcpy(dst.reals.data(), f.real.data(), sizeof(Real) * f.real.size());
-    else
+    else if (!real && !f.index.empty())
       std::memcpy(dst.indices.data(), f.index.data(), sizeof(Index) * f.index.size());
   }
   return ps;
