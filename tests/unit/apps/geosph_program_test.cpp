@@ -187,14 +187,9 @@ TEST_F(ProgramTest, ResumedRunMatchesUninterruptedRun) {
   }
 }
 
-// A solid case (Mohr-Coulomb sample with an initial stress, a supported base, a moving tool)
-// resumed from its step-20 checkpoint ends where the uninterrupted run ends. Not bit-identical:
-// the resumed solid's constructor runs one stress pass at the checkpoint positions, so the next
-// push-forward uses dF = F F^-1, the identity to round-off; every field must agree to 1e-9 of
-// its largest value (a resume that re-applied the initial stress or the velocities would differ
-// at O(1)).
-TEST_F(ProgramTest, ResumedSolidRunMatchesUninterruptedRun) {
-  const auto c = write_case(R"([case]
+// A solid case the resume tests share: a Mohr-Coulomb sample with an initial stress, a supported
+// base and a plate moving onto it.
+const char* const solid_resume_case = R"([case]
 name = "solid-resume"
 dimension = 2
 [particles]
@@ -225,7 +220,16 @@ fix = ["x", "y"]
 steps = 60
 [output]
 checkpoint_every = 0
-)");
+)";
+
+// A solid case (Mohr-Coulomb sample with an initial stress, a supported base, a moving tool)
+// resumed from its step-20 checkpoint ends where the uninterrupted run ends. Not bit-identical:
+// the resumed solid's constructor runs one stress pass at the checkpoint positions, so the next
+// push-forward uses dF = F F^-1, the identity to round-off; every field must agree to 1e-9 of
+// its largest value (a resume that re-applied the initial stress or the velocities would differ
+// at O(1)).
+TEST_F(ProgramTest, ResumedSolidRunMatchesUninterruptedRun) {
+  const auto c = write_case(solid_resume_case);
   const auto [a, b] = resume_against_uninterrupted(c, 30, 1e-9);
   EXPECT_EQ(b.step, 60);
 }
@@ -547,27 +551,9 @@ TEST_F(ProgramTest, AnOutputThatCannotBeWrittenEndsTheRunWithCode3) {
 // its configuration text. A file whose datasets or record were edited is refused on --resume,
 // naming what is wrong, exit 2, nothing written; so is one that lacks a field the run keeps.
 TEST_F(ProgramTest, ResumeRefusesACheckpointThatDisagreesWithItsRecord) {
-  const auto c = write_case(R"([case]
-name = "solid-record"
-dimension = 2
-[particles]
-spacing = 0.01
-[material]
-model = "mohr_coulomb"
-E = 1e7
-nu = 0.3
-cohesion = 2e4
-friction_angle = 30.0
-[[bodies]]
-name = "sample"
-density = 2000.0
-shape = { type = "box", min = [0.0, 0.0], max = [0.1, 0.1] }
-[solid]
-gravity = [0.0, -9.81]
-[time]
-steps = 20
-)");
-  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "a").string() + " --quiet").code, 0);
+  const auto c = write_case(solid_resume_case);
+
+  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "a").string() + " --quiet --set time.steps=20").code, 0);
   const auto ck = geosph::io::read_checkpoint(dir / "a" / "checkpoint.h5");
   ASSERT_TRUE(ck.metadata.count("fields") && ck.metadata.count("config_hash") && ck.metadata.count("particles"));
   auto rewrite = [&](const fs::path& p, std::vector<geosph::io::OwnedField> fields, std::map<std::string, std::string> meta) {
