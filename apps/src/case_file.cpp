@@ -630,6 +630,8 @@ CaseSpec read_case(const config::Document& doc) {
     c.solid.contact_yield = sol ? sol->get_or<bool>("contact_yield", false) : false;
     c.solid.detachment_keeps_stress = sol ? sol->get_or<bool>("detachment_keeps_stress", false) : false;
     c.solid.detach_fragments = sol ? sol->get_or<bool>("detach_fragments", false) : false;
+    c.solid.damage_before_forces =
+        sol && sol->get_choice_or("damage_update", "end_of_step", {"end_of_step", "before_forces"}) == "before_forces";
     c.solid.gravity = sol ? sol->get_or<std::vector<double>>("gravity", std::vector<double>(std::size_t(c.dimension), 0.0))
                           : std::vector<double>(std::size_t(c.dimension), 0.0);
     if (c.solid.gravity.size() != std::size_t(c.dimension)) sol->fail("gravity", "expected " + std::to_string(c.dimension) + " numbers");

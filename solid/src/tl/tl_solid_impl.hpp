@@ -56,7 +56,7 @@ class TLSolid final : public SolidStepper<D> {
         throw std::invalid_argument("solid: at most " + std::to_string(SurfacePressures::capacity) + " surface loads");
       if (loads_ > 0) f_load_ = exec::Array<Vec<D>>(Space::memory, ps_.size(), "surface load force");
     }
-    stress_pass(0);
+    update_stress();
   }
 
   // Public only because nvcc's extended lambdas may not live in private member functions.
@@ -73,8 +73,17 @@ class TLSolid final : public SolidStepper<D> {
                    exec::MinBlocksPerSM<GEOSPH_MIN_BLOCKS_GATHER>{});
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { constitutive_update<D>(i, s, mt); });
     if (s.contact) exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { contact_update<D>(i, s, mt, friction, dt); });
-    if (s.damage_on) exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { update_damage<D>(i, s); });
+    if (params_.damage_before_forces) damage_pass(s);
     lap(times_.stress, t0);
+  }
+
+  /// Damage from this step's plastic strain (update_damage). At the end of the step by default, so
+  /// that the stress pass and the force pass of one step see one joined set: a detachment takes
+  /// effect in the next step's T moments, correction and forces together (review item 6;
+  /// docs/solid.md "When a detachment takes effect"). `damage_before_forces` keeps the older
+  /// order, in which the force pass already used the new mask with P L built on the old set.
+  void damage_pass(const TLState<D>& s) {
+    if (s.damage_on) exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { update_damage<D>(i, s); });
   }
 
   /// Adds the time since t0 (after a fence) to `acc`; returns now.
@@ -86,7 +95,10 @@ class TLSolid final : public SolidStepper<D> {
   }
   const SolidPhaseTimes& times() const override { return times_; }
 
-  void update_stress() override { stress_pass(0); }
+  void update_stress() override {
+    stress_pass(0);
+    if (!params_.damage_before_forces) damage_pass(state());
+  }
 
   void step(Real dt) override {
     compute_acceleration(dt);
@@ -125,7 +137,11 @@ class TLSolid final : public SolidStepper<D> {
           },
           exec::MinBlocksPerSM<GEOSPH_MIN_BLOCKS_FORCE>{});
     if (loads_ > 0) add_surface_loads(s, a);
-    lap(times_.forces, t0);
+    t0 = lap(times_.forces, t0);
+    if (!params_.damage_before_forces) {
+      damage_pass(s);
+      lap(times_.stress, t0);
+    }
   }
 
   /// The surface loads' forces (surface_pressure_force) into f_load and the acceleration.

@@ -34,6 +34,11 @@ struct SolidParams {
   // A particle the damage has left with D or fewer joined T neighbours (a fragment) detaches
   // (docs/solid.md "Fragments"); off by default.
   bool detach_fragments = false;
+  // When the damage of a step is decided: false (the default), at the end of the step, after the
+  // forces, so that both passes of a step use one joined set (review item 6); true, between the
+  // stress and the force pass (the order up to 2026-12-23: the forces used the new mask with
+  // P L built on the old T set). Case key solid.damage_update.
+  bool damage_before_forces = false;
   // Coulomb friction coefficient mu of contact, in [0, 1) (contact/friction.hpp); < 0: none, the
   // seed's contact, whose shear nothing limits (perfectly rough platens).
   Real contact_friction = -1;
