@@ -149,8 +149,8 @@ class HypreSolver final : public PoissonSolver {
     first_ = M.rows.first;
     last_ = M.rows.last();
     // A fresh IJ matrix each time (values or pattern may have changed). The one the AMG
-    // hierarchy was built from stays alive until the next setup: BoomerAMGSolve replaces its
-    // level-0 operator by the matrix it is given, the coarse levels are its own.
+    // hierarchy was built from stays alive until the next setup: the V-cycle runs on it
+    // (do_solve), PCG's products on this one.
     auto m = std::make_unique<Matrix>();
     GEOSPH_HYPRE(HYPRE_IJMatrixCreate(comm_world(), first_, last_, first_, last_, &m->ij));
     GEOSPH_HYPRE(HYPRE_IJMatrixSetObjectType(m->ij, HYPRE_PARCSR));
@@ -210,9 +210,15 @@ class HypreSolver final : public PoissonSolver {
       GEOSPH_HYPRE(HYPRE_ParVectorCopy(b_.par, out.par));
       GEOSPH_HYPRE(HYPRE_ParCSRMatrixMatvec(-1.0, A, x_.par, 1.0, out.par));
     };
-    auto precondition = [&]() {  // z = M^-1 r
+    // z = M^-1 r, M = one V-cycle of the set-up matrix on every level. BoomerAMGSolve takes its
+    // level-0 operator from the matrix it is given: handing it the set-up matrix, not this step's,
+    // keeps the preconditioner fixed between set-ups (a fixed SPD M, as PCG assumes) and the same
+    // as PETSc's PCHYPRE under KSPSetReusePreconditioner, which keeps the matrix it converted at
+    // set-up (review 2026-12-20 item 9; test LinalgSolver.HypreAndPetscReuseTheSameHierarchy).
+    const HYPRE_ParCSRMatrix A_amg = setup_A_ ? setup_A_->par : A;
+    auto precondition = [&]() {
       GEOSPH_HYPRE(HYPRE_ParVectorSetConstantValues(z_.par, 0.0));
-      GEOSPH_HYPRE(HYPRE_BoomerAMGSolve(amg_, A, r_.par, z_.par));
+      GEOSPH_HYPRE(HYPRE_BoomerAMGSolve(amg_, A_amg, r_.par, z_.par));
     };
     r.rhs_norm = std::sqrt(dot(b_, b_));
     residual(r_);

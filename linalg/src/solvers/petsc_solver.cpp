@@ -82,10 +82,34 @@ class PetscRuntime {
   bool owner_ = false;
 };
 
+/// PCHYPRE's name of a BoomerAMG option code (the integers of SolverOptions::amg_*, hypre's own),
+/// for the codes the hypre backend documents; another code is an error here, not a silent default.
+std::string boomeramg_name(const char* what, int code, std::initializer_list<std::pair<int, const char*>> names) {
+  for (const auto& [c, n] : names)
+    if (c == code) return n;
+  throw std::invalid_argument(std::string("petsc backend: BoomerAMG ") + what + " " + std::to_string(code) +
+                              " has no PCHYPRE name here; use petsc_options (-pc_hypre_boomeramg_...)");
+}
+
 std::string hypre_defaults(const SolverOptions& o) {
-  // Host BoomerAMG defaults as in the hypre backend's host settings (docs/linalg.md).
+  // The hypre backend's host BoomerAMG settings, option for option (docs/linalg.md), so that both
+  // backends apply the same preconditioner for the same SolverOptions (review 2026-12-20 item 9;
+  // test LinalgSolver.HypreAndPetscReuseTheSameHierarchy). PCHYPRE's own default smoother is
+  // symmetric SOR/Jacobi (6) with C/F ordering of the sweeps; hypre's default, which the hypre
+  // backend keeps, is lexicographic order (hence -no_CF); both leave Gaussian elimination on the
+  // coarsest level. With CF relaxation the two backends' residual histories parted by 1e-3 after
+  // one iteration of the test's reused hierarchy, without it they agree to round-off.
+  auto pick = [](int v, int dflt) { return v >= 0 ? v : dflt; };
   std::string s = "-ksp_type cg -pc_type hypre -pc_hypre_type boomeramg -ksp_norm_type unpreconditioned";
-  s += " -pc_hypre_boomeramg_coarsen_type HMIS -pc_hypre_boomeramg_interp_type ext+i";
+  s += " -pc_hypre_boomeramg_coarsen_type " +
+       boomeramg_name("coarsen type", pick(o.amg_coarsen_type, 10), {{6, "Falgout"}, {8, "PMIS"}, {10, "HMIS"}});
+  s += " -pc_hypre_boomeramg_interp_type " +
+       boomeramg_name("interp type", pick(o.amg_interp_type, 6), {{0, "classical"}, {6, "ext+i"}});
+  s += " -pc_hypre_boomeramg_relax_type_all " +
+       boomeramg_name("relax type", pick(o.amg_relax_type, 8),
+                      {{0, "Jacobi"}, {3, "SOR/Jacobi"}, {6, "symmetric-SOR/Jacobi"}, {8, "l1scaled-SOR/Jacobi"},
+                       {18, "l1scaled-Jacobi"}});
+  s += " -pc_hypre_boomeramg_no_CF";
   s += " -pc_hypre_boomeramg_P_max " + std::to_string(o.amg_pmax > 0 ? o.amg_pmax : 4);
   s += " -pc_hypre_boomeramg_strong_threshold " + std::to_string(o.amg_strong_threshold);
   if (o.verbosity >= 2) s += " -ksp_monitor";

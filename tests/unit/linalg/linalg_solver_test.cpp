@@ -1,6 +1,7 @@
 // PoissonSolver backends: petsc, hypre (CPU) and eigen-cg agree to solver tolerance; warm start,
 // hierarchy reuse, the PETSc options database, and failures (no convergence, NaN, indefinite,
 // singular) reported with iterations and residual history.
+#include <map>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -102,6 +103,57 @@ TEST(LinalgSolver, BackendsAgreeToSolverTolerance) {
     EXPECT_LE(r2.iterations, 1);
     EXPECT_FALSE(r2.setup_done);
   }
+}
+
+// Review 2026-12-20 item 9: with a hierarchy reused, the hypre and PETSc backends must apply the
+// same preconditioner: BoomerAMG of the set-up matrix, all levels (PETSc's PCHYPRE keeps the matrix
+// it converted at set-up; the hypre backend once gave BoomerAMGSolve the new matrix, so its finest
+// level smoothed with the new values and the set-up's l1 weights). A symmetric scaling
+// D A D (D = 1 + 0.4 sin, SPD kept, factors 0.6 to 1.4) changes the matrix far more than a step
+// does, so that two different preconditioners show in the PCG residual history at once. The two
+// backends' PCG loops differ (ours against PETSc's KSPCG) only in round-off, so with one
+// preconditioner their histories agree to 1e-7 relative over the first iterations (measured: to
+// round-off). Before the mend they parted by 10% at the first iteration (1.76 against 1.94 of
+// |r0|; 38 against 39 iterations), and by 2e-3 with only PETSc's C/F-ordered sweeps left different.
+TEST(LinalgSolver, HypreAndPetscReuseTheSameHierarchy) {
+  const auto names = backends();
+  if (std::find(names.begin(), names.end(), "hypre") == names.end() ||
+      std::find(names.begin(), names.end(), "petsc") == names.end())
+    GTEST_SKIP() << "needs both the hypre and the PETSc backend";
+  Fixture f(10);
+  linalg::CsrMatrix A1 = linalg::copy_to(f.sys.A, exec::MemorySpace::host);
+  std::vector<double> s(std::size_t(f.P.n));
+  for (Index i = 0; i < f.P.n; ++i) s[std::size_t(i)] = 1 + 0.4 * std::sin(0.7 * double(i));
+  for (Index i = 0; i < A1.rows.local; ++i)
+    for (Index k = A1.offsets.host(i); k < A1.offsets.host(i + 1); ++k)
+      A1.values.host(k) *= Real(s[std::size_t(i)] * s[std::size_t(A1.cols.host(k))]);
+  A1.revision += 1;
+  std::map<std::string, std::vector<double>> history;
+  std::map<std::string, int> iterations;
+  for (const std::string name : {"hypre", "petsc"}) {
+    linalg::SolverOptions o = tight();
+    o.rtol = 1e-10;
+    o.setup_interval = 1000;  // set up once, on the first matrix
+    o.record_history = true;
+    auto sol = linalg::make_poisson_solver(name, o);
+    sol->set_matrix(f.sys.A);
+    auto x = f.zeros();
+    ASSERT_TRUE(sol->solve(f.b, x).converged) << name;
+    sol->set_matrix(A1);
+    auto x1 = f.zeros();
+    const auto r = sol->solve(f.b, x1);
+    ASSERT_TRUE(r.converged) << name;
+    ASSERT_FALSE(r.setup_done) << name << ": the hierarchy was rebuilt";
+    history[name] = r.history;
+    iterations[name] = r.iterations;
+  }
+  EXPECT_EQ(iterations["hypre"], iterations["petsc"]);
+  const auto& h = history["hypre"];
+  const auto& p = history["petsc"];
+  ASSERT_GE(h.size(), 4u);
+  ASSERT_GE(p.size(), 4u);
+  for (std::size_t k = 0; k < 4; ++k)
+    EXPECT_NEAR(h[k] / h[0], p[k] / p[0], 1e-7 * (h[k] / h[0])) << "iteration " << k << ": " << h[k] << " vs " << p[k];
 }
 
 TEST(LinalgSolver, HierarchyReuseOverSlowlyChangingMatrices) {
