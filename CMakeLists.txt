@@ -30,6 +30,7 @@ add_subdirectory(solid)
 add_subdirectory(fluid)
 add_subdirectory(linalg)
 add_subdirectory(coupling)
+add_subdirectory(scene)
 add_subdirectory(apps)
 # find_package(GeoSPH) / pkg-config geosph for other projects (docs/api/package.md).
 include(GeosphInstall)

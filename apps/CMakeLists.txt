@@ -1,5 +1,6 @@
-# The geosph program: `geosph run | check | info`. The case-file reader and the run driver are a
-# library (geosph_app) so that tests can drive them without a process.
+# The geosph program: `geosph run | check | info`, a client of the scene module (the case-file
+# reader and the builders live there). The run driver (output, run.json, resume, exit codes) is a
+# library (geosph_app) so that tests can drive it without a process.
 if(GEOSPH_HAVE_PETSC)
   set(GEOSPH_PETSC_DESCRIPTION "found ${PETSC_VERSION} (PPE backend 'petsc')")
 else()
@@ -14,10 +15,6 @@ configure_file(src/build_info.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/build
 
 file(GLOB GEOSPH_APP_CXX CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(geosph_app STATIC ${GEOSPH_APP_CXX})
-if(GEOSPH_HAVE_CUDA)
-  file(GLOB GEOSPH_APP_CU CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cu)
-  target_sources(geosph_app PRIVATE ${GEOSPH_APP_CU})
-endif()
 # The revision is taken at build time, every build (cmake/git_revision.cmake).
 set(GEOSPH_GIT_REVISION_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/git_revision.cpp)
 add_custom_target(geosph_git_revision
@@ -30,7 +27,7 @@ add_dependencies(geosph_app geosph_git_revision)
 add_library(geosph::app ALIAS geosph_app)
 target_include_directories(geosph_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src
                                              ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(geosph_app PUBLIC geosph::core geosph::coupling PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
+target_link_libraries(geosph_app PUBLIC geosph::scene PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
 
 add_executable(geosph geosph/main.cpp)
 target_link_libraries(geosph PRIVATE geosph_app CLI11::CLI11 fmt::fmt)

@@ -6,7 +6,7 @@ include_guard(GLOBAL)
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-set(GEOSPH_MODULES core solid fluid linalg coupling)
+set(GEOSPH_MODULES core solid fluid linalg coupling scene)
 set(GEOSPH_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/GeoSPH)
 
 # Every module says $<BUILD_INTERFACE:...> $<INSTALL_INTERFACE:include> for its include folder:
@@ -65,7 +65,7 @@ file(RELATIVE_PATH _geosph_pc_to_prefix ${CMAKE_INSTALL_FULL_LIBDIR}/pkgconfig $
 string(REGEX REPLACE "/$" "" _geosph_pc_to_prefix "${_geosph_pc_to_prefix}")
 set(GEOSPH_PC_PREFIX "\${pcfiledir}/${_geosph_pc_to_prefix}")
 set(GEOSPH_PC_LIBS "")
-foreach(_m coupling fluid solid linalg core)  # link order: users before what they use
+foreach(_m scene coupling fluid solid linalg core)  # link order: users before what they use
   get_target_property(_type geosph_${_m} TYPE)
   if(NOT _type STREQUAL "INTERFACE_LIBRARY")
     string(APPEND GEOSPH_PC_LIBS " -lgeosph_${_m}")

@@ -40,7 +40,8 @@ if(GEOSPH_HAVE_CUDA)
 endif()
 
 # The installed package (docs/api/package.md): installs this build into a scratch prefix, then
-# builds and runs tests/package/consumer against it with find_package(GeoSPH) and with pkg-config.
+# builds and runs tests/package/consumer against it with find_package(GeoSPH) and with pkg-config,
+# and each project of examples/ named in EXAMPLES with find_package(GeoSPH).
 # Needs the libraries and the geosph program built (cmake --build first), like every test. Not in
 # CUDA builds yet: an installed CUDA build has not been tried by a consumer (docs/api/package.md).
 if(NOT GEOSPH_HAVE_CUDA)
@@ -54,6 +55,7 @@ if(NOT GEOSPH_HAVE_CUDA)
                    -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DBUILD_CONFIG=$<CONFIG>
                    -DLIBDIR=${CMAKE_INSTALL_LIBDIR} -DSHARED=${BUILD_SHARED_LIBS}
                    -DPKG_CONFIG=${GEOSPH_PKG_CONFIG}
+                   "-DEXAMPLES=drive-solid-cpp:drive_solid"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_package_test.cmake)
   set_tests_properties(package_consumer PROPERTIES LABELS "package" TIMEOUT 300)
 endif()

@@ -11,13 +11,14 @@
 #include <string>
 
 #include "build_info.hpp"
-#include "case_file.hpp"
+#include "geosph/scene/case_spec.hpp"
 #include "exit_codes.hpp"
 #include "info.hpp"
 #include "runner.hpp"
 
 using namespace geosph;
 using namespace geosph::app;
+using geosph::scene::read_case;
 
 int main(int argc, char** argv) {
   CLI::App cli{"geosph: mixed total/updated Lagrangian SPH for geomechanics"};

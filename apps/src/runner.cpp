@@ -25,16 +25,20 @@
 #include "geosph/core/particles/placement.hpp"
 #include "geosph/core/particles/reorder.hpp"
 #include "geosph/solid/constitutive/elastic.hpp"
-#include "solid_case.hpp"
-#include "water_case.hpp"
+#include "geosph/scene/particles.hpp"
+#include "geosph/scene/solid_scene.hpp"
+#include "geosph/scene/water_case.hpp"
 #include "geosph/core/exec/counters.hpp"
 #include "geosph/fluid/ppe.hpp"
 #include "geosph/core/math/tensor.hpp"
 #include "geosph/coupling/coupled_stepper.hpp"
-#include "scene_probes.hpp"
-#include "with_backend.hpp"
+#include "geosph/scene/probes.hpp"
+#include "geosph/core/exec/with_backend.hpp"
 
 namespace geosph::app {
+
+// The program is the scene module's client: case description, builders and probes.
+using namespace geosph::scene;
 
 namespace {
 using clock_type = std::chrono::steady_clock;
@@ -47,14 +51,6 @@ std::string hms(double s) {
   if (!(s >= 0) || s > 1e7) return "--:--:--";
   const long t = long(s + 0.5);
   return fmt::format("{:02d}:{:02d}:{:02d}", t / 3600, (t / 60) % 60, t % 60);
-}
-
-template <int D>
-const std::vector<BodySpec<D>>& bodies_of(const CaseSpec& c) {
-  if constexpr (D == 2)
-    return c.bodies2;
-  else
-    return c.bodies3;
 }
 
 struct Failure : std::runtime_error {
@@ -119,15 +115,15 @@ struct DemoRun final : Runnable<D> {
 
 template <int D>
 struct SolidRun final : Runnable<D> {
-  SolidCase<D> c;
-  std::unique_ptr<coupling::CoupledStepper<D>> loop;  // the time loop: clock, loads, tools' programs, stage
+  SolidScene<D> sc;       // the case and its time loop (clock, loads, tools' programs, stage)
+  SolidCase<D>& c{sc.solid};  // (the run is held by pointer and never moved)
   // [[probes]]: the particle nearest to each point at the start (by X, constant in a solid case,
   // so a resumed run finds the same ones); columns NAME_ux, _uy(, _uz), NAME_sxx, _syy(, _szz),
   // then the probe's `fields`.
   std::vector<Index> probe_index;
   PointProbeFields<D> point_fields;
   SceneProbes<D> scene;  // energies, momentum, tools, loads, region means
-  void step(double dt) override { loop->step(Real(dt)); }
+  void step(double dt) override { sc.step(Real(dt)); }
   ParticleSet<D> host_copy() const override { return c.stepper->host_copy(); }
   // Kinetic energy is a sum over every velocity: NaN or inf anywhere shows in it.
   bool all_finite() override { return std::isfinite(c.stepper->kinetic_energy()); }
@@ -469,12 +465,6 @@ bool resumes_in_place(const RunOptions& opt) {
 }
 
 /// The bodies' names, in body order (the particles' body index).
-template <int D>
-std::vector<std::string> names_of(const CaseSpec& spec) {
-  std::vector<std::string> names;
-  for (const auto& b : bodies_of<D>(spec)) names.push_back(b.name);
-  return names;
-}
 
 template <int D>
 ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, double& time, std::int64_t& step,
@@ -485,9 +475,7 @@ ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, do
   field_names.clear();
   if (!opt.resume) {
     try {
-      ParticleSet<D> ps = generate_bodies<D>(bodies_of<D>(spec), Real(spec.demo.spacing));
-      check_body_placement<D>(ps, names_of<D>(spec), Real(spec.demo.spacing), spec.allow_distant_bodies ? 0.0 : 10.0);
-      return ps;
+      return generate_particles<D>(spec);
     } catch (const std::invalid_argument& e) {
       throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
     }
@@ -531,9 +519,9 @@ ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, do
                                                 "lattice); steps, output, loads and solver keys may change",
                                                 ck, differs));
   }
-  if (const auto it = c.metadata.find("bodies"); it != c.metadata.end() && it->second != std::to_string(names_of<D>(spec).size()))
+  if (const auto it = c.metadata.find("bodies"); it != c.metadata.end() && it->second != std::to_string(body_names<D>(spec).size()))
     throw Failure(exit_bad_input, fmt::format("{}: the checkpoint has {} bodies, the case {}", ck, it->second,
-                                              names_of<D>(spec).size()));
+                                              body_names<D>(spec).size()));
   time = c.time;
   step = c.step;
   metadata = c.metadata;
@@ -785,12 +773,8 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   } else if (spec.solid.enabled) {
     auto r = std::make_unique<SolidRun<D>>();
     try {
-      r->c = make_solid_case<D>(spec, host0, opt.backend);
-      r->loop = with_backend(opt.backend, [&](auto space) {
-        return coupling::make_coupled_stepper<D, decltype(space)>(*r->c.stepper, nullptr);
-      });
-      r->loop->set_loads(r->c.loads);
-      if (opt.resume) r->loop->set_clock(time, step);
+      r->sc = make_solid_scene<D>(spec, host0, opt.backend);
+      if (opt.resume) r->sc.loop->set_clock(time, step);
     } catch (const std::invalid_argument& e) {
       throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
     } catch (const FieldLayoutError& e) {
@@ -806,11 +790,12 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     // their t = 0 pressure (CoupledStepper::geostatic). A resumed run has it in its checkpoint.
     if (!opt.resume && spec.solid.stage_iterations > 0) {
       const auto t_stage = clock_type::now();
-      r->loop->geostatic(int(spec.solid.stage_iterations), Real(dt), Real(spec.solid.stage_damping));
-      // The stage ends at rest; the run starts from the case's initial velocities.
-      restore_initial_velocities<D>(host0, *r->c.stepper);
+      try {
+        run_self_weight_stage<D>(spec, r->sc, host0, Real(dt));  // then the case's initial velocities
+      } catch (const std::runtime_error& e) {
+        throw Failure(exit_run_failed, e.what());
+      }
       stage_wall = since(t_stage);
-      if (!r->all_finite()) throw Failure(exit_run_failed, "self-weight stage: the state is not finite after the stage");
       if (!opt.quiet) fmt::print(stderr, "geosph: self-weight stage {} iterations in {:.1f} s\n", spec.solid.stage_iterations, stage_wall);
     }
     stepper = std::move(r);
@@ -1088,8 +1073,7 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
   fmt::print("memory estimate: {:.1f} MiB for {:.4g} particles ({:.1f} MiB available here)\n", mem.bytes / (1 << 20), mem.particles,
              avail / (1 << 20));
   refuse_too_large<D>(spec, opt, opt.backend);
-  auto host = generate_bodies<D>(bodies_of<D>(spec), Real(spec.demo.spacing));  // the set-up below adds fields
-  check_body_placement<D>(host, names_of<D>(spec), Real(spec.demo.spacing), spec.allow_distant_bodies ? 0.0 : 10.0);
+  auto host = generate_particles<D>(spec);  // the set-up below adds fields
   fmt::print("particles: {}\n", host.size());
   if (spec.solid.dt_given)
     fmt::print("steps: {} of dt = {:g} s (end time {:g} s)\n", spec.time.steps, spec.time.dt, spec.time.dt * spec.time.steps);

@@ -5,10 +5,12 @@
 #include <string>
 #include <vector>
 
-#include "case_file.hpp"
+#include "geosph/scene/case_spec.hpp"
 #include "geosph/core/exec/spaces.hpp"
 
 namespace geosph::app {
+
+using scene::CaseSpec;
 
 struct RunOptions {
   std::filesystem::path case_file;

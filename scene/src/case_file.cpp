@@ -1,4 +1,4 @@
-#include "case_file.hpp"
+#include "geosph/scene/case_spec.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 #include "geosph/solid/tl/materials.hpp"
 #include "geosph/solid/tl/passes.hpp"
 
-namespace geosph::app {
+namespace geosph::scene {
 
 namespace {
 using config::Bound;
@@ -716,4 +716,4 @@ std::vector<double> ProfileSpec::at(double c) const {
   return out;
 }
 
-}  // namespace geosph::app
+}  // namespace geosph::scene

@@ -3,14 +3,14 @@
 #include <chrono>
 #include <cmath>
 
-#include "demo_stepper.hpp"
+#include "geosph/scene/demo_stepper.hpp"
 #include "geosph/core/exec/algorithms.hpp"
 #include "geosph/core/exec/for_each.hpp"
 #include "geosph/core/kernel/summation.hpp"
 #include "geosph/core/neighbours/neighbour_list.hpp"
 #include "geosph/core/particles/reorder.hpp"
 
-namespace geosph::app {
+namespace geosph::scene {
 
 /// Rigid motion of one particle over dt: exact rotation about the z axis through c by w dt, then
 /// a translation by u dt; the velocity is that of the rigid field at the new position.
@@ -128,10 +128,10 @@ std::unique_ptr<DemoStepper<D>> make_demo_stepper(const ParticleSet<D>& host, co
   return std::make_unique<DemoStepperImpl<D, Space>>(host, p);
 }
 
-}  // namespace geosph::app
+}  // namespace geosph::scene
 
 #define GEOSPH_INSTANTIATE_DEMO(SPACE)                                                          \
-  template std::unique_ptr<geosph::app::DemoStepper<2>> geosph::app::make_demo_stepper<2, SPACE>( \
-      const geosph::ParticleSet<2>&, const geosph::app::DemoParams&);                          \
-  template std::unique_ptr<geosph::app::DemoStepper<3>> geosph::app::make_demo_stepper<3, SPACE>( \
-      const geosph::ParticleSet<3>&, const geosph::app::DemoParams&);
+  template std::unique_ptr<geosph::scene::DemoStepper<2>> geosph::scene::make_demo_stepper<2, SPACE>( \
+      const geosph::ParticleSet<2>&, const geosph::scene::DemoParams&);                          \
+  template std::unique_ptr<geosph::scene::DemoStepper<3>> geosph::scene::make_demo_stepper<3, SPACE>( \
+      const geosph::ParticleSet<3>&, const geosph::scene::DemoParams&);

@@ -1,4 +1,4 @@
-#include "solid_case.hpp"
+#include "geosph/scene/solid_case.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,9 +7,9 @@
 
 #include "geosph/solid/constitutive/constitutive.hpp"
 #include "geosph/solid/tl/passes.hpp"
-#include "with_backend.hpp"
+#include "geosph/core/exec/with_backend.hpp"
 
-namespace geosph::app {
+namespace geosph::scene {
 
 namespace {
 constexpr double deg = 3.14159265358979323846 / 180.0;
@@ -346,4 +346,4 @@ template std::unique_ptr<solid::SolidStepper<3>> make_solid_stepper(const CaseSp
 template SolidCase<2> make_solid_case(const CaseSpec&, ParticleSet<2>&, exec::Backend);
 template SolidCase<3> make_solid_case(const CaseSpec&, ParticleSet<3>&, exec::Backend);
 
-}  // namespace geosph::app
+}  // namespace geosph::scene

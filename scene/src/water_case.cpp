@@ -1,4 +1,4 @@
-#include "water_case.hpp"
+#include "geosph/scene/water_case.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -9,9 +9,9 @@
 #include "geosph/core/particles/select.hpp"
 #include "geosph/solid/tl/tl_solid.hpp"
 #include "geosph/core/math/tensor.hpp"
-#include "with_backend.hpp"
+#include "geosph/core/exec/with_backend.hpp"
 
-namespace geosph::app {
+namespace geosph::scene {
 
 namespace {
 template <int D>
@@ -338,4 +338,4 @@ template Index excavate(const CaseSpec&, WaterCase<3>&);
 template Index geostatic_and_excavate(const CaseSpec&, WaterCase<2>&, Real);
 template Index geostatic_and_excavate(const CaseSpec&, WaterCase<3>&, Real);
 
-}  // namespace geosph::app
+}  // namespace geosph::scene

@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "case_file.hpp"
+#include "geosph/scene/case_spec.hpp"
 #include "geosph/core/config/document.hpp"
 #include "mutator.hpp"
 
@@ -126,7 +126,7 @@ int main(int argc, char** argv) {
     std::string problem;
     try {
       const auto doc = config::Document::parse(text, "fuzz.toml", overrides);
-      const app::CaseSpec spec = app::read_case(doc);
+      const scene::CaseSpec spec = scene::read_case(doc);
       (void)doc.dump_toml();
       ++accepted;
     } catch (const config::ConfigError&) {

@@ -27,7 +27,7 @@
 
 #include <unistd.h>
 
-#include "case_file.hpp"
+#include "geosph/scene/case_spec.hpp"
 #include "exit_codes.hpp"
 #include "geosph/core/config/document.hpp"
 #include "geosph/core/io/checkpoint.hpp"
@@ -87,7 +87,7 @@ std::string slurp(const fs::path& p) {
 }
 
 struct Case {
-  app::CaseSpec spec;
+  scene::CaseSpec spec;
   app::RunOptions opt;
 };
 
@@ -96,7 +96,7 @@ Case make_case(int steps, const fs::path& case_file, const fs::path& out) {
   text.replace(text.find("STEPS"), 5, std::to_string(steps));
   std::ofstream(case_file) << text;
   const auto doc = config::Document::parse(text, case_file.string());
-  Case c{app::read_case(doc), {}};
+  Case c{scene::read_case(doc), {}};
   c.opt.case_file = case_file;
   c.opt.out_dir = out;
   c.opt.backend = exec::Backend::serial;

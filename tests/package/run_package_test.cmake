@@ -6,10 +6,11 @@
 #      find_package(GeoSPH 0.1) through CMAKE_PREFIX_PATH alone, builds, and no compile or link
 #      line names the source or build tree;
 #   3. the consumer runs and its checks against closed-form values pass ("geosph-consumer: OK");
+#   3b. each example of examples/ named in EXAMPLES builds the same way and reports OK;
 #   4. where pkg-config is installed, the same program compiled and linked with
 #      `pkg-config --cflags --libs geosph` runs and passes too (skipped, saying so, without it).
 # Inputs (-D): GEOSPH_SOURCE_DIR GEOSPH_BINARY_DIR WORK_DIR CONSUMER_DIR GENERATOR MAKE_PROGRAM
-# CXX_COMPILER BUILD_CONFIG LIBDIR SHARED PKG_CONFIG.
+# CXX_COMPILER BUILD_CONFIG LIBDIR SHARED PKG_CONFIG EXAMPLES.
 cmake_minimum_required(VERSION 3.24)
 foreach(v GEOSPH_SOURCE_DIR GEOSPH_BINARY_DIR WORK_DIR CONSUMER_DIR GENERATOR CXX_COMPILER LIBDIR)
   if(NOT ${v})
@@ -112,6 +113,26 @@ if(NOT out MATCHES "geosph-consumer: OK")
   message(FATAL_ERROR "package test: the consumer did not report OK")
 endif()
 
+# ---- 3b. the examples (examples/NAME, EXAMPLES = "NAME:program;..."), each a project of its own
+# built against the prefix the same way and run; each prints "NAME: OK" when its checks pass.
+foreach(example ${EXAMPLES})
+  string(REPLACE ":" ";" parts "${example}")
+  list(GET parts 0 name)
+  list(GET parts 1 program)
+  file(COPY ${GEOSPH_SOURCE_DIR}/examples/${name}/ DESTINATION ${WORK_DIR}/examples/${name})
+  run(configure_${name} ${CMAKE_COMMAND} -S ${WORK_DIR}/examples/${name} -B ${WORK_DIR}/examples/${name}/build
+      -G ${GENERATOR} ${make_arg} -DCMAKE_CXX_COMPILER=${CXX_COMPILER} -DCMAKE_BUILD_TYPE=Release
+      -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF)
+  run(build_${name} ${CMAKE_COMMAND} --build ${WORK_DIR}/examples/${name}/build --config Release --verbose)
+  no_tree_paths("the build commands of examples/${name}" "${out}")
+  find_program(exe_${name} ${program} PATHS ${WORK_DIR}/examples/${name}/build ${WORK_DIR}/examples/${name}/build/Release
+               NO_DEFAULT_PATH)
+  run(run_${name} ${exe_${name}})
+  message(STATUS "examples/${name}:\n${out}")
+  if(NOT out MATCHES "${name}: OK")
+    message(FATAL_ERROR "package test: examples/${name} did not report OK")
+  endif()
+endforeach()
 # ---- 4. pkg-config ------------------------------------------------------------------------------
 if(NOT PKG_CONFIG OR NOT EXISTS "${PKG_CONFIG}")
   message(STATUS "package test: pkg-config is not installed: the geosph.pc part is SKIPPED (the CMake package part passed)")

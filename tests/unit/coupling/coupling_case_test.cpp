@@ -10,10 +10,10 @@
 #include <cstring>
 #include <string>
 
-#include "case_file.hpp"
+#include "geosph/scene/case_spec.hpp"
 #include "geosph/core/config/document.hpp"
 #include "geosph/core/particles/select.hpp"
-#include "water_case.hpp"
+#include "geosph/scene/water_case.hpp"
 
 using namespace geosph;
 
@@ -82,7 +82,7 @@ config::Document parse(const std::string& extra, const std::string& base = kColu
 
 std::string error_of(const std::string& text) {
   try {
-    app::read_case(config::Document::parse(text, "column.toml"));
+    scene::read_case(config::Document::parse(text, "column.toml"));
   } catch (const config::ConfigError& e) {
     return e.what();
   }
@@ -101,13 +101,13 @@ std::string replace(std::string s, const std::string& a, const std::string& b) {
 TEST(CouplingCase, WaterKeysAreValidatedWithFileAndLine) {
   const std::string ok = kColumn;
   EXPECT_EQ(error_of(ok), "");
-  const auto spec = app::read_case(config::Document::parse(ok, "column.toml"));
+  const auto spec = scene::read_case(config::Document::parse(ok, "column.toml"));
   EXPECT_TRUE(spec.water.enabled);
   EXPECT_EQ(spec.water.geostatic_iterations, 1500);
   EXPECT_DOUBLE_EQ(spec.water.g_ref, 9.81);
   EXPECT_TRUE(spec.water.body_dry[1]);
   EXPECT_EQ(spec.water.projection, "approximate");
-  const auto exact = app::read_case(config::Document::parse(replace(ok, "permeability = 1e-8", "permeability = 1e-8\nprojection = \"exact\""), "column.toml"));
+  const auto exact = scene::read_case(config::Document::parse(replace(ok, "permeability = 1e-8", "permeability = 1e-8\nprojection = \"exact\""), "column.toml"));
   EXPECT_EQ(exact.water.projection, "exact");
   EXPECT_DOUBLE_EQ(exact.water.projection_stabilisation, 0.2);
   // each: the bad text and what the message must name (file:line of the key)
@@ -149,10 +149,10 @@ TEST(CouplingCase, WaterKeysAreValidatedWithFileAndLine) {
 // (docs/case-file.md): the column's top rows, and no others; and the water built from it finds its
 // top row at the surface as an impermeable face (ppe_face) rather than a drained p = 0 row.
 TEST(CouplingCase, ImpermeableFacesSealTheParticlesOfTheirRegion) {
-  const auto spec = app::read_case(parse("\n[[water.impermeable_faces]]\nregion = { type = \"box\", min = [-1.0, 5.5], max = [2.0, 7.0] }\n"));
+  const auto spec = scene::read_case(parse("\n[[water.impermeable_faces]]\nregion = { type = \"box\", min = [-1.0, 5.5], max = [2.0, 7.0] }\n"));
   ASSERT_EQ(spec.sealed2.size(), 1u);
   auto host = generate_bodies<2>(spec.bodies2, Real(spec.demo.spacing));
-  auto c = app::make_water_case<2>(spec, host, exec::Backend::serial);
+  auto c = scene::make_water_case<2>(spec, host, exec::Backend::serial);
   c.water->begin_step(0);
   const auto h = c.solid.stepper->host_copy();
   const auto sealed = h.get<Index>(fluid::field::sealed);
@@ -178,16 +178,16 @@ TEST(CouplingCase, ImpermeableFacesSealTheParticlesOfTheirRegion) {
 // holds p = 0 at d/2 below the top, which moves p by rho_w g d/2 = 1.2 kPa against 10-60 kPa here;
 // measured within 2%), and the kept particles' fields are bitwise unchanged by the rebuild.
 TEST(CouplingCase, GeostaticStageAndExcavationKeepStressesExactly) {
-  const auto spec = app::read_case(parse("\n[[excavation]]\nregion = { type = \"box\", min = [-1.0, 5.0], max = [2.0, 7.0] }\n"));
+  const auto spec = scene::read_case(parse("\n[[excavation]]\nregion = { type = \"box\", min = [-1.0, 5.0], max = [2.0, 7.0] }\n"));
   auto host = generate_bodies<2>(spec.bodies2, Real(spec.demo.spacing));
   const Index n0 = host.size();
-  auto c = app::make_water_case<2>(spec, host, exec::Backend::serial);
+  auto c = scene::make_water_case<2>(spec, host, exec::Backend::serial);
   const Real dt = c.solid.stable_dt;
   // the stage alone first (excavate() separately, to compare the fields around it)
   auto nox = spec;
   nox.excavation2.clear();
   nox.water.geostatic_iterations = 3000;
-  EXPECT_EQ(app::geostatic_and_excavate<2>(nox, c, dt), 0);
+  EXPECT_EQ(scene::geostatic_and_excavate<2>(nox, c, dt), 0);
   const ParticleSet<2> before = c.solid.stepper->host_copy();
   {
     const auto x = before.get<Vec2>(field::position);
@@ -212,7 +212,7 @@ TEST(CouplingCase, GeostaticStageAndExcavationKeepStressesExactly) {
       EXPECT_NEAR(s / ref, 1.0, 0.05) << depth;
     }
   }
-  const Index removed = app::excavate<2>(spec, c);
+  const Index removed = scene::excavate<2>(spec, c);
   EXPECT_EQ(removed, 4 * 4);  // 4 rows (y > 5) of 4 particles
   EXPECT_EQ(c.solid.stepper->particles().size(), n0 - removed);
   const ParticleSet<2> after = c.solid.stepper->host_copy();
@@ -279,14 +279,14 @@ TEST(CouplingSelect, SelectParticlesCopiesEveryFieldInOrder) {
 // removes the cut: 9 m at 1:2 above y = 9 for x < 20 and the triangle to the crest (x = 38).
 TEST(SelborneCase, CaseFileReadsBuildsAndExcavatesTheCut) {
   const auto doc = config::Document::load(std::string(GEOSPH_SOURCE_DIR) + "/cases/selborne/selborne-2d.toml");
-  const auto spec = app::read_case(doc);
+  const auto spec = scene::read_case(doc);
   ASSERT_TRUE(spec.water.enabled);
   EXPECT_EQ(spec.solid.materials.size(), 4u);
   EXPECT_EQ(spec.water.geostatic_iterations, 2000);
   EXPECT_EQ(spec.zones2.size(), 1u);
   auto host = generate_bodies<2>(spec.bodies2, Real(spec.demo.spacing));
   EXPECT_EQ(host.size(), 180 * 36 + 180 * 2);
-  auto c = app::make_water_case<2>(spec, host, exec::Backend::serial);
+  auto c = scene::make_water_case<2>(spec, host, exec::Backend::serial);
   // the cut, counted on the lattice (particle centres at 0.25 + 0.5 k): above y = 9 for x < 20
   // (40 x 18) plus the particles above the slope y = 9 + (x - 20) / 2 for 20 < x < 38
   Index expect = 40 * 18;
@@ -295,7 +295,7 @@ TEST(SelborneCase, CaseFileReadsBuildsAndExcavatesTheCut) {
       const double xx = 0.25 + 0.5 * i, yy = 0.25 + 0.5 * j;
       if (yy > 9 + (xx - 20) / 2) ++expect;
     }
-  EXPECT_EQ(app::excavate<2>(spec, c), expect);
+  EXPECT_EQ(scene::excavate<2>(spec, c), expect);
   const auto h = c.solid.stepper->host_copy();
   const auto mat = h.get<Index>("material");
   const auto x = h.get<Vec2>(field::position);
@@ -318,10 +318,10 @@ TEST(SelborneCase, CaseFileReadsBuildsAndExcavatesTheCut) {
 TEST(SelborneCase, TheCutAloneLeavesTheStrataIntact) {
   const std::string dir = std::string(GEOSPH_SOURCE_DIR) + "/cases/selborne/";
   for (const char* file : {"selborne-2d-drained.toml", "selborne-2d.toml"}) {
-    const auto spec = app::read_case(config::Document::load(dir + file));
+    const auto spec = scene::read_case(config::Document::load(dir + file));
     auto host = generate_bodies<2>(spec.bodies2, Real(spec.demo.spacing));
-    auto c = app::make_water_case<2>(spec, host, exec::Backend::serial);
-    ASSERT_GT(app::geostatic_and_excavate<2>(spec, c, Real(spec.time.dt)), 0) << file;
+    auto c = scene::make_water_case<2>(spec, host, exec::Backend::serial);
+    ASSERT_GT(scene::geostatic_and_excavate<2>(spec, c, Real(spec.time.dt)), 0) << file;
     const auto h = c.solid.stepper->host_copy();
     const auto eps_p = h.get<Real>("eps_p");
     const auto body = h.get<Index>("body");
@@ -346,8 +346,8 @@ TEST(SelborneCase, TheCutAloneLeavesTheStrataIntact) {
 // (a material, the stage, the cut, the tables) would make the comparison in the report unfair.
 TEST(SelborneCase, DrainedVariantDiffersOnlyInPermeabilityAndZoneDepth) {
   const std::string dir = std::string(GEOSPH_SOURCE_DIR) + "/cases/selborne/";
-  const auto a = app::read_case(config::Document::load(dir + "selborne-2d.toml"));
-  const auto b = app::read_case(config::Document::load(dir + "selborne-2d-drained.toml"));
+  const auto a = scene::read_case(config::Document::load(dir + "selborne-2d.toml"));
+  const auto b = scene::read_case(config::Document::load(dir + "selborne-2d-drained.toml"));
   ASSERT_EQ(a.solid.materials.size(), b.solid.materials.size());
   for (std::size_t k = 0; k < a.solid.materials.size(); ++k) {
     EXPECT_EQ(a.solid.materials[k].name, b.solid.materials[k].name);
@@ -382,8 +382,8 @@ TEST(SelborneCase, DrainedVariantDiffersOnlyInPermeabilityAndZoneDepth) {
 // slice's lattice (4 m at d = 0.5).
 TEST(SelborneCase, ThreeDExtrusionIsTheDrainedSlice) {
   const std::string dir = std::string(GEOSPH_SOURCE_DIR) + "/cases/selborne/";
-  const auto a = app::read_case(config::Document::load(dir + "selborne-2d-drained.toml"));
-  const auto b = app::read_case(config::Document::load(dir + "selborne-3d-drained.toml"));
+  const auto a = scene::read_case(config::Document::load(dir + "selborne-2d-drained.toml"));
+  const auto b = scene::read_case(config::Document::load(dir + "selborne-3d-drained.toml"));
   EXPECT_EQ(b.dimension, 3);
   ASSERT_EQ(a.solid.materials.size(), b.solid.materials.size());
   for (std::size_t k = 0; k < a.solid.materials.size(); ++k) {

@@ -4,12 +4,12 @@
 #include <string>
 #include <vector>
 
-#include "demo_stepper.hpp"
+#include "geosph/scene/demo_stepper.hpp"
 #include "geosph/core/config/document.hpp"
 #include "geosph/core/particles/generate.hpp"
 #include "geosph/solid/contact/friction.hpp"
 
-namespace geosph::app {
+namespace geosph::scene {
 
 struct TimeSpec {
   double dt = 0;
@@ -261,4 +261,4 @@ struct CaseSpec {
 /// config::ConfigError naming file:line:column.
 CaseSpec read_case(const config::Document& doc);
 
-}  // namespace geosph::app
+}  // namespace geosph::scene

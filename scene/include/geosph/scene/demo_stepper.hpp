@@ -7,7 +7,7 @@
 
 #include "geosph/core/particles/particle_set.hpp"
 
-namespace geosph::app {
+namespace geosph::scene {
 
 struct DemoMotion {
   double angular_velocity = 0;        // rad/s, about the z axis through `centre`
@@ -55,4 +55,4 @@ class DemoStepper {
 template <int D, class Space>
 std::unique_ptr<DemoStepper<D>> make_demo_stepper(const ParticleSet<D>& host, const DemoParams& p);
 
-}  // namespace geosph::app
+}  // namespace geosph::scene

@@ -12,7 +12,7 @@
 #include "geosph/core/particles/particle_set.hpp"
 #include "geosph/solid/tl/tl_solid.hpp"
 
-namespace geosph::app {
+namespace geosph::scene {
 
 /// One element of a particle field, copied from wherever the set lives (a probe reads a few
 /// particles, never the whole set).
@@ -118,4 +118,4 @@ struct PointProbeFields {
   }
 };
 
-}  // namespace geosph::app
+}  // namespace geosph::scene

@@ -5,11 +5,11 @@
 #include <string>
 #include <vector>
 
-#include "case_file.hpp"
+#include "geosph/scene/case_spec.hpp"
 #include "geosph/solid/loads/load_program.hpp"
 #include "geosph/solid/tl/tl_solid.hpp"
 
-namespace geosph::app {
+namespace geosph::scene {
 
 template <int D>
 struct SolidCase {
@@ -38,4 +38,4 @@ std::unique_ptr<solid::SolidStepper<D>> make_solid_stepper(const CaseSpec& spec,
 template <int D>
 bool restore_initial_velocities(const ParticleSet<D>& host0, solid::SolidStepper<D>& stepper);
 
-}  // namespace geosph::app
+}  // namespace geosph::scene

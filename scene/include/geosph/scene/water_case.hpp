@@ -6,13 +6,13 @@
 #include <string>
 #include <vector>
 
-#include "case_file.hpp"
+#include "geosph/scene/case_spec.hpp"
 #include "geosph/coupling/coupled_stepper.hpp"
 #include "geosph/coupling/seepage.hpp"
 #include "geosph/fluid/water.hpp"
-#include "solid_case.hpp"
+#include "geosph/scene/solid_case.hpp"
 
-namespace geosph::app {
+namespace geosph::scene {
 
 template <int D>
 struct WaterCase {
@@ -69,4 +69,4 @@ void set_probe_particles(WaterCase<D>& c, const std::string& list);
 template <int D>
 Index excavate(const CaseSpec& spec, WaterCase<D>& c);
 
-}  // namespace geosph::app
+}  // namespace geosph::scene

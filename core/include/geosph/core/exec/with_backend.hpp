@@ -1,17 +1,17 @@
 #pragma once
-// Run-time backend choice -> compile-time space: f(exec::Serial{}), f(exec::OpenMP{}) or
+// Run-time backend choice -> compile-time space: f(Serial{}), f(exec::OpenMP{}) or
 // f(exec::Cuda{}). The Cuda branch only names templates that the *_cuda.cu files instantiate, so
 // this header works in plain .cpp files.
 #include <stdexcept>
 
 #include "geosph/core/exec/spaces.hpp"
 
-namespace geosph::app {
+namespace geosph::exec {
 
 template <class F>
 auto with_backend(exec::Backend b, F&& f) {
   switch (b) {
-    case exec::Backend::serial: return f(exec::Serial{});
+    case exec::Backend::serial: return f(Serial{});
     case exec::Backend::openmp: return f(exec::OpenMP{});
     case exec::Backend::cuda:
 #if defined(GEOSPH_HAVE_CUDA)
@@ -23,4 +23,4 @@ auto with_backend(exec::Backend b, F&& f) {
   throw std::logic_error("backend '" + exec::to_string(b) + "' is not in this build");
 }
 
-}  // namespace geosph::app
+}  // namespace geosph::exec
