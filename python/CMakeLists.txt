@@ -3,7 +3,7 @@
 # The target is geosph_python (the program is `geosph`); the file geosph.<EXT_SUFFIX>.
 pybind11_add_module(geosph_python MODULE NO_EXTRAS src/geosph_python.cpp)
 set_target_properties(geosph_python PROPERTIES OUTPUT_NAME geosph)
-target_link_libraries(geosph_python PRIVATE geosph::coupling)
+target_link_libraries(geosph_python PRIVATE geosph::scene)
 target_compile_definitions(geosph_python PRIVATE GEOSPH_PYTHON_VERSION="${PROJECT_VERSION}")
 
 if(GEOSPH_TESTS)
@@ -11,5 +11,10 @@ if(GEOSPH_TESTS)
   add_test(NAME python_external_seepage
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/external_seepage_test.py)
   set_tests_properties(python_external_seepage PROPERTIES LABELS "python" TIMEOUT 120
+                       ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:geosph_python>;OMP_NUM_THREADS=2")
+  # A case file built by the scene module and stepped from Python: the CI Brazilian disc's B1.
+  add_test(NAME python_solid_case
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/solid_case_test.py)
+  set_tests_properties(python_solid_case PROPERTIES LABELS "python" TIMEOUT 300
                        ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:geosph_python>;OMP_NUM_THREADS=2")
 endif()

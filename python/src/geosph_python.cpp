@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -25,11 +26,157 @@
 #include "geosph/solid/constitutive/elastic.hpp"
 #include "geosph/solid/constitutive/elastic_only.hpp"
 #include "geosph/solid/tl/tl_solid.hpp"
+#include "geosph/core/config/document.hpp"
+#include "geosph/scene/case_spec.hpp"
+#include "geosph/scene/particles.hpp"
+#include "geosph/scene/solid_scene.hpp"
 
 namespace py = pybind11;
 using namespace geosph;
 
 namespace {
+
+/// A copy of a host particle field as a numpy array: (n,) for scalars and index fields, (n, D)
+/// for vectors, (n, D, D) for tensors (geosph's D x D matrices are column-major in memory).
+template <int D>
+py::array field_array(const ParticleSet<D>& h, const std::string& name) {
+  if (!h.has(name)) throw py::key_error("geosph: no particle field '" + name + "'");
+  const auto& f = h.raw(name);
+  const auto n = py::ssize_t(h.size());
+  if (f.info.type == FieldType::index) {
+    py::array_t<Index> a(n);
+    auto w = a.mutable_unchecked<1>();
+    for (py::ssize_t i = 0; i < n; ++i) w(i) = f.indices.host(Index(i));
+    return std::move(a);
+  }
+  const int c = f.info.components;
+  if (c == 1) {
+    py::array_t<Real> a(n);
+    auto w = a.mutable_unchecked<1>();
+    for (py::ssize_t i = 0; i < n; ++i) w(i) = f.reals.host(Index(i));
+    return std::move(a);
+  }
+  if (c == D) {
+    py::array_t<Real> a({n, py::ssize_t(D)});
+    auto w = a.mutable_unchecked<2>();
+    for (py::ssize_t i = 0; i < n; ++i)
+      for (int k = 0; k < D; ++k) w(i, k) = f.reals.host(Index(D * i + k));
+    return std::move(a);
+  }
+  py::array_t<Real> a({n, py::ssize_t(D), py::ssize_t(D)});
+  auto w = a.mutable_unchecked<3>();
+  for (py::ssize_t i = 0; i < n; ++i)
+    for (int r = 0; r < D; ++r)
+      for (int k = 0; k < D; ++k) w(i, r, k) = f.reals.host(Index(D * D * i + r + D * k));
+  return std::move(a);
+}
+
+/// A dry solid case from a case file (docs/case-file.md), built by the scene module as `geosph
+/// run` builds it (docs/api/scene.md): particles, materials, tools and their programs, loads,
+/// supports, initial state, the self-weight stage. Stepping, fields and tool forces from Python;
+/// no output files (the program writes those).
+class SolidCaseBase {
+ public:
+  virtual ~SolidCaseBase() = default;
+  virtual void step(Real dt, int count) = 0;
+  virtual py::array field(const std::string& name) const = 0;
+  virtual std::vector<std::string> field_names() const = 0;
+  virtual py::array_t<double> body_force(const std::string& tool) = 0;
+  virtual std::vector<std::string> tools() const = 0;
+  virtual double time() const = 0;
+  virtual Index size() const = 0;
+  virtual double stable_dt() const = 0;
+  virtual double kinetic_energy() = 0;
+  virtual double dt() const = 0;
+};
+
+template <int D>
+class SolidCaseD final : public SolidCaseBase {
+ public:
+  SolidCaseD(const scene::CaseSpec& spec, exec::Backend backend, bool stage, const std::string& file)
+      : host0_(scene::generate_particles<D>(spec)) {
+    s_ = scene::make_solid_scene<D>(spec, host0_, backend);  // host0_ gets the kinds and velocities
+    // The step as the program takes it (method.md section 7): the case's dt within the bound (or
+    // forced), else the bound.
+    const double bound = stable_dt();
+    dt_ = spec.solid.dt_given ? spec.time.dt : bound;
+    if (spec.solid.dt_given && dt_ > bound && !spec.solid.force_dt)
+      throw py::value_error("geosph.SolidCase: " + file + ": time.dt = " + std::to_string(dt_) +
+                            " s is above the stable bound " + std::to_string(bound) + " s (time.force_dt to force it)");
+    if (stage) scene::run_self_weight_stage<D>(spec, s_, host0_, Real(dt_));
+  }
+  double dt() const override { return dt_; }
+  void step(Real dt, int count) override {
+    for (int k = 0; k < count; ++k) s_.step(dt);
+    if (!std::isfinite(s_.solid.stepper->kinetic_energy()))
+      throw std::runtime_error("geosph: the state is not finite after step " + std::to_string(s_.loop->steps()));
+  }
+  py::array field(const std::string& name) const override { return field_array<D>(s_.solid.stepper->host_copy(), name); }
+  std::vector<std::string> field_names() const override {
+    std::vector<std::string> names;
+    for (const auto& f : s_.solid.stepper->particles().fields()) names.push_back(f.name);
+    return names;
+  }
+  py::array_t<double> body_force(const std::string& tool) override {
+    Index id = -1;
+    for (const auto& [n, b] : s_.solid.tools)
+      if (n == tool) id = b;
+    if (id < 0) throw py::key_error("geosph: no tool named '" + tool + "' in the case");
+    const Vec<D> f = s_.body_force(id);
+    py::array_t<double> a(D);
+    auto w = a.mutable_unchecked<1>();
+    for (int k = 0; k < D; ++k) w(k) = double(f[k]);
+    return a;
+  }
+  std::vector<std::string> tools() const override {
+    std::vector<std::string> names;
+    for (const auto& t : s_.solid.tools) names.push_back(t.first);
+    return names;
+  }
+  double time() const override { return s_.time(); }
+  Index size() const override { return s_.solid.stepper->particles().size(); }
+  double stable_dt() const override { return double(s_.solid.stable_dt); }
+  double kinetic_energy() override { return s_.solid.stepper->kinetic_energy(); }
+
+ private:
+  ParticleSet<D> host0_;
+  scene::SolidScene<D> s_;
+  double dt_ = 0;
+};
+
+class SolidCase {
+ public:
+  SolidCase(const std::string& file, const std::vector<std::string>& overrides, const std::string& space, bool stage) {
+    const auto doc = config::Document::load(file, overrides);
+    spec_ = scene::read_case(doc);
+    if (spec_.water.enabled)
+      throw py::value_error("geosph.SolidCase: " + file + " has [water]: coupled cases are not in the Python module yet "
+                            "(run them with the geosph program)");
+    if (!spec_.solid.enabled)
+      throw py::value_error("geosph.SolidCase: " + file + " has no materials (the kinematic demo): nothing to solve");
+    const exec::Backend b = space == "openmp" ? exec::Backend::openmp : space == "serial" ? exec::Backend::serial
+                                                                                          : throw py::value_error("geosph: space must be 'serial' or 'openmp', not '" + space + "'");
+    if (spec_.dimension == 2)
+      c_ = std::make_unique<SolidCaseD<2>>(spec_, b, stage, file);
+    else
+      c_ = std::make_unique<SolidCaseD<3>>(spec_, b, stage, file);
+    dt_ = c_->dt();
+  }
+  /// `count` steps of dt (the case's step when dt is None).
+  void step(int count, std::optional<double> dt) {
+    if (count < 0) throw py::value_error("geosph: count must be >= 0");
+    c_->step(Real(dt.value_or(dt_)), count);
+  }
+  SolidCaseBase& c() { return *c_; }
+  const SolidCaseBase& c() const { return *c_; }
+  const scene::CaseSpec& spec() const { return spec_; }
+  double dt() const { return dt_; }
+
+ private:
+  scene::CaseSpec spec_;
+  std::unique_ptr<SolidCaseBase> c_;
+  double dt_ = 0;
+};
 
 using RealArray = py::array_t<Real, py::array::c_style | py::array::forcecast>;
 using Provides = coupling::PorePressureModel<2>::Provides;
@@ -293,4 +440,26 @@ The skeleton feels f = -V grad p each step.)doc")
       .def_property_readonly("rho_w", [](const SaturatedColumn& c) { return c.spec().rho_w; })
       .def_property_readonly("rho_sat", [](const SaturatedColumn& c) { return c.spec().rho_sat(); })
       .def_property_readonly("g", [](const SaturatedColumn& c) { return c.spec().g; });
+  py::class_<SolidCase>(m, "SolidCase", R"doc(
+A dry solid case read from a case file (docs/case-file.md) with optional --set style overrides,
+built by the scene module as `geosph run` builds it (particles, materials, tools and their
+programs, loads, supports, initial state, then the self-weight stage when the case has one).
+No output files are written. Cases with [water] are refused (not in the module yet).)doc")
+      .def(py::init<const std::string&, const std::vector<std::string>&, const std::string&, bool>(), py::arg("case_file"),
+           py::arg("overrides") = std::vector<std::string>{}, py::arg("space") = "openmp", py::arg("stage") = true)
+      .def("step", &SolidCase::step, py::arg("count") = 1, py::arg("dt") = py::none(),
+           "`count` steps of dt (default: the case's time.dt, or the stable bound when it gives none)")
+      .def("field", [](const SolidCase& c, const std::string& n) { return c.c().field(n); }, py::arg("name"),
+           "A copy of a particle field: (n,), (n, D) or (n, D, D)")
+      .def("field_names", [](const SolidCase& c) { return c.c().field_names(); })
+      .def("body_force", [](SolidCase& c, const std::string& tool) { return c.c().body_force(tool); }, py::arg("tool"),
+           "The contact force on a tool [N; N/m in 2D], shape (D,)")
+      .def_property_readonly("tools", [](const SolidCase& c) { return c.c().tools(); })
+      .def_property_readonly("time", [](const SolidCase& c) { return c.c().time(); })
+      .def_property_readonly("size", [](const SolidCase& c) { return c.c().size(); })
+      .def_property_readonly("dt", &SolidCase::dt)
+      .def_property_readonly("stable_dt", [](const SolidCase& c) { return c.c().stable_dt(); })
+      .def_property_readonly("dimension", [](const SolidCase& c) { return c.spec().dimension; })
+      .def_property_readonly("name", [](const SolidCase& c) { return c.spec().name; })
+      .def("kinetic_energy", [](SolidCase& c) { return c.c().kinetic_energy(); });
 }
