@@ -183,7 +183,7 @@ bool write(const fs::path& p, const io::Checkpoint& c) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  long long inputs = 1000, only = -1, resume_every = 20;
+  long long inputs = 1000, only = -1, resume_every = 20, first = 0;
   std::uint64_t seed = 1;
   fs::path work = fs::temp_directory_path() / ("geosph_fuzz_ck_" + std::to_string(::getpid()));
   fs::path findings = ".";
@@ -200,6 +200,7 @@ int main(int argc, char** argv) {
     else if (s == "--work") work = v;
     else if (s == "--findings") findings = v;
     else if (s == "--only") only = std::atoll(v.c_str());
+    else if (s == "--first") first = std::max(0LL, std::atoll(v.c_str()));  // a shard: inputs first ... first + inputs - 1
     else {
       std::fprintf(stderr, "geosph_fuzz_checkpoint: unknown argument %s\n", s.c_str());
       return 2;
@@ -222,7 +223,9 @@ int main(int argc, char** argv) {
 
   long long clean = 0, started = 0, refused_by_writer = 0, found = 0, resumes = 0;
   const fs::path input = work / "input.h5";
-  for (long long i = only >= 0 ? only : 0; i < (only >= 0 ? only + 1 : inputs); ++i) {
+  // Input i depends on (seed, i) alone, so shards [first, first + inputs) of one seed together
+  // are exactly the inputs of one longer run.
+  for (long long i = only >= 0 ? only : first; i < (only >= 0 ? only + 1 : first + inputs); ++i) {
     fuzz::Rng rng(seed * 0x100000001b3ull + std::uint64_t(i) * 0x9e3779b97f4a7c15ull + 7);
     if (rng.chance(50)) {
       std::string bytes = base_bytes;
@@ -289,8 +292,9 @@ int main(int argc, char** argv) {
   }
   std::error_code ec;
   fs::remove_all(work, ec);
-  std::printf("geosph_fuzz_checkpoint: %lld inputs (seed %llu): %lld read or refused cleanly, %lld not writable (skipped), "
-              "%lld through --resume (%lld started), %lld findings\n", only >= 0 ? 1 : inputs, (unsigned long long)seed,
-              clean, refused_by_writer, resumes, started, found);
+  std::printf("geosph_fuzz_checkpoint: %lld inputs (seed %llu, inputs %lld to %lld): %lld read or refused cleanly, %lld not "
+              "writable (skipped), %lld through --resume (%lld started), %lld findings\n", only >= 0 ? 1 : inputs,
+              (unsigned long long)seed, only >= 0 ? only : first, only >= 0 ? only : first + inputs - 1, clean,
+              refused_by_writer, resumes, started, found);
   return found ? 1 : 0;
 }
