@@ -55,7 +55,7 @@ if(NOT GEOSPH_HAVE_CUDA)
                    -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DBUILD_CONFIG=$<CONFIG>
                    -DLIBDIR=${CMAKE_INSTALL_LIBDIR} -DSHARED=${BUILD_SHARED_LIBS}
                    -DPKG_CONFIG=${GEOSPH_PKG_CONFIG}
-                   "-DEXAMPLES=drive-solid-cpp:drive_solid"
+                   "-DEXAMPLES=drive-solid-cpp:drive_solid,external-seepage-cpp:external_seepage"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_package_test.cmake)
   set_tests_properties(package_consumer PROPERTIES LABELS "package" TIMEOUT 300)
 endif()

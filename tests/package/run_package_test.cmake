@@ -113,8 +113,9 @@ if(NOT out MATCHES "geosph-consumer: OK")
   message(FATAL_ERROR "package test: the consumer did not report OK")
 endif()
 
-# ---- 3b. the examples (examples/NAME, EXAMPLES = "NAME:program;..."), each a project of its own
+# ---- 3b. the examples (examples/NAME, EXAMPLES = "NAME:program,..."), each a project of its own
 # built against the prefix the same way and run; each prints "NAME: OK" when its checks pass.
+string(REPLACE "," ";" EXAMPLES "${EXAMPLES}")
 foreach(example ${EXAMPLES})
   string(REPLACE ":" ";" parts "${example}")
   list(GET parts 0 name)
