@@ -12,6 +12,7 @@
 #include "geosph/core/exec/algorithms.hpp"
 #include "geosph/core/math/tensor.hpp"
 #include "geosph/core/exec/for_each.hpp"
+#include "geosph/core/neighbours/components.hpp"
 #include "geosph/core/neighbours/neighbour_list.hpp"
 #include "geosph/fluid/operators.hpp"
 #include "geosph/fluid/ppe.hpp"
@@ -520,10 +521,10 @@ class UwpWater final : public PoreWater<D> {
   /// (the drained Selborne failure: a lump of a few particles of the breaking mass, each passing
   /// the free-surface test, reached p = 2.6e9 and PETSc stopped on an indefinite matrix). Such a
   /// lump is surrounded by air or dry bodies, so it is held at p = 0 like a detached particle.
-  /// Components by min-label propagation with pointer jumping over the wet pairs (Dirichlet rows
-  /// carry label -1, "grounded"): each round a neighbour pass, a gather and a count, no atomics;
-  /// returns the rows held. At the fixed point every row of a grounded component is -1 and every
-  /// row of a floating one holds the component's least index.
+  /// Components of the wet-pair graph by nbr::propagate_min_labels (core/neighbours/components.hpp:
+  /// Dirichlet rows carry label -1, "grounded"); returns the rows held. At the fixed point every
+  /// row of a grounded component is -1 and every row of a floating one holds the component's least
+  /// index.
   Index pin_floating_components(Index np) {
     const auto mem = Space::memory;
     if (lab_.size() != np || lab_.space() != mem) {
@@ -541,24 +542,10 @@ class UwpWater final : public PoreWater<D> {
     // A row that exchanges with the outside (an impermeable face, E > 0) grounds its component.
     auto E = exec::View<const Real>(ps_.template get<Real>(field::ppe_exchange));
     exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { lab[i] = kind[i] == 0 && !(E[i] > 0) ? i : Index(-1); });
-    // The count that ends the loop is a host round trip (a wait for the device); rounds at the
-    // fixed point change nothing, so it is taken every `per_count` rounds, of the last round's
-    // changes (the 1e6 coupled block needed ~50 rounds a step, one count each: docs/performance.md).
-    constexpr Index per_count = 4;
-    for (Index round = 0; round < np; ++round) {
-      exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
-        Index m = lab[i];
-        if (m >= 0)
-          for (Index k = offs[i]; k < offs[i + 1]; ++k) m = lab[nb[k]] < m ? lab[nb[k]] : m;
-        nxt[i] = m;
-      });
-      exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
-        const Index l = nxt[i] >= 0 ? nxt[nxt[i]] : Index(-1);
-        fl[i] = l != lab[i] ? 1 : 0;
-        lab[i] = l;
-      });
-      if ((round + 1) % per_count == 0 && exec::count_nonzero(Space{}, exec::View<const Index>(fl)) == 0) break;
-    }
+    // The count that ends the propagation is a host round trip (a wait for the device), taken
+    // every 4 rounds (the 1e6 coupled block needed ~50 rounds a step, one count each before:
+    // docs/performance.md).
+    nbr::propagate_min_labels(Space{}, np, offs, nb, lab, nxt, fl, 4);
     exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
       fl[i] = lab[i] >= 0 ? 1 : 0;
       if (fl[i]) {
