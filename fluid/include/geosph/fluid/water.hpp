@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "geosph/core/particles/particle_set.hpp"
+#include "geosph/core/particles/shared_fields.hpp"
 #include "geosph/fluid/uwp.hpp"
 
 namespace geosph::fluid {
@@ -42,12 +43,12 @@ inline constexpr const char* ppe_source = "ppe_f";
 inline constexpr const char* pressure_gradient = "grad_p";
 inline constexpr const char* ppe_face = "ppe_face";        // Index: 1 on an impermeable face that moves with the skeleton
 inline constexpr const char* ppe_exchange = "ppe_E";       // its exchange coefficient with the outside (uwp.hpp)
-// Fields of the solid read by name.
-inline constexpr const char* deformation_gradient = "F";
-inline constexpr const char* material = "material";
-inline constexpr const char* kinematic = "kinematic";
-inline constexpr const char* fixed = "fixed";
-inline constexpr const char* external_force = "f_ext";
+// Fields of the solid it reads, declared once in core (core/particles/shared_fields.hpp).
+using geosph::field::deformation_gradient;
+using geosph::field::external_force;
+using geosph::field::fixed;
+using geosph::field::kinematic;
+using geosph::field::material;
 }  // namespace field
 
 struct WaterMaterial {

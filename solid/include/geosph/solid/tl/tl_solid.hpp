@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "geosph/core/particles/particle_set.hpp"
+#include "geosph/core/particles/shared_fields.hpp"
 #include "geosph/solid/contact/friction.hpp"
 #include "geosph/solid/tl/materials.hpp"
 
@@ -51,7 +52,7 @@ struct SolidParams {
 
 /// Fields the solid adds to a particle set (besides x, X, v, m, V0, body).
 namespace field {
-inline constexpr const char* deformation_gradient = "F";
+using geosph::field::deformation_gradient;  // (core/particles/shared_fields.hpp: read by the fluid)
 inline constexpr const char* elastic_left_cauchy_green = "Be";
 inline constexpr const char* elastic_left_cauchy_green_zz = "Be_zz";  // 2D plane strain
 inline constexpr const char* kirchhoff_stress = "tau";
@@ -66,9 +67,9 @@ inline constexpr const char* contact_left_cauchy_green = "Bc";
 inline constexpr const char* contact_left_cauchy_green_zz = "Bc_zz";  // 2D plane strain
 inline constexpr const char* collision_stress = "tau_c";
 inline constexpr const char* contact_correction = "Lc";
-inline constexpr const char* kinematic = "kinematic";  // ParticleKind: 0 deformable, 1 tool, 2 membrane
-inline constexpr const char* material = "material";    // index into the solid's material table
-inline constexpr const char* fixed = "fixed";          // bit k: velocity component k held at zero
+using geosph::field::kinematic;  // ParticleKind: 0 deformable, 1 tool, 2 membrane
+using geosph::field::material;   // index into the solid's material table
+using geosph::field::fixed;      // bit k: velocity component k held at zero
 /// Optional: bit k set when the particle belongs to region probe k (region_mean). Present only in
 /// scenes with region probes.
 inline constexpr const char* probe_regions = "probe_regions";
@@ -77,7 +78,7 @@ inline constexpr const char* probe_regions = "probe_regions";
 inline constexpr const char* surface_load = "surface_load";
 /// Optional force per particle [N] added to the internal force (seepage force, pore-pressure
 /// gradient, an external model's load): present only when a caller adds it.
-inline constexpr const char* external_force = "f_ext";
+using geosph::field::external_force;
 }  // namespace field
 
 /// Seconds spent per phase since construction (each phase ends with a fence of the space).
