@@ -312,38 +312,7 @@ class SaturatedColumn {
 
   /// A copy of one particle field: Real -> (n,), Vec2 -> (n, 2), Mat2 -> (n, 2, 2) [row, column],
   /// Index -> (n,) int32.
-  py::array field(const std::string& name) const {
-    const auto h = solid_->host_copy();
-    if (!h.has(name)) throw py::key_error("geosph: no particle field '" + name + "'");
-    const auto& f = h.raw(name);
-    const auto n = py::ssize_t(h.size());
-    if (f.info.type == FieldType::index) {
-      py::array_t<Index> a(n);
-      auto w = a.mutable_unchecked<1>();
-      for (py::ssize_t i = 0; i < n; ++i) w(i) = f.indices.host(Index(i));
-      return std::move(a);
-    }
-    const int c = f.info.components;
-    if (c == 1) {
-      py::array_t<Real> a(n);
-      auto w = a.mutable_unchecked<1>();
-      for (py::ssize_t i = 0; i < n; ++i) w(i) = f.reals.host(Index(i));
-      return std::move(a);
-    }
-    if (c == 2) {
-      py::array_t<Real> a({n, py::ssize_t(2)});
-      auto w = a.mutable_unchecked<2>();
-      for (py::ssize_t i = 0; i < n; ++i)
-        for (int k = 0; k < 2; ++k) w(i, k) = f.reals.host(Index(2 * i + k));
-      return std::move(a);
-    }
-    py::array_t<Real> a({n, py::ssize_t(2), py::ssize_t(2)});  // Mat2 is column-major
-    auto w = a.mutable_unchecked<3>();
-    for (py::ssize_t i = 0; i < n; ++i)
-      for (int r = 0; r < 2; ++r)
-        for (int k = 0; k < 2; ++k) w(i, r, k) = f.reals.host(Index(4 * i + r + 2 * k));
-    return std::move(a);
-  }
+  py::array field(const std::string& name) const { return field_array<2>(solid_->host_copy(), name); }
 
   std::vector<std::string> field_names() const {
     std::vector<std::string> names;
