@@ -119,9 +119,11 @@ class SolidCaseD final : public SolidCaseBase {
   }
   py::array_t<double> body_force(const std::string& tool) override {
     Index id = -1;
-    for (const auto& [n, b] : s_.solid.tools)
-      if (n == tool) id = b;
-    if (id < 0) throw py::key_error("geosph: no tool named '" + tool + "' in the case");
+    try {
+      id = s_.tool(tool);
+    } catch (const std::invalid_argument& e) {
+      throw py::key_error(std::string("geosph: ") + e.what());
+    }
     const Vec<D> f = s_.body_force(id);
     py::array_t<double> a(D);
     auto w = a.mutable_unchecked<1>();
