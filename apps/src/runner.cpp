@@ -464,8 +464,6 @@ bool resumes_in_place(const RunOptions& opt) {
   return std::filesystem::equivalent(from, opt.out_dir, ec) && !ec;
 }
 
-/// The bodies' names, in body order (the particles' body index).
-
 template <int D>
 ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, double& time, std::int64_t& step,
                                  std::map<std::string, std::string>& metadata, std::vector<std::string>& field_names) {
