@@ -1,4 +1,4 @@
-// The coupled case from a case file (apps/src/water_case.hpp, docs/case-file.md "Pore water"):
+// The coupled case from a case file (scene/include/geosph/scene/water_case.hpp, docs/case-file.md "Pore water"):
 // [water] keys are validated with file:line errors; the geostatic stage of a column gives the
 // buoyant effective stress; the excavation removes the particles of its region and the kept ones
 // keep every field bit for bit through the rebuild of solid and water; select_particles copies
