@@ -534,13 +534,11 @@ ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, do
 /// The step of a solid or coupled run: the stable bound when the case gives no dt; the case's dt
 /// when it is within the bound or forced; otherwise a bad-input failure (method.md §7).
 double checked_dt(const CaseSpec& spec, const RunOptions& opt, double bound) {
-  if (!spec.solid.dt_given) return bound;
-  const double dt = spec.time.dt;
-  if (dt > bound && !spec.solid.force_dt)
-    throw Failure(exit_bad_input, fmt::format("{}: time.dt = {:g} s exceeds the stable bound {:g} s (cfl {:g} * d / c_p); "
-                                              "lower it, or set time.force_dt = true to run anyway",
-                                              opt.case_file.string(), dt, bound, spec.solid.cfl));
-  return dt;
+  try {
+    return run_dt(spec, bound);
+  } catch (const std::invalid_argument& e) {
+    throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
+  }
 }
 
 void check_backend(exec::Backend b) {

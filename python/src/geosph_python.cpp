@@ -96,13 +96,12 @@ class SolidCaseD final : public SolidCaseBase {
   SolidCaseD(const scene::CaseSpec& spec, exec::Backend backend, bool stage, const std::string& file)
       : host0_(scene::generate_particles<D>(spec)) {
     s_ = scene::make_solid_scene<D>(spec, host0_, backend);  // host0_ gets the kinds and velocities
-    // The step as the program takes it (method.md section 7): the case's dt within the bound (or
-    // forced), else the bound.
-    const double bound = stable_dt();
-    dt_ = spec.solid.dt_given ? spec.time.dt : bound;
-    if (spec.solid.dt_given && dt_ > bound && !spec.solid.force_dt)
-      throw py::value_error("geosph.SolidCase: " + file + ": time.dt = " + std::to_string(dt_) +
-                            " s is above the stable bound " + std::to_string(bound) + " s (time.force_dt to force it)");
+    // The step as the program takes it (scene::run_dt, method.md section 7).
+    try {
+      dt_ = scene::run_dt(spec, stable_dt());
+    } catch (const std::invalid_argument& e) {
+      throw py::value_error("geosph.SolidCase: " + file + ": " + e.what());
+    }
     if (stage) scene::run_self_weight_stage<D>(spec, s_, host0_, Real(dt_));
   }
   double dt() const override { return dt_; }

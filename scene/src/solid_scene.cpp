@@ -3,9 +3,21 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 #include "geosph/core/exec/with_backend.hpp"
 
 namespace geosph::scene {
+
+double run_dt(const CaseSpec& spec, double bound) {
+  if (!spec.solid.dt_given) return bound;
+  const double dt = spec.time.dt;
+  if (dt > bound && !spec.solid.force_dt)
+    throw std::invalid_argument(fmt::format("time.dt = {:g} s exceeds the stable bound {:g} s (cfl {:g} * d / c_p); "
+                                            "lower it, or set time.force_dt = true to run anyway",
+                                            dt, bound, spec.solid.cfl));
+  return dt;
+}
 
 template <int D>
 Index SolidScene<D>::tool(const std::string& name) const {

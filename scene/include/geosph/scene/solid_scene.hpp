@@ -24,6 +24,11 @@ struct SolidScene {
   Index tool(const std::string& name) const;
 };
 
+/// The step a run of the case takes (method.md section 7): time.dt when the case gives one and it
+/// is within `bound` (the stable bound, SolidCase::stable_dt) or time.force_dt is set, else the
+/// bound. std::invalid_argument (naming the key and the bound) for a dt above it, unforced.
+double run_dt(const CaseSpec& spec, double bound);
+
 /// make_solid_case for `host` (generate_particles, or a set of one's own with the same fields),
 /// and the time loop with the case's load programs. Throws as make_solid_case does.
 template <int D>
