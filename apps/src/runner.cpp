@@ -244,6 +244,7 @@ struct WaterRun final : Runnable<D> {
     info.set("water.ppe_floating_steps", c.ppe_floating_steps);
     info.set("water.ppe_iterations_mean", c.ppe_solves > 0 ? double(c.ppe_iterations) / double(c.ppe_solves) : 0.0);
     info.set("water.projection", c.params.projection == fluid::Projection::exact ? std::string("exact") : std::string("approximate"));
+    info.set("water.projection_choice", c.projection.reason);
     if (c.params.projection == fluid::Projection::exact)
       info.set("water.ppe_outer_iterations_mean",
                c.ppe_solves > 0 ? double(c.ppe_outer_iterations) / double(c.ppe_solves) : 0.0);
@@ -1118,32 +1119,22 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
       // change spreads (docs/fluid.md, "Consolidation at large b"; bench/consolidation).
       const double dt = spec.solid.dt_given ? spec.time.dt : bound;
       const double t_end = dt * double(spec.time.steps);
-      std::vector<bool> wet_material(spec.solid.materials.size(), false);
-      for (std::size_t b = 0; b < bodies.size(); ++b)
-        if (!w.body_dry[b] && !spec.body_extra[b].tool && !spec.body_extra[b].membrane)
-          wet_material[std::size_t(spec.body_extra[b].material)] = true;
-      const auto& regions = [&]() -> const auto& {
-        if constexpr (D == 2) return spec.material_regions2; else return spec.material_regions3;
-      }();
-      for (const auto& r : regions)
-        if (!w.body_dry[std::size_t(r.body)]) wet_material[std::size_t(r.material)] = true;
-      double b_max = 0;
-      for (std::size_t i = 0; i < spec.solid.materials.size(); ++i) {
-        if (!wet_material[i]) continue;
-        const double n = w.material_porosity[i], k = w.material_permeability[i];
-        const double b = k > 0 ? dt * n * w.g_ref / k : INFINITY;
-        b_max = std::max(b_max, b);
-        fmt::print("water, material '{}': n0 = {:g}, k = {:g} m/s, b = dt n g / k = {:.3g}\n", spec.solid.materials[i].name, n,
-                   k, b);
-      }
-      if (b_max > 10 && w.projection == "exact")
-        fmt::print("  b >> 1 with water.projection = \"exact\": a pressure change stays within about 2 h of where it is "
+      const std::vector<double> b = water_b(spec, dt);
+      for (std::size_t i = 0; i < spec.solid.materials.size(); ++i)
+        if (b[i] >= 0)
+          fmt::print("water, material '{}': n0 = {:g}, k = {:g} m/s, b = dt n g / k = {:.3g}\n", spec.solid.materials[i].name,
+                     w.material_porosity[i], w.material_permeability[i], b[i]);
+      const ProjectionChoice pc = choose_projection(spec, dt);
+      fmt::print("water.projection: {} ({})\n", pc.projection == fluid::Projection::exact ? "exact" : "approximate", pc.reason);
+      if (pc.b_max > 10 && pc.projection == fluid::Projection::exact)
+        fmt::print("  b >> 1 with the exact projection: a pressure change stays within about 2 h of where it is "
                    "applied, plus consolidation (docs/fluid.md, \"Exact projection\"); each PPE solve costs about 15 "
                    "FCG iterations\n");
-      else if (b_max > 10)
+      else if (pc.b_max > 10)
         fmt::print("  b >> 1: consolidation is not resolved. Pressure changes spread about 1.9 (dt t)^(1/4) (c_p d)^(1/2) "
                    "= {:.2g} m by t = {:g} s whatever k is (docs/fluid.md, \"Consolidation at large b\"); "
-                   "water.projection = \"exact\" removes this spread\n",
+                   "water.projection = \"exact\" (or \"auto\") removes this spread, but yields the surface rows of a "
+                   "cut slope (docs/fluid.md, \"Which projection a case runs\")\n",
                    1.9 * std::pow(dt * t_end, 0.25) * std::sqrt(c_p * spec.demo.spacing), t_end);
     }
   } else {

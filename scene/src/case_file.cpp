@@ -503,7 +503,7 @@ void read_water(const Node& root, CaseSpec& c, const std::vector<BodySpec<D>>& b
   w.free_surface = wt->get_or<bool>("free_surface", true);
   w.surface_shift = wt->get_or<double>("surface_shift", 0.1, Bound<double>::in_open(0.0, 1.0));
   w.dirichlet_gradient = wt->get_choice_or("dirichlet_gradient", "pair_hydrostatic", {"pair_hydrostatic", "corrected", "pair"});
-  w.projection = wt->get_choice_or("projection", "approximate", {"approximate", "exact"});
+  w.projection = wt->get_choice_or("projection", "approximate", {"approximate", "exact", "auto"});
   w.projection_stabilisation = wt->get_or<double>("projection_stabilisation", 0.2, Bound<double>::in(0.0, 1.0));
   w.projection_inner_rtol = wt->get_or<double>("projection_inner_rtol", 0.1, Bound<double>::in_open(0.0, 1.0));
   if (wt->has("cavitation_pressure")) {

@@ -1,10 +1,13 @@
 #include "geosph/scene/water_case.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+
+#include <fmt/format.h>
 
 #include "geosph/core/particles/select.hpp"
 #include "geosph/solid/tl/tl_solid.hpp"
@@ -58,7 +61,7 @@ fluid::WaterParams<D> water_params(const CaseSpec& spec) {
   p.surface_shift = Real(w.surface_shift);
   p.cavitation = w.cavitation;
   p.cavitation_pressure = Real(w.cavitation_pressure);
-  p.projection = w.projection == "exact" ? fluid::Projection::exact : fluid::Projection::approximate;
+  p.projection = w.projection == "exact" ? fluid::Projection::exact : fluid::Projection::approximate;  // "auto": make_water_case
   p.projection_stabilisation = Real(w.projection_stabilisation);
   p.projection_inner_rtol = w.projection_inner_rtol;
   p.dirichlet_gradient = w.dirichlet_gradient == "pair_hydrostatic" ? fluid::DirichletGradient::pair_hydrostatic
@@ -163,6 +166,56 @@ void prepare_water_host(const CaseSpec& spec, ParticleSet<D>& host) {
   }
 }
 
+namespace {
+template <int D>
+std::vector<double> water_b_of(const CaseSpec& spec, double dt) {
+  const auto& w = spec.water;
+  std::vector<double> b(spec.solid.materials.size(), -1.0);
+  const auto& bodies = bodies_of<D>(spec);
+  auto note = [&](std::size_t body, std::size_t mat) {
+    const double n = w.body_porosity[body] >= 0 ? w.body_porosity[body] : w.material_porosity[mat];
+    const double k = w.material_permeability[mat];
+    b[mat] = std::max(b[mat], k > 0 ? dt * n * w.g_ref / k : std::numeric_limits<double>::infinity());
+  };
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    if (w.body_dry[i] || spec.body_extra[i].tool || spec.body_extra[i].membrane) continue;
+    note(i, std::size_t(spec.body_extra[i].material));
+    for (const auto& r : regions_of<D>(spec))
+      if (r.body == Index(i)) note(i, std::size_t(r.material));
+  }
+  return b;
+}
+}  // namespace
+
+std::vector<double> water_b(const CaseSpec& spec, double dt) {
+  return spec.dimension == 2 ? water_b_of<2>(spec, dt) : water_b_of<3>(spec, dt);
+}
+
+ProjectionChoice choose_projection(const CaseSpec& spec, double dt) {
+  ProjectionChoice c;
+  for (double b : water_b(spec, dt)) c.b_max = std::max(c.b_max, b);
+  const auto& w = spec.water;
+  const bool sealed = spec.dimension == 2 ? !spec.sealed2.empty() : !spec.sealed3.empty();
+  const std::string b = fmt::format("largest b = dt n0 g / k {:.3g}", c.b_max);
+  if (w.projection != "auto") {
+    c.projection = w.projection == "exact" ? fluid::Projection::exact : fluid::Projection::approximate;
+    c.reason = "as set; " + b;
+    return c;
+  }
+  c.projection = fluid::auto_projection(c.b_max, w.cavitation || sealed);
+  const std::string limit = fmt::format("{:g}", fluid::exact_projection_above_b);
+  if (c.b_max <= fluid::exact_projection_above_b)
+    c.reason = "auto: " + b + " <= " + limit + ", where the approximate projection agrees with the exact one";
+  else if (c.projection == fluid::Projection::exact)
+    c.reason = "auto: " + b + " > " + limit;
+  else
+    c.reason = "auto: " + b + " > " + limit + ", but " +
+               (w.cavitation ? std::string("cavitation_pressure") : std::string("impermeable_faces")) +
+               " needs the approximate projection: pressure changes spread by the step and d, not k "
+               "(docs/fluid.md, \"Consolidation at large b\")";
+  return c;
+}
+
 template <int D>
 WaterCase<D> make_water_case(const CaseSpec& spec, ParticleSet<D>& host, exec::Backend backend) {
   WaterCase<D> c;
@@ -183,6 +236,8 @@ WaterCase<D> make_water_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
   }
   c.solid = make_solid_case<D>(spec, host, backend);
   c.params = water_params<D>(spec);
+  c.projection = choose_projection(spec, spec.solid.dt_given ? spec.time.dt : double(c.solid.stable_dt));
+  c.params.projection = c.projection.projection;
   build_water<D>(c);
   const auto x = host.template get<Vec<D>>(geosph::field::position);
   for (const auto& p : probes_of<D>(spec)) {

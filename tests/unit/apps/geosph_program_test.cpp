@@ -643,8 +643,10 @@ TEST_F(ProgramTest, CheckAndInfo) {
 
 // `check` of a water case: the stable bound is the one `run` uses (grains-only mass (1 - n0) rho_s,
 // docs/fluid.md), computed here from the case's numbers; b = dt n g / k is printed per wet
-// material, with the large-b warning (docs/fluid.md, "Consolidation at large b"); a dry case
-// gets neither.
+// material with the projection the run will use: water.projection = "auto" takes the exact one at
+// Selborne's b = 4.9e5 and the approximate one in the drained variant (b = 0.49, below
+// fluid::exact_projection_above_b); the large-b warning comes where the approximate one runs at
+// large b (docs/fluid.md, "Consolidation at large b"); a dry case gets none of it.
 TEST_F(ProgramTest, CheckOfAWaterCaseGivesTheRunsBoundAndWarnsAtLargeB) {
   const auto chk = run(std::string("check ") + GEOSPH_SOURCE_DIR + "/cases/selborne/selborne-2d.toml");
   ASSERT_EQ(chk.code, 0) << chk.output;
@@ -656,11 +658,22 @@ TEST_F(ProgramTest, CheckOfAWaterCaseGivesTheRunsBoundAndWarnsAtLargeB) {
   EXPECT_NE(chk.output.find("material 'unweathered': n0 = 0.5, k = 1e-08 m/s, b = dt n g / k = 4.91e+05"), std::string::npos)
       << chk.output;
   EXPECT_EQ(chk.output.find("material 'support': n0"), std::string::npos) << "the support body is dry\n" << chk.output;
+  EXPECT_NE(chk.output.find("water.projection: approximate (as set; largest b = dt n0 g / k 4.91e+05)"), std::string::npos)
+      << chk.output;
   EXPECT_NE(chk.output.find("consolidation is not resolved"), std::string::npos) << chk.output;
-  const auto ex = run(std::string("check ") + GEOSPH_SOURCE_DIR + "/cases/selborne/selborne-2d.toml --set 'water.projection=\"exact\"'");
-  ASSERT_EQ(ex.code, 0) << ex.output;
-  EXPECT_EQ(ex.output.find("consolidation is not resolved"), std::string::npos) << ex.output;
-  EXPECT_NE(ex.output.find("with water.projection = \"exact\""), std::string::npos) << ex.output;
+  const std::string selborne = std::string(GEOSPH_SOURCE_DIR) + "/cases/selborne/";
+  const auto au = run("check " + selborne + "selborne-2d.toml --set 'water.projection=\"auto\"'");
+  ASSERT_EQ(au.code, 0) << au.output;
+  EXPECT_NE(au.output.find("water.projection: exact (auto: largest b = dt n0 g / k 4.91e+05 > 1)"), std::string::npos)
+      << au.output;
+  EXPECT_NE(au.output.find("b >> 1 with the exact projection"), std::string::npos) << au.output;
+  EXPECT_EQ(au.output.find("consolidation is not resolved"), std::string::npos) << au.output;
+  // k = 1e-2: b = 1e-3 * 0.5 * 9.81 / 1e-2 = 0.49.
+  const auto dr = run("check " + selborne + "selborne-2d-drained.toml --set 'water.projection=\"auto\"'");
+  ASSERT_EQ(dr.code, 0) << dr.output;
+  EXPECT_NE(dr.output.find("water.projection: approximate (auto: largest b = dt n0 g / k 0.491 <= 1"), std::string::npos)
+      << dr.output;
+  EXPECT_EQ(dr.output.find("b >> 1"), std::string::npos) << dr.output;
   const auto dry = run("check " + write_case(small_case).string());
   ASSERT_EQ(dry.code, 0) << dry.output;
   EXPECT_EQ(dry.output.find("b = dt n g / k"), std::string::npos) << dry.output;

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <iomanip>
+#include <sstream>
 #include <string>
 
 #include "geosph/scene/case_spec.hpp"
@@ -89,6 +91,12 @@ std::string error_of(const std::string& text) {
   return "";
 }
 
+std::string full(double v) {  // all the digits, for a TOML value
+  std::ostringstream o;
+  o << std::setprecision(17) << v;
+  return o.str();
+}
+
 std::string replace(std::string s, const std::string& a, const std::string& b) {
   const auto k = s.find(a);
   EXPECT_NE(k, std::string::npos) << a;
@@ -143,6 +151,51 @@ TEST(CouplingCase, WaterKeysAreValidatedWithFileAndLine) {
     EXPECT_NE(e.find(want), std::string::npos) << "expected '" << want << "' in: " << e;
     EXPECT_NE(e.find("column.toml:"), std::string::npos) << e;
   }
+}
+
+// water.projection = "auto" (docs/fluid.md, "Which projection a case runs"): the exact
+// projection where the largest b = dt n0 g / k of the wet materials is above
+// fluid::exact_projection_above_b = 1, the approximate one below it and wherever the case uses what
+// only the approximate one supports; b computed here from the case's numbers (the dry base does
+// not count: its k is the default's too, but it has no water).
+TEST(CouplingCase, AutoProjectionFollowsBAndWhatTheCaseUses) {
+  const std::string dt = "[time]\nsteps = 0\ndt = 1e-4\n";
+  const std::string with_auto = replace(kColumn, "permeability = 1e-8", "permeability = 1e-8\nprojection = \"auto\"");
+  const std::string base = replace(with_auto, "[time]\nsteps = 0\n", dt);
+  auto choice = [&](const std::string& text) {
+    const auto spec = scene::read_case(config::Document::parse(text, "column.toml"));
+    return scene::choose_projection(spec, spec.time.dt);
+  };
+  const auto large = choice(base);
+  EXPECT_NEAR(large.b_max, 1e-4 * 0.5 * 9.81 / 1e-8, 1e-9 * large.b_max);
+  EXPECT_EQ(large.projection, fluid::Projection::exact) << large.reason;
+  EXPECT_NE(large.reason.find("auto: largest b"), std::string::npos) << large.reason;
+  // k = 1e-3: b = 0.49 (the drained Selborne variant's b)
+  const auto small = choice(replace(base, "permeability = 1e-8", "permeability = 1e-3"));
+  EXPECT_NEAR(small.b_max, 1e-4 * 0.5 * 9.81 / 1e-3, 1e-9);
+  EXPECT_EQ(small.projection, fluid::Projection::approximate) << small.reason;
+  // just above and below the limit: b = 1.0001 and 0.9999
+  EXPECT_EQ(choice(replace(base, "permeability = 1e-8", "permeability = " + full(4.905e-4 / 1.0001))).projection,
+            fluid::Projection::exact);
+  EXPECT_EQ(choice(replace(base, "permeability = 1e-8", "permeability = " + full(4.905e-4 / 0.9999))).projection,
+            fluid::Projection::approximate);
+  // what the exact projection does not support keeps the approximate one, and says so
+  const auto cav = choice(replace(base, "permeability = 1e-8", "permeability = 1e-8\ncavitation_pressure = -1e5"));
+  EXPECT_EQ(cav.projection, fluid::Projection::approximate);
+  EXPECT_NE(cav.reason.find("cavitation_pressure needs the approximate projection"), std::string::npos) << cav.reason;
+  const auto face = choice(base + "\n[[water.impermeable_faces]]\nregion = { type = \"box\", min = [-1.0, 5.5], max = [2.0, 7.0] }\n");
+  EXPECT_EQ(face.projection, fluid::Projection::approximate);
+  EXPECT_NE(face.reason.find("impermeable_faces needs the approximate projection"), std::string::npos) << face.reason;
+  // a given projection is kept whatever b is
+  const auto given = choice(replace(base, "projection = \"auto\"", "projection = \"approximate\""));
+  EXPECT_EQ(given.projection, fluid::Projection::approximate);
+  EXPECT_NE(given.reason.find("as set"), std::string::npos) << given.reason;
+  // and the water the case builds runs the choice (dt: the stable bound here, b still >> 1)
+  const auto spec = scene::read_case(config::Document::parse(with_auto, "column.toml"));
+  auto host = generate_bodies<2>(spec.bodies2, Real(spec.demo.spacing));
+  const auto c = scene::make_water_case<2>(spec, host, exec::Backend::serial);
+  EXPECT_EQ(c.params.projection, fluid::Projection::exact) << c.projection.reason;
+  EXPECT_NEAR(c.projection.b_max, double(c.solid.stable_dt) * 0.5 * 9.81 / 1e-8, 1e-9 * c.projection.b_max);
 }
 
 // [[water.impermeable_faces]] seals the wet particles whose initial position lies in its region

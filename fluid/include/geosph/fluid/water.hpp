@@ -90,13 +90,26 @@ std::string default_ppe_solver(bool on_device);
 enum class DirichletGradient { pair_hydrostatic, pair, corrected };
 
 /// How the PPE makes the mixture flux divergence-free (docs/fluid.md, "Exact projection").
-/// `approximate` (default): the compact Morris Laplacian L as the matrix and the corrected gradient
-/// G in the corrector; L != D K G, and at b >> 1 the residual spreads pressure by a numerical
+/// `approximate` (default): the compact Morris Laplacian L as the matrix and the corrected gradient G in the corrector; L != D K G, and at b >> 1 the residual spreads pressure by a numerical
 /// hyper-diffusion that does not depend on k. `exact`: the operator is G^T V K G itself (matrix-free,
 /// G the corrected gradient at every wet particle, D = -V^-1 G^T V its adjoint in the source), so
 /// D q^{n+1} = 0 to the solver tolerance, stabilised by beta L applied to the step's pressure
 /// change (a checkerboard mode that G does not see); flexible CG preconditioned by AMG on L.
 enum class Projection { approximate, exact };
+
+/// The rule behind `water.projection = "auto"` (docs/fluid.md, "Which projection a case runs"):
+/// the exact projection where some wet material's b = dt n0 g / k is above this, the approximate
+/// one below. Measured on the V7 column (bench/consolidation, d = 0.025 m,
+/// T ~ 0.2): the approximate projection's integral of p over the series' is 1.018 / 1.033 / 1.064 /
+/// 1.176 at b = 0.52 / 1.04 / 2.6 / 10.4, the exact one's 1.017 / 1.041 / 1.035 / 1.033; they agree
+/// to within 1% up to b = 1 and the exact one costs 3 times the wall time there.
+inline constexpr double exact_projection_above_b = 1.0;
+
+/// `auto`'s choice for the largest b of a scene's wet materials. `needs_approximate`: the scene uses
+/// what only the approximate projection supports (cavitation, impermeable faces, explicit drag).
+inline Projection auto_projection(double b_max, bool needs_approximate) {
+  return b_max > exact_projection_above_b && !needs_approximate ? Projection::exact : Projection::approximate;
+}
 
 template <int D>
 struct WaterParams {

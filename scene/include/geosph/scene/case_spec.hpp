@@ -204,7 +204,7 @@ struct WaterSpec {
   bool free_surface = true;
   double surface_shift = 0.1;
   std::string dirichlet_gradient = "pair_hydrostatic";  // pressure force at Dirichlet particles (fluid::DirichletGradient)
-  std::string projection = "approximate";   // fluid::Projection (docs/fluid.md, "Exact projection")
+  std::string projection = "approximate";   // "approximate", "exact" or "auto" (choose_projection)
   double projection_stabilisation = 0.2;     // exact: beta of beta L (p - p_old)
   double projection_inner_rtol = 0.1;        // exact: the preconditioner's AMG-PCG tolerance
   bool cavitation = false;                   // water.cavitation_pressure given

@@ -14,10 +14,30 @@
 
 namespace geosph::scene {
 
+/// b = dt n0 g / k, the step over the drag's relaxation time, of each wet material the case uses
+/// (by SolidSpec::materials; -1 where no wet body uses it, infinity where k = 0). Above about 1 the
+/// approximate projection's spread, not k, sets how far a pressure change goes (docs/fluid.md,
+/// "Consolidation at large b").
+std::vector<double> water_b(const CaseSpec& spec, double dt);
+
+/// The projection a water case runs, and why (run.json's water.projection_choice).
+struct ProjectionChoice {
+  fluid::Projection projection = fluid::Projection::approximate;
+  double b_max = 0;
+  std::string reason;
+};
+
+/// water.projection as given, or for "auto" fluid::auto_projection: exact where the largest b is
+/// above fluid::exact_projection_above_b, unless the case uses what only the approximate
+/// projection supports (cavitation, impermeable faces), which the reason then names.
+/// `dt`: the run's step (the case's dt, else the stable bound).
+ProjectionChoice choose_projection(const CaseSpec& spec, double dt);
+
 template <int D>
 struct WaterCase {
   SolidCase<D> solid;
   fluid::WaterParams<D> params;
+  ProjectionChoice projection;  // params.projection and why
   std::unique_ptr<fluid::PoreWater<D>> water;
   std::unique_ptr<coupling::UwpSeepage<D>> seepage;
   std::unique_ptr<coupling::CoupledStepper<D>> coupled;
