@@ -1,5 +1,6 @@
 # The Python module geosph (docs/api/python.md), added by cmake/GeosphPython.cmake when
-# GEOSPH_PYTHON is on. Built in <build>/python/ (PYTHONPATH=<build>/python); not installed yet.
+# GEOSPH_PYTHON is on. Built in <build>/python/ (PYTHONPATH=<build>/python); `pip install .` (setup.py at
+# the root) builds the same target and installs the file.
 # The target is geosph_python (the program is `geosph`); the file geosph.<EXT_SUFFIX>.
 pybind11_add_module(geosph_python MODULE NO_EXTRAS src/geosph_python.cpp)
 set_target_properties(geosph_python PROPERTIES OUTPUT_NAME geosph)
@@ -17,4 +18,9 @@ if(GEOSPH_TESTS)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/solid_case_test.py)
   set_tests_properties(python_solid_case PROPERTIES LABELS "python" TIMEOUT 300
                        ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:geosph_python>;OMP_NUM_THREADS=2")
+  # `pip install .` into a fresh venv, then examples/python/*.py against that install.
+  add_test(NAME python_pip_examples
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/../tests/package/run_pip_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/pip-work ${Python3_EXECUTABLE})
+  set_tests_properties(python_pip_examples PROPERTIES LABELS "python;package" TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=2")
 endif()
