@@ -118,10 +118,8 @@ struct SolidRun final : Runnable<D> {
   SolidScene<D> sc;       // the case and its time loop (clock, loads, tools' programs, stage)
   SolidCase<D>& c{sc.solid};  // (the run is held by pointer and never moved)
   // [[probes]]: the particle nearest to each point at the start (by X, constant in a solid case,
-  // so a resumed run finds the same ones); columns NAME_ux, _uy(, _uz), NAME_sxx, _syy(, _szz),
-  // then the probe's `fields`.
-  std::vector<Index> probe_index;
-  PointProbeFields<D> point_fields;
+  // so a resumed run finds the same ones); scene::PointProbes has the columns.
+  PointProbes<D> points;
   SceneProbes<D> scene;  // energies, momentum, tools, loads, region means
   void step(double dt) override { sc.step(Real(dt)); }
   ParticleSet<D> host_copy() const override { return c.stepper->host_copy(); }
@@ -132,26 +130,13 @@ struct SolidRun final : Runnable<D> {
   std::vector<std::string> probe_columns() const override {
     std::vector<std::string> cols{"kinetic_energy", "uncorrected_particles"};
     scene.columns(cols);
-    for (const auto& n : point_fields.names) {
-      for (int k = 0; k < D; ++k) cols.push_back(n + "_u" + probe_axis[k]);
-      for (int k = 0; k < D; ++k) cols.push_back(n + "_s" + probe_axis[k] + probe_axis[k]);
-    }
-    point_fields.columns(cols);
+    points.columns(cols);
     return cols;
   }
   std::vector<double> probe_values() override {
     std::vector<double> v{c.stepper->kinetic_energy(), double(c.stepper->uncorrected_count())};
     scene.values(*c.stepper, v);
-    const auto& ps = c.stepper->particles();
-    for (Index i : probe_index) {
-      const Vec<D> x = element_of<Vec<D>, D>(ps, field::position, i), X = element_of<Vec<D>, D>(ps, field::ref_position, i);
-      const Mat<D> tau = element_of<Mat<D>, D>(ps, solid::field::kirchhoff_stress, i);
-      const Mat<D> F = element_of<Mat<D>, D>(ps, solid::field::deformation_gradient, i);
-      const double J = double(math::det<D>(F));
-      for (int k = 0; k < D; ++k) v.push_back(double(x[k] - X[k]));
-      for (int k = 0; k < D; ++k) v.push_back(J > 0 ? double(tau(k, k)) / J : 0.0);  // Cauchy sigma = tau / J
-    }
-    point_fields.values(ps, probe_index, v);
+    points.values(c.stepper->particles(), v);
     return v;
   }
   void record(io::RunJson& info) const override {
@@ -180,25 +165,16 @@ struct WaterRun final : Runnable<D> {
   Index size() const override { return c.solid.stepper->particles().size(); }
   SceneProbes<D> scene;  // energies, momentum, tools, loads, region means (with the mean pore pressure)
   PointProbeFields<D> point_fields;
+  // [[probes]] at the particles the water case follows (an excavation or a resume changes them).
+  PointProbes<D> points() const { return PointProbes<D>{c.probe_names, c.probe_index, true, point_fields}; }
   std::vector<std::string> probe_columns() const override {
     std::vector<std::string> cols{"kinetic_energy", "uncorrected_particles", "ppe_iterations", "ppe_relative_residual",
                                   "ppe_dirichlet_rows", "p_max", "displacement_max"};
     scene.columns(cols);
-    for (const auto& n : c.probe_names)
-      for (const char* q : {"_p", "_sxx_eff", "_syy_eff", "_ux", "_uy"}) cols.push_back(n + q);
-    point_fields.columns(cols);
+    points().columns(cols);
     return cols;
   }
-  std::vector<std::string> vanished_probe_columns() const override {
-    std::vector<std::string> cols;
-    for (std::size_t p = 0; p < c.probe_index.size(); ++p) {
-      if (c.probe_index[p] >= 0) continue;
-      const auto& n = c.probe_names[p];
-      for (const char* q : {"_p", "_sxx_eff", "_syy_eff", "_ux", "_uy"}) cols.push_back(n + q);
-      if (p < point_fields.names.size()) PointProbeFields<D>{{point_fields.names[p]}, {point_fields.fields[p]}}.columns(cols);
-    }
-    return cols;
-  }
+  std::vector<std::string> vanished_probe_columns() const override { return points().vanished_columns(); }
   std::vector<double> probe_values() override {
     auto& s = *c.solid.stepper;
     std::vector<double> v{s.kinetic_energy(), double(s.uncorrected_count()), double(c.last.iterations), c.last.relative_residual,
@@ -206,22 +182,7 @@ struct WaterRun final : Runnable<D> {
     v.push_back(std::max(0.0, s.field_max(fluid::field::pressure)));
     v.push_back(s.displacement_max());
     scene.values(s, v);
-    const auto& ps = s.particles();
-    for (Index i : c.probe_index) {
-      if (i < 0) {  // excavated
-        for (int k = 0; k < 5; ++k) v.push_back(std::nan(""));
-        continue;
-      }
-      const Vec<D> x = element_of<Vec<D>, D>(ps, field::position, i), X = element_of<Vec<D>, D>(ps, field::ref_position, i);
-      const Mat<D> tau = element_of<Mat<D>, D>(ps, solid::field::kirchhoff_stress, i);
-      const double J = double(math::det<D>(element_of<Mat<D>, D>(ps, solid::field::deformation_gradient, i)));
-      v.push_back(double(element_of<Real, D>(ps, fluid::field::pressure, i)));
-      v.push_back(double(tau(0, 0)) / J);  // effective Cauchy stress sigma' = tau / J
-      v.push_back(double(tau(D - 1, D - 1)) / J);
-      v.push_back(double(x[0] - X[0]));
-      v.push_back(double(x[D - 1] - X[D - 1]));
-    }
-    point_fields.values(ps, c.probe_index, v);
+    points().values(s.particles(), v);
     return v;
   }
   std::map<std::string, std::string> checkpoint_metadata() const override {
@@ -651,9 +612,10 @@ void set_solid_probes(const CaseSpec& spec, const RunOptions& opt, const Particl
       if (dd < d2) d2 = dd, best = i;
     }
     if (best < 0) throw Failure(exit_bad_input, opt.case_file.string() + ": probe '" + p.name + "' finds no particle");
-    r.probe_index.push_back(best);
+    r.points.names.push_back(p.name);
+    r.points.index.push_back(best);
   }
-  r.point_fields = point_probe_fields<D>(spec, opt, r.c.stepper->particles());
+  r.points.fields = point_probe_fields<D>(spec, opt, r.c.stepper->particles());
   r.scene = scene_probes<D>(spec, r.c);
 }
 

@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "geosph/core/exec/memory.hpp"
+#include "geosph/core/math/tensor.hpp"
+#include "geosph/fluid/water.hpp"
 #include "geosph/core/particles/particle_set.hpp"
 #include "geosph/solid/tl/tl_solid.hpp"
 
@@ -115,6 +117,70 @@ struct PointProbeFields {
             for (int b = 0; b < D; ++b) v.push_back(double(e(a, b)));
         }
       }
+  }
+};
+
+/// Point probes ([[probes]], docs/case-file.md "Probes"), read at each probe's particle (a few
+/// single-element copies, wherever the set lives). Dry: NAME_ux, _uy(, _uz) (u = x - X) and NAME_sxx,
+/// _syy(, _szz) (Cauchy sigma = tau / J). With pore water: NAME_p, NAME_sxx_eff, NAME_syy_eff (the
+/// effective Cauchy stress: the skeleton's tau / J), NAME_ux, NAME_uy (the first and the last axis,
+/// 3D included). Then each probe's extra `fields`. A probe whose particle is gone (index < 0:
+/// excavated) reads NaN.
+template <int D>
+struct PointProbes {
+  std::vector<std::string> names;
+  std::vector<Index> index;  // particle of each probe (-1: excavated)
+  bool water = false;
+  PointProbeFields<D> fields;
+
+  void columns(std::vector<std::string>& cols) const {
+    for (const auto& n : names) fixed_columns(n, cols);
+    fields.columns(cols);
+  }
+
+  /// The columns that read NaN by design now (their particle was excavated).
+  std::vector<std::string> vanished_columns() const {
+    std::vector<std::string> cols;
+    for (std::size_t p = 0; p < index.size(); ++p) {
+      if (index[p] >= 0) continue;
+      fixed_columns(names[p], cols);
+      if (p < fields.names.size()) PointProbeFields<D>{{fields.names[p]}, {fields.fields[p]}}.columns(cols);
+    }
+    return cols;
+  }
+
+  void values(const ParticleSet<D>& ps, std::vector<double>& v) const {
+    for (Index i : index) {
+      if (i < 0) {
+        for (int k = 0; k < (water ? 5 : 2 * D); ++k) v.push_back(std::nan(""));
+        continue;
+      }
+      const Vec<D> x = element_of<Vec<D>, D>(ps, field::position, i), X = element_of<Vec<D>, D>(ps, field::ref_position, i);
+      const Mat<D> tau = element_of<Mat<D>, D>(ps, solid::field::kirchhoff_stress, i);
+      const double J = double(math::det<D>(element_of<Mat<D>, D>(ps, solid::field::deformation_gradient, i)));
+      auto sigma = [&](int k) { return J > 0 ? double(tau(k, k)) / J : 0.0; };  // Cauchy sigma = tau / J
+      if (water) {
+        v.push_back(double(element_of<Real, D>(ps, fluid::field::pressure, i)));
+        v.push_back(sigma(0));
+        v.push_back(sigma(D - 1));
+        v.push_back(double(x[0] - X[0]));
+        v.push_back(double(x[D - 1] - X[D - 1]));
+      } else {
+        for (int k = 0; k < D; ++k) v.push_back(double(x[k] - X[k]));
+        for (int k = 0; k < D; ++k) v.push_back(sigma(k));
+      }
+    }
+    fields.values(ps, index, v);
+  }
+
+ private:
+  void fixed_columns(const std::string& n, std::vector<std::string>& cols) const {
+    if (water) {
+      for (const char* q : {"_p", "_sxx_eff", "_syy_eff", "_ux", "_uy"}) cols.push_back(n + q);
+      return;
+    }
+    for (int k = 0; k < D; ++k) cols.push_back(n + "_u" + probe_axis[k]);
+    for (int k = 0; k < D; ++k) cols.push_back(n + "_s" + probe_axis[k] + probe_axis[k]);
   }
 };
 
