@@ -16,6 +16,7 @@
 #include "geosph/core/neighbours/neighbour_list.hpp"
 #include "geosph/fluid/operators.hpp"
 #include "geosph/fluid/ppe.hpp"
+#include "geosph/linalg/flexible_cg.hpp"
 #include "geosph/linalg/laplacian.hpp"
 #include "geosph/fluid/water.hpp"
 
@@ -722,9 +723,9 @@ class UwpWater final : public PoreWater<D> {
 
   /// z = (approximately) A_L^-1 r: the inner AMG-PCG from z = 0 to projection_inner_rtol.
   void exact_precondition(PpeReport& rep) {
-    auto z = exz_.view();
+    auto z = fcg_.z.view();
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { z[i] = 0; });
-    const linalg::SolveReport ir = inner_->solve(exr_, exz_);
+    const linalg::SolveReport ir = inner_->solve(fcg_.r, fcg_.z);
     rep.iterations += ir.iterations;
     rep.setup_done = rep.setup_done || ir.setup_done;
     rep.setup_seconds += ir.setup_seconds;
@@ -734,12 +735,6 @@ class UwpWater final : public PoreWater<D> {
     });
   }
 
-  Real exact_dot(exec::View<const Real> a, exec::View<const Real> b) {
-    auto t = ext_.view();
-    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { t[i] = a[i] * b[i]; });
-    return exec::reduce_sum(Space{}, exec::View<const Real>(t));
-  }
-
   PpeReport solve_exact_projection(Index np) {
     using clock = std::chrono::steady_clock;
     const auto t0 = clock::now();
@@ -747,11 +742,12 @@ class UwpWater final : public PoreWater<D> {
     rep.backend = backend_ + " (exact projection, FCG)";
     if (!prepare_rows(np, rep)) return rep;
     const auto mem = Space::memory;
-    if (ext_.size() != np || ext_.space() != mem) {
+    if (exL_.size() != np || exL_.space() != mem) {
       exL_ = exec::Array<Mat<D>>(mem, np, "exact projection L");
       exw_ = exec::Array<Vec<D>>(mem, np, "exact projection flux");
-      for (auto* a : {&exr_, &exr0_, &exz_, &exd_, &exq_, &ext_}) *a = exec::Array<Real>(mem, np, "exact projection vector");
+      exd_ = exec::Array<Real>(mem, np, "exact projection Dirichlet values");
     }
+    fcg_.resize(mem, np);
     assemble_laplacian();
     auto kind = exec::View<const Index>(ps_.template get<Index>(field::ppe_kind));
     auto val = exec::View<const Real>(ps_.template get<Real>(field::ppe_value));
@@ -768,11 +764,8 @@ class UwpWater final : public PoreWater<D> {
       const WetRow<D> r{nb.data(), offs[i], offs[i + 1], x, V, active};
       Lw[i] = active[i] ? wet_correction<D>(i, r, w) : Mat<D>::Identity();
     });
-    auto r = exr_.view(), r0 = exr0_.view(), z = exz_.view(), d = exd_.view(), qv = exq_.view();
-    auto rc = exec::View<const Real>(r), zc = exec::View<const Real>(z), dc = exec::View<const Real>(d);
-    auto qc = exec::View<const Real>(qv);
+    auto d = exd_.view();
     auto bv = b_.view();
-    auto bc = exec::View<const Real>(bv);
     const Real beta = p_.projection_stabilisation;
     // b = G^T V (q* - K G p_D) + beta A_L p_u^old: d holds p_D (Dirichlet values, 0 on unknowns),
     // the unknowns of p the old p (the warm start and p_old).
@@ -780,51 +773,27 @@ class UwpWater final : public PoreWater<D> {
       d[i] = kind[i] == 1 ? val[i] : Real(0);
       if (kind[i] != 0) p[i] = 0;
     });
-    exact_flux(dc, 1);
+    exact_flux(exec::View<const Real>(d), 1);
     exact_adjoint(1, pc, beta, bv);
-    const double bnorm = std::sqrt(double(exact_dot(bc, bc)));
-    exact_apply(pc, qv);  // r = b - (A + beta A_L) p_u
-    exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { r[i] = bc[i] - qc[i]; });
     exec::fence(Space{});
     const auto t1 = clock::now();
     inner_->set_matrix(sys_.A);
-    const double tol = std::max(p_.ppe.rtol * bnorm, p_.ppe.atol);
-    double rnorm = std::sqrt(double(exact_dot(rc, rc)));
-    int it = 0;
+    // (A + beta A_L) p_u = b by flexible CG (linalg/flexible_cg.hpp), preconditioned by the inner
+    // AMG-PCG on A_L; the rows that are not unknowns (kind != 0) are fixed.
     const int max_it = p_.ppe.max_iterations;
-    if (rnorm > tol) {
-      exact_precondition(rep);
-      exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { d[i] = z[i]; });
-      Real zr = exact_dot(zc, rc);
-      while (rnorm > tol && it < max_it && zr > 0) {
-        exact_apply(dc, qv);
-        const Real dq = exact_dot(dc, qc);
-        if (!(dq > 0)) break;  // not positive on this direction: report, do not divide
-        const Real alpha = zr / dq;
-        exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
-          if (kind[i] != 0) return;
-          p[i] += alpha * d[i];
-          r0[i] = r[i];
-          r[i] -= alpha * qv[i];
-        });
-        ++it;
-        rnorm = std::sqrt(double(exact_dot(rc, rc)));
-        if (!(rnorm > tol)) break;
-        exact_precondition(rep);
-        // Flexible CG: beta_k = z_{k+1} . (r_{k+1} - r_k) / (z_k . r_k)
-        const Real zr_new = exact_dot(zc, rc);
-        const Real bk = (zr_new - exact_dot(zc, exec::View<const Real>(r0))) / zr;
-        exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { d[i] = z[i] + bk * d[i]; });
-        zr = zr_new;
-      }
-    }
+    const linalg::FcgReport fr = linalg::flexible_cg(
+        Space{}, np, kind, exec::View<const Real>(bv), p,
+        [&](exec::View<const Real> dir, exec::View<Real> y) { exact_apply(dir, y); },
+        [&](exec::View<const Real>, exec::View<Real>) { exact_precondition(rep); }, p_.ppe.rtol, p_.ppe.atol, max_it, fcg_);
+    const int it = fr.iterations;
+    const double bnorm = fr.b_norm, rnorm = fr.residual;
     exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
       if (kind[i] != 0) p[i] = kind[i] == 1 ? val[i] : Real(0);
     });
     const auto t2 = clock::now();
     rep.outer_iterations = it;
     rep.relative_residual = bnorm > 0 ? rnorm / bnorm : rnorm;
-    rep.converged = rnorm <= tol;
+    rep.converged = fr.converged;
     rep.assembly_seconds = std::chrono::duration<double>(t1 - t0).count();
     rep.solve_seconds = std::chrono::duration<double>(t2 - t1).count() - rep.setup_seconds;
     // As the approximate path's PoissonSolver does (linalg::SolveError): no step on a PPE that
@@ -863,7 +832,8 @@ class UwpWater final : public PoreWater<D> {
   std::unique_ptr<linalg::PoissonSolver> inner_;  // exact projection: the preconditioner's solve
   exec::Array<Mat<D>> exL_;
   exec::Array<Vec<D>> exw_;
-  exec::Array<Real> exr_, exr0_, exz_, exd_, exq_, ext_;
+  exec::Array<Real> exd_;      // exact projection: the Dirichlet values p_D of the source
+  linalg::FcgWork fcg_;        // exact projection: the flexible CG's vectors
   nbr::NeighbourList wet_;
   exec::Array<Index> count_, lkind_, flag_, lab_, lab2_;
   exec::Array<Real> b_;
