@@ -42,11 +42,41 @@ struct FcgWork {
   }
 };
 
+// The vector operations, each a function of the space alone: nvcc does not allow an extended
+// __host__ __device__ lambda inside a function template instantiated with the caller's (local)
+// lambda types, so flexible_cg itself holds no device lambda.
 namespace detail {
 template <class Space>
 Real fcg_dot(Space s, Index n, exec::View<const Real> a, exec::View<const Real> b, exec::View<Real> t) {
   exec::for_each(s, n, [=] GEOSPH_HD(Index i) { t[i] = a[i] * b[i]; });
   return exec::reduce_sum(s, exec::View<const Real>(t));
+}
+/// r = b - q off the fixed rows, 0 on them.
+template <class Space>
+void fcg_residual(Space s, Index n, exec::View<const Index> fixed, exec::View<const Real> b, exec::View<const Real> q,
+                  exec::View<Real> r) {
+  exec::for_each(s, n, [=] GEOSPH_HD(Index i) { r[i] = fixed[i] ? Real(0) : b[i] - q[i]; });
+}
+/// x += alpha d, r_old = r, r -= alpha q off the fixed rows.
+template <class Space>
+void fcg_update(Space s, Index n, exec::View<const Index> fixed, Real alpha, exec::View<const Real> d,
+                exec::View<const Real> q, exec::View<Real> x, exec::View<Real> r, exec::View<Real> r_old) {
+  exec::for_each(s, n, [=] GEOSPH_HD(Index i) {
+    if (fixed[i]) return;
+    x[i] += alpha * d[i];
+    r_old[i] = r[i];
+    r[i] -= alpha * q[i];
+  });
+}
+/// d = z (not z + 0 d: a fresh d may hold anything, NaN included).
+template <class Space>
+void fcg_copy(Space s, Index n, exec::View<const Real> z, exec::View<Real> d) {
+  exec::for_each(s, n, [=] GEOSPH_HD(Index i) { d[i] = z[i]; });
+}
+/// d = z + beta d.
+template <class Space>
+void fcg_direction(Space s, Index n, Real beta, exec::View<const Real> z, exec::View<Real> d) {
+  exec::for_each(s, n, [=] GEOSPH_HD(Index i) { d[i] = z[i] + beta * d[i]; });
 }
 }  // namespace detail
 
@@ -62,12 +92,12 @@ FcgReport flexible_cg(Space s, Index n, exec::View<const Index> fixed, exec::Vie
   FcgReport rep;
   rep.b_norm = std::sqrt(double(detail::fcg_dot(s, n, b, b, t)));
   apply(xc, q);  // r = b - A x
-  exec::for_each(s, n, [=] GEOSPH_HD(Index i) { r[i] = fixed[i] ? Real(0) : b[i] - q[i]; });
+  detail::fcg_residual(s, n, fixed, b, qc, r);
   const double tol = std::max(rtol * rep.b_norm, atol);
   rep.residual = std::sqrt(double(detail::fcg_dot(s, n, rc, rc, t)));
   if (rep.residual > tol && max_iterations > 0) {
     precondition(rc, z);
-    exec::for_each(s, n, [=] GEOSPH_HD(Index i) { d[i] = z[i]; });
+    detail::fcg_copy(s, n, zc, d);
     Real zr = detail::fcg_dot(s, n, zc, rc, t);
     rep.breakdown = !(zr > 0);
     while (!rep.breakdown && rep.residual > tol && rep.iterations < max_iterations) {
@@ -78,12 +108,7 @@ FcgReport flexible_cg(Space s, Index n, exec::View<const Index> fixed, exec::Vie
         break;
       }
       const Real alpha = zr / dq;
-      exec::for_each(s, n, [=] GEOSPH_HD(Index i) {
-        if (fixed[i]) return;
-        x[i] += alpha * d[i];
-        r0[i] = r[i];
-        r[i] -= alpha * q[i];
-      });
+      detail::fcg_update(s, n, fixed, alpha, dc, qc, x, r, r0);
       ++rep.iterations;
       rep.residual = std::sqrt(double(detail::fcg_dot(s, n, rc, rc, t)));
       if (!(rep.residual > tol)) break;
@@ -91,7 +116,7 @@ FcgReport flexible_cg(Space s, Index n, exec::View<const Index> fixed, exec::Vie
       // Flexible CG: beta_k = z_{k+1} . (r_{k+1} - r_k) / (z_k . r_k)
       const Real zr_new = detail::fcg_dot(s, n, zc, rc, t);
       const Real beta = (zr_new - detail::fcg_dot(s, n, zc, r0c, t)) / zr;
-      exec::for_each(s, n, [=] GEOSPH_HD(Index i) { d[i] = z[i] + beta * d[i]; });
+      detail::fcg_direction(s, n, beta, zc, d);
       zr = zr_new;
       rep.breakdown = !(zr > 0);
     }
