@@ -60,6 +60,14 @@ if(NOT GEOSPH_HAVE_CUDA)
   set_tests_properties(package_consumer PROPERTIES LABELS "package" TIMEOUT 300)
 endif()
 
+# The generated API reference (docs/api/Doxyfile, scripts/api-reference): built, with no reference
+# that resolves to nothing. Where Debian's doxygen is installed (scripts/install-deps installs it).
+find_program(GEOSPH_DOXYGEN doxygen)
+if(GEOSPH_DOXYGEN)
+  add_test(NAME api_reference COMMAND ${PROJECT_SOURCE_DIR}/scripts/api-reference ${CMAKE_CURRENT_BINARY_DIR}/api-reference)
+  set_tests_properties(api_reference PROPERTIES LABELS "docs" TIMEOUT 120)
+endif()
+
 # Fuzz harnesses (tests/fuzz, issue 26): our own mutation engine over the case reader and the
 # checkpoint reader / --resume. CI runs a short pass of each (label `fuzz`); scripts/sanitize runs
 # the long ones (1e6 inputs each) in the sanitizer build and records the result.
