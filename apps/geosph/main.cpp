@@ -51,6 +51,9 @@ int main(int argc, char** argv) {
   run->add_option("--resume", resume, "restart from a checkpoint written by an earlier run");
   run->add_flag("--quiet", opt.quiet, "no progress line");
   run->add_flag("--overwrite", opt.overwrite, "reuse an output directory that holds an earlier run");
+  check->add_option("--sample-steps", opt.sample_steps,
+                    "steps timed on this machine's cores for the run's cost estimate (0: none; default 5)")
+      ->check(CLI::Range(0, 1000));
 
   try {
     cli.parse(argc, argv);

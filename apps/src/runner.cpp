@@ -619,6 +619,31 @@ void set_solid_probes(const CaseSpec& spec, const RunOptions& opt, const Particl
   r.scene = scene_probes<D>(spec, r.c);
 }
 
+/// `check`'s cost estimate (issue 23): particle-steps, and the wall time the run's steps would take
+/// on this machine's cores, from opt.sample_steps steps timed on the set-up `check` built (OpenMP,
+/// as `run --device cpu`), after one untimed step (it builds the neighbour lists, and a water
+/// case's first PPE has no warm start and sets up its AMG). Output and another backend are not in
+/// it; a stage's iterations are counted as steps (they cost about the same).
+template <int D>
+void report_cost(const CaseSpec& spec, const RunOptions& opt, Runnable<D>& r, double dt, std::int64_t stage_steps) {
+  const double n = double(r.size()), steps = double(spec.time.steps), stage = double(stage_steps);
+  fmt::print("cost: {:.3g} particle-steps ({:g} particles x {:g} steps{})\n", n * (steps + stage), n, steps,
+             stage > 0 ? fmt::format(" + {:g} stage and relaxation iterations", stage) : std::string());
+  const int k = int(std::min<double>(opt.sample_steps, steps + stage - 1));
+  if (k <= 0) return;
+  r.step(dt);  // warm-up
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int s = 0; s < k; ++s) r.step(dt);
+  const double per = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / k;
+  if (!r.all_finite()) {
+    fmt::print("  {} sample steps here went non-finite: no estimate (the run would stop with a message)\n", k);
+    return;
+  }
+  fmt::print("  {} sample steps here after a warm-up step (OpenMP, {} threads): {:.3g} ms a step, {:.3g} Mip/s: about "
+             "{:.3g} s for the run's steps on these cores (output not included)\n",
+             k, omp_get_max_threads(), 1e3 * per, n / per / 1e6, per * (steps + stage));
+}
+
 /// A [[probes]] table that would do nothing is an error, never silently accepted (issue 22).
 template <int D>
 void refuse_demo_probes(const CaseSpec& spec, const RunOptions& opt) {
@@ -1120,13 +1145,17 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
       r.scene.region_fields = {{"p", fluid::field::pressure}};
       check_probe_columns<D>(opt, r);
       output_fields(spec, opt, r.host_copy());
+      const double dt = spec.solid.dt_given ? spec.time.dt : double(r.c.solid.stable_dt);
+      report_cost<D>(spec, opt, r, dt, spec.water.geostatic_iterations + spec.water.excavation_relaxation_iterations);
     } else if (spec.solid.enabled) {
       SolidRun<D> r;
-      r.c = make_solid_case<D>(spec, host, exec::Backend::openmp);
+      r.sc = make_solid_scene<D>(spec, host, exec::Backend::openmp);  // the time loop too: the sample steps
       set_solid_probes<D>(spec, opt, host, r);
       check_probe_columns<D>(opt, r);
       output_fields(spec, opt, r.host_copy());
       report_load_areas<D>(r.c);
+      const double dt = spec.solid.dt_given ? spec.time.dt : double(r.c.stable_dt);
+      report_cost<D>(spec, opt, r, dt, spec.solid.stage_iterations);
     } else {
       refuse_demo_probes<D>(spec, opt);
       DemoRun<D> r;

@@ -22,6 +22,7 @@ struct RunOptions {
   std::optional<std::filesystem::path> resume;
   std::vector<std::string> overrides;
   std::string effective_config;  // the case after overrides, recorded in run.json
+  int sample_steps = 5;          // check: steps timed for the cost estimate (0: none)
 };
 
 /// Runs the case; returns an ExitCode. Errors are printed to stderr.

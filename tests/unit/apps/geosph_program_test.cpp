@@ -641,6 +641,35 @@ TEST_F(ProgramTest, CheckAndInfo) {
     EXPECT_NE(info.output.find(s), std::string::npos) << s << " in " << info.output;
 }
 
+// `check` prints the run's cost (issue 23): particle-steps from the particle and step counts it
+// prints, and a wall-time estimate from steps it times on this machine after a warm-up step,
+// consistent with its own ms a step; --sample-steps 0 leaves the timing out.
+TEST_F(ProgramTest, CheckPrintsTheRunsCostFromTimedSampleSteps) {
+  const std::string disc = std::string(GEOSPH_SOURCE_DIR) + "/cases/brazilian/ring-2d-ci.toml";
+  const auto chk = run("check " + disc + " --sample-steps 3");
+  ASSERT_EQ(chk.code, 0) << chk.output;
+  auto number_after = [&](const std::string& text, const std::string& key) {
+    const auto at = text.find(key);
+    EXPECT_NE(at, std::string::npos) << key << " in " << text;
+    return at == std::string::npos ? std::nan("") : std::stod(text.substr(at + key.size()));
+  };
+  const double n = number_after(chk.output, "\nparticles: "), steps = number_after(chk.output, "\nsteps: ");
+  EXPECT_EQ(n, 2096);
+  EXPECT_EQ(steps, 16000);
+  EXPECT_NEAR(number_after(chk.output, "\ncost: "), n * steps, 5e-3 * n * steps);  // printed to 3 significant digits
+  const auto line = chk.output.find("3 sample steps here after a warm-up step");
+  ASSERT_NE(line, std::string::npos) << chk.output;
+  const std::string sample = chk.output.substr(line, chk.output.find('\n', line) - line);
+  const double per = number_after(sample, "threads): ") * 1e-3, total = number_after(sample, "about ");
+  EXPECT_GT(per, 0);
+  EXPECT_NEAR(total, per * steps, 0.011 * per * steps) << sample;  // both printed to 3 significant digits
+  const auto none = run("check " + disc + " --sample-steps 0");
+  ASSERT_EQ(none.code, 0) << none.output;
+  EXPECT_NE(none.output.find("\ncost: "), std::string::npos) << none.output;
+  EXPECT_EQ(none.output.find("sample steps"), std::string::npos) << none.output;
+  EXPECT_EQ(run("check " + disc + " --sample-steps -1").code, 2);
+}
+
 // `check` of a water case: the stable bound is the one `run` uses (grains-only mass (1 - n0) rho_s,
 // docs/fluid.md), computed here from the case's numbers; b = dt n g / k is printed per wet
 // material with the projection the run will use: water.projection = "auto" takes the exact one at
