@@ -235,7 +235,7 @@ template <int D>
 MemoryEstimate estimate_memory(const CaseSpec& spec) {
   MemoryEstimate e;
   const double d = spec.demo.spacing;
-  for (const auto& b : bodies_of<D>(spec)) e.particles += shapes::volume<D>(b.shape) / std::pow(d, D);
+  for (const auto& b : spec.in<D>().bodies) e.particles += shapes::volume<D>(b.shape) / std::pow(d, D);
   // Per particle: x, X, v, m, V0, body; ~(2 (h_inf / d + skin))^D neighbour entries of 4 bytes in
   // the Verlet list, its offsets, cell keys and order (16 bytes and a Real).
   const double reach = 2 * (spec.demo.radius_factor + spec.demo.skin_factor);
@@ -564,7 +564,7 @@ std::vector<std::string> output_fields(const CaseSpec& spec, const RunOptions& o
 /// Each point probe's `fields`, each a field of the run's particles (as output.fields).
 template <int D>
 PointProbeFields<D> point_probe_fields(const CaseSpec& spec, const RunOptions& opt, const ParticleSet<D>& ps) {
-  const auto& probes = [&]() -> const auto& { if constexpr (D == 2) return spec.probes2; else return spec.probes3; }();
+  const auto& probes = spec.in<D>().probes;
   PointProbeFields<D> out;
   const auto all = ps.fields();
   for (const auto& p : probes) {
@@ -593,7 +593,7 @@ SceneProbes<D> scene_probes(const CaseSpec& spec, const SolidCase<D>& c) {
   SceneProbes<D> out;
   out.tools = c.tools;
   out.load_names = c.load_names;
-  const auto& regions = [&]() -> const auto& { if constexpr (D == 2) return spec.region_probes2; else return spec.region_probes3; }();
+  const auto& regions = spec.in<D>().region_probes;
   for (const auto& p : regions) out.region_names.push_back(p.name);
   return out;
 }
@@ -602,7 +602,7 @@ SceneProbes<D> scene_probes(const CaseSpec& spec, const SolidCase<D>& c) {
 /// case, so a resumed run finds the same ones).
 template <int D>
 void set_solid_probes(const CaseSpec& spec, const RunOptions& opt, const ParticleSet<D>& host, SolidRun<D>& r) {
-  const auto& probes = [&]() -> const auto& { if constexpr (D == 2) return spec.probes2; else return spec.probes3; }();
+  const auto& probes = spec.in<D>().probes;
   const auto X = host.template get<Vec<D>>(field::ref_position);
   for (const auto& p : probes) {
     Index best = -1;
@@ -647,7 +647,7 @@ void report_cost(const CaseSpec& spec, const RunOptions& opt, Runnable<D>& r, do
 /// A [[probes]] table that would do nothing is an error, never silently accepted (issue 22).
 template <int D>
 void refuse_demo_probes(const CaseSpec& spec, const RunOptions& opt) {
-  if (D == 2 ? !spec.probes2.empty() : !spec.probes3.empty())
+  if (!spec.in<D>().probes.empty())
     throw Failure(exit_bad_input, opt.case_file.string() + ": [[probes]] need a solid or water case; this kinematic "
                                                            "demo case has no stress or displacement to probe");
 }
@@ -918,7 +918,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     for (const auto& f : field_refs(h)) names += (names.empty() ? "" : ",") + f.name + ":" + field_layout(f);
     meta.insert({{"case", spec.name}, {"geosph", build_info::version}, {"config", opt.effective_config},
                  {"config_hash", text_hash(opt.effective_config)}, {"particles", std::to_string(h.size())},
-                 {"bodies", std::to_string(D == 2 ? spec.bodies2.size() : spec.bodies3.size())}, {"fields", names}});
+                 {"bodies", std::to_string(spec.in<D>().bodies.size())}, {"fields", names}});
     try {
       io::write_checkpoint(opt.out_dir / "checkpoint.h5", time, step, D, field_refs(h), meta);
     } catch (const std::runtime_error& e) {
@@ -1053,7 +1053,7 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
   const auto mem = estimate_memory<D>(spec);
   const double avail = memory_available(opt.backend);
   fmt::print("case '{}' ({}D) from {}\n", spec.name, D, opt.case_file.string());
-  for (const auto& b : bodies_of<D>(spec)) fmt::print("  body '{}': density {:g} kg/m^3\n", b.name, double(b.density));
+  for (const auto& b : spec.in<D>().bodies) fmt::print("  body '{}': density {:g} kg/m^3\n", b.name, double(b.density));
   fmt::print("memory estimate: {:.1f} MiB for {:.4g} particles ({:.1f} MiB available here)\n", mem.bytes / (1 << 20), mem.particles,
              avail / (1 << 20));
   refuse_too_large<D>(spec, opt, opt.backend);
@@ -1066,7 +1066,7 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
   if (spec.solid.enabled) {
     // Same bound as the solid's stable_dt: cfl d / c_p, the fastest wave over the sample bodies.
     // With water the particles carry the grains only, (1 - n0) rho_s (docs/fluid.md), as in the run.
-    const auto& bodies = bodies_of<D>(spec);
+    const auto& bodies = spec.in<D>().bodies;
     const auto& w = spec.water;
     double c_p = 0;
     for (std::size_t b = 0; b < bodies.size(); ++b) {

@@ -38,9 +38,9 @@ int main() {
   spec.solid.gravity = {0.0, 0.0};
 
   // The disc and the two plates (3 mm thick, 20 mm wide, 0.5 mm clear of the disc).
-  spec.bodies2.push_back({shapes::Round<2>{Vec2(0, 0), Real(R)}, Real(2700), 0, "specimen"});
-  spec.bodies2.push_back({shapes::Box<2>{Vec2(Real(-0.01), Real(0.0255)), Vec2(Real(0.01), Real(0.0285))}, Real(2700), 1, "top_plate"});
-  spec.bodies2.push_back({shapes::Box<2>{Vec2(Real(-0.01), Real(-0.0285)), Vec2(Real(0.01), Real(-0.0255))}, Real(2700), 2, "bottom_plate"});
+  spec.in<2>().bodies.push_back({shapes::Round<2>{Vec2(0, 0), Real(R)}, Real(2700), 0, "specimen"});
+  spec.in<2>().bodies.push_back({shapes::Box<2>{Vec2(Real(-0.01), Real(0.0255)), Vec2(Real(0.01), Real(0.0285))}, Real(2700), 1, "top_plate"});
+  spec.in<2>().bodies.push_back({shapes::Box<2>{Vec2(Real(-0.01), Real(-0.0285)), Vec2(Real(0.01), Real(-0.0255))}, Real(2700), 2, "bottom_plate"});
   spec.body_extra.resize(3);
   for (auto& e : spec.body_extra) e.velocity = {0.0, 0.0};
   spec.body_extra[1].tool = true;

@@ -448,8 +448,14 @@ std::vector<MaterialRegionSpec<D>> read_material_regions(const Node& root, const
 
 /// [water] and its sub-tables, [[excavation]], [[probes]] (docs/case-file.md "Pore water").
 template <int D>
-void read_water(const Node& root, CaseSpec& c, const std::vector<BodySpec<D>>& bodies, std::vector<PressureZoneSpec<D>>& zones,
-                std::vector<WallSpec<D>>& walls, std::vector<SealedFaceSpec<D>>& sealed, std::vector<ExcavationSpec<D>>& exc, std::vector<PointProbeSpec<D>>& probes) {
+void read_water(const Node& root, CaseSpec& c) {
+  SceneLists<D>& lists = c.in<D>();  // the bodies read, the water's lists filled here
+  const auto& bodies = lists.bodies;
+  auto& zones = lists.zones;
+  auto& walls = lists.walls;
+  auto& sealed = lists.sealed;
+  auto& exc = lists.excavation;
+  auto& probes = lists.probes;
   const std::vector<std::string> names = body_names(bodies);
   for (const auto& t : root.tables("excavation")) exc.push_back({read_shape<D>(t.table("region"))});
   for (const auto& t : root.tables("probes")) {
@@ -571,6 +577,22 @@ void read_water(const Node& root, CaseSpec& c, const std::vector<BodySpec<D>>& b
   if (!sealed.empty() && w.projection == "exact")
     wt->fail("impermeable_faces", "impermeable faces work with projection = \"approximate\" only (docs/fluid.md)");
 }
+
+/// The tables of dimension D into c.in<D>(): the bodies first, since they fill c.body_extra and
+/// every later table names its body.
+template <int D>
+void read_lists(const Node& root, CaseSpec& c) {
+  SceneLists<D>& l = c.in<D>();
+  l.bodies = read_bodies<D>(root, c.solid, c.body_extra);
+  if (c.solid.enabled) c.solid.friction_pairs = read_friction_pairs(root, body_names(l.bodies), c.body_extra, c.solid.contact_friction);
+  l.constraints = read_constraints<D>(root, l.bodies, c.body_extra);
+  l.material_regions = read_material_regions<D>(root, c.solid, l.bodies, c.body_extra);
+  l.loads = read_loads<D>(root, c.solid, l.bodies, c.body_extra);
+  l.initial_velocity = read_initial_velocity<D>(root, l.bodies, c.body_extra);
+  l.region_probes = read_region_probes<D>(root, c);
+  l.initial_stress = read_initial_stress<D>(root, c, l.bodies);
+  read_water<D>(root, c);
+}
 }  // namespace
 
 CaseSpec read_case(const config::Document& doc) {
@@ -664,27 +686,10 @@ CaseSpec read_case(const config::Document& doc) {
     c.output.checkpoint_every = out->get_or<std::int64_t>("checkpoint_every", 0, Bound<std::int64_t>::at_least(0));
   }
 
-  if (c.dimension == 2) {
-    c.bodies2 = read_bodies<2>(root, c.solid, c.body_extra);
-    if (c.solid.enabled) c.solid.friction_pairs = read_friction_pairs(root, body_names(c.bodies2), c.body_extra, c.solid.contact_friction);
-    c.constraints2 = read_constraints<2>(root, c.bodies2, c.body_extra);
-    c.material_regions2 = read_material_regions<2>(root, c.solid, c.bodies2, c.body_extra);
-    c.loads2 = read_loads<2>(root, c.solid, c.bodies2, c.body_extra);
-    c.initial_velocity2 = read_initial_velocity<2>(root, c.bodies2, c.body_extra);
-    c.region_probes2 = read_region_probes<2>(root, c);
-    c.initial_stress2 = read_initial_stress<2>(root, c, c.bodies2);
-    read_water<2>(root, c, c.bodies2, c.zones2, c.walls2, c.sealed2, c.excavation2, c.probes2);
-  } else {
-    c.bodies3 = read_bodies<3>(root, c.solid, c.body_extra);
-    if (c.solid.enabled) c.solid.friction_pairs = read_friction_pairs(root, body_names(c.bodies3), c.body_extra, c.solid.contact_friction);
-    c.constraints3 = read_constraints<3>(root, c.bodies3, c.body_extra);
-    c.material_regions3 = read_material_regions<3>(root, c.solid, c.bodies3, c.body_extra);
-    c.loads3 = read_loads<3>(root, c.solid, c.bodies3, c.body_extra);
-    c.initial_velocity3 = read_initial_velocity<3>(root, c.bodies3, c.body_extra);
-    c.region_probes3 = read_region_probes<3>(root, c);
-    c.initial_stress3 = read_initial_stress<3>(root, c, c.bodies3);
-    read_water<3>(root, c, c.bodies3, c.zones3, c.walls3, c.sealed3, c.excavation3, c.probes3);
-  }
+  if (c.dimension == 2)
+    read_lists<2>(root, c);
+  else
+    read_lists<3>(root, c);
   // Keys of one kind of case are errors in the other, never silently ignored: the kinematic demo
   // (no material) moves by [motion] alone; a solid or water case by its physics.
   if (c.solid.enabled && root.optional_table("motion"))

@@ -11,7 +11,7 @@ ParticleSet<D> generate_particles(const CaseSpec& spec) {
   if (spec.dimension != D)
     throw std::invalid_argument("generate_particles<" + std::to_string(D) + ">: the case is " +
                                 std::to_string(spec.dimension) + "D");
-  ParticleSet<D> ps = generate_bodies<D>(bodies_of<D>(spec), Real(spec.demo.spacing));
+  ParticleSet<D> ps = generate_bodies<D>(spec.in<D>().bodies, Real(spec.demo.spacing));
   check_body_placement<D>(ps, body_names<D>(spec), Real(spec.demo.spacing), spec.allow_distant_bodies ? 0.0 : 10.0);
   return ps;
 }

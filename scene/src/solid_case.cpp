@@ -69,7 +69,7 @@ std::vector<double> geostatic_stress(const CaseSpec& spec, const BodySpec<D>& b,
 /// [[initial_velocity]] on a host set, in order (later tables win).
 template <int D>
 void set_initial_velocities(const CaseSpec& spec, ParticleSet<D>& host) {
-  const auto& tables = [&]() -> const auto& { if constexpr (D == 2) return spec.initial_velocity2; else return spec.initial_velocity3; }();
+  const auto& tables = spec.in<D>().initial_velocity;
   auto v = host.template get<Vec<D>>(geosph::field::velocity);
   const auto x = host.template get<Vec<D>>(geosph::field::position);
   const auto body = host.template get<Index>(geosph::field::body);
@@ -91,9 +91,9 @@ void set_initial_velocities(const CaseSpec& spec, ParticleSet<D>& host) {
 /// treats a particle as a body the case does not have.
 template <int D>
 void check_checkpoint_particles(const CaseSpec& spec, const ParticleSet<D>& host) {
-  const auto& bodies = [&]() -> const auto& { if constexpr (D == 2) return spec.bodies2; else return spec.bodies3; }();
-  const auto& loads = [&]() -> const auto& { if constexpr (D == 2) return spec.loads2; else return spec.loads3; }();
-  const auto& regions = [&]() -> const auto& { if constexpr (D == 2) return spec.region_probes2; else return spec.region_probes3; }();
+  const auto& bodies = spec.in<D>().bodies;
+  const auto& loads = spec.in<D>().loads;
+  const auto& regions = spec.in<D>().region_probes;
   auto bad = [](const char* field, Index i, long value, const std::string& why) {
     throw std::invalid_argument("the checkpoint's field '" + std::string(field) + "' holds " + std::to_string(value) + " at particle " +
                                 std::to_string(i) + ": " + why);
@@ -133,8 +133,8 @@ void check_checkpoint_particles(const CaseSpec& spec, const ParticleSet<D>& host
 /// or its velocity_table) and force control.
 template <int D>
 void set_load_program(const CaseSpec& spec, SolidCase<D>& c) {
-  const auto& bodies = [&]() -> const auto& { if constexpr (D == 2) return spec.bodies2; else return spec.bodies3; }();
-  const auto& loads = [&]() -> const auto& { if constexpr (D == 2) return spec.loads2; else return spec.loads3; }();
+  const auto& bodies = spec.in<D>().bodies;
+  const auto& loads = spec.in<D>().loads;
   for (int k = 0; k < D; ++k) c.loads.gravity[k] = Real(spec.solid.gravity[std::size_t(k)]);
   for (const auto& l : loads) {
     c.loads.pressures.push_back(TimeTable::from(l.times, l.pressures, l.linear));
@@ -209,9 +209,7 @@ SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
   const bool restart = host.has(solid::field::kinematic);
   SolidCase<D> c;
   if (restart) {
-    const auto& bodies = [&]() -> const auto& {
-      if constexpr (D == 2) return spec.bodies2; else return spec.bodies3;
-    }();
+    const auto& bodies = spec.in<D>().bodies;
     for (std::size_t b = 0; b < bodies.size(); ++b)
       if (spec.body_extra[b].tool) c.tools.emplace_back(bodies[b].name, bodies[b].id);
     set_load_program<D>(spec, c);
@@ -228,22 +226,16 @@ SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
   auto v = host.template get<Vec<D>>(geosph::field::velocity);
   auto body = host.template get<Index>(geosph::field::body);
   const auto x = host.template get<Vec<D>>(geosph::field::position);
-  const auto& bodies = [&]() -> const auto& {
-    if constexpr (D == 2) return spec.bodies2; else return spec.bodies3;
-  }();
-  const auto& constraints = [&]() -> const auto& {
-    if constexpr (D == 2) return spec.constraints2; else return spec.constraints3;
-  }();
-  const auto& material_regions = [&]() -> const auto& {
-    if constexpr (D == 2) return spec.material_regions2; else return spec.material_regions3;
-  }();
+  const auto& bodies = spec.in<D>().bodies;
+  const auto& constraints = spec.in<D>().constraints;
+  const auto& material_regions = spec.in<D>().material_regions;
   bool any_initial_stress = false, any_membrane = false;
   for (std::size_t b = 0; b < bodies.size(); ++b) {
     if (spec.body_extra[b].tool) c.tools.emplace_back(bodies[b].name, bodies[b].id);
     any_initial_stress = any_initial_stress || !spec.body_extra[b].initial_stress.empty() || spec.body_extra[b].geostatic;
     any_membrane = any_membrane || spec.body_extra[b].membrane;
   }
-  const auto& region_stress = [&]() -> const auto& { if constexpr (D == 2) return spec.initial_stress2; else return spec.initial_stress3; }();
+  const auto& region_stress = spec.in<D>().initial_stress;
   any_initial_stress = any_initial_stress || !region_stress.empty();
   if (any_initial_stress) {
     // The solid keeps fields that are present: set B_e and tau before it is made.
@@ -257,7 +249,7 @@ SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
     }
   }
   if (any_membrane) host.template add<Mat<D>>(solid::field::collision_stress);
-  const auto& loads = [&]() -> const auto& { if constexpr (D == 2) return spec.loads2; else return spec.loads3; }();
+  const auto& loads = spec.in<D>().loads;
   std::vector<Index> loaded(loads.size(), 0);
   if (!loads.empty()) {
     auto load = host.template add<Index>(solid::field::surface_load);
@@ -299,7 +291,7 @@ SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
       if (con.body == body[i] && shapes::contains(con.region, x[i])) fixed[i] |= con.mask;
   }
 
-  const auto& region_probes = [&]() -> const auto& { if constexpr (D == 2) return spec.region_probes2; else return spec.region_probes3; }();
+  const auto& region_probes = spec.in<D>().region_probes;
   if (!region_probes.empty()) {
     auto mask = host.template add<Index>(solid::field::probe_regions);
     for (std::size_t k = 0; k < region_probes.size(); ++k) {

@@ -18,36 +18,6 @@ namespace geosph::scene {
 
 namespace {
 template <int D>
-const std::vector<BodySpec<D>>& bodies_of(const CaseSpec& c) {
-  if constexpr (D == 2) return c.bodies2; else return c.bodies3;
-}
-template <int D>
-const auto& zones_of(const CaseSpec& c) {
-  if constexpr (D == 2) return c.zones2; else return c.zones3;
-}
-template <int D>
-const auto& walls_of(const CaseSpec& c) {
-  if constexpr (D == 2) return c.walls2; else return c.walls3;
-}
-template <int D>
-const auto& sealed_of(const CaseSpec& c) {
-  if constexpr (D == 2) return c.sealed2; else return c.sealed3;
-}
-template <int D>
-const auto& excavation_of(const CaseSpec& c) {
-  if constexpr (D == 2) return c.excavation2; else return c.excavation3;
-}
-template <int D>
-const auto& probes_of(const CaseSpec& c) {
-  if constexpr (D == 2) return c.probes2; else return c.probes3;
-}
-
-template <int D>
-const auto& regions_of(const CaseSpec& c) {
-  if constexpr (D == 2) return c.material_regions2; else return c.material_regions3;
-}
-
-template <int D>
 fluid::WaterParams<D> water_params(const CaseSpec& spec) {
   const auto& w = spec.water;
   fluid::WaterParams<D> p;
@@ -68,12 +38,12 @@ fluid::WaterParams<D> water_params(const CaseSpec& spec) {
                          : w.dirichlet_gradient == "pair"             ? fluid::DirichletGradient::pair
                                                                       : fluid::DirichletGradient::corrected;
   // rho_s of a material: the density of the sample bodies that use it (they must agree).
-  const auto& bodies = bodies_of<D>(spec);
+  const auto& bodies = spec.in<D>().bodies;
   for (std::size_t m = 0; m < spec.solid.materials.size(); ++m) {
     double rho = -1;
     for (std::size_t b = 0; b < bodies.size(); ++b) {
       bool uses = spec.body_extra[b].material == Index(m);
-      for (const auto& r : regions_of<D>(spec)) uses = uses || (r.body == Index(b) && r.material == Index(m));
+      for (const auto& r : spec.in<D>().material_regions) uses = uses || (r.body == Index(b) && r.material == Index(m));
       if (!uses || w.body_dry[b]) continue;
       if (rho > 0 && double(bodies[b].density) != rho)
         throw std::invalid_argument("water: wet bodies of material '" + spec.solid.materials[m].name +
@@ -82,7 +52,7 @@ fluid::WaterParams<D> water_params(const CaseSpec& spec) {
     }
     p.materials.push_back({Real(rho > 0 ? rho : 2650), Real(w.material_permeability[m])});
   }
-  for (const auto& z : zones_of<D>(spec)) {
+  for (const auto& z : spec.in<D>().zones) {
     fluid::PressureZone<D> pz;
     pz.lo = z.lo;
     pz.hi = z.hi;
@@ -156,12 +126,12 @@ void prepare_water_host(const CaseSpec& spec, ParticleSet<D>& host) {
     }
     wet[i] = 1;
     Index mat = e.material;
-    for (const auto& r : regions_of<D>(spec))
+    for (const auto& r : spec.in<D>().material_regions)
       if (r.body == Index(b) && shapes::contains(r.region, x[i])) mat = r.material;
     const double por = w.body_porosity[b] >= 0 ? w.body_porosity[b] : w.material_porosity[std::size_t(mat)];
     n0[i] = n[i] = Real(por);
     m[i] *= Real(1 - por);  // grains only: m = (1 - n0) rho_s V0 (docs/fluid.md)
-    for (const auto& wall : walls_of<D>(spec))
+    for (const auto& wall : spec.in<D>().walls)
       if (shapes::contains(wall.region, x[i])) vwf[i] |= wall.mask;
   }
 }
@@ -171,7 +141,7 @@ template <int D>
 std::vector<double> water_b_of(const CaseSpec& spec, double dt) {
   const auto& w = spec.water;
   std::vector<double> b(spec.solid.materials.size(), -1.0);
-  const auto& bodies = bodies_of<D>(spec);
+  const auto& bodies = spec.in<D>().bodies;
   auto note = [&](std::size_t body, std::size_t mat) {
     const double n = w.body_porosity[body] >= 0 ? w.body_porosity[body] : w.material_porosity[mat];
     const double k = w.material_permeability[mat];
@@ -180,7 +150,7 @@ std::vector<double> water_b_of(const CaseSpec& spec, double dt) {
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     if (w.body_dry[i] || spec.body_extra[i].tool || spec.body_extra[i].membrane) continue;
     note(i, std::size_t(spec.body_extra[i].material));
-    for (const auto& r : regions_of<D>(spec))
+    for (const auto& r : spec.in<D>().material_regions)
       if (r.body == Index(i)) note(i, std::size_t(r.material));
   }
   return b;
@@ -195,7 +165,7 @@ ProjectionChoice choose_projection(const CaseSpec& spec, double dt) {
   ProjectionChoice c;
   for (double b : water_b(spec, dt)) c.b_max = std::max(c.b_max, b);
   const auto& w = spec.water;
-  const bool sealed = spec.dimension == 2 ? !spec.sealed2.empty() : !spec.sealed3.empty();
+  const bool sealed = spec.dimension == 2 ? !spec.in<2>().sealed.empty() : !spec.in<3>().sealed.empty();
   const std::string b = fmt::format("largest b = dt n0 g / k {:.3g}", c.b_max);
   if (w.projection != "auto") {
     c.projection = w.projection == "exact" ? fluid::Projection::exact : fluid::Projection::approximate;
@@ -230,7 +200,7 @@ WaterCase<D> make_water_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
     const auto X = host.template get<Vec<D>>(geosph::field::ref_position);
     for (Index i = 0; i < host.size(); ++i) {
       sealed[i] = 0;
-      for (const auto& f : sealed_of<D>(spec))
+      for (const auto& f : spec.in<D>().sealed)
         if (shapes::contains(f.region, X[i])) sealed[i] = 1;
     }
   }
@@ -240,7 +210,7 @@ WaterCase<D> make_water_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
   c.params.projection = c.projection.projection;
   build_water<D>(c);
   const auto x = host.template get<Vec<D>>(geosph::field::position);
-  for (const auto& p : probes_of<D>(spec)) {
+  for (const auto& p : spec.in<D>().probes) {
     Index best = -1;
     Real d2 = std::numeric_limits<Real>::max();
     for (Index i = 0; i < host.size(); ++i) {
@@ -287,7 +257,7 @@ void set_probe_particles(WaterCase<D>& c, const std::string& list) {
 
 template <int D>
 Index excavate(const CaseSpec& spec, WaterCase<D>& c) {
-  const auto& regions = excavation_of<D>(spec);
+  const auto& regions = spec.in<D>().excavation;
   if (regions.empty()) return 0;
   const auto t0 = std::chrono::steady_clock::now();
   ParticleSet<D> h = c.solid.stepper->host_copy();

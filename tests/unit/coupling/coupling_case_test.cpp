@@ -192,7 +192,7 @@ TEST(CouplingCase, AutoProjectionFollowsBAndWhatTheCaseUses) {
   EXPECT_NE(given.reason.find("as set"), std::string::npos) << given.reason;
   // and the water the case builds runs the choice (dt: the stable bound here, b still >> 1)
   const auto spec = scene::read_case(config::Document::parse(with_auto, "column.toml"));
-  auto host = generate_bodies<2>(spec.bodies2, Real(spec.demo.spacing));
+  auto host = generate_bodies<2>(spec.in<2>().bodies, Real(spec.demo.spacing));
   const auto c = scene::make_water_case<2>(spec, host, exec::Backend::serial);
   EXPECT_EQ(c.params.projection, fluid::Projection::exact) << c.projection.reason;
   EXPECT_NEAR(c.projection.b_max, double(c.solid.stable_dt) * 0.5 * 9.81 / 1e-8, 1e-9 * c.projection.b_max);
@@ -203,8 +203,8 @@ TEST(CouplingCase, AutoProjectionFollowsBAndWhatTheCaseUses) {
 // top row at the surface as an impermeable face (ppe_face) rather than a drained p = 0 row.
 TEST(CouplingCase, ImpermeableFacesSealTheParticlesOfTheirRegion) {
   const auto spec = scene::read_case(parse("\n[[water.impermeable_faces]]\nregion = { type = \"box\", min = [-1.0, 5.5], max = [2.0, 7.0] }\n"));
-  ASSERT_EQ(spec.sealed2.size(), 1u);
-  auto host = generate_bodies<2>(spec.bodies2, Real(spec.demo.spacing));
+  ASSERT_EQ(spec.in<2>().sealed.size(), 1u);
+  auto host = generate_bodies<2>(spec.in<2>().bodies, Real(spec.demo.spacing));
   auto c = scene::make_water_case<2>(spec, host, exec::Backend::serial);
   c.water->begin_step(0);
   const auto h = c.solid.stepper->host_copy();
@@ -232,13 +232,13 @@ TEST(CouplingCase, ImpermeableFacesSealTheParticlesOfTheirRegion) {
 // measured within 2%), and the kept particles' fields are bitwise unchanged by the rebuild.
 TEST(CouplingCase, GeostaticStageAndExcavationKeepStressesExactly) {
   const auto spec = scene::read_case(parse("\n[[excavation]]\nregion = { type = \"box\", min = [-1.0, 5.0], max = [2.0, 7.0] }\n"));
-  auto host = generate_bodies<2>(spec.bodies2, Real(spec.demo.spacing));
+  auto host = generate_bodies<2>(spec.in<2>().bodies, Real(spec.demo.spacing));
   const Index n0 = host.size();
   auto c = scene::make_water_case<2>(spec, host, exec::Backend::serial);
   const Real dt = c.solid.stable_dt;
   // the stage alone first (excavate() separately, to compare the fields around it)
   auto nox = spec;
-  nox.excavation2.clear();
+  nox.in<2>().excavation.clear();
   nox.water.geostatic_iterations = 3000;
   EXPECT_EQ(scene::geostatic_and_excavate<2>(nox, c, dt), 0);
   const ParticleSet<2> before = c.solid.stepper->host_copy();
@@ -336,8 +336,8 @@ TEST(SelborneCase, CaseFileReadsBuildsAndExcavatesTheCut) {
   ASSERT_TRUE(spec.water.enabled);
   EXPECT_EQ(spec.solid.materials.size(), 4u);
   EXPECT_EQ(spec.water.geostatic_iterations, 2000);
-  EXPECT_EQ(spec.zones2.size(), 1u);
-  auto host = generate_bodies<2>(spec.bodies2, Real(spec.demo.spacing));
+  EXPECT_EQ(spec.in<2>().zones.size(), 1u);
+  auto host = generate_bodies<2>(spec.in<2>().bodies, Real(spec.demo.spacing));
   EXPECT_EQ(host.size(), 180 * 36 + 180 * 2);
   auto c = scene::make_water_case<2>(spec, host, exec::Backend::serial);
   // the cut, counted on the lattice (particle centres at 0.25 + 0.5 k): above y = 9 for x < 20
@@ -372,7 +372,7 @@ TEST(SelborneCase, TheCutAloneLeavesTheStrataIntact) {
   const std::string dir = std::string(GEOSPH_SOURCE_DIR) + "/cases/selborne/";
   for (const char* file : {"selborne-2d-drained.toml", "selborne-2d.toml"}) {
     const auto spec = scene::read_case(config::Document::load(dir + file));
-    auto host = generate_bodies<2>(spec.bodies2, Real(spec.demo.spacing));
+    auto host = generate_bodies<2>(spec.in<2>().bodies, Real(spec.demo.spacing));
     auto c = scene::make_water_case<2>(spec, host, exec::Backend::serial);
     ASSERT_GT(scene::geostatic_and_excavate<2>(spec, c, Real(spec.time.dt)), 0) << file;
     const auto h = c.solid.stepper->host_copy();
@@ -416,17 +416,17 @@ TEST(SelborneCase, DrainedVariantDiffersOnlyInPermeabilityAndZoneDepth) {
   EXPECT_EQ(a.water.excavation_relaxation_iterations, b.water.excavation_relaxation_iterations);
   EXPECT_EQ(a.time.dt, b.time.dt);
   EXPECT_EQ(a.time.steps, b.time.steps);
-  ASSERT_EQ(a.zones2.size(), 1u);
-  ASSERT_EQ(b.zones2.size(), 1u);
-  EXPECT_EQ(a.zones2[0].times, b.zones2[0].times);
-  EXPECT_EQ(a.zones2[0].pressures, b.zones2[0].pressures);
-  EXPECT_EQ(a.zones2[0].linear, b.zones2[0].linear);
-  EXPECT_EQ(a.zones2[0].lo[0], b.zones2[0].lo[0]);
-  EXPECT_EQ(a.zones2[0].hi[0], b.zones2[0].hi[0]);
-  EXPECT_DOUBLE_EQ(b.zones2[0].lo[1] - a.zones2[0].lo[1], 2.0);
-  EXPECT_DOUBLE_EQ(b.zones2[0].hi[1] - a.zones2[0].hi[1], 2.0);
-  auto ha = generate_bodies<2>(a.bodies2, Real(a.demo.spacing));
-  auto hb = generate_bodies<2>(b.bodies2, Real(b.demo.spacing));
+  ASSERT_EQ(a.in<2>().zones.size(), 1u);
+  ASSERT_EQ(b.in<2>().zones.size(), 1u);
+  EXPECT_EQ(a.in<2>().zones[0].times, b.in<2>().zones[0].times);
+  EXPECT_EQ(a.in<2>().zones[0].pressures, b.in<2>().zones[0].pressures);
+  EXPECT_EQ(a.in<2>().zones[0].linear, b.in<2>().zones[0].linear);
+  EXPECT_EQ(a.in<2>().zones[0].lo[0], b.in<2>().zones[0].lo[0]);
+  EXPECT_EQ(a.in<2>().zones[0].hi[0], b.in<2>().zones[0].hi[0]);
+  EXPECT_DOUBLE_EQ(b.in<2>().zones[0].lo[1] - a.in<2>().zones[0].lo[1], 2.0);
+  EXPECT_DOUBLE_EQ(b.in<2>().zones[0].hi[1] - a.in<2>().zones[0].hi[1], 2.0);
+  auto ha = generate_bodies<2>(a.in<2>().bodies, Real(a.demo.spacing));
+  auto hb = generate_bodies<2>(b.in<2>().bodies, Real(b.demo.spacing));
   EXPECT_EQ(ha.size(), hb.size());
 }
 
@@ -448,13 +448,13 @@ TEST(SelborneCase, ThreeDExtrusionIsTheDrainedSlice) {
   EXPECT_EQ(a.water.excavation_relaxation_iterations, b.water.excavation_relaxation_iterations);
   EXPECT_EQ(a.time.dt, b.time.dt);
   EXPECT_EQ(a.time.steps, b.time.steps);
-  ASSERT_EQ(b.zones3.size(), 1u);
+  ASSERT_EQ(b.in<3>().zones.size(), 1u);
   for (int k = 0; k < 2; ++k) {
-    EXPECT_EQ(a.zones2[0].lo[k], b.zones3[0].lo[k]);
-    EXPECT_EQ(a.zones2[0].hi[k], b.zones3[0].hi[k]);
+    EXPECT_EQ(a.in<2>().zones[0].lo[k], b.in<3>().zones[0].lo[k]);
+    EXPECT_EQ(a.in<2>().zones[0].hi[k], b.in<3>().zones[0].hi[k]);
   }
-  EXPECT_EQ(a.zones2[0].pressures, b.zones3[0].pressures);
-  const auto ha = generate_bodies<2>(a.bodies2, Real(a.demo.spacing));
-  const auto hb = generate_bodies<3>(b.bodies3, Real(b.demo.spacing));
+  EXPECT_EQ(a.in<2>().zones[0].pressures, b.in<3>().zones[0].pressures);
+  const auto ha = generate_bodies<2>(a.in<2>().bodies, Real(a.demo.spacing));
+  const auto hb = generate_bodies<3>(b.in<3>().bodies, Real(b.demo.spacing));
   EXPECT_EQ(hb.size(), 8 * ha.size());
 }

@@ -221,6 +221,24 @@ struct WaterSpec {
   bool ppe_warm_start = true;
 };
 
+/// The parts of a case whose geometry has the case's dimension (CaseSpec::in<D>()); only the
+/// case's own dimension is filled, the other stays empty.
+template <int D>
+struct SceneLists {
+  std::vector<BodySpec<D>> bodies;                         // [[bodies]], in order (body id k is bodies[k])
+  std::vector<ConstraintSpec<D>> constraints;              // [[constraints]]
+  std::vector<InitialStressSpec<D>> initial_stress;        // [[initial_stress]]
+  std::vector<InitialVelocitySpec<D>> initial_velocity;    // [[initial_velocity]]
+  std::vector<SurfaceLoadSpec<D>> loads;                   // [[loads]]
+  std::vector<MaterialRegionSpec<D>> material_regions;     // [[material_regions]]
+  std::vector<PressureZoneSpec<D>> zones;                  // [[water.zones]]
+  std::vector<WallSpec<D>> walls;                          // [[water.walls]]
+  std::vector<SealedFaceSpec<D>> sealed;                   // [[water.impermeable_faces]]
+  std::vector<ExcavationSpec<D>> excavation;               // [[excavation]]
+  std::vector<PointProbeSpec<D>> probes;                   // [[probes]]
+  std::vector<RegionProbeSpec<D>> region_probes;           // [[region_probes]]
+};
+
 struct CaseSpec {
   std::string name;
   int dimension = 3;
@@ -228,33 +246,24 @@ struct CaseSpec {
   DemoParams demo;
   TimeSpec time;
   OutputSpec output;
-  std::vector<BodySpec<2>> bodies2;  // dimension == 2
-  std::vector<BodySpec<3>> bodies3;  // dimension == 3
   std::vector<BodyExtra> body_extra;  // per body, in order
-  std::vector<ConstraintSpec<2>> constraints2;
-  std::vector<ConstraintSpec<3>> constraints3;
   SolidSpec solid;
-  std::vector<InitialStressSpec<2>> initial_stress2;
-  std::vector<InitialStressSpec<3>> initial_stress3;
-  std::vector<InitialVelocitySpec<2>> initial_velocity2;
-  std::vector<InitialVelocitySpec<3>> initial_velocity3;
-  std::vector<SurfaceLoadSpec<2>> loads2;
-  std::vector<SurfaceLoadSpec<3>> loads3;
-  std::vector<MaterialRegionSpec<2>> material_regions2;
-  std::vector<MaterialRegionSpec<3>> material_regions3;
   WaterSpec water;
-  std::vector<PressureZoneSpec<2>> zones2;
-  std::vector<PressureZoneSpec<3>> zones3;
-  std::vector<WallSpec<2>> walls2;
-  std::vector<WallSpec<3>> walls3;
-  std::vector<SealedFaceSpec<2>> sealed2;
-  std::vector<SealedFaceSpec<3>> sealed3;
-  std::vector<ExcavationSpec<2>> excavation2;
-  std::vector<ExcavationSpec<3>> excavation3;
-  std::vector<PointProbeSpec<2>> probes2;
-  std::vector<PointProbeSpec<3>> probes3;
-  std::vector<RegionProbeSpec<2>> region_probes2;
-  std::vector<RegionProbeSpec<3>> region_probes3;
+  SceneLists<2> lists2;  // dimension == 2
+  SceneLists<3> lists3;  // dimension == 3
+
+  /// The lists of dimension D (spec.in<D>().bodies): code templated on D reads its own without a
+  /// branch on the dimension. The lists of the dimension the case does not have stay empty.
+  template <int D>
+  SceneLists<D>& in() {
+    static_assert(D == 2 || D == 3);
+    if constexpr (D == 2) return lists2; else return lists3;
+  }
+  template <int D>
+  const SceneLists<D>& in() const {
+    static_assert(D == 2 || D == 3);
+    if constexpr (D == 2) return lists2; else return lists3;
+  }
 };
 
 /// Reads the whole case; every unknown key, wrong type, missing key or out-of-range value is a

@@ -10,20 +10,17 @@
 
 namespace geosph::scene {
 
-/// The case's bodies of dimension D (CaseSpec keeps one list per dimension).
+/// The case's bodies of dimension D: spec.in<D>().bodies.
 template <int D>
 const std::vector<BodySpec<D>>& bodies_of(const CaseSpec& spec) {
-  if constexpr (D == 2)
-    return spec.bodies2;
-  else
-    return spec.bodies3;
+  return spec.in<D>().bodies;
 }
 
 /// The bodies' names, in order (body id k is names[k]).
 template <int D>
 std::vector<std::string> body_names(const CaseSpec& spec) {
   std::vector<std::string> names;
-  for (const auto& b : bodies_of<D>(spec)) names.push_back(b.name);
+  for (const auto& b : spec.in<D>().bodies) names.push_back(b.name);
   return names;
 }
 
