@@ -18,6 +18,11 @@ if(GEOSPH_TESTS)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/solid_case_test.py)
   set_tests_properties(python_solid_case PROPERTIES LABELS "python" TIMEOUT 300
                        ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:geosph_python>;OMP_NUM_THREADS=2")
+  # A coupled case file from Python: a column's geostatic stage and excavation, then steps.
+  add_test(NAME python_water_case
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/water_case_test.py)
+  set_tests_properties(python_water_case PROPERTIES LABELS "python" TIMEOUT 120
+                       ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:geosph_python>;OMP_NUM_THREADS=2")
   # `pip install .` into a fresh venv, then examples/python/*.py against that install.
   add_test(NAME python_pip_examples
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/../tests/package/run_pip_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}

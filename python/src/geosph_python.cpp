@@ -30,6 +30,7 @@
 #include "geosph/scene/case_spec.hpp"
 #include "geosph/scene/particles.hpp"
 #include "geosph/scene/solid_scene.hpp"
+#include "geosph/scene/water_case.hpp"
 
 namespace py = pybind11;
 using namespace geosph;
@@ -151,8 +152,7 @@ class SolidCase {
     const auto doc = config::Document::load(file, overrides);
     spec_ = scene::read_case(doc);
     if (spec_.water.enabled)
-      throw py::value_error("geosph.SolidCase: " + file + " has [water]: coupled cases are not in the Python module yet "
-                            "(run them with the geosph program)");
+      throw py::value_error("geosph.SolidCase: " + file + " has [water]: use geosph.WaterCase");
     if (!spec_.solid.enabled)
       throw py::value_error("geosph.SolidCase: " + file + " has no materials (the kinematic demo): nothing to solve");
     const exec::Backend b = space == "openmp" ? exec::Backend::openmp : space == "serial" ? exec::Backend::serial
@@ -176,6 +176,110 @@ class SolidCase {
  private:
   scene::CaseSpec spec_;
   std::unique_ptr<SolidCaseBase> c_;
+  double dt_ = 0;
+};
+
+/// A coupled soil-water case ([water]) from a case file, built by the scene module as `geosph
+/// run` builds it: the solid case, the u-w-p pore water, the coupled stepper, then (unless
+/// stage=False) the geostatic stage and the excavation. Stepping, fields and the PPE's last report
+/// from Python; no output files.
+class WaterCaseBase {
+ public:
+  virtual ~WaterCaseBase() = default;
+  virtual void step(Real dt, int count) = 0;
+  virtual py::array field(const std::string& name) const = 0;
+  virtual std::vector<std::string> field_names() const = 0;
+  virtual double time() const = 0;
+  virtual Index size() const = 0;
+  virtual double stable_dt() const = 0;
+  virtual double kinetic_energy() = 0;
+  virtual double dt() const = 0;
+  virtual Index excavated() const = 0;
+  virtual py::dict ppe() const = 0;
+  virtual std::string projection() const = 0;
+};
+
+template <int D>
+class WaterCaseD final : public WaterCaseBase {
+ public:
+  WaterCaseD(const scene::CaseSpec& spec, exec::Backend backend, bool stage, const std::string& file)
+      : host0_(scene::generate_particles<D>(spec)) {
+    c_ = scene::make_water_case<D>(spec, host0_, backend);
+    try {
+      dt_ = scene::run_dt(spec, double(c_.solid.stable_dt));
+    } catch (const std::invalid_argument& e) {
+      throw py::value_error("geosph.WaterCase: " + file + ": " + e.what());
+    }
+    if (stage) excavated_ = scene::geostatic_and_excavate<D>(spec, c_, Real(dt_));
+  }
+  double dt() const override { return dt_; }
+  void step(Real dt, int count) override {
+    for (int k = 0; k < count; ++k) {
+      c_.step(dt);
+      if (!std::isfinite(c_.last.relative_residual))
+        throw std::runtime_error("geosph: the PPE's residual is not finite at step " + std::to_string(c_.coupled->steps()));
+    }
+    if (!std::isfinite(c_.solid.stepper->kinetic_energy()))
+      throw std::runtime_error("geosph: the state is not finite after step " + std::to_string(c_.coupled->steps()));
+  }
+  py::array field(const std::string& name) const override { return field_array<D>(c_.solid.stepper->host_copy(), name); }
+  std::vector<std::string> field_names() const override {
+    std::vector<std::string> names;
+    for (const auto& f : c_.solid.stepper->particles().fields()) names.push_back(f.name);
+    return names;
+  }
+  double time() const override { return c_.coupled->time(); }
+  Index size() const override { return c_.solid.stepper->particles().size(); }
+  double stable_dt() const override { return double(c_.solid.stable_dt); }
+  double kinetic_energy() override { return c_.solid.stepper->kinetic_energy(); }
+  Index excavated() const override { return excavated_; }
+  py::dict ppe() const override {
+    py::dict d;
+    d["iterations"] = c_.last.iterations;
+    d["relative_residual"] = c_.last.relative_residual;
+    d["dirichlet_rows"] = c_.last.dirichlet;
+    d["backend"] = c_.last.backend;
+    return d;
+  }
+  std::string projection() const override {
+    return std::string(c_.params.projection == fluid::Projection::exact ? "exact" : "approximate") + " (" +
+           c_.projection.reason + ")";
+  }
+
+ private:
+  ParticleSet<D> host0_;
+  scene::WaterCase<D> c_;
+  double dt_ = 0;
+  Index excavated_ = 0;
+};
+
+class WaterCase {
+ public:
+  WaterCase(const std::string& file, const std::vector<std::string>& overrides, const std::string& space, bool stage) {
+    const auto doc = config::Document::load(file, overrides);
+    spec_ = scene::read_case(doc);
+    if (!spec_.water.enabled)
+      throw py::value_error("geosph.WaterCase: " + file + " has no [water] (use geosph.SolidCase for a dry case)");
+    const exec::Backend b = space == "openmp" ? exec::Backend::openmp : space == "serial" ? exec::Backend::serial
+                                                                                          : throw py::value_error("geosph: space must be 'serial' or 'openmp', not '" + space + "'");
+    if (spec_.dimension == 2)
+      c_ = std::make_unique<WaterCaseD<2>>(spec_, b, stage, file);
+    else
+      c_ = std::make_unique<WaterCaseD<3>>(spec_, b, stage, file);
+    dt_ = c_->dt();
+  }
+  void step(int count, std::optional<double> dt) {
+    if (count < 0) throw py::value_error("geosph: count must be >= 0");
+    c_->step(Real(dt.value_or(dt_)), count);
+  }
+  WaterCaseBase& c() { return *c_; }
+  const WaterCaseBase& c() const { return *c_; }
+  const scene::CaseSpec& spec() const { return spec_; }
+  double dt() const { return dt_; }
+
+ private:
+  scene::CaseSpec spec_;
+  std::unique_ptr<WaterCaseBase> c_;
   double dt_ = 0;
 };
 
@@ -414,7 +518,7 @@ The skeleton feels f = -V grad p each step.)doc")
 A dry solid case read from a case file (docs/case-file.md) with optional --set style overrides,
 built by the scene module as `geosph run` builds it (particles, materials, tools and their
 programs, loads, supports, initial state, then the self-weight stage when the case has one).
-No output files are written. Cases with [water] are refused (not in the module yet).)doc")
+No output files are written. Cases with [water] are refused: geosph.WaterCase runs them.)doc")
       .def(py::init<const std::string&, const std::vector<std::string>&, const std::string&, bool>(), py::arg("case_file"),
            py::arg("overrides") = std::vector<std::string>{}, py::arg("space") = "openmp", py::arg("stage") = true)
       .def("step", &SolidCase::step, py::arg("count") = 1, py::arg("dt") = py::none(),
@@ -432,4 +536,28 @@ No output files are written. Cases with [water] are refused (not in the module y
       .def_property_readonly("dimension", [](const SolidCase& c) { return c.spec().dimension; })
       .def_property_readonly("name", [](const SolidCase& c) { return c.spec().name; })
       .def("kinetic_energy", [](SolidCase& c) { return c.c().kinetic_energy(); });
+  py::class_<WaterCase>(m, "WaterCase", R"doc(
+A coupled soil-water case ([water], docs/case-file.md "Pore water") read from a case file with
+optional --set style overrides, built by the scene module as `geosph run` builds it: the solid,
+the u-w-p pore water on its particles, the coupled stepper; then, unless stage=False, the
+geostatic stage and the excavation ([[excavation]]). No output files are written.)doc")
+      .def(py::init<const std::string&, const std::vector<std::string>&, const std::string&, bool>(), py::arg("case_file"),
+           py::arg("overrides") = std::vector<std::string>{}, py::arg("space") = "openmp", py::arg("stage") = true)
+      .def("step", &WaterCase::step, py::arg("count") = 1, py::arg("dt") = py::none(),
+           "`count` coupled steps of dt (default: the case's time.dt, or the stable bound when it gives none)")
+      .def("field", [](const WaterCase& c, const std::string& n) { return c.c().field(n); }, py::arg("name"),
+           "a copy of one particle field (p: the pore pressure [Pa]; tau: Kirchhoff stress of the skeleton)")
+      .def("field_names", [](const WaterCase& c) { return c.c().field_names(); })
+      .def_property_readonly("time", [](const WaterCase& c) { return c.c().time(); })
+      .def_property_readonly("size", [](const WaterCase& c) { return c.c().size(); })
+      .def_property_readonly("dt", &WaterCase::dt)
+      .def_property_readonly("stable_dt", [](const WaterCase& c) { return c.c().stable_dt(); })
+      .def_property_readonly("dimension", [](const WaterCase& c) { return c.spec().dimension; })
+      .def_property_readonly("name", [](const WaterCase& c) { return c.spec().name; })
+      .def_property_readonly("excavated", [](const WaterCase& c) { return c.c().excavated(); },
+                             "particles the excavation removed after the stage")
+      .def_property_readonly("projection", [](const WaterCase& c) { return c.c().projection(); },
+                             "the PPE's projection and why (water.projection)")
+      .def("ppe", [](const WaterCase& c) { return c.c().ppe(); }, "the last PPE solve: iterations, relative_residual, ...")
+      .def("kinetic_energy", [](WaterCase& c) { return c.c().kinetic_energy(); });
 }

@@ -1,0 +1,143 @@
+"""A coupled case file run from Python through the scene module (ctest python_water_case).
+
+geosph.WaterCase builds a saturated column as `geosph run` builds it: 4 particles wide at
+d = 0.25 m, 6 m of clay (n0 0.5, rho_s 2000) on a dry fixed base, lateral walls, a drained
+geostatic stage (3000 iterations at k = 0.1 m/s), then the excavation of the top metre. The
+column is the one of the C++ test CouplingCase.GeostaticStageAndExcavationKeepStressesExactly.
+Checks:
+  (1) after stage and excavation the skeleton carries the buoyant weight: sigma'_yy at 1.125,
+      3.125 and 5.125 m below the original top within 5% of -(rho_sat - rho_w) g depth (the C++
+      test's mark: the surface row holds p = 0 at d/2 below the top, 1.2 kPa against 10-60 kPa;
+      measured there within 2%), and 16 particles were excavated (4 rows of 4);
+  (2) 200 coupled steps after it (at the clay's own k = 1e-8: undrained, so the cut's unloading
+      is taken by the pore pressure and sigma' below the new surface stays; the 1.125 m row is
+      the new surface row, p = 0 there, and carries almost nothing: not checked) keep that state
+      at 3.125 and 5.125 m (|v| small against g t) and the PPE reports a converged solve;
+  (3) the projection is reported (approximate as set; water.projection="auto" gives the exact
+      one at this b = dt n0 g / k = 2e5);
+  (4) bad use raises: a dry case (ValueError), an unknown field (KeyError).
+Exits 1 on any failed check.
+"""
+import pathlib
+import sys
+import tempfile
+
+import numpy as np
+
+import geosph
+
+COLUMN = """
+[case]
+name = "column"
+dimension = 2
+[particles]
+spacing = 0.25
+[[materials]]
+name = "clay"
+model = "mohr_coulomb"
+E = 20e6
+nu = 0.3
+cohesion = 1e6
+friction_angle = 26
+[[materials]]
+name = "base"
+model = "mohr_coulomb"
+E = 20e6
+nu = 0.3
+cohesion = 1e9
+friction_angle = 26
+[solid]
+gravity = [0.0, -9.81]
+[[bodies]]
+name = "soil"
+density = 2000
+material = "clay"
+shape = { type = "box", min = [0.0, 0.0], max = [1.0, 6.0] }
+[[bodies]]
+name = "base"
+density = 2000
+material = "base"
+shape = { type = "box", min = [0.0, -0.5], max = [1.0, 0.0] }
+[[constraints]]
+body = "base"
+region = { type = "box", min = [-1.0, -1.0], max = [2.0, 0.0] }
+fix = ["x", "y"]
+[[constraints]]
+body = "soil"
+region = { type = "box", min = [-1.0, -1.0], max = [2.0, 7.0] }
+fix = ["x"]
+[water]
+porosity = 0.5
+permeability = 1e-8
+geostatic_iterations = 3000
+geostatic_permeability = 0.1
+[[water.bodies]]
+name = "base"
+dry = true
+[[water.walls]]
+region = { type = "box", min = [-1.0, -1.0], max = [2.0, 7.0] }
+hold = ["x"]
+[[excavation]]
+region = { type = "box", min = [-1.0, 5.0], max = [2.0, 7.0] }
+[time]
+steps = 200
+dt = 4e-4
+"""
+
+failures = 0
+
+
+def check(ok, what, got, want):
+    global failures
+    print(f"{'ok' if ok else 'FAIL':4} {what:64} got {got} want {want}")
+    if not ok:
+        failures += 1
+
+
+def raises(kind, f):
+    try:
+        f()
+    except kind:
+        return True
+    except Exception as e:  # the wrong kind of error
+        print("   raised", type(e).__name__, e)
+    return False
+
+
+def buoyant_profile(c):
+    x, tau, wet = c.field("x"), c.field("tau"), c.field("wet")
+    out = []
+    for depth in (1.125, 3.125, 5.125):
+        rows = (wet == 1) & (np.abs(x[:, 1] - (6 - depth)) < 0.13)
+        out.append((depth, tau[rows, 1, 1].mean(), -(0.5 * 1000 + 0.5 * 2000 - 1000) * 9.81 * depth))
+    return out
+
+
+with tempfile.TemporaryDirectory() as tmp:
+    case = pathlib.Path(tmp) / "column.toml"
+    case.write_text(COLUMN)
+    c = geosph.WaterCase(str(case), space="serial")
+    print(f"geosph {geosph.__version__}: {c.size} particles after the cut, dt {c.dt:g} s; {c.projection}")
+    check(c.excavated == 16, "the excavation removed the top 4 rows of 4", c.excavated, 16)
+    check(c.size == 6 * 4 * 4 + 2 * 4 - 16, "particles left (soil 96 + base 8 - 16)", c.size, 88)
+    for depth, s, ref in buoyant_profile(c):
+        check(abs(s / ref - 1) <= 0.05, f"after the stage: sigma'_yy at {depth} m / buoyant weight", round(s / ref, 4), 1.0)
+    c.step(200)
+    vmax = float(np.linalg.norm(c.field("v"), axis=1).max())
+    check(vmax <= 0.01 * 9.81 * 200 * c.dt, "200 steps later: max |v| / (g t) <= 1%", vmax / (9.81 * 200 * c.dt), "<= 0.01")
+    for depth, s, ref in buoyant_profile(c)[1:]:  # the 1.125 m row is the new surface row now
+        check(abs(s / ref - 1) <= 0.05, f"200 steps later: sigma'_yy at {depth} m / buoyant weight", round(s / ref, 4), 1.0)
+    ppe = c.ppe()
+    check(ppe["iterations"] > 0 and ppe["relative_residual"] <= 1e-8, "the last PPE solve converged",
+          (ppe["iterations"], ppe["relative_residual"]), "rtol 1e-10")
+    check(abs(c.time - 200 * c.dt) < 1e-12, "the clock: 200 dt", c.time, 200 * c.dt)
+    check(c.projection.startswith("approximate (as set"), "projection as set", c.projection, "approximate (as set ...)")
+    auto = geosph.WaterCase(str(case), ['water.projection="auto"'], space="serial", stage=False)
+    check(auto.projection.startswith("exact (auto"), "water.projection = auto at b = 2e5", auto.projection, "exact (auto ...)")
+    check(raises(KeyError, lambda: c.field("no_such_field")), "an unknown field (KeyError)", "raised", "raised")
+    root = pathlib.Path(__file__).resolve().parents[2]
+    check(raises(ValueError, lambda: geosph.WaterCase(str(root / "cases/brazilian/ring-2d-ci.toml"))),
+          "a dry case is refused (ValueError)", "raised", "raised")
+
+print("python water case: " + ("OK" if failures == 0 else f"{failures} FAILED"))
+sys.exit(1 if failures else 0)
