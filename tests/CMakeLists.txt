@@ -13,7 +13,12 @@ foreach(src ${GEOSPH_HOST_TESTS_LIST})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE geosph::app geosph_test_support GTest::gtest_main
                                          hdf5::hdf5 nlohmann_json::nlohmann_json)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
+  # validation.md section E: the cheap extremes also carry the label `extremes` (ctest -L extremes)
+  if(name MATCHES "extremes")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;extremes")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
+  endif()
 endforeach()
 # The stale-hypre-error test calls hypre itself (Debian's CPU hypre, the one PETSc uses).
 if(TARGET linalg_solver_test AND GEOSPH_HAVE_HYPRE AND NOT GEOSPH_HYPRE_IS_CUDA)

@@ -72,6 +72,8 @@ struct Runnable {
   virtual bool all_finite() = 0;
   /// The first non-finite value of the state's fields (the watchdog), or none (demo: none).
   virtual NonFiniteValue non_finite() { return {}; }
+  /// The largest particle speed (0 where the motion is prescribed: the kinematic demo).
+  virtual double speed_max() { return 0; }
   virtual Index size() const = 0;
   virtual std::vector<std::string> probe_columns() const = 0;
   /// Probe columns that read NaN by design now (a point probe whose particle was excavated): the
@@ -126,6 +128,7 @@ struct SolidRun final : Runnable<D> {
   // Kinetic energy is a sum over every velocity: NaN or inf anywhere shows in it.
   bool all_finite() override { return std::isfinite(c.stepper->kinetic_energy()); }
   NonFiniteValue non_finite() override { return first_non_finite<D>(c.stepper->particles()); }
+  double speed_max() override { return c.stepper->speed_max(); }
   Index size() const override { return c.stepper->particles().size(); }
   std::vector<std::string> probe_columns() const override {
     std::vector<std::string> cols{"kinetic_energy", "uncorrected_particles"};
@@ -162,6 +165,7 @@ struct WaterRun final : Runnable<D> {
     return std::isfinite(c.solid.stepper->kinetic_energy()) && std::isfinite(c.last.relative_residual);
   }
   NonFiniteValue non_finite() override { return first_non_finite<D>(c.solid.stepper->particles()); }
+  double speed_max() override { return c.solid.stepper->speed_max(); }
   Index size() const override { return c.solid.stepper->particles().size(); }
   SceneProbes<D> scene;  // energies, momentum, tools, loads, region means (with the mean pore pressure)
   PointProbeFields<D> point_fields;
@@ -982,6 +986,25 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
                        : fmt::format("stopped: non-finite state (kinetic energy or the PPE residual) at step {} (t = {:g} s)", step, time);
           code = exit_run_failed;
           write_snapshot(true);  // the failing state, for diagnosis
+          break;
+        }
+        // The runaway watchdog: a particle that moves more than a particle spacing in one step
+        // outruns every neighbour list and kernel, and means an unstable step (a forced dt above
+        // the bound) or motion faster than the step resolves: v dt > d is v > c_p / cfl, three
+        // times the p-wave speed at the default cfl. Stopped before the state turns to NaN (a
+        // forced dt of 10 bounds reached 6 d a step, 2.5 MJ/m of kinetic energy, and "completed").
+        if (const double vmax = stepper->speed_max(); vmax * dt > spec.demo.spacing) {
+          const auto h = stepper->host_copy();
+          const auto v = h.template get<Vec<D>>(field::velocity);
+          Index fastest = 0;
+          for (Index i = 1; i < h.size(); ++i)
+            if (v[i].norm() > v[fastest].norm()) fastest = i;
+          status = fmt::format("stopped: particle {} moved {:.3g} particle spacings in one step at step {} (t = {:g} s; "
+                               "|v| = {:.3g} m/s at dt = {:g} s): the step is unstable (a time.force_dt above the bound?) "
+                               "or the scene moves faster than the step resolves",
+                               fastest, vmax * dt / spec.demo.spacing, step, time, vmax, dt);
+          code = exit_run_failed;
+          write_snapshot(true);
           break;
         }
       }

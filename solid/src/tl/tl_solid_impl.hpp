@@ -267,6 +267,15 @@ class TLSolid final : public SolidStepper<D> {
     return n > 0 ? double(exec::reduce_max(Space{}, exec::View<const Real>(w))) : 0.0;
   }
 
+  double speed_max() override {
+    const Index n = ps_.size();
+    if (work_.size() != n) work_ = exec::Array<Real>(Space::memory, n, "solid reductions");
+    auto w = work_.view();
+    auto v = ps_.template get<Vec<D>>(geosph::field::velocity);
+    exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { w[i] = v[i].norm(); });
+    return n > 0 ? double(exec::reduce_max(Space{}, exec::View<const Real>(w))) : 0.0;
+  }
+
   double strain_energy() override {
     const TLState<D> s = state();
     return sum_over([=] GEOSPH_HD(Index i) { return stored_energy<D>(i, s); });

@@ -136,6 +136,8 @@ class SolidStepper {
   virtual double field_max(const std::string& real_field) = 0;
   /// Largest displacement |x - X| over every particle (device reduction).
   virtual double displacement_max() = 0;
+  /// Largest speed |v| over every particle (device reduction; the run's runaway watchdog).
+  virtual double speed_max() = 0;
   /// Elastic energy stored in the deformable particles, sum V0 psi(B_e) (Hencky; probes).
   virtual double strain_energy() = 0;
   /// Momentum sum m v of the deformable particles (tools' and ghosts' velocities are given).
