@@ -635,10 +635,18 @@ void report_cost(const CaseSpec& spec, const RunOptions& opt, Runnable<D>& r, do
              stage > 0 ? fmt::format(" + {:g} stage and relaxation iterations", stage) : std::string());
   const int k = int(std::min<double>(opt.sample_steps, steps + stage - 1));
   if (k <= 0) return;
-  r.step(dt);  // warm-up
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int s = 0; s < k; ++s) r.step(dt);
-  const double per = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / k;
+  // A failure in the sample (a PPE that does not converge from a state no stage has prepared, a
+  // forced dt that blows up) is no verdict on the case: `run` does the stage first. No estimate.
+  double per = 0;
+  try {
+    r.step(dt);  // warm-up
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int s = 0; s < k; ++s) r.step(dt);
+    per = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / k;
+  } catch (const std::exception& e) {
+    fmt::print("  the sample steps stopped ({}): no estimate\n", e.what());
+    return;
+  }
   if (!r.all_finite()) {
     fmt::print("  {} sample steps here went non-finite: no estimate (the run would stop with a message)\n", k);
     return;
@@ -1158,7 +1166,7 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
   // The set-up `run` does before its first step, on the host cores: the case's own checks (its
   // modules' fields, materials, water regions), the probes and the output fields against the
   // particles the run will have (issue 26: a case that passes check starts under run). No stage
-  // and no step runs. Costs the neighbour lists and one stress pass (seconds at 1e6 particles).
+  // runs; then report_cost times a few steps (--sample-steps) on that set-up for the estimate.
   try {
     if (spec.water.enabled) {
       WaterRun<D> r;

@@ -1,7 +1,7 @@
 """A case file run from Python, with keys overridden: the CI Brazilian disc, coarser.
 
 cases/brazilian/ring-2d-ci.toml (Rankine rock, sigma_t = 6 MPa, R = 25 mm, plates closing at
-0.1 m/s) at d = 1.5 mm instead of 1 mm (950 particles against 2,096): geosph.SolidCase builds it
+0.1 m/s) at d = 1.5 mm instead of 1 mm (924 particles against 2,096): geosph.SolidCase builds it
 as `geosph run` does, we step it and read the plates' contact force until the disc has split (the
 load below half its peak), and turn the peak into a tensile strength with the Brazilian formula
 sigma_t = P / (pi R t). Measured: +13.7% with 924 particles in 8 s of one core (2026-12-23; the

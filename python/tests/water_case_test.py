@@ -129,7 +129,7 @@ with tempfile.TemporaryDirectory() as tmp:
         check(abs(s / ref - 1) <= 0.05, f"200 steps later: sigma'_yy at {depth} m / buoyant weight", round(s / ref, 4), 1.0)
     ppe = c.ppe()
     check(ppe["iterations"] > 0 and ppe["relative_residual"] <= 1e-8, "the last PPE solve converged",
-          (ppe["iterations"], ppe["relative_residual"]), "rtol 1e-10")
+          (ppe["iterations"], ppe["relative_residual"]), "<= 1e-8 (rtol 1e-10)")
     check(abs(c.time - 200 * c.dt) < 1e-12, "the clock: 200 dt", c.time, 200 * c.dt)
     check(c.projection.startswith("approximate (as set"), "projection as set", c.projection, "approximate (as set ...)")
     auto = geosph.WaterCase(str(case), ['water.projection="auto"'], space="serial", stage=False)

@@ -172,7 +172,7 @@ ProjectionChoice choose_projection(const CaseSpec& spec, double dt) {
     c.reason = "as set; " + b;
     return c;
   }
-  c.projection = fluid::auto_projection(c.b_max, w.cavitation || sealed);
+  c.projection = fluid::auto_projection(c.b_max, w.cavitation || sealed || !w.ppe_warm_start);
   const std::string limit = fmt::format("{:g}", fluid::exact_projection_above_b);
   if (c.b_max <= fluid::exact_projection_above_b)
     c.reason = "auto: " + b + " <= " + limit + ", where the approximate projection agrees with the exact one";
@@ -180,7 +180,9 @@ ProjectionChoice choose_projection(const CaseSpec& spec, double dt) {
     c.reason = "auto: " + b + " > " + limit;
   else
     c.reason = "auto: " + b + " > " + limit + ", but " +
-               (w.cavitation ? std::string("cavitation_pressure") : std::string("impermeable_faces")) +
+               (w.cavitation ? std::string("cavitation_pressure")
+                : sealed     ? std::string("impermeable_faces")
+                             : std::string("ppe.warm_start = false")) +
                " needs the approximate projection: pressure changes spread by the step and d, not k "
                "(docs/fluid.md, \"Consolidation at large b\")";
   return c;

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -186,10 +187,20 @@ std::string num(double v) {  // all the digits (std::to_string keeps six decimal
   return o.str();
 }
 
-// "stable" with the kinetic energy of the stable block: its settling under gravity reaches
-// 6e-5 J/m at dt = bound; 1e-3 J/m is 15 times that and far below the 0.4-1.3 J/m of a forced
-// dt of 4 bounds (measured; not caught by the watchdog, see DtForcedFarAboveTheBoundIsStopped).
+// The largest kinetic energy the block can reach settling under its own weight from rest: the
+// work of gravity over twice its static settlement (a load applied at once overshoots to twice
+// the static displacement), with the unconfined modulus (the sides are free, so the settlement is
+// at most rho g H^2 / (2 E) at the top): m g * rho g H^2 / E = m rho g^2 H^2 / E (m = rho H^2 per
+// metre, H = 0.1 m). For E = 100 MPa: 3.8e-4 J/m, against 7.3e-5 measured; a forced dt of 4
+// bounds rings at 0.4-1.3 J/m (not caught by the watchdog; see DtForcedFarAboveTheBoundIsStopped).
+double settling_bound(double E) {
+  const double rho = 2000, H = 0.1, g = 9.81, m = rho * H * H;
+  return m * rho * g * g * H * H / E;
+}
+
 void expect_stable(const Outcome& o, double ke_limit, const std::string& what) {
+  std::printf("[ measured ] %s: exit %d, %s, largest kinetic energy %.3g J/m (bound %.3g)\n", what.c_str(), o.code,
+              o.status.c_str(), o.ke_max, ke_limit);
   EXPECT_EQ(o.code, 0) << what << "\n" << o.output;
   EXPECT_EQ(o.status, "completed") << what;
   EXPECT_TRUE(o.probes_finite) << what;
@@ -200,7 +211,7 @@ void expect_stable(const Outcome& o, double ke_limit, const std::string& what) {
 
 TEST_F(Extremes, DtUpToTheBoundIsStableAndAboveItRefused) {
   for (double f : {0.5, 0.9, 1.0})
-    expect_stable(run(kBlock, "--set time.dt=" + num(f * bound)), 1e-3, "dt = " + num(f) + " bound");
+    expect_stable(run(kBlock, "--set time.dt=" + num(f * bound)), settling_bound(1e8), "dt = " + num(f) + " bound");
   const Outcome o = run(kBlock, "--set time.dt=" + num(1.1 * bound));
   EXPECT_EQ(o.code, 2) << o.output;
   EXPECT_NE(o.output.find("exceeds the stable bound"), std::string::npos) << o.output;
@@ -219,23 +230,25 @@ TEST_F(Extremes, DtForcedFarAboveTheBoundIsStopped) {
   EXPECT_NE(o.output.find("stopped: particle "), std::string::npos) << o.output;
   EXPECT_TRUE(o.probes_finite);
   // forced just above the bound it is still stable
-  expect_stable(run(kBlock, "--set time.dt=" + num(1.1 * bound) + " --set time.force_dt=true"), 1e-3, "1.1 forced");
+  expect_stable(run(kBlock, "--set time.dt=" + num(1.1 * bound) + " --set time.force_dt=true"), settling_bound(1e8),
+                "1.1 forced");
 }
 
 TEST_F(Extremes, MaterialRangesAreStable) {
-  const std::vector<std::pair<std::string, std::string>> rows = {
-      {"E = 1 kPa", "--set materials[0].E=1e3"},
-      {"E = 100 GPa", "--set materials[0].E=1e11"},
-      {"nu = 0.49", "--set materials[0].nu=0.49"},
-      {"nu = 0.499", "--set materials[0].nu=0.499"},
-      {"stiffness contrast 1e4 (block 1 MPa on a 10 GPa base)", "--set materials[0].E=1e6 --set materials[1].E=1e10"},
-      {"eps_limit = 1e-12: every yielding particle detaches at once", "--set materials[0].eps_limit=1e-12"},
-      {"eps_limit = 1", "--set materials[0].eps_limit=1.0"},
+  struct Row {
+    std::string what, args;
+    double E;  // the block's modulus, for its settling bound
   };
-  // The kinetic energy bound: the block's whole potential energy above the base, m g h / 2 =
-  // 20 kg/m * 9.81 * 0.05 m = 9.8 J/m (a free fall of the centre of mass to the base), which no
-  // state reached by gravity alone can exceed; the stiff rows stay near 1e-5 J/m.
-  for (const auto& [what, args] : rows) expect_stable(run(kBlock, args), 9.8, what);
+  const std::vector<Row> rows = {
+      {"E = 1 kPa", "--set materials[0].E=1e3", 1e3},
+      {"E = 100 GPa", "--set materials[0].E=1e11", 1e11},
+      {"nu = 0.49", "--set materials[0].nu=0.49", 1e8},
+      {"nu = 0.499", "--set materials[0].nu=0.499", 1e8},
+      {"stiffness contrast 1e4 (block 1 MPa on a 10 GPa base)", "--set materials[0].E=1e6 --set materials[1].E=1e10", 1e6},
+      {"eps_limit = 1e-12: every yielding particle detaches at once", "--set materials[0].eps_limit=1e-12", 1e8},
+      {"eps_limit = 1", "--set materials[0].eps_limit=1.0", 1e8},
+  };
+  for (const auto& r : rows) expect_stable(run(kBlock, r.args), settling_bound(r.E), r.what);
 }
 
 TEST_F(Extremes, OneAndTwoParticlesAndAFastBodyAreStable) {

@@ -835,9 +835,18 @@ TEST_F(ProgramTest, TimeStepAboveTheStableBoundIsRefusedUnlessForced) {
   const auto ok = run("run " + c.string() + " --out " + (dir / "f").string() +
                       " --quiet --set time.dt=2e-6 --set time.steps=10");
   EXPECT_EQ(ok.code, 0) << ok.output;
-  // Forced far beyond the bound, the run blows up and the watchdog stops it with exit code 1.
+  // Forced far beyond the bound, the run blows up and a watchdog stops it with exit code 1. At
+  // the probe rows (every 20 steps here) the runaway watchdog sees a particle moving more than a
+  // spacing in one step at the first row, before any value is non-finite, and names it:
+  const auto runaway = run("run " + c.string() + " --out " + (dir / "y").string() +
+                           " --quiet --set time.dt=2e-4 --set time.force_dt=true --set time.steps=2000");
+  EXPECT_EQ(runaway.code, 1) << runaway.output;
+  EXPECT_NE(runaway.output.find("stopped: particle "), std::string::npos) << runaway.output;
+  EXPECT_NE(runaway.output.find("particle spacings in one step at step 20 "), std::string::npos) << runaway.output;
+  // with the first row only at step 1000 the state has overflowed by then: the non-finite watchdog.
   const auto forced = run("run " + c.string() + " --out " + (dir / "x").string() +
-                          " --quiet --set time.dt=2e-4 --set time.force_dt=true --set time.steps=2000");
+                          " --quiet --set time.dt=2e-4 --set time.force_dt=true --set time.steps=2000"
+                          " --set output.probe_every=1000");
   EXPECT_EQ(forced.code, 1) << forced.output;
   EXPECT_NE(forced.output.find("non-finite"), std::string::npos) << forced.output;
   // The watchdog names the field and the particle (issue 26), not only "the kinetic energy".

@@ -183,6 +183,9 @@ TEST(CouplingCase, AutoProjectionFollowsBAndWhatTheCaseUses) {
   const auto cav = choice(replace(base, "permeability = 1e-8", "permeability = 1e-8\ncavitation_pressure = -1e5"));
   EXPECT_EQ(cav.projection, fluid::Projection::approximate);
   EXPECT_NE(cav.reason.find("cavitation_pressure needs the approximate projection"), std::string::npos) << cav.reason;
+  const auto cold = choice(base + "\n[water.ppe]\nwarm_start = false\n");
+  EXPECT_EQ(cold.projection, fluid::Projection::approximate);
+  EXPECT_NE(cold.reason.find("ppe.warm_start = false needs the approximate projection"), std::string::npos) << cold.reason;
   const auto face = choice(base + "\n[[water.impermeable_faces]]\nregion = { type = \"box\", min = [-1.0, 5.5], max = [2.0, 7.0] }\n");
   EXPECT_EQ(face.projection, fluid::Projection::approximate);
   EXPECT_NE(face.reason.find("impermeable_faces needs the approximate projection"), std::string::npos) << face.reason;

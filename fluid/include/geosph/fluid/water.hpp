@@ -102,11 +102,12 @@ enum class Projection { approximate, exact };
 /// one below. Measured on the V7 column (bench/consolidation, d = 0.025 m,
 /// T ~ 0.2): the approximate projection's integral of p over the series' is 1.018 / 1.033 / 1.064 /
 /// 1.176 at b = 0.52 / 1.04 / 2.6 / 10.4, the exact one's 1.017 / 1.041 / 1.035 / 1.033; they agree
-/// to within 1% up to b = 1 and the exact one costs 3 times the wall time there.
+/// to within 1% up to b = 1 and the exact one costs 3.5-4 times the wall time there.
 inline constexpr double exact_projection_above_b = 1.0;
 
 /// `auto`'s choice for the largest b of a scene's wet materials. `needs_approximate`: the scene uses
-/// what only the approximate projection supports (cavitation, impermeable faces, explicit drag).
+/// what only the approximate projection supports (cavitation, impermeable faces, explicit drag, no
+/// PPE warm start).
 inline Projection auto_projection(double b_max, bool needs_approximate) {
   return b_max > exact_projection_above_b && !needs_approximate ? Projection::exact : Projection::approximate;
 }

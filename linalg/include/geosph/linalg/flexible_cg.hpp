@@ -16,6 +16,7 @@
 // Used by the pore water's exact projection (fluid/src/water_impl.hpp; docs/fluid.md, "Exact
 // projection"), whose operator is G^T V K G + beta A_L, matrix-free, preconditioned by an AMG-PCG
 // solve of A_L to a loose tolerance.
+#include <algorithm>
 #include <cmath>
 
 #include "geosph/core/exec/algorithms.hpp"

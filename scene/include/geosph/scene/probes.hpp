@@ -124,7 +124,7 @@ struct PointProbeFields {
 /// single-element copies, wherever the set lives). Dry: NAME_ux, _uy(, _uz) (u = x - X) and NAME_sxx,
 /// _syy(, _szz) (Cauchy sigma = tau / J). With pore water: NAME_p, NAME_sxx_eff, NAME_syy_eff (the
 /// effective Cauchy stress: the skeleton's tau / J), NAME_ux, NAME_uy (the first and the last axis,
-/// 3D included). Then each probe's extra `fields`. A probe whose particle is gone (index < 0:
+/// 3D included). The stress reads NaN at a particle with J <= 0. Then each probe's extra `fields`. A probe whose particle is gone (index < 0:
 /// excavated) reads NaN.
 template <int D>
 struct PointProbes {
@@ -158,7 +158,9 @@ struct PointProbes {
       const Vec<D> x = element_of<Vec<D>, D>(ps, field::position, i), X = element_of<Vec<D>, D>(ps, field::ref_position, i);
       const Mat<D> tau = element_of<Mat<D>, D>(ps, solid::field::kirchhoff_stress, i);
       const double J = double(math::det<D>(element_of<Mat<D>, D>(ps, solid::field::deformation_gradient, i)));
-      auto sigma = [&](int k) { return J > 0 ? double(tau(k, k)) / J : 0.0; };  // Cauchy sigma = tau / J
+      // Cauchy sigma = tau / J; an inverted or collapsed particle (J <= 0) has none: NaN, which
+      // the run's watchdog reports (a 0 would pass silently).
+      auto sigma = [&](int k) { return J > 0 ? double(tau(k, k)) / J : std::nan(""); };
       if (water) {
         v.push_back(double(element_of<Real, D>(ps, fluid::field::pressure, i)));
         v.push_back(sigma(0));

@@ -29,7 +29,8 @@ struct ProjectionChoice {
 
 /// water.projection as given, or for "auto" fluid::auto_projection: exact where the largest b is
 /// above fluid::exact_projection_above_b, unless the case uses what only the approximate
-/// projection supports (cavitation, impermeable faces), which the reason then names.
+/// projection supports (cavitation, impermeable faces, ppe.warm_start = false: the exact one's p_old
+/// is the warm start), which the reason then names.
 /// `dt`: the run's step (the case's dt, else the stable bound).
 ProjectionChoice choose_projection(const CaseSpec& spec, double dt);
 
