@@ -21,29 +21,9 @@ import sys
 import numpy as np
 
 import geosph
+from checks import check, exit_code, raises
 
 root = pathlib.Path(__file__).resolve().parents[2]
-failures = 0
-
-
-def check(ok, what, got, want):
-    global failures
-    print(f"{'ok' if ok else 'FAIL':4} {what:62} got {got} want {want}")
-    if not ok:
-        failures += 1
-
-
-def raises(kind, f):
-    try:
-        f()
-    except kind:
-        return True
-    except Exception as e:  # the wrong kind of error
-        print("   raised", type(e).__name__, e)
-        return False
-    return False
-
-
 case = str(root / "cases/brazilian/ring-2d-ci.toml")
 c = geosph.SolidCase(case, ["output.snapshot_every=0"])
 check(c.dimension == 2 and c.size == 2096, "the disc and plates: 2D, 2096 particles", (c.dimension, c.size), (2, 2096))
@@ -82,5 +62,4 @@ check(raises(KeyError, lambda: c.body_force("no_such_tool")), "an unknown tool (
 check(raises(ValueError, lambda: geosph.SolidCase(case, ["time.dt=1e-6"])), "dt above the bound (ValueError)",
       "raised", "raised")
 
-print("python solid case: " + ("OK" if failures == 0 else f"{failures} FAILED"))
-sys.exit(1 if failures else 0)
+sys.exit(exit_code("python solid case"))

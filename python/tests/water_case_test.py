@@ -25,84 +25,15 @@ import tempfile
 import numpy as np
 
 import geosph
+from checks import check, exit_code, raises
 
-COLUMN = """
-[case]
-name = "column"
-dimension = 2
-[particles]
-spacing = 0.25
-[[materials]]
-name = "clay"
-model = "mohr_coulomb"
-E = 20e6
-nu = 0.3
-cohesion = 1e6
-friction_angle = 26
-[[materials]]
-name = "base"
-model = "mohr_coulomb"
-E = 20e6
-nu = 0.3
-cohesion = 1e9
-friction_angle = 26
-[solid]
-gravity = [0.0, -9.81]
-[[bodies]]
-name = "soil"
-density = 2000
-material = "clay"
-shape = { type = "box", min = [0.0, 0.0], max = [1.0, 6.0] }
-[[bodies]]
-name = "base"
-density = 2000
-material = "base"
-shape = { type = "box", min = [0.0, -0.5], max = [1.0, 0.0] }
-[[constraints]]
-body = "base"
-region = { type = "box", min = [-1.0, -1.0], max = [2.0, 0.0] }
-fix = ["x", "y"]
-[[constraints]]
-body = "soil"
-region = { type = "box", min = [-1.0, -1.0], max = [2.0, 7.0] }
-fix = ["x"]
-[water]
-porosity = 0.5
-permeability = 1e-8
-geostatic_iterations = 3000
-geostatic_permeability = 0.1
-[[water.bodies]]
-name = "base"
-dry = true
-[[water.walls]]
-region = { type = "box", min = [-1.0, -1.0], max = [2.0, 7.0] }
-hold = ["x"]
-[[excavation]]
-region = { type = "box", min = [-1.0, 5.0], max = [2.0, 7.0] }
-[time]
-steps = 200
-dt = 4e-4
-"""
-
-failures = 0
-
-
-def check(ok, what, got, want):
-    global failures
-    print(f"{'ok' if ok else 'FAIL':4} {what:64} got {got} want {want}")
-    if not ok:
-        failures += 1
-
-
-def raises(kind, f):
-    try:
-        f()
-    except kind:
-        return True
-    except Exception as e:  # the wrong kind of error
-        print("   raised", type(e).__name__, e)
-    return False
-
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+# The column of the C++ test, with a longer stage, the cut and the steps of this test.
+COLUMN = (ROOT / "tests/data/saturated-column-2d.toml").read_text()
+COLUMN = COLUMN.replace("geostatic_iterations = 1500", "geostatic_iterations = 3000")
+COLUMN = COLUMN.replace("[time]\nsteps = 0\n", "[time]\nsteps = 200\ndt = 4e-4\n")
+COLUMN += '\n[[excavation]]\nregion = { type = "box", min = [-1.0, 5.0], max = [2.0, 7.0] }\n'
+assert "geostatic_iterations = 3000" in COLUMN and "dt = 4e-4" in COLUMN
 
 def buoyant_profile(c):
     x, tau, wet = c.field("x"), c.field("tau"), c.field("wet")
@@ -135,9 +66,7 @@ with tempfile.TemporaryDirectory() as tmp:
     auto = geosph.WaterCase(str(case), ['water.projection="auto"'], space="serial", stage=False)
     check(auto.projection.startswith("exact (auto"), "water.projection = auto at b = 2e5", auto.projection, "exact (auto ...)")
     check(raises(KeyError, lambda: c.field("no_such_field")), "an unknown field (KeyError)", "raised", "raised")
-    root = pathlib.Path(__file__).resolve().parents[2]
-    check(raises(ValueError, lambda: geosph.WaterCase(str(root / "cases/brazilian/ring-2d-ci.toml"))),
+    check(raises(ValueError, lambda: geosph.WaterCase(str(ROOT / "cases/brazilian/ring-2d-ci.toml"))),
           "a dry case is refused (ValueError)", "raised", "raised")
 
-print("python water case: " + ("OK" if failures == 0 else f"{failures} FAILED"))
-sys.exit(1 if failures else 0)
+sys.exit(exit_code("python water case"))

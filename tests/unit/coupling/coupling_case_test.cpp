@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <iomanip>
 #include <sstream>
 #include <string>
@@ -22,61 +23,14 @@ using namespace geosph;
 namespace {
 
 // A 2D saturated column 1 m wide (4 particles at d = 0.25), 6 m deep, on a dry fixed base;
-// walls hold v_w,x on the sides; an excavation box takes the top-left quarter.
-const char* kColumn = R"(
-[case]
-name = "column"
-dimension = 2
-[particles]
-spacing = 0.25
-[[materials]]
-name = "clay"
-model = "mohr_coulomb"
-E = 20e6
-nu = 0.3
-cohesion = 1e6
-friction_angle = 26
-[[materials]]
-name = "base"
-model = "mohr_coulomb"
-E = 20e6
-nu = 0.3
-cohesion = 1e9
-friction_angle = 26
-[solid]
-gravity = [0.0, -9.81]
-[[bodies]]
-name = "soil"
-density = 2000
-material = "clay"
-shape = { type = "box", min = [0.0, 0.0], max = [1.0, 6.0] }
-[[bodies]]
-name = "base"
-density = 2000
-material = "base"
-shape = { type = "box", min = [0.0, -0.5], max = [1.0, 0.0] }
-[[constraints]]
-body = "base"
-region = { type = "box", min = [-1.0, -1.0], max = [2.0, 0.0] }
-fix = ["x", "y"]
-[[constraints]]
-body = "soil"
-region = { type = "box", min = [-1.0, -1.0], max = [2.0, 7.0] }
-fix = ["x"]
-[water]
-porosity = 0.5
-permeability = 1e-8
-geostatic_iterations = 1500
-geostatic_permeability = 0.1
-[[water.bodies]]
-name = "base"
-dry = true
-[[water.walls]]
-region = { type = "box", min = [-1.0, -1.0], max = [2.0, 7.0] }
-hold = ["x"]
-[time]
-steps = 0
-)";
+// walls hold v_w,x on the sides (tests/data/saturated-column-2d.toml, shared with the Python
+// module's test; its line numbers are part of WaterKeysAreValidatedWithFileAndLine).
+const std::string kColumn = [] {
+  std::ifstream in(std::string(GEOSPH_SOURCE_DIR) + "/tests/data/saturated-column-2d.toml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}();
 
 config::Document parse(const std::string& extra, const std::string& base = kColumn) {
   return config::Document::parse(base + extra, "column.toml");
