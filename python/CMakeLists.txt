@@ -12,20 +12,20 @@ if(GEOSPH_TESTS)
   add_test(NAME python_external_seepage
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/external_seepage_test.py)
   set_tests_properties(python_external_seepage PROPERTIES LABELS "python" TIMEOUT 120
-                       ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:geosph_python>;OMP_NUM_THREADS=2")
+                       ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:geosph_python>;OMP_NUM_THREADS=2;${GEOSPH_TEST_ENVIRONMENT}")
   # A case file built by the scene module and stepped from Python: the CI Brazilian disc's B1.
   add_test(NAME python_solid_case
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/solid_case_test.py)
   set_tests_properties(python_solid_case PROPERTIES LABELS "python" TIMEOUT 300
-                       ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:geosph_python>;OMP_NUM_THREADS=2")
+                       ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:geosph_python>;OMP_NUM_THREADS=2;${GEOSPH_TEST_ENVIRONMENT}")
   # A coupled case file from Python: a column's geostatic stage and excavation, then steps.
   add_test(NAME python_water_case
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/water_case_test.py)
   set_tests_properties(python_water_case PROPERTIES LABELS "python" TIMEOUT 120
-                       ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:geosph_python>;OMP_NUM_THREADS=2")
+                       ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:geosph_python>;OMP_NUM_THREADS=2;${GEOSPH_TEST_ENVIRONMENT}")
   # `pip install .` into a fresh venv, then examples/python/*.py against that install.
   add_test(NAME python_pip_examples
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/../tests/package/run_pip_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/pip-work ${Python3_EXECUTABLE})
-  set_tests_properties(python_pip_examples PROPERTIES LABELS "python;package" TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=2")
+  set_tests_properties(python_pip_examples PROPERTIES LABELS "python;package" TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=2;${GEOSPH_TEST_ENVIRONMENT}")
 endif()

@@ -1,6 +1,12 @@
 # Tests mirror the source tree. Host tests: every tests/unit/**/*_test.cpp is one executable.
 # GPU tests (tests/gpu/*_test.cu) exist only in the CUDA build and carry the label `gpu`.
 include(GoogleTest)
+# Every test runs with OMP_WAIT_POLICY=PASSIVE (GEOSPH_TEST_ENVIRONMENT, also on the Python
+# tests): `ctest -j$(nproc)` runs OpenMP tests side by side, each with nproc threads, and libgomp's
+# default spinning at barriers then waits out other processes' time slices at every parallel
+# region. On 2 cores python_solid_case took 4.7 s alone, 34 s beside package_consumer and 296 s in
+# CI (the consumer timed out at 300 s); with passive waits 9 s beside it. Alone it costs ~30%.
+set(GEOSPH_TEST_ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE" CACHE INTERNAL "environment of every test")
 # The cuda preset leaves the host tests out (GEOSPH_HOST_TESTS=OFF): CI runs them in the host
 # build, and compiling them twice on 2 cores would only cost time.
 option(GEOSPH_HOST_TESTS "Build the host unit tests" ON)
@@ -15,9 +21,9 @@ foreach(src ${GEOSPH_HOST_TESTS_LIST})
                                          hdf5::hdf5 nlohmann_json::nlohmann_json)
   # validation.md section E: the cheap extremes also carry the label `extremes` (ctest -L extremes)
   if(name MATCHES "extremes")
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;extremes")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;extremes" ENVIRONMENT "${GEOSPH_TEST_ENVIRONMENT}")
   else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit" ENVIRONMENT "${GEOSPH_TEST_ENVIRONMENT}")
   endif()
 endforeach()
 # The stale-hypre-error test calls hypre itself (Debian's CPU hypre, the one PETSc uses).
@@ -62,7 +68,7 @@ if(NOT GEOSPH_HAVE_CUDA)
                    -DPKG_CONFIG=${GEOSPH_PKG_CONFIG}
                    "-DEXAMPLES=drive-solid-cpp:drive_solid,external-seepage-cpp:external_seepage"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_package_test.cmake)
-  set_tests_properties(package_consumer PROPERTIES LABELS "package" TIMEOUT 300)
+  set_tests_properties(package_consumer PROPERTIES LABELS "package" TIMEOUT 300 ENVIRONMENT "${GEOSPH_TEST_ENVIRONMENT}")
 endif()
 
 # The generated API reference (docs/api/Doxyfile, scripts/api-reference): built, with no reference
@@ -89,5 +95,6 @@ if(GEOSPH_HOST_TESTS)
   add_test(NAME fuzz_checkpoint_short
            COMMAND geosph_fuzz_checkpoint --inputs 3000 --seed 16 --resume-every 10
                    --findings ${CMAKE_CURRENT_BINARY_DIR})
-  set_tests_properties(fuzz_case_short fuzz_checkpoint_short PROPERTIES LABELS "fuzz" TIMEOUT 600)
+  set_tests_properties(fuzz_case_short fuzz_checkpoint_short PROPERTIES LABELS "fuzz" TIMEOUT 600
+                       ENVIRONMENT "${GEOSPH_TEST_ENVIRONMENT}")
 endif()
