@@ -7,7 +7,7 @@
 #include "geosph/fluid/water.hpp"
 #include "geosph/core/math/time_table.hpp"
 #include "geosph/solid/tl/materials.hpp"
-#include "geosph/solid/tl/passes.hpp"
+#include "geosph/solid/tl/detail/passes.hpp"
 
 namespace geosph::scene {
 

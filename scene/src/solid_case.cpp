@@ -6,7 +6,7 @@
 #include <fmt/format.h>
 
 #include "geosph/solid/constitutive/constitutive.hpp"
-#include "geosph/solid/tl/passes.hpp"
+#include "geosph/solid/tl/detail/passes.hpp"
 #include "geosph/core/exec/with_backend.hpp"
 
 namespace geosph::scene {

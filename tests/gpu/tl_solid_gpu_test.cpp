@@ -15,7 +15,7 @@
 #include "geosph/core/exec/spaces.hpp"
 #include "geosph/core/particles/generate.hpp"
 #include "geosph/solid/constitutive/constitutive.hpp"
-#include "geosph/solid/tl/passes.hpp"
+#include "geosph/solid/tl/detail/passes.hpp"
 #include "geosph/solid/tl/tl_solid.hpp"
 
 using namespace geosph;

@@ -1,5 +1,5 @@
 // Neighbour builders for the host spaces.
-#include "geosph/core/neighbours/neighbour_list_impl.hpp"
+#include "geosph/core/neighbours/detail/neighbour_list_impl.hpp"
 
 GEOSPH_INSTANTIATE_NEIGHBOURS(geosph::exec::Serial, 2)
 GEOSPH_INSTANTIATE_NEIGHBOURS(geosph::exec::Serial, 3)

@@ -1,5 +1,5 @@
 #pragma once
-// Drivers of the TL solid, written once for every space; the physics is in tl/passes.hpp.
+// Drivers of the TL solid, written once for every space; the physics is in tl/detail/passes.hpp.
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -9,7 +9,7 @@
 #include "geosph/core/exec/for_each.hpp"
 #include "geosph/core/neighbours/neighbour_list.hpp"
 #include "geosph/solid/constitutive/constitutive.hpp"
-#include "geosph/solid/tl/passes.hpp"
+#include "geosph/solid/tl/detail/passes.hpp"
 #include "geosph/solid/tl/tl_solid.hpp"
 
 // Register hints per pass for the CUDA build (exec::MinBlocksPerSM; 0: none). Set at configure

@@ -12,7 +12,7 @@
 #include "geosph/coupling/coupled_stepper.hpp"
 #include "geosph/fluid/water.hpp"
 #include "geosph/solid/constitutive/constitutive.hpp"
-#include "geosph/solid/tl/passes.hpp"
+#include "geosph/solid/tl/detail/passes.hpp"
 #include "geosph/solid/tl/tl_solid.hpp"
 #include "geosph_test/vec.hpp"
 

@@ -12,7 +12,7 @@
 #include "geosph/core/particles/generate.hpp"
 #include "geosph/coupling/coupled_stepper.hpp"
 #include "geosph/solid/constitutive/constitutive.hpp"
-#include "geosph/solid/tl/passes.hpp"
+#include "geosph/solid/tl/detail/passes.hpp"
 #include "geosph/solid/tl/tl_solid.hpp"
 #include "geosph_test/backends.hpp"
 #include "geosph_test/vec.hpp"

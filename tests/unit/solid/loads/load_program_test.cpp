@@ -1,5 +1,5 @@
 // Loads and tools driven by programs of time (solid/loads/load_program.hpp, the surface pressure
-// pass of tl/passes.hpp): the surface pressure is the ambient pressure's term, a column loaded on
+// pass of tl/detail/passes.hpp): the surface pressure is the ambient pressure's term, a column loaded on
 // its top carries the load as the elastic solution says, a tool follows its velocity table, and a
 // force-driven plate obeys Newton's law.
 #include <gtest/gtest.h>
@@ -12,7 +12,7 @@
 #include "geosph/coupling/coupled_stepper.hpp"
 #include "geosph/solid/constitutive/constitutive.hpp"
 #include "geosph/solid/loads/load_program.hpp"
-#include "geosph/solid/tl/passes.hpp"
+#include "geosph/solid/tl/detail/passes.hpp"
 #include "geosph/solid/tl/tl_solid.hpp"
 #include "geosph_test/backends.hpp"
 #include "geosph_test/vec.hpp"

@@ -139,7 +139,7 @@ std::unique_ptr<SolidStepper<D>> debris_block(Real pa, Real sigma0, bool keeps_s
   return make_tl_solid<D, exec::Serial>(ps, mats, p);
 }
 
-// Detached particles carry their contact stress relative to the ambient pressure (passes.hpp,
+// Detached particles carry their contact stress relative to the ambient pressure (tl/detail/passes.hpp,
 // internal_force), so debris at zero contact stress feels what a uniform pressure pa on its
 // boundary does to a body. Reference (divergence theorem): sum_i F_i . (x_i - c) =
 // -oint pa n . (x - c) dA = -D pa V. The pair sum gives it exactly wherever Lc_i is the inverse

@@ -1,4 +1,4 @@
-// The bound on the TL correction (solid/tl/passes.hpp, correction_is_bounded): L = M_T^-1 is used
+// The bound on the TL correction (solid/tl/detail/passes.hpp, correction_is_bounded): L = M_T^-1 is used
 // only while |L|_F <= 4 sqrt(D). A lattice corner must keep its correction (a 3D cube corner has
 // |L|_F = 3.0 sqrt(3), the largest of a lattice), and a particle whose T set the damage has
 // thinned to two distant joined neighbours (M_T well conditioned but small) must not: its F from

@@ -1,4 +1,4 @@
-// Fragments (solid/tl/passes.hpp, is_fragment and update_damage with `detach_fragments`): an
+// Fragments (solid/tl/detail/passes.hpp, is_fragment and update_damage with `detach_fragments`): an
 // intact particle left with D or fewer joined T neighbours measures no deformation of a
 // continuum (its F is fitted to D vectors or fewer); with the rule on it carries no stress and
 // detaches. A lattice, corners included, must be untouched by the rule: a 2D corner has D + 1

@@ -204,7 +204,7 @@ TEST(TLSolid, FreeBarPeriodConvergesWithResolution) {
 
 TEST(TLSolid, KeptMomentsFollowADetachment) {
   // The stress pass keeps the T moments between steps and rebuilds a particle's only when its
-  // joined set shrank (tl/passes.hpp tl_gather). Detach one particle inside a block and compare
+  // joined set shrank (tl/detail/passes.hpp tl_gather). Detach one particle inside a block and compare
   // every particle's L with the inverse of its moment matrix summed here, directly from the
   // kernel over the particles still joined: a kept moment that missed the detachment would
   // differ by the pair it lost (an O(1e-2) change of L for a neighbour, against round-off).

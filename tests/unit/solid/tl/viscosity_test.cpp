@@ -1,4 +1,4 @@
-// Monaghan's artificial viscosity on the T pairs (tl/passes.hpp viscous_pair_force): it damps a
+// Monaghan's artificial viscosity on the T pairs (tl/detail/passes.hpp viscous_pair_force): it damps a
 // vibration, keeps momentum and angular momentum, and leaves rigid motion alone.
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 
 #include "geosph/core/particles/generate.hpp"
 #include "geosph/solid/constitutive/constitutive.hpp"
-#include "geosph/solid/tl/passes.hpp"
+#include "geosph/solid/tl/detail/passes.hpp"
 #include "geosph/solid/tl/tl_solid.hpp"
 #include "geosph_test/backends.hpp"
 #include "geosph_test/vec.hpp"

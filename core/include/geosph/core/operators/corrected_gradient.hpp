@@ -105,7 +105,7 @@ GEOSPH_HD bool correction_from_moment(const Mat<D>& M, Mat<D>& L, Real max_condi
 /// emptied, a lump of a breaking wet mass) multiplies every pair term of the particle several
 /// times over. On a lattice with the cubic spline at h_inf = 1.99 d, |L|_F / sqrt(D) is 0.99
 /// inside, 1.6 (2D) / 1.5 (3D) on a face, 2.1 on a 3D edge, 2.5 at a 2D corner and 3.0 at a 3D
-/// corner. True when |L|_F <= limit sqrt(D); the solid (tl/passes.hpp) and the pore water
+/// corner. True when |L|_F <= limit sqrt(D); the solid (tl/detail/passes.hpp) and the pore water
 /// (fluid/operators.hpp) say what they use instead.
 template <int D>
 GEOSPH_HD bool correction_is_bounded(const Mat<D>& L, Real limit) {

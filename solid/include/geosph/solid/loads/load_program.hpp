@@ -1,7 +1,7 @@
 #pragma once
 // What drives a scene from outside, as programs of time (docs/solid.md "Loads and tools"):
 //   - surface loads: pressure p_k(t) on the particles of load k (field surface_load), applied by
-//     the solid's force pass (surface_pressure_force, tl/passes.hpp);
+//     the solid's force pass (surface_pressure_force, tl/detail/passes.hpp);
 //   - tools: each velocity component either prescribed, v_c(t), or force-driven: the tool moves
 //     as one rigid body under the contact force the scene puts on it, its weight and an applied
 //     force F_c(t): M dv/dt = F_contact + M g + F(t) (a plate under a given load).

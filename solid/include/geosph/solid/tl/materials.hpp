@@ -60,7 +60,7 @@ struct ElasticTable {
   Elastic el[max_materials];
   Real E[max_materials];  // Young's moduli, kept so the force pass's pairs divide nothing
   Real eps_limit[max_materials];
-  Real ambient_pressure[max_materials];  // the contact force is relative to it too (passes.hpp)
+  Real ambient_pressure[max_materials];  // the contact force is relative to it too (tl/detail/passes.hpp)
   template <class Model>
   static ElasticTable from(const MaterialTable<Model>& t) {
     ElasticTable e{};

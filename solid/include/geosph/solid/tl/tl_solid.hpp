@@ -4,7 +4,7 @@
 // symplectic Euler). The U set and the collision stress exist only when the scene needs them:
 // several bodies, or damage (eps_limit > 0).
 //
-// Particle kinds (field `kinematic`, tl/passes.hpp ParticleKind): deformable, rigid tool
+// Particle kinds (field `kinematic`, tl/detail/passes.hpp ParticleKind): deformable, rigid tool
 // (prescribed velocity), membrane ghost (prescribed collision stress, follows the sample).
 // Deformable particles may have velocity components held at zero (field `fixed`, bit k for
 // component k): supports and rollers of a body that still carry its stress.
@@ -45,7 +45,7 @@ struct SolidParams {
   Real contact_friction = -1;
   // Pairs of bodies with their own coefficient (mu < 0: rough), the rest take contact_friction.
   std::vector<ContactFrictionPair> contact_friction_pairs{};
-  // Monaghan's artificial viscosity on the joined T pairs (tl/passes.hpp viscous_pair_force):
+  // Monaghan's artificial viscosity on the joined T pairs (tl/detail/passes.hpp viscous_pair_force):
   // linear (alpha) and quadratic (beta) coefficients; both 0 (the default): none.
   Real viscosity_alpha = 0, viscosity_beta = 0;
 };
