@@ -1,4 +1,7 @@
 // ExternalSeepage: an external model's pore pressure on the particles, then f_ext = -V grad p.
+#include <cmath>
+#include <sstream>
+#include <string>
 #include <stdexcept>
 
 #include "geosph/coupling/seepage.hpp"
@@ -6,6 +9,15 @@
 namespace geosph::coupling {
 
 namespace {
+template <int D>
+std::string format(const Vec<D>& v) {
+  std::ostringstream m;
+  m << "(";
+  for (int k = 0; k < D; ++k) m << (k ? ", " : "") << v[k];
+  m << ")";
+  return m.str();
+}
+
 template <class T>
 void copy_field(exec::Array<Real>& dst, const T* src, Index count) {
   exec::copy_bytes(dst.space(), dst.data(), exec::MemorySpace::host, src, sizeof(T) * std::size_t(count));
@@ -30,9 +42,32 @@ void ExternalSeepage<D>::before_solid(double t, Real) {
   auto& xa = ps_.raw(geosph::field::position).reals;
   if (n > 0) exec::copy_bytes(exec::MemorySpace::host, x_.data(), xa.space(), xa.data(), sizeof(Vec<D>) * std::size_t(n));
   model_->evaluate(t, x_, p_, g_);
-  if (p_.size() != std::size_t(n) || g_.size() != std::size_t(n))
-    throw std::logic_error("external seepage: the model changed the size of p or g");
+  ++evaluations_;
+  const auto where = [&](std::ostringstream& m) { m << " in its evaluation " << evaluations_ << " (t = " << t << " s)"; };
+  if (p_.size() != std::size_t(n) || g_.size() != std::size_t(n)) {
+    std::ostringstream m;
+    m << "external seepage: the model resized p to " << p_.size() << " and grad_p to " << g_.size() << " (both must stay "
+      << n << ", one per particle)";
+    where(m);
+    throw std::runtime_error(m.str());
+  }
   const auto what = model_->provides();
+  // A NaN or inf from the model would reach the forces of every neighbour within a step and the
+  // output as a silent NaN: stop at the first one, named, before anything is written.
+  for (Index i = 0; i < n; ++i) {
+    const bool p_ok = std::isfinite(double(p_[std::size_t(i)]));
+    const bool g_ok = what == PorePressureModel<D>::Provides::pressure || g_[std::size_t(i)].allFinite();
+    if (p_ok && g_ok) continue;
+    std::ostringstream m;
+    m << "external seepage: the model returned " << (p_ok ? "grad_p" : "p") << " = ";
+    if (p_ok)
+      m << format<D>(g_[std::size_t(i)]);
+    else
+      m << p_[std::size_t(i)];
+    m << " at particle " << i << " (x = " << format<D>(x_[std::size_t(i)]) << ")";
+    where(m);
+    throw std::runtime_error(m.str());
+  }
   if (what == PorePressureModel<D>::Provides::force_density)
     for (auto& g : g_) g = -g;  // PressureForce applies f = -V g
   if (n > 0) {

@@ -12,7 +12,8 @@ profile; the error comes from the free top's truncated kernel and the supports, 
 Runs: (1) the model gives p and grad p; (2) it gives p only, geosph takes the SPH gradient; (3) no
 model: the check against the buoyant weight must fail and the one against the total weight pass
 (the comparison tells the two apart); (4) a short run on the OpenMP space gives the serial result;
-(5) a model returning a wrongly shaped p raises ValueError. Exits 1 on any failed check.
+(5) a model returning a wrongly shaped p raises ValueError, one returning NaN RuntimeError naming
+the particle, with nothing written. Exits 1 on any failed check.
 """
 import sys
 import time
@@ -133,6 +134,30 @@ def main():
         check(False, "wrong-shape p raises ValueError", 0, 1)
     except ValueError as e:
         check("shape" in str(e), "wrong-shape p raises ValueError", 1, 1)
+
+    # A model that returns NaN at one particle (its second evaluation) stops the run, naming the
+    # particle and the evaluation, and p keeps the first evaluation's values (nothing written).
+    class NaNAtParticle5:
+        calls = 0
+
+        def evaluate(self, t, x):
+            self.calls += 1
+            p = np.full(len(x), 100.0 * self.calls)
+            if self.calls == 2:
+                p[5] = np.nan
+            return p, np.zeros_like(x)
+
+    col = geosph.SaturatedColumn(model=NaNAtParticle5())
+    col.step(1e-6)
+    try:
+        col.step(1e-6)
+        check(False, "NaN p raises RuntimeError naming the particle", 0, 1)
+    except RuntimeError as e:
+        named = "particle 5 " in str(e) and "evaluation 2" in str(e)
+        print(f"     {e}")
+        check(named, "NaN p raises RuntimeError naming the particle", 1, 1)
+    p_after = col.field("p")
+    check(bool(np.all(p_after == 100.0)), "after it, p holds the last good evaluation", float(np.abs(p_after - 100.0).max()), 0)
 
     print("python-external-seepage: " + ("OK" if failures == 0 else f"{failures} check(s) FAILED"))
     return 1 if failures else 0

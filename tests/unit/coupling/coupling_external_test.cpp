@@ -7,6 +7,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "geosph/coupling/coupled_stepper.hpp"
@@ -124,6 +127,66 @@ TEST(CouplingExternal, HydrostaticModelGivesBuoyantEffectiveStress3D) {
   const Result r = run<3, exec::Serial>(false, 1.0);
   EXPECT_LT(r.stress_error, 0.02);
   EXPECT_LT(r.speed_ratio, 0.01);
+}
+
+// Bad models stop the run, named: a model that returns NaN (p, or its gradient) at one particle
+// in its third evaluation, and one that resizes its output. The message names the evaluation,
+// the particle and its position; the particle field p keeps the second evaluation's values
+// (nothing of the bad one is written), so no silent NaN reaches the forces or the output.
+class Faulty final : public coupling::PorePressureModel<2> {
+ public:
+  enum class Fault { nan_p, inf_gradient, resize };
+  Faulty(Fault f, std::size_t particle) : fault_(f), particle_(particle) {}
+  Provides provides() const override { return Provides::pressure_and_gradient; }
+  void evaluate(double, const std::vector<Vec2>& x, std::vector<Real>& p, std::vector<Vec2>& g) override {
+    ++calls;
+    for (std::size_t i = 0; i < x.size(); ++i) p[i] = Real(calls * 10 + 1), g[i] = Vec2(0, -1);
+    if (calls < 3) return;
+    if (fault_ == Fault::nan_p) p[particle_] = std::numeric_limits<Real>::quiet_NaN();
+    if (fault_ == Fault::inf_gradient) g[particle_](0) = std::numeric_limits<Real>::infinity();
+    if (fault_ == Fault::resize) p.pop_back();
+  }
+  int calls = 0;
+
+ private:
+  Fault fault_;
+  std::size_t particle_;
+};
+
+TEST(CouplingExternal, AModelReturningNaNOrResizingStopsTheRunNamed) {
+  for (auto fault : {Faulty::Fault::nan_p, Faulty::Fault::inf_gradient, Faulty::Fault::resize}) {
+    Spec s;
+    s.saturated_mass = true;
+    auto ps = make_particles<2>(s);
+    auto solid = make_solid<2, exec::Serial>(ps, s);
+    auto& sp = solid->particles();
+    const std::size_t bad = 17;
+    auto model = std::make_shared<Faulty>(fault, bad);
+    coupling::ExternalSeepage<2> seep(sp, model, fluid::make_pressure_force<2, exec::Serial>(sp, Real(s.d), Real(1.99)));
+    auto cs = coupling::make_coupled_stepper<2, exec::Serial>(*solid, &seep);
+    const Real dt = solid->stable_dt(Real(0.3));
+    cs->step(dt);
+    cs->step(dt);
+    std::string message;
+    try {
+      cs->step(dt);
+    } catch (const std::runtime_error& e) {
+      message = e.what();
+    }
+    ASSERT_FALSE(message.empty()) << "the third evaluation's fault did not stop the run";
+    EXPECT_NE(message.find("evaluation 3"), std::string::npos) << message;
+    if (fault == Faulty::Fault::resize) {
+      EXPECT_NE(message.find("resized p to"), std::string::npos) << message;
+    } else {
+      EXPECT_NE(message.find("at particle 17 (x = ("), std::string::npos) << message;
+      EXPECT_NE(message.find(fault == Faulty::Fault::nan_p ? "returned p = nan" : "returned grad_p = ("), std::string::npos)
+          << message;
+    }
+    EXPECT_EQ(seep.evaluations(), 3);
+    const auto h = solid->host_copy();
+    const auto p = h.get<Real>(fluid::field::pressure);
+    for (Index i = 0; i < h.size(); ++i) ASSERT_EQ(double(p[i]), 21.0) << "particle " << i << " holds a value of the bad evaluation";
+  }
 }
 
 }  // namespace

@@ -70,7 +70,13 @@ class ExternalSeepage final : public SeepageModel<D> {
   ExternalSeepage(ParticleSet<D>& ps, std::shared_ptr<PorePressureModel<D>> model,
                   std::unique_ptr<fluid::PressureForce<D>> force);
   std::string name() const override { return "external"; }
+  /// Evaluates the model and applies its force. A model that resizes p or grad_p, or returns a
+  /// value that is not finite (p, or grad_p where it provides one), stops the run with
+  /// std::runtime_error naming the evaluation, t, the particle and its position; the particle
+  /// fields are then as before the call (nothing of that evaluation is written).
   void before_solid(double t, Real dt) override;
+  /// Evaluations of the model so far (one per step, the geostatic stage's included).
+  long evaluations() const { return evaluations_; }
 
  private:
   ParticleSet<D>& ps_;
@@ -78,6 +84,7 @@ class ExternalSeepage final : public SeepageModel<D> {
   std::unique_ptr<fluid::PressureForce<D>> force_;
   std::vector<Vec<D>> x_, g_;
   std::vector<Real> p_;
+  long evaluations_ = 0;
 };
 
 }  // namespace geosph::coupling
