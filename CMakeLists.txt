@@ -26,6 +26,7 @@ include(GeosphDependencies)
 
 # ---- modules -------------------------------------------------------------------------------
 add_subdirectory(core)
+add_subdirectory(parallel)
 add_subdirectory(solid)
 add_subdirectory(fluid)
 add_subdirectory(linalg)

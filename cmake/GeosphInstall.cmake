@@ -6,7 +6,7 @@ include_guard(GLOBAL)
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-set(GEOSPH_MODULES core solid fluid linalg coupling scene)
+set(GEOSPH_MODULES core parallel solid fluid linalg coupling scene)
 set(GEOSPH_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/GeoSPH)
 
 # Every module says $<BUILD_INTERFACE:...> $<INSTALL_INTERFACE:include> for its include folder:

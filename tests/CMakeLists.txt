@@ -50,6 +50,22 @@ if(GEOSPH_HAVE_CUDA)
   endforeach()
 endif()
 
+# The decomposition module on MPI ranks (tests/mpi, docs/parallel.md): one executable run by
+# mpiexec on 1, 2 and 4 ranks (--oversubscribe: CI has 2 cores), one OpenMP thread a rank. Where
+# the build has MPI (GEOSPH_HAVE_MPI) and mpiexec is installed (openmpi-bin).
+if(GEOSPH_HAVE_MPI AND MPIEXEC_EXECUTABLE)
+  add_executable(parallel_mpi_test mpi/parallel_mpi_test.cpp mpi/mpi_gtest_main.cpp)
+  target_link_libraries(parallel_mpi_test PRIVATE geosph::parallel GTest::gtest)
+  foreach(ranks 1 2 4)
+    add_test(NAME parallel_mpi_n${ranks}
+             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} --oversubscribe $<TARGET_FILE:parallel_mpi_test>)
+    # Open MPI refuses root (CI runs as root) unless told; PROCESSORS keeps ctest -j from
+    # piling other tests onto the ranks.
+    set_tests_properties(parallel_mpi_n${ranks} PROPERTIES LABELS "mpi" TIMEOUT 300 PROCESSORS ${ranks}
+                         ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1;${GEOSPH_TEST_ENVIRONMENT}")
+  endforeach()
+endif()
+
 # The installed package (docs/api/package.md): installs this build into a scratch prefix, then
 # builds and runs tests/package/consumer against it with find_package(GeoSPH) and with pkg-config,
 # and each project of examples/ named in EXAMPLES with find_package(GeoSPH).

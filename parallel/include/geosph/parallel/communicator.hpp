@@ -1,0 +1,61 @@
+#pragma once
+// The ranks of a run and the few collectives the decomposition needs (docs/parallel.md).
+//
+// With MPI (GEOSPH_HAVE_MPI: the build found MPI's C library) a Communicator is MPI_COMM_WORLD
+// once MPI is initialised (MpiSession), and one rank otherwise; without MPI it is always one rank
+// and every collective is the identity. No MPI type appears here: modules above talk to this
+// class only, so one rank needs no MPI at run time and the headers need no mpi.h.
+#include <cstdint>
+#include <vector>
+
+namespace geosph::par {
+
+class Communicator {
+ public:
+  /// MPI_COMM_WORLD when MPI is initialised, otherwise a single rank.
+  static Communicator world();
+  /// A single rank (rank 0 of 1), whatever the build.
+  static Communicator self() { return Communicator(); }
+
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+  bool uses_mpi() const { return mpi_; }
+
+  double sum(double v) const;
+  std::int64_t sum(std::int64_t v) const;
+  double min(double v) const;
+  double max(double v) const;
+  /// Element-wise over ranks; every rank passes the same length.
+  std::vector<double> sum(const std::vector<double>& v) const;
+  std::vector<double> min(const std::vector<double>& v) const;
+  std::vector<double> max(const std::vector<double>& v) const;
+  /// v of every rank, in rank order.
+  std::vector<std::int64_t> all_gather(std::int64_t v) const;
+  /// send[r]: the bytes for rank r (size() entries); returns what each rank sent to this one, by
+  /// source rank. Collective.
+  std::vector<std::vector<char>> all_to_all(const std::vector<std::vector<char>>& send) const;
+  void barrier() const;
+
+ private:
+  Communicator() = default;
+  int rank_ = 0, size_ = 1;
+  bool mpi_ = false;
+};
+
+/// MPI_Init on construction and MPI_Finalize on destruction when built with MPI and not yet
+/// initialised (a program's or a test's main); nothing without MPI. One per process.
+class MpiSession {
+ public:
+  MpiSession(int& argc, char**& argv);
+  ~MpiSession();
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+
+ private:
+  bool owns_ = false;
+};
+
+/// True when this build links MPI (GEOSPH_HAVE_MPI).
+bool built_with_mpi();
+
+}  // namespace geosph::par

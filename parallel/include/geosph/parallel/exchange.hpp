@@ -1,0 +1,48 @@
+#pragma once
+// Moving particles between ranks (docs/parallel.md): migration (particles change owner, with
+// every field) and ghosts (copies of the particles near another rank's box, refreshed by field).
+// Host particle sets; every rank's set has the same fields in the same order (checked).
+#include <string>
+#include <vector>
+
+#include "geosph/core/particles/particle_set.hpp"
+#include "geosph/parallel/communicator.hpp"
+#include "geosph/parallel/decomposition.hpp"
+
+namespace geosph::par {
+
+/// The particles of every rank whose `destination` is this rank, with every field bit for bit:
+/// those of rank 0 first, then rank 1, ..., each in its sender's order. Collective. Throws
+/// std::invalid_argument for a destination outside [0, size) or a wrong length, std::logic_error
+/// when the ranks' sets differ in their fields.
+template <int D>
+ParticleSet<D> migrate(const Communicator& comm, const ParticleSet<D>& host, const std::vector<int>& destination);
+
+/// migrate() to the owners of the particles' positions (field x) under `dec`.
+template <int D>
+ParticleSet<D> migrate_to_owners(const Communicator& comm, const ParticleSet<D>& host, const Decomposition<D>& dec);
+
+/// Which owned particles go where as ghosts: every owned particle within `radius` of another
+/// rank's box is a ghost there. If each rank owns only particles inside its box, a rank's ghosts
+/// hold every particle of another rank within `radius` of one of its own.
+struct HaloPlan {
+  std::vector<std::vector<Index>> send;  // per rank: the owned particles it receives as ghosts
+  std::vector<Index> receive;            // per rank: how many ghosts come from it
+  Index owned = 0, ghosts = 0;
+  Real radius = 0;
+};
+
+template <int D>
+HaloPlan plan_halo(const Communicator& comm, const Decomposition<D>& dec, const ParticleSet<D>& owned, Real radius);
+
+/// The owned particles followed by the ghosts (by source rank, each in its sender's order), with
+/// every field. Collective.
+template <int D>
+ParticleSet<D> with_ghosts(const Communicator& comm, const ParticleSet<D>& owned, const HaloPlan& plan);
+
+/// Copies the owners' current values of `fields` into the ghosts of `local` (a with_ghosts set:
+/// owned particles first, plan.owned of them). Collective.
+template <int D>
+void refresh_ghosts(const Communicator& comm, ParticleSet<D>& local, const HaloPlan& plan, const std::vector<std::string>& fields);
+
+}  // namespace geosph::par

@@ -1,0 +1,207 @@
+// Migration and ghosts (exchange.hpp): particles packed field by field into byte buffers, one per
+// destination rank, swapped with Communicator::all_to_all, unpacked in source-rank order.
+#include "geosph/parallel/exchange.hpp"
+
+#include <cstdint>
+#include <cstring>
+#include <stdexcept>
+
+namespace geosph::par {
+
+namespace {
+
+std::size_t element_bytes(const FieldInfo& f) {
+  return std::size_t(f.components) * (f.type == FieldType::real ? sizeof(Real) : sizeof(Index));
+}
+
+template <int D>
+char* field_bytes(ParticleSet<D>& ps, const FieldInfo& f) {
+  auto& raw = ps.raw(f.name);
+  return f.type == FieldType::real ? reinterpret_cast<char*>(raw.reals.data()) : reinterpret_cast<char*>(raw.indices.data());
+}
+template <int D>
+const char* field_bytes(const ParticleSet<D>& ps, const FieldInfo& f) {
+  return field_bytes(const_cast<ParticleSet<D>&>(ps), f);
+}
+
+template <int D>
+void require_host(const ParticleSet<D>& ps, const char* what) {
+  if (ps.space() != exec::MemorySpace::host)
+    throw std::logic_error(std::string(what) + ": the particle set must be in host memory");
+}
+
+/// Every rank's set has the same fields (names, types, components, order): compared by a hash.
+template <int D>
+void require_same_fields(const Communicator& comm, const ParticleSet<D>& ps, const char* what) {
+  std::string schema;
+  for (const auto& f : ps.fields())
+    schema += f.name + ":" + std::to_string(int(f.type)) + ":" + std::to_string(f.components) + ";";
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a
+  for (unsigned char c : schema) h = (h ^ c) * 1099511628211ull;
+  const auto all = comm.all_gather(std::int64_t(h));
+  for (std::size_t r = 0; r < all.size(); ++r)
+    if (all[r] != all[0])
+      throw std::logic_error(std::string(what) + ": rank " + std::to_string(r) + "'s particle fields differ from rank 0's (this rank " +
+                             std::to_string(comm.rank()) + " has " + schema + ")");
+}
+
+template <int D>
+void pack(std::vector<char>& buf, const ParticleSet<D>& ps, const std::vector<FieldInfo>& fields, Index i) {
+  for (const auto& f : fields) {
+    const std::size_t b = element_bytes(f);
+    const char* src = field_bytes(ps, f) + std::size_t(i) * b;
+    buf.insert(buf.end(), src, src + b);
+  }
+}
+
+template <int D>
+const char* unpack(const char* at, ParticleSet<D>& ps, const std::vector<FieldInfo>& fields, Index slot) {
+  for (const auto& f : fields) {
+    const std::size_t b = element_bytes(f);
+    std::memcpy(field_bytes(ps, f) + std::size_t(slot) * b, at, b);
+    at += b;
+  }
+  return at;
+}
+
+std::size_t bytes_per_particle(const std::vector<FieldInfo>& fields) {
+  std::size_t b = 0;
+  for (const auto& f : fields) b += element_bytes(f);
+  return b;
+}
+
+template <int D>
+ParticleSet<D> empty_like(const ParticleSet<D>& ps, Index n) {
+  ParticleSet<D> out(exec::MemorySpace::host, n);
+  for (const auto& f : ps.fields()) out.add_raw(f);
+  return out;
+}
+
+/// Unpacks `recv` (by source rank) into out's slots from `first` on; returns the next slot.
+template <int D>
+Index unpack_all(const std::vector<std::vector<char>>& recv, ParticleSet<D>& out, const std::vector<FieldInfo>& fields, Index first) {
+  const std::size_t b = bytes_per_particle(fields);
+  Index slot = first;
+  for (const auto& buf : recv) {
+    const char* at = buf.data();
+    for (std::size_t k = 0; b > 0 && k < buf.size() / b; ++k) at = unpack(at, out, fields, slot++);
+  }
+  return slot;
+}
+
+}  // namespace
+
+template <int D>
+ParticleSet<D> migrate(const Communicator& comm, const ParticleSet<D>& host, const std::vector<int>& destination) {
+  require_host(host, "migrate");
+  if (destination.size() != std::size_t(host.size()))
+    throw std::invalid_argument("migrate: " + std::to_string(destination.size()) + " destinations for " + std::to_string(host.size()) +
+                                " particles");
+  require_same_fields(comm, host, "migrate");
+  const auto fields = host.fields();
+  std::vector<std::vector<char>> send(std::size_t(comm.size()));
+  for (Index i = 0; i < host.size(); ++i) {
+    const int r = destination[std::size_t(i)];
+    if (r < 0 || r >= comm.size())
+      throw std::invalid_argument("migrate: particle " + std::to_string(i) + " sent to rank " + std::to_string(r) + " of " +
+                                  std::to_string(comm.size()));
+    pack(send[std::size_t(r)], host, fields, i);
+  }
+  const auto recv = comm.all_to_all(send);
+  const std::size_t b = bytes_per_particle(fields);
+  std::size_t n = 0;
+  for (const auto& buf : recv) n += b ? buf.size() / b : 0;
+  auto out = empty_like(host, Index(n));
+  unpack_all(recv, out, fields, 0);
+  return out;
+}
+
+template <int D>
+ParticleSet<D> migrate_to_owners(const Communicator& comm, const ParticleSet<D>& host, const Decomposition<D>& dec) {
+  if (dec.ranks() != comm.size())
+    throw std::invalid_argument("migrate_to_owners: a decomposition into " + std::to_string(dec.ranks()) + " boxes for " +
+                                std::to_string(comm.size()) + " ranks");
+  const auto x = host.template get<Vec<D>>(geosph::field::position);
+  std::vector<int> dest(std::size_t(host.size()));
+  for (Index i = 0; i < host.size(); ++i) dest[std::size_t(i)] = dec.owner(x[i]);
+  return migrate(comm, host, dest);
+}
+
+template <int D>
+HaloPlan plan_halo(const Communicator& comm, const Decomposition<D>& dec, const ParticleSet<D>& owned, Real radius) {
+  require_host(owned, "plan_halo");
+  if (dec.ranks() != comm.size())
+    throw std::invalid_argument("plan_halo: a decomposition into " + std::to_string(dec.ranks()) + " boxes for " +
+                                std::to_string(comm.size()) + " ranks");
+  HaloPlan plan;
+  plan.send.resize(std::size_t(comm.size()));
+  plan.owned = owned.size();
+  plan.radius = radius;
+  const auto x = owned.template get<Vec<D>>(geosph::field::position);
+  for (Index i = 0; i < owned.size(); ++i)
+    for (int r = 0; r < comm.size(); ++r)
+      if (r != comm.rank() && dec.box(r).distance(x[i]) < radius) plan.send[std::size_t(r)].push_back(i);
+  std::vector<std::vector<char>> counts(std::size_t(comm.size()));
+  for (int r = 0; r < comm.size(); ++r) {
+    const std::int64_t c = std::int64_t(plan.send[std::size_t(r)].size());
+    counts[std::size_t(r)].resize(sizeof c);
+    std::memcpy(counts[std::size_t(r)].data(), &c, sizeof c);
+  }
+  const auto got = comm.all_to_all(counts);
+  plan.receive.resize(std::size_t(comm.size()));
+  for (int r = 0; r < comm.size(); ++r) {
+    std::int64_t c = 0;
+    std::memcpy(&c, got[std::size_t(r)].data(), sizeof c);
+    plan.receive[std::size_t(r)] = Index(c);
+    plan.ghosts += Index(c);
+  }
+  return plan;
+}
+
+template <int D>
+ParticleSet<D> with_ghosts(const Communicator& comm, const ParticleSet<D>& owned, const HaloPlan& plan) {
+  require_host(owned, "with_ghosts");
+  if (owned.size() != plan.owned)
+    throw std::invalid_argument("with_ghosts: a plan for " + std::to_string(plan.owned) + " owned particles, the set has " +
+                                std::to_string(owned.size()));
+  require_same_fields(comm, owned, "with_ghosts");
+  const auto fields = owned.fields();
+  std::vector<std::vector<char>> send(std::size_t(comm.size()));
+  for (int r = 0; r < comm.size(); ++r)
+    for (Index i : plan.send[std::size_t(r)]) pack(send[std::size_t(r)], owned, fields, i);
+  const auto recv = comm.all_to_all(send);
+  auto out = empty_like(owned, plan.owned + plan.ghosts);
+  for (const auto& f : fields)
+    std::memcpy(field_bytes(out, f), field_bytes(owned, f), element_bytes(f) * std::size_t(owned.size()));
+  const Index end = unpack_all(recv, out, fields, plan.owned);
+  if (end != plan.owned + plan.ghosts) throw std::logic_error("with_ghosts: received a number of ghosts other than planned");
+  return out;
+}
+
+template <int D>
+void refresh_ghosts(const Communicator& comm, ParticleSet<D>& local, const HaloPlan& plan, const std::vector<std::string>& names) {
+  require_host(local, "refresh_ghosts");
+  if (local.size() != plan.owned + plan.ghosts)
+    throw std::invalid_argument("refresh_ghosts: the set has " + std::to_string(local.size()) + " particles, the plan " +
+                                std::to_string(plan.owned) + " owned + " + std::to_string(plan.ghosts) + " ghosts");
+  std::vector<FieldInfo> fields;
+  for (const auto& n : names) fields.push_back(local.raw(n).info);
+  std::vector<std::vector<char>> send(std::size_t(comm.size()));
+  for (int r = 0; r < comm.size(); ++r)
+    for (Index i : plan.send[std::size_t(r)]) pack(send[std::size_t(r)], local, fields, i);
+  const auto recv = comm.all_to_all(send);
+  const Index end = unpack_all(recv, local, fields, plan.owned);
+  if (end != plan.owned + plan.ghosts) throw std::logic_error("refresh_ghosts: received a number of ghosts other than planned");
+}
+
+#define GEOSPH_PAR_INSTANTIATE(D)                                                                                         \
+  template ParticleSet<D> migrate<D>(const Communicator&, const ParticleSet<D>&, const std::vector<int>&);               \
+  template ParticleSet<D> migrate_to_owners<D>(const Communicator&, const ParticleSet<D>&, const Decomposition<D>&);     \
+  template HaloPlan plan_halo<D>(const Communicator&, const Decomposition<D>&, const ParticleSet<D>&, Real);             \
+  template ParticleSet<D> with_ghosts<D>(const Communicator&, const ParticleSet<D>&, const HaloPlan&);                   \
+  template void refresh_ghosts<D>(const Communicator&, ParticleSet<D>&, const HaloPlan&, const std::vector<std::string>&);
+GEOSPH_PAR_INSTANTIATE(2)
+GEOSPH_PAR_INSTANTIATE(3)
+#undef GEOSPH_PAR_INSTANTIATE
+
+}  // namespace geosph::par
