@@ -194,6 +194,27 @@ void refresh_ghosts(const Communicator& comm, ParticleSet<D>& local, const HaloP
   if (end != plan.owned + plan.ghosts) throw std::logic_error("refresh_ghosts: received a number of ghosts other than planned");
 }
 
+void GhostLayer::refresh(void* data, std::size_t element_bytes) {
+  std::vector<std::vector<char>> send(std::size_t(comm_.size()));
+  const char* src = static_cast<const char*>(data);
+  for (int r = 0; r < comm_.size(); ++r) {
+    auto& buf = send[std::size_t(r)];
+    buf.reserve(plan_.send[std::size_t(r)].size() * element_bytes);
+    for (Index i : plan_.send[std::size_t(r)]) buf.insert(buf.end(), src + std::size_t(i) * element_bytes, src + std::size_t(i + 1) * element_bytes);
+  }
+  const auto recv = comm_.all_to_all(send);
+  char* dst = static_cast<char*>(data) + std::size_t(plan_.owned) * element_bytes;
+  std::size_t at = 0;
+  for (int r = 0; r < comm_.size(); ++r) {
+    const auto& buf = recv[std::size_t(r)];
+    if (buf.size() != std::size_t(plan_.receive[std::size_t(r)]) * element_bytes)
+      throw std::logic_error("GhostLayer::refresh: rank " + std::to_string(r) + " sent " + std::to_string(buf.size()) + " bytes, " +
+                             std::to_string(plan_.receive[std::size_t(r)]) + " ghosts of " + std::to_string(element_bytes) + " planned");
+    if (!buf.empty()) std::memcpy(dst + at, buf.data(), buf.size());
+    at += buf.size();
+  }
+}
+
 #define GEOSPH_PAR_INSTANTIATE(D)                                                                                         \
   template ParticleSet<D> migrate<D>(const Communicator&, const ParticleSet<D>&, const std::vector<int>&);               \
   template ParticleSet<D> migrate_to_owners<D>(const Communicator&, const ParticleSet<D>&, const Decomposition<D>&);     \

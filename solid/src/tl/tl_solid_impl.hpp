@@ -1,6 +1,8 @@
 #pragma once
 // Drivers of the TL solid, written once for every space; the physics is in tl/detail/passes.hpp.
 #include <chrono>
+#include <initializer_list>
+#include <string>
 #include <cmath>
 #include <stdexcept>
 
@@ -62,6 +64,7 @@ class TLSolid final : public SolidStepper<D> {
   // Public only because nvcc's extended lambdas may not live in private member functions.
   void stress_pass(Real dt) {
     auto t0 = std::chrono::steady_clock::now();
+    refresh_ghosts({geosph::field::position, geosph::field::velocity});
     if (contact_) {
       ul_.update(Space{}, exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position)), nbr::AllPairs{});
       t0 = lap(times_.neighbours, t0);
@@ -72,6 +75,12 @@ class TLSolid final : public SolidStepper<D> {
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { tl_gather<D>(i, s); },
                    exec::MinBlocksPerSM<GEOSPH_MIN_BLOCKS_GATHER>{});
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { constitutive_update<D>(i, s, mt); });
+    // What the force pass reads of a neighbour (internal_force: F, P L, corrected) and the state
+    // a ghost carries on (its owner's, not what its incomplete neighbourhood gave it).
+    refresh_ghosts({field::deformation_gradient, field::nominal_stress, field::correction, field::corrected,
+                    field::kirchhoff_stress, field::kirchhoff_stress_zz, field::elastic_left_cauchy_green,
+                    field::elastic_left_cauchy_green_zz, field::plastic_strain});
+    if (halo_) halo_->refresh(PL_.data(), sizeof(Mat<D>));
     if (s.contact) exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { contact_update<D>(i, s, mt, friction, dt); });
     if (params_.damage_before_forces) damage_pass(s);
     lap(times_.stress, t0);
@@ -84,6 +93,44 @@ class TLSolid final : public SolidStepper<D> {
   /// order, in which the force pass already used the new mask with P L built on the old set.
   void damage_pass(const TLState<D>& s) {
     if (s.damage_on) exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { update_damage<D>(i, s); });
+    if (s.damage_on) refresh_ghosts({field::damage});
+  }
+
+  void set_halo(HaloExchange* halo) override {
+    if (halo) {
+      if (Space::memory != exec::MemorySpace::host)
+        throw std::logic_error("solid: ranks on a GPU space are not built yet (docs/parallel.md)");
+      // Decided over the ranks (a rank alone refusing would leave the others waiting in the
+      // stress pass's exchanges): contact anywhere, or a set of the wrong size anywhere.
+      if (halo->max(contact_ ? 1.0 : 0.0) > 0)
+        throw std::logic_error("solid: contact on ranks is not built yet (the U set needs ghosts by current position; docs/parallel.md)");
+      if (halo->max(halo->local() != ps_.size() ? 1.0 : 0.0) > 0)
+        throw std::invalid_argument("solid: a halo whose owned + ghosts differ from the particle set's size (here " +
+                                    std::to_string(halo->owned()) + " + " + std::to_string(halo->local() - halo->owned()) +
+                                    " for " + std::to_string(ps_.size()) + ")");
+    }
+    halo_ = halo;
+    update_stress();
+  }
+
+  /// Copies the owners' values of the named fields (those the set has) into the ghosts.
+  void refresh_ghosts(std::initializer_list<const char*> names) {
+    if (!halo_) return;
+    for (const char* name : names) {
+      if (!ps_.has(name)) continue;
+      auto& f = ps_.raw(name);
+      if (f.info.type == FieldType::real)
+        halo_->refresh(f.reals.data(), sizeof(Real) * std::size_t(f.info.components));
+      else
+        halo_->refresh(f.indices.data(), sizeof(Index) * std::size_t(f.info.components));
+    }
+  }
+  /// Particles the reductions sum over: the owned ones on ranks, all on one rank.
+  Index owned_count() const { return halo_ ? halo_->owned() : ps_.size(); }
+  double global_sum(double v) const { return halo_ ? halo_->sum(v) : v; }
+  double global_max(double v) const { return halo_ ? halo_->max(v) : v; }
+  void refuse_on_ranks(const char* what) const {
+    if (halo_) throw std::logic_error(std::string("solid: ") + what + " on ranks is not built yet (docs/parallel.md)");
   }
 
   /// Adds the time since t0 (after a fence) to `acc`; returns now.
@@ -196,7 +243,7 @@ class TLSolid final : public SolidStepper<D> {
     for (int k = 0; k < D; ++k) g[k] = params_.gravity[k];
     for (int k = 0; k < D; ++k) {
       exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { w[i] = body[i] == b ? m[i] * (a[i][k] - g[k]) : Real(0); });
-      f[k] = exec::reduce_sum(Space{}, exec::View<const Real>(w));
+      f[k] = Real(global_sum(double(exec::reduce_sum(Space{}, exec::View<const Real>{w.data(), owned_count()}))));
     }
     return f;
   }
@@ -208,10 +255,11 @@ class TLSolid final : public SolidStepper<D> {
     auto v = ps_.template get<Vec<D>>(geosph::field::velocity);
     auto m = ps_.template get<Real>(geosph::field::mass);
     exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { w[i] = Real(0.5) * m[i] * v[i].squaredNorm(); });
-    return exec::reduce_sum(Space{}, exec::View<const Real>(w));
+    return global_sum(double(exec::reduce_sum(Space{}, exec::View<const Real>{w.data(), owned_count()})));
   }
 
   std::vector<double> region_mean(Index k) override {
+    refuse_on_ranks("region_mean");
     std::vector<double> out(3 * D + 2, 0.0);
     if (!ps_.has(field::probe_regions)) return out;
     auto mask = exec::View<const Index>(ps_.template get<Index>(field::probe_regions));
@@ -242,6 +290,7 @@ class TLSolid final : public SolidStepper<D> {
   }
 
   double region_field_mean(Index k, const std::string& real_field) override {
+    refuse_on_ranks("region_field_mean");
     if (!ps_.has(field::probe_regions)) return 0;
     auto mask = exec::View<const Index>(ps_.template get<Index>(field::probe_regions));
     auto kin = ps_.template get<Index>(field::kinematic);
@@ -254,7 +303,7 @@ class TLSolid final : public SolidStepper<D> {
   }
 
   double field_max(const std::string& real_field) override {
-    return double(exec::reduce_max(Space{}, exec::View<const Real>(ps_.template get<Real>(real_field))));
+    return global_max(double(exec::reduce_max(Space{}, exec::View<const Real>(ps_.template get<Real>(real_field)))));
   }
 
   double displacement_max() override {
@@ -264,7 +313,7 @@ class TLSolid final : public SolidStepper<D> {
     auto x = ps_.template get<Vec<D>>(geosph::field::position);
     auto X = ps_.template get<Vec<D>>(geosph::field::ref_position);
     exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { w[i] = (x[i] - X[i]).norm(); });
-    return n > 0 ? double(exec::reduce_max(Space{}, exec::View<const Real>(w))) : 0.0;
+    return global_max(n > 0 ? double(exec::reduce_max(Space{}, exec::View<const Real>(w))) : 0.0);
   }
 
   double speed_max() override {
@@ -273,7 +322,7 @@ class TLSolid final : public SolidStepper<D> {
     auto w = work_.view();
     auto v = ps_.template get<Vec<D>>(geosph::field::velocity);
     exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { w[i] = v[i].norm(); });
-    return n > 0 ? double(exec::reduce_max(Space{}, exec::View<const Real>(w))) : 0.0;
+    return global_max(n > 0 ? double(exec::reduce_max(Space{}, exec::View<const Real>(w))) : 0.0);
   }
 
   double strain_energy() override {
@@ -348,7 +397,7 @@ class TLSolid final : public SolidStepper<D> {
     if (work_.size() != n) work_ = exec::Array<Real>(Space::memory, n, "solid reductions");
     auto w = work_.view();
     exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { w[i] = term(i); });
-    return exec::reduce_sum(Space{}, exec::View<const Real>(w));
+    return Real(global_sum(double(exec::reduce_sum(Space{}, exec::View<const Real>{w.data(), owned_count()}))));
   }
 
   ParticleSet<D>& particles() override { return ps_; }
@@ -357,7 +406,7 @@ class TLSolid final : public SolidStepper<D> {
   Real stable_dt(Real cfl) const override {
     // Lightest particle per volume = smallest rho0 gives the fastest wave.
     const Index n = ps_.size();
-    if (n == 0) return Real(INFINITY);
+    if (n == 0 && !halo_) return Real(INFINITY);
     // The fastest wave over the deformable particles: c_i^2 = M_i / rho0_i with M the P-wave
     // modulus of the particle's material (tools and ghosts integrate no forces).
     exec::Array<Real> c2(Space::memory, n, "c_p^2");
@@ -370,15 +419,19 @@ class TLSolid final : public SolidStepper<D> {
     exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) {
       c[i] = kin[i] == deformable ? et.el[mat[i]].p_modulus() * V0[i] / m[i] : Real(0);
     });
+    // (on ranks every rank joins the max, one without particles with 0)
     // With artificial viscosity, Monaghan's bound dt = cfl h / (c + 0.6 alpha c) (its beta term
     // grows with the compression rate, unknown here: a run at large beta may need a lower cfl).
-    const Real c_max = std::sqrt(exec::reduce_max(Space{}, exec::View<const Real>(c))) * (1 + Real(0.6) * params_.viscosity_alpha);
+    const double c2_local = n > 0 ? double(exec::reduce_max(Space{}, exec::View<const Real>(c))) : 0.0;
+    const Real c_max = std::sqrt(Real(global_max(c2_local))) *
+                       (1 + Real(0.6) * params_.viscosity_alpha);
     return c_max > 0 ? cfl * params_.spacing / c_max : Real(INFINITY);
   }
 
   Index uncorrected_count() const override {
     auto c = ps_.template get<Index>(field::corrected);
-    return ps_.size() - Index(exec::count_nonzero(Space{}, c));
+    const exec::View<const Index> own{c.data(), owned_count()};
+    return Index(global_sum(double(owned_count() - Index(exec::count_nonzero(Space{}, own)))));
   }
   std::int64_t tl_entries() const override { return tl_.entries; }
   bool has_contact() const override { return contact_; }
@@ -496,6 +549,7 @@ class TLSolid final : public SolidStepper<D> {
   SurfacePressures pressures_;     // their pressures now
   exec::Array<Vec<D>> f_load_;     // the force each particle got from its load in the last pass
   SolidPhaseTimes times_;
+  HaloExchange* halo_ = nullptr;   // on ranks: the ghosts' owners and the reductions over ranks
 };
 
 template <int D, class Space, class Model>

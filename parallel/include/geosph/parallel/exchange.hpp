@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "geosph/core/particles/halo.hpp"
 #include "geosph/core/particles/particle_set.hpp"
 #include "geosph/parallel/communicator.hpp"
 #include "geosph/parallel/decomposition.hpp"
@@ -44,5 +45,22 @@ ParticleSet<D> with_ghosts(const Communicator& comm, const ParticleSet<D>& owned
 /// owned particles first, plan.owned of them). Collective.
 template <int D>
 void refresh_ghosts(const Communicator& comm, ParticleSet<D>& local, const HaloPlan& plan, const std::vector<std::string>& fields);
+
+/// The HaloExchange a driver's passes use on ranks: `plan`'s ghosts refreshed over `comm`. Holds
+/// copies of both; the driver's set must be the with_ghosts set of the same plan.
+class GhostLayer final : public HaloExchange {
+ public:
+  GhostLayer(const Communicator& comm, HaloPlan plan) : comm_(comm), plan_(std::move(plan)) {}
+  Index owned() const override { return plan_.owned; }
+  Index local() const override { return plan_.owned + plan_.ghosts; }
+  void refresh(void* data, std::size_t element_bytes) override;
+  double sum(double v) override { return comm_.sum(v); }
+  double max(double v) override { return comm_.max(v); }
+  const HaloPlan& plan() const { return plan_; }
+
+ private:
+  Communicator comm_;
+  HaloPlan plan_;
+};
 
 }  // namespace geosph::par

@@ -8,6 +8,9 @@
 // (prescribed velocity), membrane ghost (prescribed collision stress, follows the sample).
 // Deformable particles may have velocity components held at zero (field `fixed`, bit k for
 // component k): supports and rollers of a body that still carry its stress.
+#include <stdexcept>
+
+#include "geosph/core/particles/halo.hpp"
 #include <memory>
 #include <string>
 #include <vector>
@@ -159,6 +162,18 @@ class SolidStepper {
   /// The total force [N] surface load k applied in the last force pass (device reduction).
   virtual Vec<D> surface_load_force(Index k) = 0;
   virtual const SolidPhaseTimes& times() const = 0;
+  /// Runs this stepper as one rank's part of a decomposed scene (docs/parallel.md): its set is
+  /// the owned particles followed by the ghosts (halo->local() in all); after each pass the
+  /// ghosts get their owners' values of what later passes read from neighbours, and the
+  /// reductions (kinetic and strain energy, momentum, body force, mass, displacement and
+  /// momentum, surface-load force, maxima, stable_dt, uncorrected_count) are over the owned
+  /// particles of every rank. The stress pass is run again. Not built yet, and refused with
+  /// std::logic_error: contact (the U set needs ghosts by current position), GPU spaces, and the
+  /// region means (probes). The halo must outlive the stepper's use of it; nullptr: one rank.
+  virtual void set_halo(HaloExchange* halo) {
+    (void)halo;
+    throw std::logic_error("solid: this stepper does not run on ranks");
+  }
 };
 
 /// `host` holds x, X, v, m, V0, body (and optionally material, kinematic, fixed); the solid

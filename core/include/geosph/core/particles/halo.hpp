@@ -1,0 +1,31 @@
+#pragma once
+// A layer of ghost particles that something outside the physics keeps current (docs/parallel.md).
+//
+// On ranks, a driver's particle set holds this rank's particles first (owned()) and after them
+// copies of other ranks' particles near its box (ghosts), so that every owned particle's
+// neighbourhood is complete. The physics passes run over the whole set as on one rank; after a
+// pass that wrote what a later pass reads from neighbours, the driver asks the halo to copy the
+// owners' values into the ghosts, and it sums or maxes its reductions over the ranks. The
+// parallel module implements it (par::GhostLayer) over MPI; the physics never sees MPI.
+#include <cstddef>
+
+#include "geosph/core/types.hpp"
+
+namespace geosph {
+
+class HaloExchange {
+ public:
+  virtual ~HaloExchange() = default;
+  /// Owned particles (the first ones of the set); the rest are ghosts.
+  virtual Index owned() const = 0;
+  /// Owned + ghosts: the size the particle set must have.
+  virtual Index local() const = 0;
+  /// Copies the owners' values into the ghost entries of a per-particle array in host memory:
+  /// local() elements of element_bytes each, the ghosts after the owned ones. Collective.
+  virtual void refresh(void* data, std::size_t element_bytes) = 0;
+  /// Reductions over the ranks. Collective.
+  virtual double sum(double v) = 0;
+  virtual double max(double v) = 0;
+};
+
+}  // namespace geosph

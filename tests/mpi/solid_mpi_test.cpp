@@ -1,0 +1,174 @@
+// The TL solid on ranks against one rank (docs/parallel.md): a cantilever plate, 1.0 m x 0.2 m
+// at d = 0.02 m (500 particles, jittered), clamped over its first three columns, falling under gravity from
+// rest, 1,500 steps (a quarter of its first bending period: the tip moves ~1 mm, the clamp yields
+// in the Mohr–Coulomb variant). Every rank runs the whole plate on one rank as the reference; then
+// the plate is bisected over the ranks, each rank steps its owned particles plus the ghosts within
+// the kernel's support (GhostLayer), and every owned particle's x, v and Kirchhoff stress must
+// equal the reference's, as must the kinetic energy and stable_dt over the ranks.
+// Tolerances: round-off. The passes are the same; only the order in which a particle's neighbour
+// terms are summed differs (the local set's cell order). The scale of that is measured in the same
+// test: the plate with its particles in reverse order on one rank differs from the reference by
+// 0.8e-12 to 1.5e-12 (x), 1.2e-10 to 1.5e-10 (v) and 1.2e-10 to 3e-10 (tau) of the largest values
+// after 1,500 steps; the ranks must stay within 10 times that (measured 0.5 to 1.8 times), the
+// kinetic energy within 1e-11 (measured 6e-14 to 1.4e-12). With P L left stale in the ghosts the
+// differences are 5e-4 (x) to 2e-2 (tau).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "geosph/core/kernel/cubic_spline.hpp"
+#include "geosph/core/particles/generate.hpp"
+#include "geosph/core/particles/select.hpp"
+#include "geosph/parallel/communicator.hpp"
+#include "geosph/parallel/decomposition.hpp"
+#include "geosph/parallel/exchange.hpp"
+#include "geosph/solid/constitutive/elastic_only.hpp"
+#include "geosph/solid/constitutive/mohr_coulomb.hpp"
+#include "geosph/solid/tl/tl_solid.hpp"
+
+using namespace geosph;
+
+namespace {
+
+constexpr Real d = Real(0.02);
+constexpr const char* gid_field = "gid";
+
+ParticleSet<2> plate() {
+  auto ps = generate_bodies<2>({{shapes::Box<2>{Vec2(0, 0), Vec2(1, Real(0.2))}, Real(1000), 0, "plate"}}, d);
+  auto fixed = ps.add<Index>(solid::field::fixed);
+  auto gid = ps.add<Index>(gid_field);
+  auto X = ps.get<Vec2>(geosph::field::ref_position);
+  auto x = ps.get<Vec2>(geosph::field::position);
+  // Positions jittered by up to 0.15 d: on a regular lattice the kernel's support (1.99 d) meets
+  // only the first column of ghosts, whose neighbourhoods are complete anyway, and a ghost left
+  // stale would go unseen; jittered, owned particles also read ghosts whose own neighbourhoods
+  // reach past the halo.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> jitter(-0.15, 0.15);
+  for (Index i = 0; i < ps.size(); ++i) {
+    for (int k = 0; k < 2; ++k) X[i](k) += Real(jitter(rng) * d);
+    x[i] = X[i];
+    fixed[i] = X[i](0) < 3 * d ? 3 : 0;
+    gid[i] = i;
+  }
+  return ps;
+}
+
+solid::SolidParams params() {
+  solid::SolidParams p;
+  p.spacing = d;
+  p.gravity = Vec3(0, Real(-9.81), 0);
+  return p;
+}
+
+template <class Model>
+void ranks_equal_one_rank(const Model& model, const char* label) {
+  const auto comm = par::Communicator::world();
+  const auto all = plate();
+  const int steps = 1500;
+
+  std::unique_ptr<solid::SolidStepper<2>> ref = solid::make_tl_solid<2, exec::Serial>(all, model, params());
+  const Real dt = ref->stable_dt(Real(0.3));
+  for (int k = 0; k < steps; ++k) ref->step(dt);
+  const ParticleSet<2> R = ref->host_copy();
+  const double ke_ref = ref->kinetic_energy();
+
+  // The round-off scale: the same plate with its particles in reverse order on one rank (every
+  // neighbour sum in another order, nothing else changed).
+  std::vector<Index> reversed(std::size_t(all.size()));
+  for (Index i = 0; i < all.size(); ++i) reversed[std::size_t(i)] = all.size() - 1 - i;
+  std::unique_ptr<solid::SolidStepper<2>> rev = solid::make_tl_solid<2, exec::Serial>(select_particles(all, reversed), model, params());
+  for (int k = 0; k < steps; ++k) rev->step(dt);
+  const ParticleSet<2> Q = rev->host_copy();
+
+  std::vector<Index> mine;
+  for (Index i = comm.rank(); i < all.size(); i += comm.size()) mine.push_back(i);
+  const auto share = select_particles(all, mine);
+  const auto xs = share.get<Vec2>(geosph::field::position);
+  const auto dec = par::Decomposition<2>::bisect(comm, std::vector<Vec2>(xs.data(), xs.data() + xs.size()));
+  const auto owned = par::migrate_to_owners(comm, share, dec);
+  const Real radius = CubicSpline<2>::from_spacing(d).radius();
+  par::GhostLayer halo(comm, par::plan_halo(comm, dec, owned, radius));
+  const auto local = par::with_ghosts(comm, owned, halo.plan());
+  std::unique_ptr<solid::SolidStepper<2>> solid = solid::make_tl_solid<2, exec::Serial>(local, model, params());
+  solid->set_halo(&halo);
+  EXPECT_EQ(solid->stable_dt(Real(0.3)), dt) << "stable_dt over the ranks";
+  for (int k = 0; k < steps; ++k) solid->step(dt);
+  const double ke = solid->kinetic_energy();
+
+  const ParticleSet<2> H = solid->host_copy();
+  const auto gid = H.get<Index>(gid_field);
+  const auto x = H.get<Vec2>(geosph::field::position), xr = R.get<Vec2>(geosph::field::position);
+  const auto v = H.get<Vec2>(geosph::field::velocity), vr = R.get<Vec2>(geosph::field::velocity);
+  const auto tau = H.get<Mat2>(solid::field::kirchhoff_stress), taur = R.get<Mat2>(solid::field::kirchhoff_stress);
+  const auto X = R.get<Vec2>(geosph::field::ref_position);
+  const auto eps = R.get<Real>(solid::field::plastic_strain);
+  double u_max = 0, v_max = 0, tau_max = 0, eps_max = 0;
+  for (Index i = 0; i < R.size(); ++i) {
+    u_max = std::max(u_max, double((xr[i] - X[i]).norm()));
+    v_max = std::max(v_max, double(vr[i].norm()));
+    tau_max = std::max(tau_max, double(taur[i].cwiseAbs().maxCoeff()));
+    eps_max = std::max(eps_max, double(eps[i]));
+  }
+  double rx = 0, rv = 0, rtau = 0;
+  {
+    const auto gq = Q.get<Index>(gid_field);
+    const auto xq = Q.get<Vec2>(geosph::field::position), vq = Q.get<Vec2>(geosph::field::velocity);
+    const auto tq = Q.get<Mat2>(solid::field::kirchhoff_stress);
+    for (Index i = 0; i < Q.size(); ++i) {
+      const Index g = gq[i];
+      rx = std::max(rx, double((xq[i] - xr[g]).norm()));
+      rv = std::max(rv, double((vq[i] - vr[g]).norm()));
+      rtau = std::max(rtau, double((tq[i] - taur[g]).cwiseAbs().maxCoeff()));
+    }
+  }
+  double dx = 0, dv = 0, dtau = 0;
+  for (Index i = 0; i < halo.owned(); ++i) {
+    const Index g = gid[i];
+    dx = std::max(dx, double((x[i] - xr[g]).norm()));
+    dv = std::max(dv, double((v[i] - vr[g]).norm()));
+    dtau = std::max(dtau, double((tau[i] - taur[g]).cwiseAbs().maxCoeff()));
+  }
+  dx = comm.max(dx), dv = comm.max(dv), dtau = comm.max(dtau);
+  if (comm.rank() == 0)
+    std::printf("[ measured ] %s on %d ranks: %d steps; largest displacement %.3g m, speed %.3g m/s, |tau| %.3g Pa, eps_p %.3g; "
+                "differences from one rank: x %.2e, v %.2e, tau %.2e (relative), kinetic energy %.2e; one rank in reverse order: x %.2e, v %.2e, tau %.2e\n",
+                label, comm.size(), steps, u_max, v_max, tau_max, eps_max, dx / u_max, dv / v_max, dtau / tau_max,
+                std::abs(ke - ke_ref) / ke_ref, rx / u_max, rv / v_max, rtau / tau_max);
+  EXPECT_GT(u_max, 1e-4) << "the plate should move";
+  // Round-off: no more than 10 times what the reordering gives, the energy to 1e-11.
+  EXPECT_LE(dx, 10 * rx + 1e-14 * u_max);
+  EXPECT_LE(dv, 10 * rv + 1e-14 * v_max);
+  EXPECT_LE(dtau, 10 * rtau + 1e-14 * tau_max);
+  EXPECT_LE(std::abs(ke - ke_ref), 1e-11 * ke_ref);
+}
+
+}  // namespace
+
+TEST(SolidOnRanks, ElasticCantileverEqualsOneRank) {
+  ranks_equal_one_rank(solid::ElasticOnly{solid::Elastic::from_E_nu(Real(1e8), Real(0.3))}, "elastic");
+}
+
+// Mohr–Coulomb with little cohesion: the clamp's corners yield, so the return mapping's state
+// (B_e, eps_p) must follow its owners across the ranks too.
+TEST(SolidOnRanks, MohrCoulombCantileverEqualsOneRank) {
+  const Real phi = Real(30 * 3.14159265358979 / 180);
+  ranks_equal_one_rank(solid::MohrCoulomb::make(solid::Elastic::from_E_nu(Real(1e8), Real(0.3)), Real(2e3), phi, Real(0)),
+                       "Mohr-Coulomb");
+}
+
+// A stepper with contact refuses ranks, on every rank (no rank left waiting).
+TEST(SolidOnRanks, ContactIsRefused) {
+  const auto comm = par::Communicator::world();
+  auto all = plate();
+  auto body = all.get<Index>(geosph::field::body);
+  for (Index i = 0; i < all.size(); ++i) body[i] = i % 2;  // two bodies: contact
+  par::GhostLayer halo(comm, par::HaloPlan{std::vector<std::vector<Index>>(std::size_t(comm.size())),
+                                           std::vector<Index>(std::size_t(comm.size()), 0), all.size(), 0, 0});
+  auto solid = solid::make_tl_solid<2, exec::Serial>(all, solid::ElasticOnly{solid::Elastic::from_E_nu(Real(1e8), Real(0.3))}, params());
+  EXPECT_THROW(solid->set_halo(&halo), std::logic_error);
+}
