@@ -54,8 +54,8 @@ endif()
 # mpiexec on 1, 2 and 4 ranks (--oversubscribe: CI has 2 cores), one OpenMP thread a rank. Where
 # the build has MPI (GEOSPH_HAVE_MPI) and mpiexec is installed (openmpi-bin).
 if(GEOSPH_HAVE_MPI AND MPIEXEC_EXECUTABLE)
-  add_executable(parallel_mpi_test mpi/parallel_mpi_test.cpp mpi/solid_mpi_test.cpp mpi/mpi_gtest_main.cpp)
-  target_link_libraries(parallel_mpi_test PRIVATE geosph::parallel geosph::solid GTest::gtest)
+  add_executable(parallel_mpi_test mpi/parallel_mpi_test.cpp mpi/solid_mpi_test.cpp mpi/ppe_mpi_test.cpp mpi/mpi_gtest_main.cpp)
+  target_link_libraries(parallel_mpi_test PRIVATE geosph::parallel geosph::solid geosph::linalg GTest::gtest)
   foreach(ranks 1 2 4)
     add_test(NAME parallel_mpi_n${ranks}
              COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} --oversubscribe $<TARGET_FILE:parallel_mpi_test>)

@@ -1,6 +1,7 @@
 // Communicator on MPI_COMM_WORLD (built when CMake found MPI's C library).
 #include <mpi.h>
 
+#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -100,10 +101,14 @@ MpiSession::MpiSession(int& argc, char**& argv) {
   // FUNNELED: OpenMP threads inside a rank, MPI calls from the main thread only.
   check(MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided), "MPI_Init_thread");
   owns_ = true;
+  // MPI_Finalize at exit, registered now: handlers run in reverse order of registration, and
+  // statics made later (PETSc's runtime in linalg, finalised by a static's destructor) are torn
+  // down first, so PetscFinalize still finds MPI running.
+  std::atexit([] {
+    if (mpi_running()) MPI_Finalize();
+  });
 }
 
-MpiSession::~MpiSession() {
-  if (owns_ && mpi_running()) MPI_Finalize();
-}
+MpiSession::~MpiSession() = default;
 
 }  // namespace geosph::par

@@ -215,6 +215,19 @@ void GhostLayer::refresh(void* data, std::size_t element_bytes) {
   }
 }
 
+GlobalNumbering number_globally(const Communicator& comm, GhostLayer& layer) {
+  const auto counts = comm.all_gather(std::int64_t(layer.owned()));
+  GlobalNumbering g;
+  for (int r = 0; r < comm.size(); ++r) {
+    if (r < comm.rank()) g.first += counts[std::size_t(r)];
+    g.total += counts[std::size_t(r)];
+  }
+  g.of_local.assign(std::size_t(layer.local()), -1);
+  for (Index i = 0; i < layer.owned(); ++i) g.of_local[std::size_t(i)] = g.first + i;
+  layer.refresh(g.of_local.data(), sizeof(std::int64_t));
+  return g;
+}
+
 #define GEOSPH_PAR_INSTANTIATE(D)                                                                                         \
   template ParticleSet<D> migrate<D>(const Communicator&, const ParticleSet<D>&, const std::vector<int>&);               \
   template ParticleSet<D> migrate_to_owners<D>(const Communicator&, const ParticleSet<D>&, const Decomposition<D>&);     \

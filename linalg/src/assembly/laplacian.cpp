@@ -1,6 +1,8 @@
 // Host-only parts of the assembly: names of the forms, the lattice moment, CSR copies and checks.
+#include <algorithm>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "geosph/linalg/csr.hpp"
@@ -64,6 +66,43 @@ CsrMatrix copy_to(const CsrMatrix& a, exec::MemorySpace space) {
   b.values = exec::Array<Real>(space, a.values.size(), "csr values");
   exec::deep_copy(b.values, a.values);
   return b;
+}
+
+CsrMatrix owned_rows(const CsrMatrix& local0, Index owned, const std::vector<GlobalIndex>& global_of_local, const RowPartition& part) {
+  const CsrMatrix h = local0.space() == exec::MemorySpace::host ? CsrMatrix{} : copy_to(local0, exec::MemorySpace::host);
+  const CsrMatrix& local = local0.space() == exec::MemorySpace::host ? local0 : h;
+  const Index n = local.rows.local;
+  if (owned < 0 || owned > n || part.local != owned || std::size_t(n) != global_of_local.size())
+    throw std::invalid_argument("owned_rows: " + std::to_string(owned) + " owned rows of " + std::to_string(n) + ", a partition of " +
+                                std::to_string(part.local) + " rows and " + std::to_string(global_of_local.size()) + " global ids");
+  CsrMatrix out;
+  out.rows = part;
+  out.revision = local.revision;
+  out.structure_revision = local.structure_revision;
+  const std::int64_t nnz = owned > 0 ? local.offsets.host(owned) : 0;
+  out.nnz = nnz;
+  out.row_ids = exec::Array<GlobalIndex>(exec::MemorySpace::host, owned, "csr row ids");
+  out.row_nnz = exec::Array<Index>(exec::MemorySpace::host, owned, "csr row nnz");
+  out.offsets = exec::Array<Index>(exec::MemorySpace::host, owned + 1, "csr offsets");
+  out.cols = exec::Array<GlobalIndex>(exec::MemorySpace::host, Index(nnz), "csr cols");
+  out.values = exec::Array<Real>(exec::MemorySpace::host, Index(nnz), "csr values");
+  std::vector<std::pair<GlobalIndex, Real>> row;
+  for (Index i = 0; i < owned; ++i) {
+    const Index b = local.offsets.host(i), e = local.offsets.host(i + 1);
+    row.clear();
+    for (Index k = b; k < e; ++k) {
+      const GlobalIndex c = local.cols.host(k) - local.rows.first;  // the local index
+      if (c < 0 || c >= n) throw std::invalid_argument("owned_rows: row " + std::to_string(i) + " has column " + std::to_string(c) + " outside the local set");
+      row.emplace_back(global_of_local[std::size_t(c)], local.values.host(k));
+    }
+    std::sort(row.begin(), row.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    out.offsets.host(i) = b;
+    for (std::size_t k = 0; k < row.size(); ++k) out.cols.host(b + Index(k)) = row[k].first, out.values.host(b + Index(k)) = row[k].second;
+    out.row_ids.host(i) = part.first + GlobalIndex(i);
+    out.row_nnz.host(i) = e - b;
+  }
+  out.offsets.host(owned) = Index(nnz);
+  return out;
 }
 
 void validate(const CsrMatrix& a0) {

@@ -133,6 +133,7 @@ class HypreSolver final : public PoissonSolver {
     }
   }
   std::string name() const override { return "hypre"; }
+  bool distributed() const override { return true; }
 
  protected:
   void do_set_matrix(const CsrMatrix& A) override {

@@ -151,6 +151,7 @@ class PetscSolver final : public PoissonSolver {
     if (db_) PetscOptionsDestroy(&db_);
   }
   std::string name() const override { return "petsc"; }
+  bool distributed() const override { return true; }
 
  protected:
   void do_set_matrix(const CsrMatrix& A0) override {

@@ -49,13 +49,15 @@ std::string SolveReport::summary() const {
 }
 
 void PoissonSolver::set_matrix(const CsrMatrix& A) {
-  if (A.rows.ranks != 1)
-    throw std::invalid_argument("geosph linalg: " + name() + ": matrices split over several ranks are not supported yet");
+  if (A.rows.ranks != 1 && !distributed())
+    throw std::invalid_argument("geosph linalg: " + name() + " solves on one rank only; a matrix split over " +
+                                std::to_string(A.rows.ranks) + " ranks needs petsc or hypre");
   rows_ = A.local_rows();
   bad_row_ = -1;
-  // SPD needs a positive diagonal; checked here for host matrices (device ones: the backend's
-  // PCG sees p.Ap <= 0 instead).
-  if (A.space() == exec::MemorySpace::host)
+  // SPD needs a positive diagonal; checked here for host matrices on one rank (device ones and
+  // split ones: the backend's PCG sees p.Ap <= 0 instead, on every rank alike; a rank refusing
+  // alone would leave the others waiting in the solve).
+  if (A.space() == exec::MemorySpace::host && A.rows.ranks == 1)
     for (Index i = 0; i < rows_ && bad_row_ < 0; ++i)
       for (Index k = A.offsets.host(i); k < A.offsets.host(i + 1); ++k)
         if (A.cols.host(k) == A.rows.first + i && !(A.values.host(k) > 0)) {

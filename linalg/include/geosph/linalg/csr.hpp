@@ -7,6 +7,7 @@
 // Within a row, columns are sorted ascending (PETSc's and Eigen's CSR want that; hypre accepts it).
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "geosph/core/exec/memory.hpp"
 #include "geosph/core/types.hpp"
@@ -46,6 +47,15 @@ struct CsrMatrix {
 
 /// A copy of `a` in `space` (host for tests and the host backends, device for hypre on the GPU).
 CsrMatrix copy_to(const CsrMatrix& a, exec::MemorySpace space);
+
+/// One rank's part of a matrix assembled over its local particles (owned first, then ghosts;
+/// docs/parallel.md "The PPE on ranks"): the first `owned` rows of `local` (a square matrix over
+/// the local particles, columns = local indices, as assemble_laplacian gives on one rank), with
+/// every column j renamed to `global_of_local[j]` and sorted within its row, and the row
+/// partition `part` (part.local == owned). Host memory. The ghosts' rows, assembled over cut
+/// neighbourhoods, are dropped; an owned row's columns are complete when the ghosts hold every
+/// neighbour. Throws std::invalid_argument for sizes that do not fit.
+CsrMatrix owned_rows(const CsrMatrix& local, Index owned, const std::vector<GlobalIndex>& global_of_local, const RowPartition& part);
 
 /// Checks the invariants (sizes, offsets monotone, columns sorted and in range, diagonal present)
 /// on a host copy; throws std::logic_error naming the first violation.

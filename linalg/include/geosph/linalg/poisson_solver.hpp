@@ -88,6 +88,9 @@ class PoissonSolver {
   PoissonSolver& operator=(const PoissonSolver&) = delete;
 
   virtual std::string name() const = 0;
+  /// Solves matrices split over MPI ranks (CsrMatrix::rows.ranks > 1; docs/parallel.md): petsc
+  /// (MPIAIJ) and hypre (ParCSR) on MPI_COMM_WORLD, collectively; eigen-cg does not.
+  virtual bool distributed() const { return false; }
   const SolverOptions& options() const { return opts_; }
 
   /// A new matrix (first call, or values and/or pattern changed). Checks that the rows have a

@@ -42,8 +42,9 @@ class Communicator {
   bool mpi_ = false;
 };
 
-/// MPI_Init on construction and MPI_Finalize on destruction when built with MPI and not yet
-/// initialised (a program's or a test's main); nothing without MPI. One per process.
+/// MPI_Init on construction when built with MPI and not yet initialised (a program's or a test's
+/// main), MPI_Finalize at exit (std::atexit, after the statics made later, PETSc's among them);
+/// nothing without MPI. One per process.
 class MpiSession {
  public:
   MpiSession(int& argc, char**& argv);

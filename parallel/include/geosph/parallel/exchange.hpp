@@ -2,7 +2,9 @@
 // Moving particles between ranks (docs/parallel.md): migration (particles change owner, with
 // every field) and ghosts (copies of the particles near another rank's box, refreshed by field).
 // Host particle sets; every rank's set has the same fields in the same order (checked).
+#include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "geosph/core/particles/halo.hpp"
@@ -62,5 +64,14 @@ class GhostLayer final : public HaloExchange {
   Communicator comm_;
   HaloPlan plan_;
 };
+
+/// Global numbers of the particles of a with_ghosts set (the rows of a distributed matrix): owned
+/// particle i of rank r is first + i, first = the owned particles of ranks 0 .. r-1; a ghost has
+/// its owner's number. Collective.
+struct GlobalNumbering {
+  std::int64_t first = 0, total = 0;
+  std::vector<std::int64_t> of_local;  // owned + ghosts
+};
+GlobalNumbering number_globally(const Communicator& comm, GhostLayer& layer);
 
 }  // namespace geosph::par
