@@ -12,12 +12,17 @@
 // after 1,500 steps; the ranks must stay within 10 times that (measured 0.5 to 1.8 times), the
 // kinetic energy within 1e-11 (measured 6e-14 to 1.4e-12). With P L left stale in the ghosts the
 // differences are 5e-4 (x) to 2e-2 (tau).
+// Contact: two blocks driven into each other across the cut between the ranks, with a wide halo
+// and with a tight one (where stale contact fields show), and the stop when the motion outgrows
+// the halo.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "geosph/core/kernel/cubic_spline.hpp"
@@ -65,11 +70,43 @@ solid::SolidParams params() {
   return p;
 }
 
+/// Two blocks 0.2 m square, their facing particle columns 1.5 d apart (inside the kernel's
+/// support: in contact from the start), the left one moving right at 1 m/s into the other, no
+/// gravity: contact between bodies, across the cut that bisection puts between them.
+ParticleSet<2> blocks(double speed = 1) {
+  auto ps = generate_bodies<2>({{shapes::Box<2>{Vec2(0, 0), Vec2(Real(0.2), Real(0.2))}, Real(1000), 0, "left"},
+                                {shapes::Box<2>{Vec2(Real(0.2 + 0.5 * d), 0), Vec2(Real(0.4 + 0.5 * d), Real(0.2))}, Real(1000), 1, "right"}},
+                               d);
+  ps.add<Index>(solid::field::fixed);
+  auto gid = ps.add<Index>(gid_field);
+  auto X = ps.get<Vec2>(geosph::field::ref_position);
+  auto x = ps.get<Vec2>(geosph::field::position);
+  auto v = ps.get<Vec2>(geosph::field::velocity);
+  auto body = ps.get<Index>(geosph::field::body);
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> jitter(-0.1, 0.1);
+  for (Index i = 0; i < ps.size(); ++i) {
+    for (int k = 0; k < 2; ++k) X[i](k) += Real(jitter(rng) * d);
+    x[i] = X[i];
+    v[i] = body[i] == 0 ? Vec2(Real(speed), 0) : Vec2(0, 0);
+    gid[i] = i;
+  }
+  return ps;
+}
+
+solid::SolidParams no_gravity() {
+  solid::SolidParams p = params();
+  p.gravity = Vec3(0, 0, 0);
+  return p;
+}
+
+/// `all` stepped `steps` times on one rank (every rank computes it) and on the ranks with a halo
+/// reaching `reach` beyond each box.
 template <class Model>
-void ranks_equal_one_rank(const Model& model, const char* label) {
+void ranks_equal_one_rank(const ParticleSet<2>& all, const Model& model, const solid::SolidParams& sp, int steps, Real reach,
+                          const char* label) {
   const auto comm = par::Communicator::world();
-  const auto all = plate();
-  const int steps = 1500;
+  const auto params = [&] { return sp; };
 
   std::unique_ptr<solid::SolidStepper<2>> ref = solid::make_tl_solid<2, exec::Serial>(all, model, params());
   const Real dt = ref->stable_dt(Real(0.3));
@@ -91,8 +128,7 @@ void ranks_equal_one_rank(const Model& model, const char* label) {
   const auto xs = share.get<Vec2>(geosph::field::position);
   const auto dec = par::Decomposition<2>::bisect(comm, std::vector<Vec2>(xs.data(), xs.data() + xs.size()));
   const auto owned = par::migrate_to_owners(comm, share, dec);
-  const Real radius = CubicSpline<2>::from_spacing(d).radius();
-  par::GhostLayer halo(comm, par::plan_halo(comm, dec, owned, radius));
+  par::GhostLayer halo(comm, par::plan_halo(comm, dec, owned, reach));
   const auto local = par::with_ghosts(comm, owned, halo.plan());
   std::unique_ptr<solid::SolidStepper<2>> solid = solid::make_tl_solid<2, exec::Serial>(local, model, params());
   solid->set_halo(&halo);
@@ -139,12 +175,17 @@ void ranks_equal_one_rank(const Model& model, const char* label) {
                 "differences from one rank: x %.2e, v %.2e, tau %.2e (relative), kinetic energy %.2e; one rank in reverse order: x %.2e, v %.2e, tau %.2e\n",
                 label, comm.size(), steps, u_max, v_max, tau_max, eps_max, dx / u_max, dv / v_max, dtau / tau_max,
                 std::abs(ke - ke_ref) / ke_ref, rx / u_max, rv / v_max, rtau / tau_max);
-  EXPECT_GT(u_max, 1e-4) << "the plate should move";
+  EXPECT_GT(u_max, 1e-4) << "the scene should move";
   // Round-off: no more than 10 times what the reordering gives, the energy to 1e-11.
   EXPECT_LE(dx, 10 * rx + 1e-14 * u_max);
   EXPECT_LE(dv, 10 * rv + 1e-14 * v_max);
   EXPECT_LE(dtau, 10 * rtau + 1e-14 * tau_max);
   EXPECT_LE(std::abs(ke - ke_ref), 1e-11 * ke_ref);
+}
+
+template <class Model>
+void ranks_equal_one_rank(const Model& model, const char* label) {
+  ranks_equal_one_rank(plate(), model, params(), 1500, CubicSpline<2>::from_spacing(d).radius(), label);
 }
 
 }  // namespace
@@ -161,14 +202,46 @@ TEST(SolidOnRanks, MohrCoulombCantileverEqualsOneRank) {
                        "Mohr-Coulomb");
 }
 
-// A stepper with contact refuses ranks, on every rank (no rank left waiting).
-TEST(SolidOnRanks, ContactIsRefused) {
+// Contact across the ranks: the blocks meet at the cut between them; 600 steps (the left block
+// runs ~1.5 d into the right one's reach, the impact wave crosses both). A halo of the kernel
+// radius plus twice the largest displacement (here 5 d) covers every contact pair.
+TEST(SolidOnRanks, CollidingBlocksEqualOneRank) {
+  ranks_equal_one_rank(blocks(), solid::ElasticOnly{solid::Elastic::from_E_nu(Real(1e7), Real(0.3))}, no_gravity(), 600, Real(5) * d,
+                       "colliding blocks");
+}
+
+// A halo just wider than the kernel (radius + 0.2 d) and a slow impact (0.1 m/s, 300 steps: the
+// largest displacement stays below 0.1 d): the ghosts nearest the cut then have U sets cut by the
+// halo, so what the force pass reads of them (collision stress, contact correction) must come
+// from their owners.
+TEST(SolidOnRanks, SlowImpactWithATightHaloEqualsOneRank) {
+  ranks_equal_one_rank(blocks(0.1), solid::ElasticOnly{solid::Elastic::from_E_nu(Real(1e7), Real(0.3))}, no_gravity(), 300,
+                       CubicSpline<2>::from_spacing(d).radius() + Real(0.2) * d, "slow impact, tight halo");
+}
+
+// With a halo of the kernel's radius alone the same run outgrows it and stops, on every rank,
+// naming the reason (migration during a run is not built yet).
+TEST(SolidOnRanks, ContactPastTheHalosReachStops) {
   const auto comm = par::Communicator::world();
-  auto all = plate();
-  auto body = all.get<Index>(geosph::field::body);
-  for (Index i = 0; i < all.size(); ++i) body[i] = i % 2;  // two bodies: contact
-  par::GhostLayer halo(comm, par::HaloPlan{std::vector<std::vector<Index>>(std::size_t(comm.size())),
-                                           std::vector<Index>(std::size_t(comm.size()), 0), all.size(), 0, 0});
-  auto solid = solid::make_tl_solid<2, exec::Serial>(all, solid::ElasticOnly{solid::Elastic::from_E_nu(Real(1e8), Real(0.3))}, params());
-  EXPECT_THROW(solid->set_halo(&halo), std::logic_error);
+  const auto all = blocks();
+  std::vector<Index> mine;
+  for (Index i = comm.rank(); i < all.size(); i += comm.size()) mine.push_back(i);
+  const auto share = select_particles(all, mine);
+  const auto xs = share.get<Vec2>(geosph::field::position);
+  const auto dec = par::Decomposition<2>::bisect(comm, std::vector<Vec2>(xs.data(), xs.data() + xs.size()));
+  const auto owned = par::migrate_to_owners(comm, share, dec);
+  par::GhostLayer halo(comm, par::plan_halo(comm, dec, owned, CubicSpline<2>::from_spacing(d).radius()));
+  auto solid = solid::make_tl_solid<2, exec::Serial>(par::with_ghosts(comm, owned, halo.plan()),
+                                                     solid::ElasticOnly{solid::Elastic::from_E_nu(Real(1e7), Real(0.3))}, no_gravity());
+  solid->set_halo(&halo);
+  const Real dt = solid->stable_dt(Real(0.3));
+  std::string message;
+  int steps = 0;
+  try {
+    for (; steps < 600; ++steps) solid->step(dt);
+  } catch (const std::runtime_error& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find("migration during a run is not built yet"), std::string::npos) << "after " << steps << " steps: " << message;
+  EXPECT_EQ(comm.max(double(steps)), comm.min(double(steps))) << "the ranks stopped at different steps";
 }

@@ -65,6 +65,7 @@ class TLSolid final : public SolidStepper<D> {
   void stress_pass(Real dt) {
     auto t0 = std::chrono::steady_clock::now();
     refresh_ghosts({geosph::field::position, geosph::field::velocity});
+    if (contact_ && halo_) check_halo_covers_contact();
     if (contact_) {
       ul_.update(Space{}, exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position)), nbr::AllPairs{});
       t0 = lap(times_.neighbours, t0);
@@ -82,6 +83,10 @@ class TLSolid final : public SolidStepper<D> {
                     field::elastic_left_cauchy_green_zz, field::plastic_strain});
     if (halo_) halo_->refresh(PL_.data(), sizeof(Mat<D>));
     if (s.contact) exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { contact_update<D>(i, s, mt, friction, dt); });
+    // The force pass reads a neighbour's contact correction and collision stress.
+    if (s.contact)
+      refresh_ghosts({field::contact_correction, field::collision_stress, field::contact_left_cauchy_green,
+                      field::contact_left_cauchy_green_zz});
     if (params_.damage_before_forces) damage_pass(s);
     lap(times_.stress, t0);
   }
@@ -101,9 +106,16 @@ class TLSolid final : public SolidStepper<D> {
       if (Space::memory != exec::MemorySpace::host)
         throw std::logic_error("solid: ranks on a GPU space are not built yet (docs/parallel.md)");
       // Decided over the ranks (a rank alone refusing would leave the others waiting in the
-      // stress pass's exchanges): contact anywhere, or a set of the wrong size anywhere.
-      if (halo->max(contact_ ? 1.0 : 0.0) > 0)
-        throw std::logic_error("solid: contact on ranks is not built yet (the U set needs ghosts by current position; docs/parallel.md)");
+      // stress pass's exchanges): a set of the wrong size or a contact flag that differs.
+      const bool contact_anywhere = halo->max(contact_ ? 1.0 : 0.0) > 0;
+      if (contact_anywhere != contact_) {
+        // A rank whose particles are all of one body, without damage, has no U set of its own:
+        // on ranks the U set is built wherever any rank has one.
+        contact_ = true;
+      }
+      if (halo->max(halo->reach() < w_.radius() ? 1.0 : 0.0) > 0)
+        throw std::invalid_argument("solid: a halo reaching " + std::to_string(halo->reach()) + " m beyond the box, less than the kernel's " +
+                                    std::to_string(w_.radius()) + " m");
       if (halo->max(halo->local() != ps_.size() ? 1.0 : 0.0) > 0)
         throw std::invalid_argument("solid: a halo whose owned + ghosts differ from the particle set's size (here " +
                                     std::to_string(halo->owned()) + " + " + std::to_string(halo->local() - halo->owned()) +
@@ -111,6 +123,20 @@ class TLSolid final : public SolidStepper<D> {
     }
     halo_ = halo;
     update_stress();
+  }
+
+  /// Contact on ranks (docs/parallel.md): the U set of an owned particle must find every particle
+  /// now within the kernel's radius among the local ones. The ghosts were chosen by the positions
+  /// at the decomposition (X: the stepper starts from x = X) within reach() of the box, so that
+  /// holds while radius + 2 max |x - X| <= reach(). Past that the run stops, on every rank alike
+  /// (the maximum is over the ranks): migration during a run is not built yet.
+  void check_halo_covers_contact() {
+    const double moved = displacement_max();
+    if (double(w_.radius()) + 2 * moved > double(halo_->reach()))
+      throw std::runtime_error("solid: on ranks a particle has moved " + std::to_string(moved) + " m from its reference position; contact needs " +
+                               "the kernel radius (" + std::to_string(w_.radius()) + " m) plus twice that within the halo's reach (" +
+                               std::to_string(halo_->reach()) + " m): plan the halo wider or run on fewer ranks (migration during a run is "
+                               "not built yet, docs/parallel.md)");
   }
 
   /// Copies the owners' values of the named fields (those the set has) into the ghosts.

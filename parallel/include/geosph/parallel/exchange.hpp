@@ -55,6 +55,7 @@ class GhostLayer final : public HaloExchange {
   GhostLayer(const Communicator& comm, HaloPlan plan) : comm_(comm), plan_(std::move(plan)) {}
   Index owned() const override { return plan_.owned; }
   Index local() const override { return plan_.owned + plan_.ghosts; }
+  Real reach() const override { return plan_.radius; }
   void refresh(void* data, std::size_t element_bytes) override;
   double sum(double v) override { return comm_.sum(v); }
   double max(double v) override { return comm_.max(v); }

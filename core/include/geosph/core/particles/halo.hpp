@@ -20,6 +20,9 @@ class HaloExchange {
   virtual Index owned() const = 0;
   /// Owned + ghosts: the size the particle set must have.
   virtual Index local() const = 0;
+  /// How far beyond this rank's box (in the positions the ghosts were chosen by) every particle
+  /// is present as a ghost.
+  virtual Real reach() const = 0;
   /// Copies the owners' values into the ghost entries of a per-particle array in host memory:
   /// local() elements of element_bytes each, the ghosts after the owned ones. Collective.
   virtual void refresh(void* data, std::size_t element_bytes) = 0;

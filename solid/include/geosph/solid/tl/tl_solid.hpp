@@ -167,9 +167,11 @@ class SolidStepper {
   /// ghosts get their owners' values of what later passes read from neighbours, and the
   /// reductions (kinetic and strain energy, momentum, body force, mass, displacement and
   /// momentum, surface-load force, maxima, stable_dt, uncorrected_count) are over the owned
-  /// particles of every rank. The stress pass is run again. Not built yet, and refused with
-  /// std::logic_error: contact (the U set needs ghosts by current position), GPU spaces, and the
-  /// region means (probes). The halo must outlive the stepper's use of it; nullptr: one rank.
+  /// particles of every rank. The stress pass is run again. With contact, each stress pass checks
+  /// that the halo still holds every U neighbour (kernel radius + 2 max |x - X| <= reach) and
+  /// throws std::runtime_error on every rank when not (migration during a run is not built yet).
+  /// Refused with std::logic_error: GPU spaces, the region means (probes). The halo must outlive
+  /// the stepper's use of it; nullptr: one rank.
   virtual void set_halo(HaloExchange* halo) {
     (void)halo;
     throw std::logic_error("solid: this stepper does not run on ranks");
