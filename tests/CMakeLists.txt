@@ -52,10 +52,12 @@ endif()
 
 # The decomposition module on MPI ranks (tests/mpi, docs/parallel.md): one executable run by
 # mpiexec on 1, 2 and 4 ranks (--oversubscribe: CI has 2 cores), one OpenMP thread a rank. Where
-# the build has MPI (GEOSPH_HAVE_MPI) and mpiexec is installed (openmpi-bin).
-if(GEOSPH_HAVE_MPI AND MPIEXEC_EXECUTABLE)
-  add_executable(parallel_mpi_test mpi/parallel_mpi_test.cpp mpi/solid_mpi_test.cpp mpi/ppe_mpi_test.cpp mpi/mpi_gtest_main.cpp)
-  target_link_libraries(parallel_mpi_test PRIVATE geosph::parallel geosph::solid geosph::linalg GTest::gtest)
+# the build has MPI (GEOSPH_HAVE_MPI) and mpiexec is installed (openmpi-bin); host tests (not in the
+# cuda preset, like the unit tests).
+if(GEOSPH_HOST_TESTS AND GEOSPH_HAVE_MPI AND MPIEXEC_EXECUTABLE)
+  file(GLOB GEOSPH_MPI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi/*.cpp)
+  add_executable(parallel_mpi_test ${GEOSPH_MPI_TEST_SOURCES})
+  target_link_libraries(parallel_mpi_test PRIVATE geosph::parallel geosph::scene geosph_test_support GTest::gtest)
   foreach(ranks 1 2 4)
     add_test(NAME parallel_mpi_n${ranks}
              COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} --oversubscribe $<TARGET_FILE:parallel_mpi_test>)
