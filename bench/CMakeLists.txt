@@ -10,3 +10,8 @@ add_subdirectory(linalg)
 add_executable(geosph_bench_consolidation consolidation/main.cpp)
 target_include_directories(geosph_bench_consolidation PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_link_libraries(geosph_bench_consolidation PRIVATE geosph::app CLI11::CLI11 fmt::fmt)
+# The TL solid on MPI ranks (docs/parallel.md "Scaling"): run under mpiexec.
+if(GEOSPH_HAVE_MPI)
+  add_executable(geosph_bench_solid_ranks parallel/solid_ranks.cpp)
+  target_link_libraries(geosph_bench_solid_ranks PRIVATE geosph::parallel geosph::solid CLI11::CLI11 OpenMP::OpenMP_CXX)
+endif()
