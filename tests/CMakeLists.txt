@@ -61,10 +61,11 @@ if(GEOSPH_HOST_TESTS AND GEOSPH_HAVE_MPI AND MPIEXEC_EXECUTABLE)
   foreach(ranks 1 2 4)
     add_test(NAME parallel_mpi_n${ranks}
              COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} --oversubscribe $<TARGET_FILE:parallel_mpi_test>)
-    # Open MPI refuses root (CI runs as root) unless told; PROCESSORS keeps ctest -j from
-    # piling other tests onto the ranks.
+    # Open MPI refuses root (CI runs as root) unless told; shared memory without the CMA
+    # single-copy path, which containers without ptrace rights refuse; PROCESSORS keeps ctest -j
+    # from piling other tests onto the ranks.
     set_tests_properties(parallel_mpi_n${ranks} PROPERTIES LABELS "mpi" TIMEOUT 300 PROCESSORS ${ranks}
-                         ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1;${GEOSPH_TEST_ENVIRONMENT}")
+                         ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl_vader_single_copy_mechanism=none;OMP_NUM_THREADS=1;${GEOSPH_TEST_ENVIRONMENT}")
   endforeach()
 endif()
 
