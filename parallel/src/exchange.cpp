@@ -78,9 +78,24 @@ ParticleSet<D> empty_like(const ParticleSet<D>& ps, Index n) {
 }
 
 /// Unpacks `recv` (by source rank) into out's slots from `first` on; returns the next slot.
+/// Checks every buffer first (a whole number of particles, and what fits in `out`, or exactly
+/// `expected[r]` particles from rank r when given), so nothing is written out of bounds.
 template <int D>
-Index unpack_all(const std::vector<std::vector<char>>& recv, ParticleSet<D>& out, const std::vector<FieldInfo>& fields, Index first) {
+Index unpack_all(const std::vector<std::vector<char>>& recv, ParticleSet<D>& out, const std::vector<FieldInfo>& fields, Index first,
+                 const std::vector<Index>* expected = nullptr) {
   const std::size_t b = bytes_per_particle(fields);
+  std::size_t total = 0;
+  for (std::size_t r = 0; r < recv.size(); ++r) {
+    const std::size_t bytes = recv[r].size();
+    if ((b > 0 && bytes % b != 0) || (expected && bytes != std::size_t((*expected)[r]) * b))
+      throw std::logic_error("parallel exchange: rank " + std::to_string(r) + " sent " + std::to_string(bytes) + " bytes, not " +
+                             (expected ? std::to_string((*expected)[r]) + " particles" : std::string("whole particles")) + " of " +
+                             std::to_string(b) + " bytes");
+    total += b ? bytes / b : 0;
+  }
+  if (std::size_t(first) + total > std::size_t(out.size()))
+    throw std::logic_error("parallel exchange: " + std::to_string(total) + " particles received for " +
+                           std::to_string(out.size() - first) + " slots");
   Index slot = first;
   for (const auto& buf : recv) {
     const char* at = buf.data();
@@ -98,15 +113,18 @@ ParticleSet<D> migrate(const Communicator& comm, const ParticleSet<D>& host, con
     throw std::invalid_argument("migrate: " + std::to_string(destination.size()) + " destinations for " + std::to_string(host.size()) +
                                 " particles");
   require_same_fields(comm, host, "migrate");
+  // Destinations checked on every rank and the verdict agreed, so that no rank waits in the
+  // exchange while another has thrown.
+  Index bad = -1;
+  for (Index i = 0; i < host.size() && bad < 0; ++i)
+    if (destination[std::size_t(i)] < 0 || destination[std::size_t(i)] >= comm.size()) bad = i;
+  if (comm.max(bad >= 0 ? 1.0 : 0.0) > 0)
+    throw std::invalid_argument(bad >= 0 ? "migrate: particle " + std::to_string(bad) + " sent to rank " +
+                                               std::to_string(destination[std::size_t(bad)]) + " of " + std::to_string(comm.size())
+                                         : std::string("migrate: another rank sent a particle to a rank that does not exist"));
   const auto fields = host.fields();
   std::vector<std::vector<char>> send(std::size_t(comm.size()));
-  for (Index i = 0; i < host.size(); ++i) {
-    const int r = destination[std::size_t(i)];
-    if (r < 0 || r >= comm.size())
-      throw std::invalid_argument("migrate: particle " + std::to_string(i) + " sent to rank " + std::to_string(r) + " of " +
-                                  std::to_string(comm.size()));
-    pack(send[std::size_t(r)], host, fields, i);
-  }
+  for (Index i = 0; i < host.size(); ++i) pack(send[std::size_t(destination[std::size_t(i)])], host, fields, i);
   const auto recv = comm.all_to_all(send);
   const std::size_t b = bytes_per_particle(fields);
   std::size_t n = 0;
@@ -173,7 +191,7 @@ ParticleSet<D> with_ghosts(const Communicator& comm, const ParticleSet<D>& owned
   auto out = empty_like(owned, plan.owned + plan.ghosts);
   for (const auto& f : fields)
     std::memcpy(field_bytes(out, f), field_bytes(owned, f), element_bytes(f) * std::size_t(owned.size()));
-  const Index end = unpack_all(recv, out, fields, plan.owned);
+  const Index end = unpack_all(recv, out, fields, plan.owned, &plan.receive);
   if (end != plan.owned + plan.ghosts) throw std::logic_error("with_ghosts: received a number of ghosts other than planned");
   return out;
 }
@@ -190,7 +208,7 @@ void refresh_ghosts(const Communicator& comm, ParticleSet<D>& local, const HaloP
   for (int r = 0; r < comm.size(); ++r)
     for (Index i : plan.send[std::size_t(r)]) pack(send[std::size_t(r)], local, fields, i);
   const auto recv = comm.all_to_all(send);
-  const Index end = unpack_all(recv, local, fields, plan.owned);
+  const Index end = unpack_all(recv, local, fields, plan.owned, &plan.receive);
   if (end != plan.owned + plan.ghosts) throw std::logic_error("refresh_ghosts: received a number of ghosts other than planned");
 }
 

@@ -245,3 +245,27 @@ TEST(SolidOnRanks, ContactPastTheHalosReachStops) {
   EXPECT_NE(message.find("migration during a run is not built yet"), std::string::npos) << "after " << steps << " steps: " << message;
   EXPECT_EQ(comm.max(double(steps)), comm.min(double(steps))) << "the ranks stopped at different steps";
 }
+
+// A set whose particles have moved from X by more than the halo's margin cannot be given ranks:
+// its T rows (reference neighbours) would be cut at the boxes. Refused on every rank.
+TEST(SolidOnRanks, AHaloThatCannotHoldTheReferenceNeighboursIsRefused) {
+  const auto comm = par::Communicator::world();
+  auto all = plate();
+  auto x = all.get<Vec2>(geosph::field::position);
+  for (Index i = 0; i < all.size(); ++i) x[i](1) += Real(0.5) * d * Real(i % 2);  // every other particle moved by d / 2
+  std::vector<Index> mine;
+  for (Index i = comm.rank(); i < all.size(); i += comm.size()) mine.push_back(i);
+  const auto share = select_particles(all, mine);
+  const auto xs = share.get<Vec2>(geosph::field::position);
+  const auto dec = par::Decomposition<2>::bisect(comm, std::vector<Vec2>(xs.data(), xs.data() + xs.size()));
+  const auto owned = par::migrate_to_owners(comm, share, dec);
+  const Real radius = CubicSpline<2>::from_spacing(d).radius();
+  par::GhostLayer tight(comm, par::plan_halo(comm, dec, owned, radius + Real(0.5) * d));  // needs radius + d
+  auto solid = solid::make_tl_solid<2, exec::Serial>(par::with_ghosts(comm, owned, tight.plan()),
+                                                     solid::ElasticOnly{solid::Elastic::from_E_nu(Real(1e8), Real(0.3))}, params());
+  EXPECT_THROW(solid->set_halo(&tight), std::invalid_argument);
+  par::GhostLayer wide(comm, par::plan_halo(comm, dec, owned, radius + Real(1.1) * d));
+  auto solid2 = solid::make_tl_solid<2, exec::Serial>(par::with_ghosts(comm, owned, wide.plan()),
+                                                      solid::ElasticOnly{solid::Elastic::from_E_nu(Real(1e8), Real(0.3))}, params());
+  EXPECT_NO_THROW(solid2->set_halo(&wide));
+}

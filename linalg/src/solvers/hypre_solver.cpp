@@ -165,7 +165,9 @@ class HypreSolver final : public PoissonSolver {
     m->par = static_cast<HYPRE_ParCSRMatrix>(obj);
     if (A_ && A_.get() != setup_A_.get()) A_.reset();
     A_ = std::move(m);
-    if (!row_ids_.size() || row_ids_.size() != M.rows.local || row_ids_.space() != mem) {
+    // Split over ranks the vectors are made afresh with every matrix: vector creation is
+    // collective, and a rank's own sizes cannot tell whether another rank's changed.
+    if (M.rows.ranks > 1 || !row_ids_.size() || row_ids_.size() != M.rows.local || row_ids_.space() != mem) {
       row_ids_ = exec::Array<GlobalIndex>(mem, M.rows.local, "hypre row ids");
       stage_b_ = exec::Array<Real>(mem, M.rows.local, "hypre b");
       stage_x_ = exec::Array<Real>(mem, M.rows.local, "hypre x");

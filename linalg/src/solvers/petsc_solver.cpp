@@ -158,13 +158,15 @@ class PetscSolver final : public PoissonSolver {
     const CsrMatrix hcopy = A0.space() == exec::MemorySpace::host ? CsrMatrix{} : copy_to(A0, exec::MemorySpace::host);
     const CsrMatrix& A = A0.space() == exec::MemorySpace::host ? A0 : hcopy;
     const PetscInt m = A.rows.local, M = A.rows.global;
-    if (A_ && A.structure_revision == structure_ && m == m_) {
+    // A matrix split over ranks is created afresh every time: whether the pattern changed is
+    // each rank's own knowledge, and the update and the creation are different collectives.
+    if (A_ && A.rows.ranks == 1 && A.structure_revision == structure_ && m == m_) {
       GEOSPH_PETSC(MatUpdateMPIAIJWithArrays(A_, m, m, M, M, A.offsets.data(), A.cols.data(), A.values.data()));
     } else {
       if (A_) GEOSPH_PETSC(MatDestroy(&A_));
       GEOSPH_PETSC(MatCreateMPIAIJWithArrays(PETSC_COMM_WORLD, m, m, M, M, A.offsets.data(), A.cols.data(),
                                              A.values.data(), &A_));
-      if (m != m_) {
+      if (m != m_ || A.rows.ranks > 1) {
         if (b_) VecDestroy(&b_);
         if (x_) VecDestroy(&x_);
         GEOSPH_PETSC(MatCreateVecs(A_, &x_, &b_));

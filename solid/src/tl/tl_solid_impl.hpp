@@ -120,8 +120,37 @@ class TLSolid final : public SolidStepper<D> {
         throw std::invalid_argument("solid: a halo whose owned + ghosts differ from the particle set's size (here " +
                                     std::to_string(halo->owned()) + " + " + std::to_string(halo->local() - halo->owned()) +
                                     " for " + std::to_string(ps_.size()) + ")");
+      // What the constructor decided from this rank's particles alone, agreed over the ranks:
+      // surface loads (every rank sets and sums every load) and membranes (the velocity refresh
+      // before follow_sample is an exchange).
+      const Index loads = Index(halo->max(double(loads_)));
+      if (loads != loads_) {
+        loads_ = loads;
+        if (f_load_.size() != ps_.size()) f_load_ = exec::Array<Vec<D>>(Space::memory, ps_.size(), "surface load force");
+      }
+      has_membranes_ = halo->max(has_membranes_ ? 1.0 : 0.0) > 0;
     }
     halo_ = halo;
+    if (halo) {
+      // The T rows are complete where the ghosts hold every particle within the kernel's radius
+      // of the box in the reference configuration; they were chosen by the current positions, so
+      // those must not have moved from X by more than the halo's margin allows.
+      const double moved = displacement_max();
+      if (double(w_.radius()) + 2 * moved > double(halo->reach())) {
+        halo_ = nullptr;
+        throw std::invalid_argument("solid: the particles have moved up to " + std::to_string(moved) + " m from X; a halo reaching " +
+                                    std::to_string(halo->reach()) + " m cannot hold every reference neighbour (kernel radius " +
+                                    std::to_string(w_.radius()) + " m plus twice that)");
+      }
+      // The constructor's stress pass ran without the halo: the ghosts' state is what their cut
+      // neighbourhoods gave them (damage among it, which the next tl_gather reads). Their
+      // owners' values first.
+      refresh_ghosts({geosph::field::position, geosph::field::velocity, field::damage, field::deformation_gradient,
+                      field::nominal_stress, field::correction, field::corrected, field::kirchhoff_stress, field::kirchhoff_stress_zz,
+                      field::elastic_left_cauchy_green, field::elastic_left_cauchy_green_zz, field::plastic_strain,
+                      field::contact_correction, field::collision_stress, field::contact_left_cauchy_green,
+                      field::contact_left_cauchy_green_zz});
+    }
     update_stress();
   }
 
@@ -246,7 +275,11 @@ class TLSolid final : public SolidStepper<D> {
       for (int k = 0; k < D; ++k)
         if (fixed[i] >> k & 1) v[i][k] = 0;
     });
-    if (has_membranes_) exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { follow_sample<D>(i, s, v); });
+    if (has_membranes_) {
+      // On ranks a membrane particle may follow a ghost sample particle: its owner's velocity.
+      refresh_ghosts({geosph::field::velocity});
+      exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { follow_sample<D>(i, s, v); });
+    }
     lap(times_.integrate, t0);
   }
 
@@ -329,7 +362,8 @@ class TLSolid final : public SolidStepper<D> {
   }
 
   double field_max(const std::string& real_field) override {
-    return global_max(double(exec::reduce_max(Space{}, exec::View<const Real>(ps_.template get<Real>(real_field)))));
+    const auto f = ps_.template get<Real>(real_field);
+    return global_max(double(exec::reduce_max(Space{}, exec::View<const Real>{f.data(), owned_count()})));
   }
 
   double displacement_max() override {
@@ -339,7 +373,7 @@ class TLSolid final : public SolidStepper<D> {
     auto x = ps_.template get<Vec<D>>(geosph::field::position);
     auto X = ps_.template get<Vec<D>>(geosph::field::ref_position);
     exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { w[i] = (x[i] - X[i]).norm(); });
-    return global_max(n > 0 ? double(exec::reduce_max(Space{}, exec::View<const Real>(w))) : 0.0);
+    return global_max(owned_count() > 0 ? double(exec::reduce_max(Space{}, exec::View<const Real>{w.data(), owned_count()})) : 0.0);
   }
 
   double speed_max() override {
@@ -348,7 +382,7 @@ class TLSolid final : public SolidStepper<D> {
     auto w = work_.view();
     auto v = ps_.template get<Vec<D>>(geosph::field::velocity);
     exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { w[i] = v[i].norm(); });
-    return global_max(n > 0 ? double(exec::reduce_max(Space{}, exec::View<const Real>(w))) : 0.0);
+    return global_max(owned_count() > 0 ? double(exec::reduce_max(Space{}, exec::View<const Real>{w.data(), owned_count()})) : 0.0);
   }
 
   double strain_energy() override {
