@@ -1,4 +1,4 @@
-// A case file on ranks (docs/parallel.md): the coarse Brazilian disc (cases/brazilian/
+// Case files on ranks (docs/parallel.md). The coarse Brazilian disc (cases/brazilian/
 // disc-2d-coarse.toml, d = 1 mm, 1,960 disc and plate particles; Rankine, damage, contact with the
 // plates, tools driven by their velocity programs), its plates closing at 1 m/s instead of 0.1 so
 // that the peak comes within 1,050 steps (the comparison is of ranks with one rank, not of the
@@ -11,6 +11,10 @@
 // the load history before the peak, relative to the peak load, and the same for the peak load.
 // Past the peak the crack's path amplifies round-off (a particle damaging one step earlier), so
 // only the loading up to the peak is compared.
+// The triaxial CI slice (cases/triaxial/slice-2d-ci.toml: 1,250 particles, Mohr–Coulomb at
+// 100 kPa ambient pressure, initial stress, contact with yield, fragments detaching, cap and base
+// tools) likewise: the cap's load over its first 3,000 steps (eps_a = 1.2%, on the way to the
+// peak at 2-4%).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -61,6 +65,62 @@ double difference_to_peak(const std::vector<double>& a, const std::vector<double
 }
 
 }  // namespace
+
+/// The cap's axial force every 25 steps.
+std::vector<double> cap_history(scene::SolidScene<2>& s, Real dt, int steps) {
+  const Index cap = s.tool("cap");
+  std::vector<double> f;
+  for (int n = 1; n <= steps; ++n) {
+    s.step(dt);
+    if (n % 25 == 0) f.push_back(double(s.body_force(cap)[1]));
+  }
+  return f;
+}
+
+TEST(CaseOnRanks, TriaxialSliceCapLoadEqualsOneRank) {
+  const auto comm = par::Communicator::world();
+  const auto file = geosph_test::source_dir / "cases" / "triaxial" / "slice-2d-ci.toml";
+  const auto spec = scene::read_case(config::Document::load(file, {}));
+  ParticleSet<2> all = scene::generate_particles<2>(spec);
+  {
+    auto gid = all.add<Index>(gid_field);
+    for (Index i = 0; i < all.size(); ++i) gid[i] = i;
+  }
+  const Real d = Real(2e-3), dt = Real(4e-6);
+  const int steps = 3000;
+  auto one = scene::make_solid_scene<2>(spec, all, exec::Backend::serial);
+  const auto ref = cap_history(one, dt, steps);
+  std::vector<Index> reversed(std::size_t(all.size()));
+  for (Index i = 0; i < all.size(); ++i) reversed[std::size_t(i)] = all.size() - 1 - i;
+  auto rev_set = select_particles(all, reversed);
+  auto rev = scene::make_solid_scene<2>(spec, rev_set, exec::Backend::serial);
+  const auto f_rev = cap_history(rev, dt, steps);
+
+  std::vector<Index> mine;
+  for (Index i = comm.rank(); i < all.size(); i += comm.size()) mine.push_back(i);
+  const auto share = select_particles(all, mine);
+  const auto xs = share.get<Vec2>(geosph::field::position);
+  const auto dec = par::Decomposition<2>::bisect(comm, std::vector<Vec2>(xs.data(), xs.data() + xs.size()));
+  const auto owned = par::migrate_to_owners(comm, share, dec);
+  par::GhostLayer halo(comm, par::plan_halo(comm, dec, owned, Real(5) * d));
+  auto local = par::with_ghosts(comm, owned, halo.plan());
+  auto ranks = scene::make_solid_scene<2>(spec, local, exec::Backend::serial);
+  ranks.solid.stepper->set_halo(&halo);
+  const auto f = cap_history(ranks, dt, steps);
+
+  ASSERT_EQ(f.size(), ref.size());
+  double f_max = 0, d_rev = 0, d_ranks = 0;
+  for (std::size_t k = 0; k < ref.size(); ++k) {
+    f_max = std::max(f_max, std::abs(ref[k]));
+    d_rev = std::max(d_rev, std::abs(f_rev[k] - ref[k]));
+    d_ranks = std::max(d_ranks, std::abs(f[k] - ref[k]));
+  }
+  if (comm.rank() == 0)
+    std::printf("[ measured ] triaxial slice on %d ranks: %zu samples, largest cap load %.1f N/m; largest difference: ranks %.2e, "
+                "reverse order %.2e of it\n", comm.size(), ref.size(), f_max, d_ranks / f_max, d_rev / f_max);
+  EXPECT_GT(f_max, 100.0) << "the cap should carry a load";
+  EXPECT_LE(d_ranks, 10 * d_rev + 1e-12 * f_max);
+}
 
 TEST(CaseOnRanks, BrazilianDiscLoadHistoryEqualsOneRank) {
   const auto comm = par::Communicator::world();
