@@ -14,4 +14,4 @@ endif()
 add_library(geosph::scene ALIAS geosph_scene)
 target_include_directories(geosph_scene PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(geosph_scene PUBLIC geosph::core geosph::coupling PRIVATE fmt::fmt)
+target_link_libraries(geosph_scene PUBLIC geosph::core geosph::parallel geosph::coupling PRIVATE fmt::fmt)

@@ -220,7 +220,7 @@ TEST(SolidOnRanks, SlowImpactWithATightHaloEqualsOneRank) {
 }
 
 // With a halo of the kernel's radius alone the same run outgrows it and stops, on every rank,
-// naming the reason (migration during a run is not built yet).
+// naming the reason (rebalance first: scene::RankedSolidScene).
 TEST(SolidOnRanks, ContactPastTheHalosReachStops) {
   const auto comm = par::Communicator::world();
   const auto all = blocks();
@@ -242,7 +242,7 @@ TEST(SolidOnRanks, ContactPastTheHalosReachStops) {
   } catch (const std::runtime_error& e) {
     message = e.what();
   }
-  EXPECT_NE(message.find("migration during a run is not built yet"), std::string::npos) << "after " << steps << " steps: " << message;
+  EXPECT_NE(message.find("since the halo was planned"), std::string::npos) << "after " << steps << " steps: " << message;
   EXPECT_EQ(comm.max(double(steps)), comm.min(double(steps))) << "the ranks stopped at different steps";
 }
 

@@ -132,16 +132,11 @@ class TLSolid final : public SolidStepper<D> {
     }
     halo_ = halo;
     if (halo) {
-      // The T rows are complete where the ghosts hold every particle within the kernel's radius
-      // of the box in the reference configuration; they were chosen by the current positions, so
-      // those must not have moved from X by more than the halo's margin allows.
-      const double moved = displacement_max();
-      if (double(w_.radius()) + 2 * moved > double(halo->reach())) {
-        halo_ = nullptr;
-        throw std::invalid_argument("solid: the particles have moved up to " + std::to_string(moved) + " m from X; a halo reaching " +
-                                    std::to_string(halo->reach()) + " m cannot hold every reference neighbour (kernel radius " +
-                                    std::to_string(w_.radius()) + " m plus twice that)");
-      }
+      check_tl_rows_complete();
+      // The U set's ghosts are those within reach of the box now (check_halo_covers_contact).
+      x_halo_ = exec::Array<Vec<D>>(Space::memory, ps_.size(), "x at set_halo");
+      exec::copy_bytes(Space::memory, x_halo_.data(), Space::memory, ps_.raw(geosph::field::position).reals.data(),
+                       sizeof(Vec<D>) * std::size_t(ps_.size()));
       // The constructor's stress pass ran without the halo: the ghosts' state is what their cut
       // neighbourhoods gave them (damage among it, which the next tl_gather reads). Their
       // owners' values first.
@@ -154,18 +149,74 @@ class TLSolid final : public SolidStepper<D> {
     update_stress();
   }
 
+  /// Every owned particle's T row complete (set_halo): where a particle carries its row length
+  /// (field tl_count, from the rank that had it complete) the rebuilt row must have it; where
+  /// not, the ghosts were chosen by positions that must lie within the halo's margin of X (kernel
+  /// radius + 2 max |x - X| <= reach), and the row's length is recorded. Decided over the ranks.
+  void check_tl_rows_complete() {
+    if (!ps_.has(field::tl_row_count)) {
+      auto c = ps_.template add<Index>(field::tl_row_count);
+      for (Index i = 0; i < ps_.size(); ++i) c[i] = -1;
+    }
+    auto count = ps_.template get<Index>(field::tl_row_count);
+    const Index* off = tl_.offsets.data();
+    double short_rows = 0, unknown = 0;
+    Index first_short = -1;
+    for (Index i = 0; i < halo_->owned(); ++i) {
+      if (count[i] < 0) {
+        unknown += 1;
+      } else if (off[i + 1] - off[i] != count[i]) {
+        short_rows += 1;
+        if (first_short < 0) first_short = i;
+      }
+    }
+    short_rows = halo_->sum(short_rows);
+    unknown = halo_->sum(unknown);
+    if (short_rows > 0) {
+      HaloExchange* h = halo_;
+      halo_ = nullptr;
+      throw std::invalid_argument(
+          "solid: " + std::to_string(long(short_rows)) + " owned particles miss reference neighbours on this decomposition" +
+          (first_short >= 0 ? " (here particle " + std::to_string(first_short) + ")" : std::string()) +
+          ": a halo reaching " + std::to_string(h->reach()) + " m is too narrow for how far their reference neighbours have moved");
+    }
+    if (unknown > 0) {
+      const double moved = displacement_max();
+      if (double(w_.radius()) + 2 * moved > double(halo_->reach())) {
+        const double reach = halo_->reach();
+        halo_ = nullptr;
+        throw std::invalid_argument("solid: the particles have moved up to " + std::to_string(moved) + " m from X; a halo reaching " +
+                                    std::to_string(reach) + " m cannot hold every reference neighbour (kernel radius " +
+                                    std::to_string(w_.radius()) + " m plus twice that)");
+      }
+      for (Index i = 0; i < halo_->owned(); ++i)
+        if (count[i] < 0) count[i] = off[i + 1] - off[i];
+    }
+    refresh_ghosts({field::tl_row_count});
+  }
+
+  double halo_motion() override {
+    if (!halo_) return 0;
+    const Index n = ps_.size();
+    if (work_.size() != n) work_ = exec::Array<Real>(Space::memory, n, "solid reductions");
+    auto w = work_.view();
+    auto x = ps_.template get<Vec<D>>(geosph::field::position);
+    auto x0 = exec::View<const Vec<D>>(x_halo_.view());
+    exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { w[i] = (x[i] - x0[i]).norm(); });
+    return global_max(owned_count() > 0 ? double(exec::reduce_max(Space{}, exec::View<const Real>{w.data(), owned_count()})) : 0.0);
+  }
+
   /// Contact on ranks (docs/parallel.md): the U set of an owned particle must find every particle
   /// now within the kernel's radius among the local ones. The ghosts were chosen by the positions
-  /// at the decomposition (X: the stepper starts from x = X) within reach() of the box, so that
-  /// holds while radius + 2 max |x - X| <= reach(). Past that the run stops, on every rank alike
-  /// (the maximum is over the ranks): migration during a run is not built yet.
+  /// at set_halo within reach() of the box, so that holds while radius + 2 halo_motion() <=
+  /// reach(). Past that the run stops, on every rank alike (the maximum is over the ranks).
   void check_halo_covers_contact() {
-    const double moved = displacement_max();
+    const double moved = halo_motion();
     if (double(w_.radius()) + 2 * moved > double(halo_->reach()))
-      throw std::runtime_error("solid: on ranks a particle has moved " + std::to_string(moved) + " m from its reference position; contact needs " +
+      throw std::runtime_error("solid: on ranks a particle has moved " + std::to_string(moved) + " m since the halo was planned; contact needs " +
                                "the kernel radius (" + std::to_string(w_.radius()) + " m) plus twice that within the halo's reach (" +
-                               std::to_string(halo_->reach()) + " m): plan the halo wider or run on fewer ranks (migration during a run is "
-                               "not built yet, docs/parallel.md)");
+                               std::to_string(halo_->reach()) + " m): rebalance before (scene::RankedSolidScene does) or plan the halo "
+                               "wider (docs/parallel.md)");
   }
 
   /// Copies the owners' values of the named fields (those the set has) into the ghosts.
@@ -610,6 +661,7 @@ class TLSolid final : public SolidStepper<D> {
   exec::Array<Vec<D>> f_load_;     // the force each particle got from its load in the last pass
   SolidPhaseTimes times_;
   HaloExchange* halo_ = nullptr;   // on ranks: the ghosts' owners and the reductions over ranks
+  exec::Array<Vec<D>> x_halo_;     // on ranks: the positions at set_halo (the U set's guard)
 };
 
 template <int D, class Space, class Model>

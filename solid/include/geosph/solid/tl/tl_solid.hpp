@@ -64,6 +64,10 @@ inline constexpr const char* nominal_stress = "P";
 inline constexpr const char* correction = "L";
 inline constexpr const char* plastic_strain = "eps_p";
 inline constexpr const char* corrected = "corrected";
+/// On ranks only (set_halo adds it): the length of the particle's T row (its reference
+/// neighbours) found where the row was known complete, carried with the particle when it
+/// migrates, so that a rebuilt rank's rows can be checked for a neighbour missing. -1: not known.
+inline constexpr const char* tl_row_count = "tl_count";
 inline constexpr const char* acceleration = "a";
 inline constexpr const char* damage = "damage";
 inline constexpr const char* contact_left_cauchy_green = "Bc";
@@ -167,15 +171,22 @@ class SolidStepper {
   /// ghosts get their owners' values of what later passes read from neighbours, and the
   /// reductions (kinetic and strain energy, momentum, body force, mass, displacement and
   /// momentum, surface-load force, maxima, stable_dt, uncorrected_count) are over the owned
-  /// particles of every rank. The stress pass is run again. With contact, each stress pass checks
-  /// that the halo still holds every U neighbour (kernel radius + 2 max |x - X| <= reach) and
-  /// throws std::runtime_error on every rank when not (migration during a run is not built yet).
+  /// particles of every rank. The stress pass is run again. The T rows (reference neighbours)
+  /// must be complete for the owned particles: checked against field tl_count where a particle
+  /// carries it (set on an earlier rank), else by kernel radius + 2 max |x - X| <= reach (ghosts
+  /// chosen by positions near X); std::invalid_argument on every rank when not. With contact,
+  /// each stress pass checks that the halo still holds every U neighbour (kernel radius +
+  /// 2 halo_motion() <= reach) and throws std::runtime_error on every rank when not: rebalance
+  /// (scene::RankedSolidScene) or plan the halo wider.
   /// Refused with std::logic_error: GPU spaces, the region means (probes). The halo must outlive
   /// the stepper's use of it; nullptr: one rank.
   virtual void set_halo(HaloExchange* halo) {
     (void)halo;
     throw std::logic_error("solid: this stepper does not run on ranks");
   }
+  /// On ranks: the largest distance a particle has moved since set_halo, over the ranks (the U
+  /// set's ghosts were chosen by the positions then); 0 on one rank.
+  virtual double halo_motion() { return 0; }
 };
 
 /// `host` holds x, X, v, m, V0, body (and optionally material, kinematic, fixed); the solid
