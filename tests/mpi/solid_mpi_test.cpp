@@ -104,7 +104,7 @@ solid::SolidParams no_gravity() {
 /// reaching `reach` beyond each box.
 template <class Model>
 void ranks_equal_one_rank(const ParticleSet<2>& all, const Model& model, const solid::SolidParams& sp, int steps, Real reach,
-                          const char* label) {
+                          const char* label, bool openmp_on_ranks = false) {
   const auto comm = par::Communicator::world();
   const auto params = [&] { return sp; };
 
@@ -130,7 +130,8 @@ void ranks_equal_one_rank(const ParticleSet<2>& all, const Model& model, const s
   const auto owned = par::migrate_to_owners(comm, share, dec);
   par::GhostLayer halo(comm, par::plan_halo(comm, dec, owned, reach));
   const auto local = par::with_ghosts(comm, owned, halo.plan());
-  std::unique_ptr<solid::SolidStepper<2>> solid = solid::make_tl_solid<2, exec::Serial>(local, model, params());
+  std::unique_ptr<solid::SolidStepper<2>> solid = openmp_on_ranks ? solid::make_tl_solid<2, exec::OpenMP>(local, model, params())
+                                                                   : solid::make_tl_solid<2, exec::Serial>(local, model, params());
   solid->set_halo(&halo);
   EXPECT_EQ(solid->stable_dt(Real(0.3)), dt) << "stable_dt over the ranks";
   for (int k = 0; k < steps; ++k) solid->step(dt);
@@ -200,6 +201,12 @@ TEST(SolidOnRanks, MohrCoulombCantileverEqualsOneRank) {
   const Real phi = Real(30 * 3.14159265358979 / 180);
   ranks_equal_one_rank(solid::MohrCoulomb::make(solid::Elastic::from_E_nu(Real(1e8), Real(0.3)), Real(2e3), phi, Real(0)),
                        "Mohr-Coulomb");
+}
+
+// The ranks on the OpenMP space (threads within each rank; the suite runs one thread a rank).
+TEST(SolidOnRanks, CollidingBlocksOnOpenMPEqualOneRank) {
+  ranks_equal_one_rank(blocks(), solid::ElasticOnly{solid::Elastic::from_E_nu(Real(1e7), Real(0.3))}, no_gravity(), 600, Real(5) * d,
+                       "colliding blocks, OpenMP ranks", true);
 }
 
 // Contact across the ranks: the blocks meet at the cut between them; 600 steps (the left block
