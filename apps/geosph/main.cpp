@@ -14,6 +14,7 @@
 #include "geosph/scene/case_spec.hpp"
 #include "exit_codes.hpp"
 #include "info.hpp"
+#include "launcher.hpp"
 #include "runner.hpp"
 
 using namespace geosph;
@@ -60,6 +61,20 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     const int code = cli.exit(e);
     return code == 0 ? exit_ok : exit_bad_input;
+  }
+
+  // N copies of `geosph run` under mpirun would each step the whole case into one directory.
+  if (run->parsed()) {
+    const LauncherRanks ranks = launcher_ranks();
+    if (ranks.size > 1) {
+      if (ranks.rank == 0)
+        fmt::print(stderr,
+                   "geosph: error: started as {} MPI ranks; `geosph run` steps a case on one rank (its copies would each run the "
+                   "whole case into the same output). Run it without mpirun; ranks are reached from the library for now "
+                   "(scene::RankedSolidScene, docs/parallel.md)\n",
+                   ranks.size);
+      return exit_bad_input;
+    }
   }
 
   try {

@@ -464,6 +464,25 @@ TEST_F(ProgramTest, NonFiniteValuesNamesAndCommandLineAreCheckedCleanly) {
   EXPECT_NE(v.output.find("geosph 0.1.0 (git "), std::string::npos) << v.output;
 }
 
+// `geosph run` started as several MPI ranks (mpirun sets OMPI_COMM_WORLD_SIZE; MPICH PMI_SIZE;
+// srun SLURM_STEP_NUM_TASKS) refuses before it reads the case: exit code 2, a message from rank 0
+// only, no output directory. One rank under a launcher runs as usual.
+TEST_F(ProgramTest, RunStartedAsSeveralMpiRanksRefusesToStart) {
+  const auto c = write_case(small_case);
+  for (const std::string env : {"OMPI_COMM_WORLD_SIZE=4 OMPI_COMM_WORLD_RANK=0", "PMI_SIZE=2 PMI_RANK=0",
+                                "SLURM_STEP_NUM_TASKS=3 SLURM_PROCID=0"}) {
+    const auto r = run_env(env + " ", "run " + c.string() + " --quiet --out " + (dir / "ranks").string());
+    EXPECT_EQ(r.code, 2) << env << ": " << r.output;
+    EXPECT_NE(r.output.find("MPI ranks; `geosph run` steps a case on one rank"), std::string::npos) << env << ": " << r.output;
+    EXPECT_FALSE(fs::exists(dir / "ranks")) << env;
+  }
+  const auto quiet_rank = run_env("OMPI_COMM_WORLD_SIZE=4 OMPI_COMM_WORLD_RANK=2 ", "run " + c.string() + " --quiet --out " + (dir / "ranks").string());
+  EXPECT_EQ(quiet_rank.code, 2);
+  EXPECT_EQ(quiet_rank.output.find("MPI ranks"), std::string::npos) << "only rank 0 speaks: " << quiet_rank.output;
+  const auto one = run_env("OMPI_COMM_WORLD_SIZE=1 OMPI_COMM_WORLD_RANK=0 ", "run " + c.string() + " --quiet --out " + (dir / "one").string());
+  EXPECT_EQ(one.code, 0) << one.output;
+}
+
 // A checkpoint belongs to its case (issue 26): --resume refuses one of another case name,
 // dimension, particle spacing or body (shape, density, kind, material), naming what differs, and
 // writes nothing; steps may change.
