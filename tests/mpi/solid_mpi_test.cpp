@@ -94,6 +94,25 @@ ParticleSet<2> blocks(double speed = 1) {
   return ps;
 }
 
+/// A 3D cantilever block, 0.4 m x 0.1 m x 0.1 m at d = 0.02 m (500 particles, jittered by 0.15 d),
+/// clamped over its first three layers, under gravity.
+ParticleSet<3> block3d() {
+  auto ps = generate_bodies<3>({{shapes::Box<3>{Vec3(0, 0, 0), Vec3(Real(0.4), Real(0.1), Real(0.1))}, Real(1000), 0, "block"}}, d);
+  auto fixed = ps.add<Index>(solid::field::fixed);
+  auto gid = ps.add<Index>(gid_field);
+  auto X = ps.get<Vec3>(geosph::field::ref_position);
+  auto x = ps.get<Vec3>(geosph::field::position);
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> jitter(-0.15, 0.15);
+  for (Index i = 0; i < ps.size(); ++i) {
+    for (int k = 0; k < 3; ++k) X[i](k) += Real(jitter(rng) * d);
+    x[i] = X[i];
+    fixed[i] = X[i](0) < 3 * d ? 7 : 0;
+    gid[i] = i;
+  }
+  return ps;
+}
+
 solid::SolidParams no_gravity() {
   solid::SolidParams p = params();
   p.gravity = Vec3(0, 0, 0);
@@ -102,48 +121,48 @@ solid::SolidParams no_gravity() {
 
 /// `all` stepped `steps` times on one rank (every rank computes it) and on the ranks with a halo
 /// reaching `reach` beyond each box.
-template <class Model>
-void ranks_equal_one_rank(const ParticleSet<2>& all, const Model& model, const solid::SolidParams& sp, int steps, Real reach,
+template <int D, class Model>
+void ranks_equal_one_rank(const ParticleSet<D>& all, const Model& model, const solid::SolidParams& sp, int steps, Real reach,
                           const char* label, bool openmp_on_ranks = false) {
   const auto comm = par::Communicator::world();
   const auto params = [&] { return sp; };
 
-  std::unique_ptr<solid::SolidStepper<2>> ref = solid::make_tl_solid<2, exec::Serial>(all, model, params());
+  std::unique_ptr<solid::SolidStepper<D>> ref = solid::make_tl_solid<D, exec::Serial>(all, model, params());
   const Real dt = ref->stable_dt(Real(0.3));
   for (int k = 0; k < steps; ++k) ref->step(dt);
-  const ParticleSet<2> R = ref->host_copy();
+  const ParticleSet<D> R = ref->host_copy();
   const double ke_ref = ref->kinetic_energy();
 
   // The round-off scale: the same plate with its particles in reverse order on one rank (every
   // neighbour sum in another order, nothing else changed).
   std::vector<Index> reversed(std::size_t(all.size()));
   for (Index i = 0; i < all.size(); ++i) reversed[std::size_t(i)] = all.size() - 1 - i;
-  std::unique_ptr<solid::SolidStepper<2>> rev = solid::make_tl_solid<2, exec::Serial>(select_particles(all, reversed), model, params());
+  std::unique_ptr<solid::SolidStepper<D>> rev = solid::make_tl_solid<D, exec::Serial>(select_particles(all, reversed), model, params());
   for (int k = 0; k < steps; ++k) rev->step(dt);
-  const ParticleSet<2> Q = rev->host_copy();
+  const ParticleSet<D> Q = rev->host_copy();
 
   std::vector<Index> mine;
   for (Index i = comm.rank(); i < all.size(); i += comm.size()) mine.push_back(i);
   const auto share = select_particles(all, mine);
-  const auto xs = share.get<Vec2>(geosph::field::position);
-  const auto dec = par::Decomposition<2>::bisect(comm, std::vector<Vec2>(xs.data(), xs.data() + xs.size()));
+  const auto xs = share.template get<Vec<D>>(geosph::field::position);
+  const auto dec = par::Decomposition<D>::bisect(comm, std::vector<Vec<D>>(xs.data(), xs.data() + xs.size()));
   const auto owned = par::migrate_to_owners(comm, share, dec);
   par::GhostLayer halo(comm, par::plan_halo(comm, dec, owned, reach));
   const auto local = par::with_ghosts(comm, owned, halo.plan());
-  std::unique_ptr<solid::SolidStepper<2>> solid = openmp_on_ranks ? solid::make_tl_solid<2, exec::OpenMP>(local, model, params())
-                                                                   : solid::make_tl_solid<2, exec::Serial>(local, model, params());
+  std::unique_ptr<solid::SolidStepper<D>> solid = openmp_on_ranks ? solid::make_tl_solid<D, exec::OpenMP>(local, model, params())
+                                                                   : solid::make_tl_solid<D, exec::Serial>(local, model, params());
   solid->set_halo(&halo);
   EXPECT_EQ(solid->stable_dt(Real(0.3)), dt) << "stable_dt over the ranks";
   for (int k = 0; k < steps; ++k) solid->step(dt);
   const double ke = solid->kinetic_energy();
 
-  const ParticleSet<2> H = solid->host_copy();
-  const auto gid = H.get<Index>(gid_field);
-  const auto x = H.get<Vec2>(geosph::field::position), xr = R.get<Vec2>(geosph::field::position);
-  const auto v = H.get<Vec2>(geosph::field::velocity), vr = R.get<Vec2>(geosph::field::velocity);
-  const auto tau = H.get<Mat2>(solid::field::kirchhoff_stress), taur = R.get<Mat2>(solid::field::kirchhoff_stress);
-  const auto X = R.get<Vec2>(geosph::field::ref_position);
-  const auto eps = R.get<Real>(solid::field::plastic_strain);
+  const ParticleSet<D> H = solid->host_copy();
+  const auto gid = H.template get<Index>(gid_field);
+  const auto x = H.template get<Vec<D>>(geosph::field::position), xr = R.template get<Vec<D>>(geosph::field::position);
+  const auto v = H.template get<Vec<D>>(geosph::field::velocity), vr = R.template get<Vec<D>>(geosph::field::velocity);
+  const auto tau = H.template get<Mat<D>>(solid::field::kirchhoff_stress), taur = R.template get<Mat<D>>(solid::field::kirchhoff_stress);
+  const auto X = R.template get<Vec<D>>(geosph::field::ref_position);
+  const auto eps = R.template get<Real>(solid::field::plastic_strain);
   double u_max = 0, v_max = 0, tau_max = 0, eps_max = 0;
   for (Index i = 0; i < R.size(); ++i) {
     u_max = std::max(u_max, double((xr[i] - X[i]).norm()));
@@ -153,9 +172,9 @@ void ranks_equal_one_rank(const ParticleSet<2>& all, const Model& model, const s
   }
   double rx = 0, rv = 0, rtau = 0;
   {
-    const auto gq = Q.get<Index>(gid_field);
-    const auto xq = Q.get<Vec2>(geosph::field::position), vq = Q.get<Vec2>(geosph::field::velocity);
-    const auto tq = Q.get<Mat2>(solid::field::kirchhoff_stress);
+    const auto gq = Q.template get<Index>(gid_field);
+    const auto xq = Q.template get<Vec<D>>(geosph::field::position), vq = Q.template get<Vec<D>>(geosph::field::velocity);
+    const auto tq = Q.template get<Mat<D>>(solid::field::kirchhoff_stress);
     for (Index i = 0; i < Q.size(); ++i) {
       const Index g = gq[i];
       rx = std::max(rx, double((xq[i] - xr[g]).norm()));
@@ -207,6 +226,13 @@ TEST(SolidOnRanks, MohrCoulombCantileverEqualsOneRank) {
 TEST(SolidOnRanks, CollidingBlocksOnOpenMPEqualOneRank) {
   ranks_equal_one_rank(blocks(), solid::ElasticOnly{solid::Elastic::from_E_nu(Real(1e7), Real(0.3))}, no_gravity(), 600, Real(5) * d,
                        "colliding blocks, OpenMP ranks", true);
+}
+
+// 3D: the cantilever block, Mohr–Coulomb, 600 steps.
+TEST(SolidOnRanks, MohrCoulombBlock3DEqualsOneRank) {
+  const Real phi = Real(30 * 3.14159265358979 / 180);
+  ranks_equal_one_rank(block3d(), solid::MohrCoulomb::make(solid::Elastic::from_E_nu(Real(1e8), Real(0.3)), Real(2e3), phi, Real(0)),
+                       params(), 600, CubicSpline<3>::from_spacing(d).radius(), "Mohr-Coulomb block 3D");
 }
 
 // Contact across the ranks: the blocks meet at the cut between them; 600 steps (the left block
