@@ -8,6 +8,7 @@
 #include "geosph/core/exec/with_backend.hpp"
 #include "geosph/core/kernel/cubic_spline.hpp"
 #include "geosph/core/particles/select.hpp"
+#include "geosph/core/particles/shapes.hpp"
 #include "geosph/scene/solid_case.hpp"
 
 namespace geosph::scene {
@@ -20,6 +21,24 @@ RankedSolidScene<D>::RankedSolidScene(const par::Communicator& comm, const CaseS
   if (!(reach >= kernel_radius_))
     throw std::invalid_argument("ranks: a halo reaching " + std::to_string(reach) + " m, less than the kernel's radius " +
                                 std::to_string(kernel_radius_) + " m");
+  // A load's region must hold particles of its body somewhere (make_solid_case checks that on one
+  // rank; here each rank holds a part): counted over the ranks, refused on every rank alike.
+  const auto& loads = spec.in<D>().loads;
+  if (!loads.empty()) {
+    const auto x = share.template get<Vec<D>>(geosph::field::position);
+    const auto body = share.template get<Index>(geosph::field::body);
+    std::vector<double> loaded(loads.size(), 0.0);
+    for (Index i = 0; i < share.size(); ++i) {
+      Index k_last = -1;
+      for (std::size_t k = 0; k < loads.size(); ++k)  // later tables win, as in make_solid_case
+        if (loads[k].body == body[i] && shapes::contains(loads[k].region, x[i])) k_last = Index(k);
+      if (k_last >= 0) loaded[std::size_t(k_last)] += 1;
+    }
+    loaded = comm_.sum(loaded);
+    for (std::size_t k = 0; k < loads.size(); ++k)
+      if (loaded[k] == 0)
+        throw std::invalid_argument("loads[" + std::to_string(k) + "] ('" + loads[k].name + "'): its region holds no particle of its body");
+  }
   build(share, true);
 }
 
@@ -31,7 +50,7 @@ void RankedSolidScene<D>::build(const ParticleSet<D>& share, bool first) {
   auto halo = std::make_unique<par::GhostLayer>(comm_, par::plan_halo(comm_, dec_, owned, reach_));
   ParticleSet<D> local = par::with_ghosts(comm_, owned, halo->plan());
   if (first) {
-    scene_ = make_solid_scene<D>(spec_, local, backend_);
+    scene_ = make_solid_scene<D>(spec_, local, backend_, /*whole_set=*/false);
   } else {
     // The particles carry their whole state: the stepper is rebuilt from it as after an
     // excavation (make_solid_stepper keeps every field); tools, loads and the clock carry on.

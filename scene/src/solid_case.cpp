@@ -202,7 +202,7 @@ std::unique_ptr<solid::SolidStepper<D>> make_solid_stepper(const CaseSpec& spec,
 }
 
 template <int D>
-SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::Backend backend) {
+SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::Backend backend, bool whole_set) {
   using solid::ParticleKind;
   // A particle set from a checkpoint (--resume) already holds kinds, materials, supports,
   // velocities, stresses and the membranes' collision stress: it is used as it is.
@@ -259,7 +259,7 @@ SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
         if (loads[k].body == body[i] && shapes::contains(loads[k].region, x[i])) load[i] = Index(k);
       if (load[i] >= 0) ++loaded[std::size_t(load[i])];
     }
-    for (std::size_t k = 0; k < loads.size(); ++k)
+    for (std::size_t k = 0; k < loads.size() && whole_set; ++k)
       if (loaded[k] == 0)
         throw std::invalid_argument("loads[" + std::to_string(k) + "] ('" + loads[k].name + "'): its region holds no particle of body '" +
                                     bodies[std::size_t(loads[k].body)].name + "'");
@@ -298,7 +298,8 @@ SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
       Index count = 0;
       for (Index i = 0; i < host.size(); ++i)
         if (kin[i] == ParticleKind::deformable && shapes::contains(region_probes[k].region, x[i])) mask[i] |= Index(1) << k, ++count;
-      if (count == 0) throw std::invalid_argument("region_probes[" + std::to_string(k) + "] ('" + region_probes[k].name + "'): its region holds no sample particle");
+      if (count == 0 && whole_set)
+        throw std::invalid_argument("region_probes[" + std::to_string(k) + "] ('" + region_probes[k].name + "'): its region holds no sample particle");
     }
   }
   set_initial_velocities<D>(spec, host);
@@ -335,7 +336,7 @@ template bool restore_initial_velocities(const ParticleSet<2>&, solid::SolidStep
 template bool restore_initial_velocities(const ParticleSet<3>&, solid::SolidStepper<3>&);
 template std::unique_ptr<solid::SolidStepper<2>> make_solid_stepper(const CaseSpec&, const ParticleSet<2>&, exec::Backend);
 template std::unique_ptr<solid::SolidStepper<3>> make_solid_stepper(const CaseSpec&, const ParticleSet<3>&, exec::Backend);
-template SolidCase<2> make_solid_case(const CaseSpec&, ParticleSet<2>&, exec::Backend);
-template SolidCase<3> make_solid_case(const CaseSpec&, ParticleSet<3>&, exec::Backend);
+template SolidCase<2> make_solid_case(const CaseSpec&, ParticleSet<2>&, exec::Backend, bool);
+template SolidCase<3> make_solid_case(const CaseSpec&, ParticleSet<3>&, exec::Backend, bool);
 
 }  // namespace geosph::scene

@@ -27,9 +27,9 @@ Index SolidScene<D>::tool(const std::string& name) const {
 }
 
 template <int D>
-SolidScene<D> make_solid_scene(const CaseSpec& spec, ParticleSet<D>& host, exec::Backend backend) {
+SolidScene<D> make_solid_scene(const CaseSpec& spec, ParticleSet<D>& host, exec::Backend backend, bool whole_set) {
   SolidScene<D> s;
-  s.solid = make_solid_case<D>(spec, host, backend);
+  s.solid = make_solid_case<D>(spec, host, backend, whole_set);
   s.loop = exec::with_backend(backend, [&](auto space) {
     return coupling::make_coupled_stepper<D, decltype(space)>(*s.solid.stepper, nullptr);
   });
@@ -50,8 +50,8 @@ bool run_self_weight_stage(const CaseSpec& spec, SolidScene<D>& scene, const Par
 
 template struct SolidScene<2>;
 template struct SolidScene<3>;
-template SolidScene<2> make_solid_scene(const CaseSpec&, ParticleSet<2>&, exec::Backend);
-template SolidScene<3> make_solid_scene(const CaseSpec&, ParticleSet<3>&, exec::Backend);
+template SolidScene<2> make_solid_scene(const CaseSpec&, ParticleSet<2>&, exec::Backend, bool);
+template SolidScene<3> make_solid_scene(const CaseSpec&, ParticleSet<3>&, exec::Backend, bool);
 template bool run_self_weight_stage(const CaseSpec&, SolidScene<2>&, const ParticleSet<2>&, Real);
 template bool run_self_weight_stage(const CaseSpec&, SolidScene<3>&, const ParticleSet<3>&, Real);
 

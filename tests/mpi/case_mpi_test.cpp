@@ -30,6 +30,7 @@
 #include "geosph/parallel/exchange.hpp"
 #include "geosph/scene/case_spec.hpp"
 #include "geosph/scene/particles.hpp"
+#include "geosph/scene/ranks.hpp"
 #include "geosph/scene/solid_scene.hpp"
 #include "geosph_test/case_driver.hpp"
 
@@ -120,6 +121,67 @@ TEST(CaseOnRanks, TriaxialSliceCapLoadEqualsOneRank) {
                 "reverse order %.2e of it\n", comm.size(), ref.size(), f_max, d_ranks / f_max, d_rev / f_max);
   EXPECT_GT(f_max, 100.0) << "the cap should carry a load";
   EXPECT_LE(d_ranks, 10 * d_rev + 1e-12 * f_max);
+}
+
+/// The force of surface load 0 and the kinetic energy every 25 steps.
+std::vector<double> load_force_history(scene::SolidScene<2>& s, Real dt, int steps) {
+  std::vector<double> f;
+  for (int n = 1; n <= steps; ++n) {
+    s.step(dt);
+    if (n % 25 == 0) {
+      f.push_back(double(s.solid.stepper->surface_load_force(0)[1]));
+      f.push_back(s.solid.stepper->kinetic_energy());
+    }
+  }
+  return f;
+}
+
+// A surface load on ranks: the footing on a slope (cases/loads/footing-on-slope-2d.toml, d = 0.05 m,
+// 5,200 particles, Mohr–Coulomb under gravity, a pressure ramped on a strip of the crest; the
+// self-weight stage left out to keep it short), 1,000 steps. Only some ranks hold the footing's
+// particles, so the number of loads and the load's force are agreed over the ranks. The load's
+// force and the kinetic energy every 25 steps against one rank, within 10 times the reordering's
+// round-off (of the largest of each).
+TEST(CaseOnRanks, FootingSurfaceLoadEqualsOneRank) {
+  const auto comm = par::Communicator::world();
+  const auto file = geosph_test::source_dir / "cases" / "loads" / "footing-on-slope-2d.toml";
+  const auto spec = scene::read_case(config::Document::load(file, {"solid.stage_iterations=0"}));
+  ParticleSet<2> all = scene::generate_particles<2>(spec);
+  {
+    auto gid = all.add<Index>(gid_field);
+    for (Index i = 0; i < all.size(); ++i) gid[i] = i;
+  }
+  const Real d = Real(0.05);
+  const int steps = 1000;
+  ParticleSet<2> all1 = all.to_host();
+  auto one = scene::make_solid_scene<2>(spec, all1, exec::Backend::serial);
+  const Real dt = Real(0.9) * one.solid.stable_dt;
+  const auto ref = load_force_history(one, dt, steps);
+  std::vector<Index> reversed(std::size_t(all.size()));
+  for (Index i = 0; i < all.size(); ++i) reversed[std::size_t(i)] = all.size() - 1 - i;
+  auto rev_set = select_particles(all, reversed);
+  auto rev = scene::make_solid_scene<2>(spec, rev_set, exec::Backend::serial);
+  const auto h_rev = load_force_history(rev, dt, steps);
+
+  std::vector<Index> mine;
+  for (Index i = comm.rank(); i < all.size(); i += comm.size()) mine.push_back(i);
+  scene::RankedSolidScene<2> ranks(comm, spec, select_particles(all, mine), Real(3) * d, exec::Backend::serial);
+  const auto h = load_force_history(ranks.scene(), dt, steps);
+
+  ASSERT_EQ(h.size(), ref.size());
+  double f_max = 0, e_max = 0, rf = 0, re = 0, df = 0, de = 0;
+  for (std::size_t k = 0; k < ref.size(); k += 2) {
+    f_max = std::max(f_max, std::abs(ref[k])), e_max = std::max(e_max, std::abs(ref[k + 1]));
+    rf = std::max(rf, std::abs(h_rev[k] - ref[k])), re = std::max(re, std::abs(h_rev[k + 1] - ref[k + 1]));
+    df = std::max(df, std::abs(h[k] - ref[k])), de = std::max(de, std::abs(h[k + 1] - ref[k + 1]));
+  }
+  if (comm.rank() == 0)
+    std::printf("[ measured ] footing on %d ranks: %d particles, largest load force %.4g N/m, kinetic energy %.4g J/m; differences: "
+                "ranks %.2e / %.2e, reverse order %.2e / %.2e (of the largest)\n",
+                comm.size(), int(all.size()), f_max, e_max, df / f_max, de / e_max, rf / f_max, re / e_max);
+  EXPECT_GT(f_max, 1e3) << "the footing should load the crest";
+  EXPECT_LE(df, 10 * rf + 1e-13 * f_max);
+  EXPECT_LE(de, 10 * re + 1e-13 * e_max);
 }
 
 TEST(CaseOnRanks, BrazilianDiscLoadHistoryEqualsOneRank) {

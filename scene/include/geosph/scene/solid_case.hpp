@@ -22,8 +22,10 @@ struct SolidCase {
 
 /// Builds the stepper for `host` (generated bodies, with tool flags and velocities applied).
 /// Throws std::invalid_argument for a dt above the stable bound unless time.force_dt.
+/// `whole_set` false: `host` is one rank's part of the case (scene::RankedSolidScene), so a load's
+/// or a region probe's region may hold none of its particles; the ranks check that together.
 template <int D>
-SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::Backend backend);
+SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::Backend backend, bool whole_set = true);
 
 /// The stepper for a prepared host set (fields kind/material/fixed present): what make_solid_case
 /// ends with, and how a set is rebuilt after particles were removed (excavation). Every field of

@@ -30,9 +30,10 @@ struct SolidScene {
 double run_dt(const CaseSpec& spec, double bound);
 
 /// make_solid_case for `host` (generate_particles, or a set of one's own with the same fields),
-/// and the time loop with the case's load programs. Throws as make_solid_case does.
+/// and the time loop with the case's load programs. Throws as make_solid_case does (`whole_set`:
+/// as there).
 template <int D>
-SolidScene<D> make_solid_scene(const CaseSpec& spec, ParticleSet<D>& host, exec::Backend backend);
+SolidScene<D> make_solid_scene(const CaseSpec& spec, ParticleSet<D>& host, exec::Backend backend, bool whole_set = true);
 
 /// The case's self-weight stage (solid.stage_iterations steps of dt with damping
 /// solid.stage_damping, tools at rest, loads at their t = 0 pressure; no simulated time), then
