@@ -19,7 +19,6 @@
 
 #include "geosph/core/kernel/cubic_spline.hpp"
 #include "geosph/core/particles/generate.hpp"
-#include "geosph/core/particles/select.hpp"
 #include "geosph/parallel/communicator.hpp"
 #include "geosph/parallel/decomposition.hpp"
 #include "geosph/parallel/exchange.hpp"
@@ -48,15 +47,9 @@ int main(int argc, char** argv) {
   auto fixed = all.add<Index>(solid::field::fixed);
   const auto X = all.get<Vec2>(geosph::field::ref_position);
   for (Index i = 0; i < all.size(); ++i) fixed[i] = X[i](0) < 3 * d ? 3 : 0;
-  std::vector<Index> mine;
-  for (Index i = comm.rank(); i < all.size(); i += comm.size()) mine.push_back(i);
-  const auto share = select_particles(all, mine);
-  const auto xs = share.get<Vec2>(geosph::field::position);
-  const auto dec = par::Decomposition<2>::bisect(comm, std::vector<Vec2>(xs.data(), xs.data() + xs.size()));
-  const auto owned = par::migrate_to_owners(comm, share, dec);
-  par::GhostLayer halo(comm, par::plan_halo(comm, dec, owned, CubicSpline<2>::from_spacing(d).radius()));
-  const auto local = par::with_ghosts(comm, owned, halo.plan());
-
+  par::RankPart<2> part = par::split_over_ranks(comm, par::strided_share(comm, all), CubicSpline<2>::from_spacing(d).radius());
+  par::GhostLayer& halo = *part.halo;
+  const ParticleSet<2>& local = part.local;
   solid::SolidParams p;
   p.spacing = d;
   p.gravity = Vec3(0, Real(-9.81), 0);

@@ -6,6 +6,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "geosph/core/particles/select.hpp"
+
 namespace geosph::par {
 
 namespace {
@@ -246,12 +248,33 @@ GlobalNumbering number_globally(const Communicator& comm, GhostLayer& layer) {
   return g;
 }
 
+template <int D>
+RankPart<D> split_over_ranks(const Communicator& comm, const ParticleSet<D>& share, Real reach) {
+  require_host(share, "split_over_ranks");
+  RankPart<D> part;
+  const auto x = share.template get<Vec<D>>(geosph::field::position);
+  part.decomposition = Decomposition<D>::bisect(comm, std::vector<Vec<D>>(x.data(), x.data() + x.size()));
+  const ParticleSet<D> owned = migrate_to_owners(comm, share, part.decomposition);
+  part.halo = std::make_unique<GhostLayer>(comm, plan_halo(comm, part.decomposition, owned, reach));
+  part.local = with_ghosts(comm, owned, part.halo->plan());
+  return part;
+}
+
+template <int D>
+ParticleSet<D> strided_share(const Communicator& comm, const ParticleSet<D>& all) {
+  std::vector<Index> mine;
+  for (Index i = comm.rank(); i < all.size(); i += comm.size()) mine.push_back(i);
+  return select_particles(all, mine);
+}
+
 #define GEOSPH_PAR_INSTANTIATE(D)                                                                                         \
   template ParticleSet<D> migrate<D>(const Communicator&, const ParticleSet<D>&, const std::vector<int>&);               \
   template ParticleSet<D> migrate_to_owners<D>(const Communicator&, const ParticleSet<D>&, const Decomposition<D>&);     \
   template HaloPlan plan_halo<D>(const Communicator&, const Decomposition<D>&, const ParticleSet<D>&, Real);             \
   template ParticleSet<D> with_ghosts<D>(const Communicator&, const ParticleSet<D>&, const HaloPlan&);                   \
-  template void refresh_ghosts<D>(const Communicator&, ParticleSet<D>&, const HaloPlan&, const std::vector<std::string>&);
+  template void refresh_ghosts<D>(const Communicator&, ParticleSet<D>&, const HaloPlan&, const std::vector<std::string>&); \
+  template RankPart<D> split_over_ranks<D>(const Communicator&, const ParticleSet<D>&, Real);                            \
+  template ParticleSet<D> strided_share<D>(const Communicator&, const ParticleSet<D>&);
 GEOSPH_PAR_INSTANTIATE(2)
 GEOSPH_PAR_INSTANTIATE(3)
 #undef GEOSPH_PAR_INSTANTIATE

@@ -21,15 +21,7 @@ import time
 import numpy as np
 
 import geosph
-
-failures = 0
-
-
-def check(ok, what, got, want):
-    global failures
-    print(f"{'ok' if ok else 'FAIL':4} {what:62} got {got:.6g} want {want:.6g}")
-    if not ok:
-        failures += 1
+from checks import check, exit_code
 
 
 class Hydrostatic:
@@ -159,8 +151,7 @@ def main():
     p_after = col.field("p")
     check(bool(np.all(p_after == 100.0)), "after it, p holds the last good evaluation", float(np.abs(p_after - 100.0).max()), 0)
 
-    print("python-external-seepage: " + ("OK" if failures == 0 else f"{failures} check(s) FAILED"))
-    return 1 if failures else 0
+    return exit_code("python-external-seepage")
 
 
 if __name__ == "__main__":

@@ -44,11 +44,9 @@ RankedSolidScene<D>::RankedSolidScene(const par::Communicator& comm, const CaseS
 
 template <int D>
 void RankedSolidScene<D>::build(const ParticleSet<D>& share, bool first) {
-  const auto x = share.template get<Vec<D>>(geosph::field::position);
-  dec_ = par::Decomposition<D>::bisect(comm_, std::vector<Vec<D>>(x.data(), x.data() + x.size()));
-  const ParticleSet<D> owned = par::migrate_to_owners(comm_, share, dec_);
-  auto halo = std::make_unique<par::GhostLayer>(comm_, par::plan_halo(comm_, dec_, owned, reach_));
-  ParticleSet<D> local = par::with_ghosts(comm_, owned, halo->plan());
+  par::RankPart<D> part = par::split_over_ranks(comm_, share, reach_);
+  dec_ = std::move(part.decomposition);
+  ParticleSet<D>& local = part.local;
   if (first) {
     scene_ = make_solid_scene<D>(spec_, local, backend_, /*whole_set=*/false);
   } else {
@@ -64,8 +62,11 @@ void RankedSolidScene<D>::build(const ParticleSet<D>& share, bool first) {
     scene_.loop->set_loads(scene_.solid.loads);
     scene_.loop->set_clock(t, steps);
   }
-  halo_ = std::move(halo);
+  halo_ = std::move(part.halo);
   scene_.solid.stepper->set_halo(halo_.get());
+  // The bound the builder took from this rank's particles alone; over the ranks now, so that
+  // every rank steps the same dt.
+  scene_.solid.stable_dt = scene_.solid.stepper->stable_dt(Real(spec_.solid.cfl));
   steps_since_check_ = 0;
 }
 

@@ -23,12 +23,13 @@
 #include "geosph/parallel/communicator.hpp"
 #include "geosph/parallel/decomposition.hpp"
 #include "geosph/parallel/exchange.hpp"
+#include "ranks_support.hpp"
 
 using namespace geosph;
 
 namespace {
 
-constexpr const char* gid_field = "gid";
+using ranks_test::gid_field;
 constexpr Real d = Real(0.02);
 
 /// The whole scene, the same on every rank.
@@ -43,18 +44,12 @@ ParticleSet<D> global_set() {
   for (Index i = 0; i < ps.size(); ++i)
     if (std::hypot(double(x0[i][0]) - 0.4, double(x0[i][1]) - 0.4) > 0.15) keep.push_back(i);
   auto out = select_particles(ps, keep);
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> jitter(-0.2, 0.2);
-  auto x = out.template get<Vec<D>>(field::position);
-  auto X = out.template get<Vec<D>>(field::ref_position);
+  ranks_test::jitter(out, 7, 0.2, d);
+  ranks_test::number_particles(out);
   auto v = out.template get<Vec<D>>(field::velocity);
   auto m = out.template get<Real>(field::mass);
   auto F = out.template add<Mat<D>>("F");
-  auto gid = out.template add<Index>(gid_field);
   for (Index i = 0; i < out.size(); ++i) {
-    for (int k = 0; k < D; ++k) x[i][k] += Real(jitter(rng) * d);
-    X[i] = x[i];
-    gid[i] = i;
     m[i] *= Real(1 + 0.001 * (i % 7));  // masses differ: sums see each particle once
     for (int k = 0; k < D; ++k) v[i][k] = Real(i * 0.5 + k);
     F[i] = Mat<D>::Identity() * Real(1 + i * 1e-4);
@@ -65,9 +60,7 @@ ParticleSet<D> global_set() {
 /// This rank's starting share: ids rank, rank + P, ...
 template <int D>
 ParticleSet<D> starting_share(const par::Communicator& comm, const ParticleSet<D>& all) {
-  std::vector<Index> mine;
-  for (Index i = comm.rank(); i < all.size(); i += comm.size()) mine.push_back(i);
-  return select_particles(all, mine);
+  return par::strided_share(comm, all);
 }
 
 template <int D>

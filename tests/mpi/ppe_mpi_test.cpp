@@ -29,6 +29,7 @@
 #include "geosph/parallel/communicator.hpp"
 #include "geosph/parallel/decomposition.hpp"
 #include "geosph/parallel/exchange.hpp"
+#include "ranks_support.hpp"
 
 using namespace geosph;
 
@@ -36,22 +37,19 @@ namespace {
 
 constexpr Real d = Real(0.02);
 constexpr Real W = Real(1.2), H = Real(0.8);
-constexpr const char* gid_field = "gid";
+using ranks_test::gid_field;
 constexpr const char* kind_field = "kind";
 
 ParticleSet<2> plate() {
   auto ps = generate_bodies<2>({{shapes::Box<2>{Vec2(0, 0), Vec2(W, H)}, Real(1000), 0, "plate"}}, d);
-  auto x = ps.get<Vec2>(geosph::field::position);
-  auto gid = ps.add<Index>(gid_field);
+  const auto x = ps.get<Vec2>(geosph::field::position);
   auto kind = ps.add<Index>(kind_field);
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> jitter(-0.15, 0.15);
   for (Index i = 0; i < ps.size(); ++i) {
-    const bool frame = x[i](0) < d || x[i](0) > W - d || x[i](1) < d || x[i](1) > H - d;
-    for (int k = 0; k < 2; ++k) x[i](k) += Real(jitter(rng) * d);
-    gid[i] = i;
+    const bool frame = x[i](0) < d || x[i](0) > W - d || x[i](1) < d || x[i](1) > H - d;  // on the lattice, before the jitter
     kind[i] = Index(frame ? linalg::BoundaryKind::dirichlet : linalg::BoundaryKind::interior);
   }
+  ranks_test::number_particles(ps);
+  ranks_test::jitter(ps, 5, 0.15, d);
   return ps;
 }
 
@@ -104,14 +102,9 @@ void ranks_solve_the_one_rank_system(const std::string& backend, bool drop_ghost
   for (Index i = 0; i < all.size(); ++i) p_max = std::max(p_max, std::abs(double(p_ref.host(i))));
 
   // On ranks.
-  std::vector<Index> mine;
-  for (Index i = comm.rank(); i < all.size(); i += comm.size()) mine.push_back(i);
-  const auto share = select_particles(all, mine);
-  const auto xs = share.get<Vec2>(geosph::field::position);
-  const auto dec = par::Decomposition<2>::bisect(comm, std::vector<Vec2>(xs.data(), xs.data() + xs.size()));
-  const auto owned = par::migrate_to_owners(comm, share, dec);
-  par::GhostLayer layer(comm, par::plan_halo(comm, dec, owned, CubicSpline<2>::from_spacing(d).radius()));
-  const auto local = par::with_ghosts(comm, owned, layer.plan());
+  par::RankPart<2> ranks = par::split_over_ranks(comm, par::strided_share(comm, all), CubicSpline<2>::from_spacing(d).radius());
+  par::GhostLayer& layer = *ranks.halo;
+  const ParticleSet<2>& local = ranks.local;
   const auto numbering = par::number_globally(comm, layer);
   auto loc = assemble(local);
   std::vector<linalg::GlobalIndex> global(numbering.of_local.begin(), numbering.of_local.end());

@@ -24,16 +24,18 @@
 #include "geosph/core/kernel/cubic_spline.hpp"
 #include "geosph/core/particles/select.hpp"
 #include "geosph/parallel/communicator.hpp"
+#include "geosph/parallel/exchange.hpp"
 #include "geosph/scene/case_spec.hpp"
 #include "geosph/scene/particles.hpp"
 #include "geosph/scene/ranks.hpp"
 #include "geosph/scene/solid_scene.hpp"
+#include "ranks_support.hpp"
 
 using namespace geosph;
 
 namespace {
 
-constexpr const char* gid_field = "gid";
+using ranks_test::gid_field;
 
 const char* kImpact = R"([case]
 name = "impact-on-ranks"
@@ -70,18 +72,13 @@ scene::CaseSpec impact_spec(int rank) {
   return spec;
 }
 
-ParticleSet<2> with_gid(ParticleSet<2> ps) {
-  auto gid = ps.add<Index>(gid_field);
-  for (Index i = 0; i < ps.size(); ++i) gid[i] = i;
-  return ps;
-}
-
 }  // namespace
 
 TEST(RanksRebalance, AThrownBlockCrossingTheBoxesEqualsOneRank) {
   const auto comm = par::Communicator::world();
   const auto spec = impact_spec(comm.rank());
-  const ParticleSet<2> all = with_gid(scene::generate_particles<2>(spec));
+  ParticleSet<2> all = scene::generate_particles<2>(spec);
+  ranks_test::number_particles(all);
   const int steps = 900;
 
   ParticleSet<2> all_copy = all.to_host();
@@ -91,18 +88,14 @@ TEST(RanksRebalance, AThrownBlockCrossingTheBoxesEqualsOneRank) {
   const ParticleSet<2> R = one.solid.stepper->host_copy();
   const double ke_ref = one.solid.stepper->kinetic_energy();
 
-  std::vector<Index> reversed(std::size_t(all.size()));
-  for (Index i = 0; i < all.size(); ++i) reversed[std::size_t(i)] = all.size() - 1 - i;
-  ParticleSet<2> rev_set = select_particles(all, reversed);
+  ParticleSet<2> rev_set = ranks_test::reversed_order(all);
   auto rev = scene::make_solid_scene<2>(spec, rev_set, exec::Backend::serial);
   for (int k = 0; k < steps; ++k) rev.step(dt);
   const ParticleSet<2> Q = rev.solid.stepper->host_copy();
 
-  std::vector<Index> mine;
-  for (Index i = comm.rank(); i < all.size(); i += comm.size()) mine.push_back(i);
   const Real d = Real(0.01);
   const Real radius = CubicSpline<2>::from_spacing(d).radius();
-  scene::RankedSolidScene<2> ranks(comm, spec, select_particles(all, mine), radius + d, exec::Backend::serial);
+  scene::RankedSolidScene<2> ranks(comm, spec, par::strided_share(comm, all), radius + d, exec::Backend::serial);
   for (int k = 0; k < steps; ++k) ranks.step(dt);
   const double ke = ranks.stepper().kinetic_energy();
   const ParticleSet<2> H = ranks.owned();

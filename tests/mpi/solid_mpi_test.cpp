@@ -34,32 +34,23 @@
 #include "geosph/solid/constitutive/elastic_only.hpp"
 #include "geosph/solid/constitutive/mohr_coulomb.hpp"
 #include "geosph/solid/tl/tl_solid.hpp"
+#include "ranks_support.hpp"
 
 using namespace geosph;
 
 namespace {
 
 constexpr Real d = Real(0.02);
-constexpr const char* gid_field = "gid";
+using ranks_test::gid_field;
 
+/// Positions jittered by up to 0.15 d (ranks_support.hpp, jitter: a stale ghost field shows).
 ParticleSet<2> plate() {
   auto ps = generate_bodies<2>({{shapes::Box<2>{Vec2(0, 0), Vec2(1, Real(0.2))}, Real(1000), 0, "plate"}}, d);
   auto fixed = ps.add<Index>(solid::field::fixed);
-  auto gid = ps.add<Index>(gid_field);
-  auto X = ps.get<Vec2>(geosph::field::ref_position);
-  auto x = ps.get<Vec2>(geosph::field::position);
-  // Positions jittered by up to 0.15 d: on a regular lattice the kernel's support (1.99 d) meets
-  // only the first column of ghosts, whose neighbourhoods are complete anyway, and a ghost left
-  // stale would go unseen; jittered, owned particles also read ghosts whose own neighbourhoods
-  // reach past the halo.
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> jitter(-0.15, 0.15);
-  for (Index i = 0; i < ps.size(); ++i) {
-    for (int k = 0; k < 2; ++k) X[i](k) += Real(jitter(rng) * d);
-    x[i] = X[i];
-    fixed[i] = X[i](0) < 3 * d ? 3 : 0;
-    gid[i] = i;
-  }
+  ranks_test::number_particles(ps);
+  ranks_test::jitter(ps, 11, 0.15, d);
+  const auto X = ps.get<Vec2>(geosph::field::ref_position);
+  for (Index i = 0; i < ps.size(); ++i) fixed[i] = X[i](0) < 3 * d ? 3 : 0;
   return ps;
 }
 
@@ -78,19 +69,11 @@ ParticleSet<2> blocks(double speed = 1) {
                                 {shapes::Box<2>{Vec2(Real(0.2 + 0.5 * d), 0), Vec2(Real(0.4 + 0.5 * d), Real(0.2))}, Real(1000), 1, "right"}},
                                d);
   ps.add<Index>(solid::field::fixed);
-  auto gid = ps.add<Index>(gid_field);
-  auto X = ps.get<Vec2>(geosph::field::ref_position);
-  auto x = ps.get<Vec2>(geosph::field::position);
+  ranks_test::number_particles(ps);
+  ranks_test::jitter(ps, 13, 0.1, d);
   auto v = ps.get<Vec2>(geosph::field::velocity);
-  auto body = ps.get<Index>(geosph::field::body);
-  std::mt19937 rng(13);
-  std::uniform_real_distribution<double> jitter(-0.1, 0.1);
-  for (Index i = 0; i < ps.size(); ++i) {
-    for (int k = 0; k < 2; ++k) X[i](k) += Real(jitter(rng) * d);
-    x[i] = X[i];
-    v[i] = body[i] == 0 ? Vec2(Real(speed), 0) : Vec2(0, 0);
-    gid[i] = i;
-  }
+  const auto body = ps.get<Index>(geosph::field::body);
+  for (Index i = 0; i < ps.size(); ++i) v[i] = body[i] == 0 ? Vec2(Real(speed), 0) : Vec2(0, 0);
   return ps;
 }
 
@@ -99,17 +82,10 @@ ParticleSet<2> blocks(double speed = 1) {
 ParticleSet<3> block3d() {
   auto ps = generate_bodies<3>({{shapes::Box<3>{Vec3(0, 0, 0), Vec3(Real(0.4), Real(0.1), Real(0.1))}, Real(1000), 0, "block"}}, d);
   auto fixed = ps.add<Index>(solid::field::fixed);
-  auto gid = ps.add<Index>(gid_field);
-  auto X = ps.get<Vec3>(geosph::field::ref_position);
-  auto x = ps.get<Vec3>(geosph::field::position);
-  std::mt19937 rng(17);
-  std::uniform_real_distribution<double> jitter(-0.15, 0.15);
-  for (Index i = 0; i < ps.size(); ++i) {
-    for (int k = 0; k < 3; ++k) X[i](k) += Real(jitter(rng) * d);
-    x[i] = X[i];
-    fixed[i] = X[i](0) < 3 * d ? 7 : 0;
-    gid[i] = i;
-  }
+  ranks_test::number_particles(ps);
+  ranks_test::jitter(ps, 17, 0.15, d);
+  const auto X = ps.get<Vec3>(geosph::field::ref_position);
+  for (Index i = 0; i < ps.size(); ++i) fixed[i] = X[i](0) < 3 * d ? 7 : 0;
   return ps;
 }
 
@@ -135,23 +111,16 @@ void ranks_equal_one_rank(const ParticleSet<D>& all, const Model& model, const s
 
   // The round-off scale: the same plate with its particles in reverse order on one rank (every
   // neighbour sum in another order, nothing else changed).
-  std::vector<Index> reversed(std::size_t(all.size()));
-  for (Index i = 0; i < all.size(); ++i) reversed[std::size_t(i)] = all.size() - 1 - i;
-  std::unique_ptr<solid::SolidStepper<D>> rev = solid::make_tl_solid<D, exec::Serial>(select_particles(all, reversed), model, params());
+  std::unique_ptr<solid::SolidStepper<D>> rev = solid::make_tl_solid<D, exec::Serial>(ranks_test::reversed_order(all), model, params());
   for (int k = 0; k < steps; ++k) rev->step(dt);
   const ParticleSet<D> Q = rev->host_copy();
 
-  std::vector<Index> mine;
-  for (Index i = comm.rank(); i < all.size(); i += comm.size()) mine.push_back(i);
-  const auto share = select_particles(all, mine);
-  const auto xs = share.template get<Vec<D>>(geosph::field::position);
-  const auto dec = par::Decomposition<D>::bisect(comm, std::vector<Vec<D>>(xs.data(), xs.data() + xs.size()));
-  const auto owned = par::migrate_to_owners(comm, share, dec);
-  par::GhostLayer halo(comm, par::plan_halo(comm, dec, owned, reach));
-  const auto local = par::with_ghosts(comm, owned, halo.plan());
+  par::RankPart<D> part = par::split_over_ranks(comm, par::strided_share(comm, all), reach);
+  const par::GhostLayer& halo = *part.halo;
+  const ParticleSet<D>& local = part.local;
   std::unique_ptr<solid::SolidStepper<D>> solid = openmp_on_ranks ? solid::make_tl_solid<D, exec::OpenMP>(local, model, params())
                                                                    : solid::make_tl_solid<D, exec::Serial>(local, model, params());
-  solid->set_halo(&halo);
+  solid->set_halo(part.halo.get());
   EXPECT_EQ(solid->stable_dt(Real(0.3)), dt) << "stable_dt over the ranks";
   for (int k = 0; k < steps; ++k) solid->step(dt);
   const double ke = solid->kinetic_energy();
@@ -256,17 +225,10 @@ TEST(SolidOnRanks, SlowImpactWithATightHaloEqualsOneRank) {
 // naming the reason (rebalance first: scene::RankedSolidScene).
 TEST(SolidOnRanks, ContactPastTheHalosReachStops) {
   const auto comm = par::Communicator::world();
-  const auto all = blocks();
-  std::vector<Index> mine;
-  for (Index i = comm.rank(); i < all.size(); i += comm.size()) mine.push_back(i);
-  const auto share = select_particles(all, mine);
-  const auto xs = share.get<Vec2>(geosph::field::position);
-  const auto dec = par::Decomposition<2>::bisect(comm, std::vector<Vec2>(xs.data(), xs.data() + xs.size()));
-  const auto owned = par::migrate_to_owners(comm, share, dec);
-  par::GhostLayer halo(comm, par::plan_halo(comm, dec, owned, CubicSpline<2>::from_spacing(d).radius()));
-  auto solid = solid::make_tl_solid<2, exec::Serial>(par::with_ghosts(comm, owned, halo.plan()),
-                                                     solid::ElasticOnly{solid::Elastic::from_E_nu(Real(1e7), Real(0.3))}, no_gravity());
-  solid->set_halo(&halo);
+  auto part = par::split_over_ranks(comm, par::strided_share(comm, blocks()), CubicSpline<2>::from_spacing(d).radius());
+  auto solid = solid::make_tl_solid<2, exec::Serial>(part.local, solid::ElasticOnly{solid::Elastic::from_E_nu(Real(1e7), Real(0.3))},
+                                                     no_gravity());
+  solid->set_halo(part.halo.get());
   const Real dt = solid->stable_dt(Real(0.3));
   std::string message;
   int steps = 0;
@@ -286,19 +248,12 @@ TEST(SolidOnRanks, AHaloThatCannotHoldTheReferenceNeighboursIsRefused) {
   auto all = plate();
   auto x = all.get<Vec2>(geosph::field::position);
   for (Index i = 0; i < all.size(); ++i) x[i](1) += Real(0.5) * d * Real(i % 2);  // every other particle moved by d / 2
-  std::vector<Index> mine;
-  for (Index i = comm.rank(); i < all.size(); i += comm.size()) mine.push_back(i);
-  const auto share = select_particles(all, mine);
-  const auto xs = share.get<Vec2>(geosph::field::position);
-  const auto dec = par::Decomposition<2>::bisect(comm, std::vector<Vec2>(xs.data(), xs.data() + xs.size()));
-  const auto owned = par::migrate_to_owners(comm, share, dec);
   const Real radius = CubicSpline<2>::from_spacing(d).radius();
-  par::GhostLayer tight(comm, par::plan_halo(comm, dec, owned, radius + Real(0.5) * d));  // needs radius + d
-  auto solid = solid::make_tl_solid<2, exec::Serial>(par::with_ghosts(comm, owned, tight.plan()),
-                                                     solid::ElasticOnly{solid::Elastic::from_E_nu(Real(1e8), Real(0.3))}, params());
-  EXPECT_THROW(solid->set_halo(&tight), std::invalid_argument);
-  par::GhostLayer wide(comm, par::plan_halo(comm, dec, owned, radius + Real(1.1) * d));
-  auto solid2 = solid::make_tl_solid<2, exec::Serial>(par::with_ghosts(comm, owned, wide.plan()),
-                                                      solid::ElasticOnly{solid::Elastic::from_E_nu(Real(1e8), Real(0.3))}, params());
-  EXPECT_NO_THROW(solid2->set_halo(&wide));
+  const auto model = solid::ElasticOnly{solid::Elastic::from_E_nu(Real(1e8), Real(0.3))};
+  auto tight = par::split_over_ranks(comm, par::strided_share(comm, all), radius + Real(0.5) * d);  // needs radius + d
+  auto solid = solid::make_tl_solid<2, exec::Serial>(tight.local, model, params());
+  EXPECT_THROW(solid->set_halo(tight.halo.get()), std::invalid_argument);
+  auto wide = par::split_over_ranks(comm, par::strided_share(comm, all), radius + Real(1.1) * d);
+  auto solid2 = solid::make_tl_solid<2, exec::Serial>(wide.local, model, params());
+  EXPECT_NO_THROW(solid2->set_halo(wide.halo.get()));
 }

@@ -3,6 +3,7 @@
 // every field) and ghosts (copies of the particles near another rank's box, refreshed by field).
 // Host particle sets; every rank's set has the same fields in the same order (checked).
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -74,5 +75,23 @@ struct GlobalNumbering {
   std::vector<std::int64_t> of_local;  // owned + ghosts
 };
 GlobalNumbering number_globally(const Communicator& comm, GhostLayer& layer);
+
+/// One rank's part of a decomposed scene: the bisection of the positions of `share` (this rank's
+/// particles, any split), the halo reaching `reach` beyond each box, and the owned particles
+/// followed by the ghosts. The halo is held by pointer: a stepper given it (set_halo) keeps its
+/// address. Collective.
+template <int D>
+struct RankPart {
+  Decomposition<D> decomposition;
+  std::unique_ptr<GhostLayer> halo;
+  ParticleSet<D> local;
+};
+template <int D>
+RankPart<D> split_over_ranks(const Communicator& comm, const ParticleSet<D>& share, Real reach);
+
+/// Every size()-th particle of `all`, from the rank()-th on: each rank's share of a set that
+/// every rank holds whole (tests, benchmarks; a reader in chunks gives any other split).
+template <int D>
+ParticleSet<D> strided_share(const Communicator& comm, const ParticleSet<D>& all);
 
 }  // namespace geosph::par

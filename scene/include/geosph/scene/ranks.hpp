@@ -31,6 +31,7 @@ class RankedSolidScene {
   /// Bisect by the current positions, migrate, plan the halo, rebuild. Collective.
   void rebalance();
 
+  /// The scene on this rank; its solid.stable_dt is the bound over all ranks.
   SolidScene<D>& scene() { return scene_; }
   solid::SolidStepper<D>& stepper() { return *scene_.solid.stepper; }
   const par::GhostLayer& halo() const { return *halo_; }
