@@ -83,6 +83,8 @@ struct Runnable {
   virtual void record(io::RunJson& info) const = 0;
   /// What a resumed run needs beyond the fields (a checkpoint's string metadata).
   virtual std::map<std::string, std::string> checkpoint_metadata() const { return {}; }
+  /// What the steppers hold, by physics (`check`'s bytes per particle).
+  virtual std::vector<exec::MemoryPart> memory_use() const { return {}; }
 };
 
 template <int D>
@@ -125,6 +127,7 @@ struct SolidRun final : Runnable<D> {
   SceneProbes<D> scene;  // energies, momentum, tools, loads, region means
   void step(double dt) override { sc.step(Real(dt)); }
   ParticleSet<D> host_copy() const override { return c.stepper->host_copy(); }
+  std::vector<exec::MemoryPart> memory_use() const override { return c.stepper->memory_use(); }
   // Kinetic energy is a sum over every velocity: NaN or inf anywhere shows in it.
   bool all_finite() override { return std::isfinite(c.stepper->kinetic_energy()); }
   NonFiniteValue non_finite() override { return first_non_finite<D>(c.stepper->particles()); }
@@ -161,6 +164,11 @@ struct WaterRun final : Runnable<D> {
   WaterCase<D> c;
   void step(double dt) override { c.step(Real(dt)); }
   ParticleSet<D> host_copy() const override { return c.solid.stepper->host_copy(); }
+  std::vector<exec::MemoryPart> memory_use() const override {
+    auto parts = c.solid.stepper->memory_use();
+    for (auto& p : c.water->memory_use()) parts.push_back(std::move(p));
+    return parts;
+  }
   bool all_finite() override {
     return std::isfinite(c.solid.stepper->kinetic_energy()) && std::isfinite(c.last.relative_residual);
   }
@@ -240,17 +248,32 @@ MemoryEstimate estimate_memory(const CaseSpec& spec) {
   MemoryEstimate e;
   const double d = spec.demo.spacing;
   for (const auto& b : spec.in<D>().bodies) e.particles += shapes::volume<D>(b.shape) / std::pow(d, D);
-  // Per particle: x, X, v, m, V0, body; ~(2 (h_inf / d + skin))^D neighbour entries of 4 bytes in
-  // the Verlet list, its offsets, cell keys and order (16 bytes and a Real).
-  const double reach = 2 * (spec.demo.radius_factor + spec.demo.skin_factor);
-  const double entries = std::pow(reach, D) * (D == 3 ? 3.14159265 / 6 : 3.14159265 / 4);
-  double per = (3.0 * D + 2) * sizeof(Real) + sizeof(Index) + entries * 4 + 16 + sizeof(Real);
-  // The solid's own fields: F, Be, tau, P, L, Bc, tau_c, Lc (D x D each), a, eps_p, damage,
-  // Be_zz, tau_zz, Bc_zz, flags, and the T list (~h_inf^D neighbours of 4 bytes).
-  if (spec.solid.enabled) per += (8.0 * D * D + D + 7) * sizeof(Real) + 8 + entries * 4;
-  // The pore water: v_w and its predictor, grad p (D each), ~8 scalars (p, n, n0, k, volumes,
-  // flags), and the PPE matrix (one row of ~entries / 2 values and column indices).
-  if (spec.water.enabled) per += (3.0 * D + 8) * sizeof(Real) + entries / 2 * (sizeof(double) + 8);
+  // Per particle, as the steppers hold it (their memory_use, `check`'s "memory held by the
+  // steppers"; docs/speed-accuracy.md "Bytes per particle"). A list of radius r d has about
+  // ball(r) entries of 4 bytes a particle, with the 10% headroom of a new list.
+  const double R = sizeof(Real), I = sizeof(Index), V = D * R, M = D * D * R;
+  const auto ball = [](double r) { return D == 3 ? 4.18879 * r * r * r : 3.14159 * r * r; };
+  const auto list = [&](double r) { return I * (1 + 1.1 * ball(r)); };
+  const double rf = spec.demo.radius_factor, skin = spec.demo.skin_factor;
+  // The particles: x, X, v; m, V0; body, kinematic, material, fixed.
+  double per = 3 * V + 2 * R + 4 * I;
+  if (spec.solid.enabled) {
+    // F, Be, tau, P, L (Be_zz, tau_zz in 2D), eps_p, damage, corrected, a; the kept T moments,
+    // F^{n+1} and P L, joined counts; the T list.
+    per += 5 * M + (D == 2 ? 2 * R : 0) + 2 * R + I + V + 3 * M + I + list(rf);
+    // Contact (several bodies, or damage): Bc, tau_c, Lc (Bc_zz); the U list with its cell list
+    // (keys, order, sorted x) and the positions at its last build.
+    if (spec.in<D>().bodies.size() > 1 || spec.solid.any_damage())
+      per += 3 * M + (D == 2 ? R : 0) + list(rf + skin) + 8 + I + 2 * V;
+  } else {
+    per += list(rf + skin) + 8 + I + 2 * V;  // the kinematic demo's list
+  }
+  if (spec.water.enabled) {
+    // The water's fields (8 scalars, 6 vectors, 5 flags), its U list, its flags; the PPE's wet
+    // list, matrix (a column id and a value per entry), assembly arrays and row vectors.
+    per += 8 * R + 6 * V + 5 * I + list(rf + skin) + 8 + I + 2 * V + 2 * I + R;
+    per += list(rf) + ball(rf) * (8 + R) + 4 * (8 + R) + 5 * I + R;
+  }
   e.bytes = e.particles * per;
   return e;
 }
@@ -654,6 +677,36 @@ void report_cost(const CaseSpec& spec, const RunOptions& opt, Runnable<D>& r, do
   fmt::print("  {} sample steps here after a warm-up step (OpenMP, {} threads): {:.3g} ms a step, {:.3g} Mip/s: about "
              "{:.3g} s for the run's steps on these cores (output not included)\n",
              k, omp_get_max_threads(), 1e3 * per, n / per / 1e6, per * (steps + stage));
+}
+
+/// `check`'s bytes per particle (issue 23, docs/speed-accuracy.md "Bytes per particle"): what the
+/// steppers hold by the physics it serves, after the set-up and the sample steps (the lists are
+/// built then), against all that geosph's arrays hold (exec::allocated_bytes: the difference is
+/// the generated host set `check` keeps, cell lists and scratch), and the estimate the case was
+/// admitted with.
+template <int D>
+void report_memory(const Runnable<D>& r, double estimate_bytes) {
+  const double n = double(std::max<Index>(1, r.size()));
+  const auto parts = r.memory_use();
+  if (parts.empty()) return;
+  std::vector<std::pair<std::string, double>> by;  // in the order met
+  double sum = 0;
+  for (const auto& p : parts) {
+    auto it = std::find_if(by.begin(), by.end(), [&](const auto& b) { return b.first == p.physics; });
+    if (it == by.end()) it = by.insert(by.end(), {p.physics, 0.0});
+    it->second += double(p.bytes);
+    sum += double(p.bytes);
+  }
+  const double live = double(exec::allocated_bytes(exec::MemorySpace::host).live + exec::allocated_bytes(exec::MemorySpace::device).live);
+  std::string list;
+  for (const auto& [k, b] : by) list += fmt::format("{}{} {:.0f}", list.empty() ? "" : ", ", k, b / n);
+  fmt::print("memory held by the steppers: {:.1f} MiB, {:.0f} bytes a particle: {}\n", sum / (1 << 20), sum / n, list);
+  fmt::print("  all of geosph's arrays: {:.1f} MiB, {:.0f} bytes a particle (the rest: the generated host set, cell "
+             "lists, scratch); the estimate: {:.0f} bytes a particle{}\n",
+             live / (1 << 20), live / n, estimate_bytes / n,
+             std::any_of(parts.begin(), parts.end(), [](const auto& p) { return p.physics == "PPE"; })
+                 ? "; PETSc's or hypre's copy of the PPE matrix and the AMG hierarchy are not counted"
+                 : "");
 }
 
 /// A [[probes]] table that would do nothing is an error, never silently accepted (issue 22).
@@ -1178,6 +1231,7 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
       output_fields(spec, opt, r.host_copy());
       const double dt = spec.solid.dt_given ? spec.time.dt : double(r.c.solid.stable_dt);
       report_cost<D>(spec, opt, r, dt, spec.water.geostatic_iterations + spec.water.excavation_relaxation_iterations);
+      report_memory<D>(r, mem.bytes);
     } else if (spec.solid.enabled) {
       SolidRun<D> r;
       r.sc = make_solid_scene<D>(spec, host, exec::Backend::openmp);  // the time loop too: the sample steps
@@ -1187,6 +1241,7 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
       report_load_areas<D>(r.c);
       const double dt = spec.solid.dt_given ? spec.time.dt : double(r.c.stable_dt);
       report_cost<D>(spec, opt, r, dt, spec.solid.stage_iterations);
+      report_memory<D>(r, mem.bytes);
     } else {
       refuse_demo_probes<D>(spec, opt);
       DemoRun<D> r;

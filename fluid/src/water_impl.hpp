@@ -813,6 +813,29 @@ class UwpWater final : public PoreWater<D> {
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { vw[i] = wet[i] ? v[i] : Vec<D>::Zero(); });
   }
 
+  std::vector<exec::MemoryPart> memory_use() const override {
+    std::vector<exec::MemoryPart> out;
+    for (const char* name : {field::wet, field::porosity0, field::porosity, field::water_velocity, field::pressure, field::water_fixed,
+                             field::ppe_kind, field::ppe_value, field::water_velocity_star, field::volume, field::velocity_old,
+                             field::water_velocity_old, field::ppe_diffusivity, field::ppe_flux, field::ppe_source,
+                             field::pressure_gradient, field::ppe_face, field::sealed, field::ppe_exchange}) {
+      if (!ps_.has(name)) continue;
+      const auto& f = ps_.raw(name);
+      out.push_back({"pore water", name, exec::bytes_of(f.reals) + exec::bytes_of(f.indices)});
+    }
+    out.push_back({"pore water", "U list (Verlet, with its cell list)", ul_.bytes()});
+    out.push_back({"pore water", "active and Dirichlet flags, face sources",
+                   exec::bytes_of(active_) + exec::bytes_of(dirichlet_) + exec::bytes_of(face_f0_)});
+    out.push_back({"PPE", "wet list", wet_.bytes()});
+    out.push_back({"PPE", "matrix and assembly arrays", sys_.bytes()});
+    out.push_back({"PPE", "rows: counts, kinds, flags, labels, rhs",
+                   exec::bytes_of(count_) + exec::bytes_of(lkind_) + exec::bytes_of(flag_) + exec::bytes_of(lab_) + exec::bytes_of(lab2_) +
+                       exec::bytes_of(b_)});
+    const std::size_t exact = exec::bytes_of(exL_) + exec::bytes_of(exw_) + exec::bytes_of(exd_) + fcg_.bytes();
+    if (exact > 0) out.push_back({"PPE", "exact projection: L, fluxes, FCG vectors", exact});
+    return out;
+  }
+
  private:
   ParticleSet<D>& ps_;
   WaterParams<D> p_;

@@ -18,6 +18,21 @@ namespace {
 std::atomic<MirrorMode> g_mirror_mode{MirrorMode::separate};
 constexpr std::size_t host_alignment = 64;  // one cache line; also enough for AVX-512 loads
 
+// Live and peak bytes per space (allocated_bytes). Relaxed atomics: allocations are rare (set-up,
+// list growth), never in a pass.
+struct Tally {
+  std::atomic<std::size_t> live{0}, peak{0};
+  void add(std::size_t b) {
+    const std::size_t now = live.fetch_add(b, std::memory_order_relaxed) + b;
+    std::size_t p = peak.load(std::memory_order_relaxed);
+    while (now > p && !peak.compare_exchange_weak(p, now, std::memory_order_relaxed)) {
+    }
+  }
+  void remove(std::size_t b) { live.fetch_sub(b, std::memory_order_relaxed); }
+};
+Tally g_tally[2];  // host, device
+Tally& tally(MemorySpace s) { return g_tally[s == MemorySpace::host ? 0 : 1]; }
+
 #if !defined(GEOSPH_HAVE_CUDA)
 [[noreturn]] void no_cuda() {
   throw std::runtime_error("device memory requested, but this geosph was built without CUDA "
@@ -25,6 +40,16 @@ constexpr std::size_t host_alignment = 64;  // one cache line; also enough for A
 }
 #endif
 }  // namespace
+
+AllocatedBytes allocated_bytes(MemorySpace space) {
+  const Tally& t = tally(space);
+  return {t.live.load(std::memory_order_relaxed), t.peak.load(std::memory_order_relaxed)};
+}
+
+void reset_peak_bytes(MemorySpace space) {
+  Tally& t = tally(space);
+  t.peak.store(t.live.load(std::memory_order_relaxed), std::memory_order_relaxed);
+}
 
 void set_mirror_mode(MirrorMode m) { g_mirror_mode = m; }
 MirrorMode mirror_mode() { return g_mirror_mode; }
@@ -34,16 +59,20 @@ void* allocate(MemorySpace space, std::size_t bytes) {
     const std::size_t rounded = (bytes + host_alignment - 1) / host_alignment * host_alignment;
     void* p = std::aligned_alloc(host_alignment, rounded);
     if (!p) throw std::bad_alloc();
+    tally(space).add(bytes);
     return p;
   }
 #if defined(GEOSPH_HAVE_CUDA)
-  return cuda_detail::device_malloc(bytes);
+  void* p = cuda_detail::device_malloc(bytes);
+  tally(space).add(bytes);
+  return p;
 #else
   no_cuda();
 #endif
 }
 
-void deallocate(MemorySpace space, void* p) noexcept {
+void deallocate(MemorySpace space, void* p, std::size_t bytes) noexcept {
+  if (p) tally(space).remove(bytes);
   if (space == MemorySpace::host) {
     std::free(p);
     return;

@@ -36,18 +36,20 @@ class TLSolid final : public SolidStepper<D> {
         w_(CubicSpline<D>::from_spacing(p.spacing, p.radius_factor)),
         ul_(w_.radius(), p.skin_factor * p.spacing) {
     if (!(p.spacing > 0)) throw std::invalid_argument("solid: particle spacing must be > 0");
+    // Contact only where the scene can have it: several bodies, or damage that detaches. Without
+    // it neither the U set nor the contact fields (Bc, tau_c, Lc) exist (issue 23: a scene pays
+    // for what it models; 216 bytes a particle in 3D).
+    auto body = exec::View<const Index>(ps_.template get<Index>(geosph::field::body));
+    contact_ = mt_.any_damage() || (ps_.size() > 0 && exec::reduce_max(Space{}, body) > 0);
     add_fields();
     const Index nmat = ps_.size() > 0 ? exec::reduce_max(Space{}, exec::View<const Index>(ps_.template get<Index>(field::material))) : 0;
     if (nmat >= mt_.count)
       throw std::invalid_argument("solid: a particle has material index " + std::to_string(nmat) + " but only " +
                                   std::to_string(mt_.count) + " material(s) are defined");
     auto X = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::ref_position));
-    auto body = exec::View<const Index>(ps_.template get<Index>(geosph::field::body));
     nbr::CellList<D> cells;
     nbr::build_cell_list<D>(Space{}, X, w_.radius(), cells);
     nbr::build_neighbour_list<D>(Space{}, X, w_.radius(), nbr::SameBody{body}, cells, tl_);
-    // Contact only where the scene can have it: several bodies, or damage that detaches.
-    contact_ = mt_.any_damage() || (ps_.size() > 0 && exec::reduce_max(Space{}, body) > 0);
     // The solid's own per-particle arrays (not particle fields: rebuilt here, so a checkpoint or
     // a new stepper never carries stale moments).
     allocate_kept_arrays();
@@ -112,6 +114,7 @@ class TLSolid final : public SolidStepper<D> {
         // A rank whose particles are all of one body, without damage, has no U set of its own:
         // on ranks the U set is built wherever any rank has one.
         contact_ = true;
+        add_contact_fields();
       }
       if (halo->max(halo->reach() < w_.radius() ? 1.0 : 0.0) > 0)
         throw std::invalid_argument("solid: a halo reaching " + std::to_string(halo->reach()) + " m beyond the box, less than the kernel's " +
@@ -548,6 +551,41 @@ class TLSolid final : public SolidStepper<D> {
   bool has_contact() const override { return contact_; }
   std::int64_t ul_builds() const override { return ul_.builds(); }
 
+  /// The physics a particle field of the set serves (memory_use); "" for fields the solid did not add.
+  static std::string field_physics(const std::string& name) {
+    for (const char* f : {geosph::field::position, geosph::field::ref_position, geosph::field::velocity, geosph::field::mass,
+                          geosph::field::ref_volume, geosph::field::body, field::kinematic, field::material, field::fixed})
+      if (name == f) return "particles";
+    for (const char* f : {field::deformation_gradient, field::elastic_left_cauchy_green, field::elastic_left_cauchy_green_zz,
+                          field::kirchhoff_stress, field::kirchhoff_stress_zz, field::nominal_stress, field::correction,
+                          field::plastic_strain, field::corrected, field::acceleration, field::damage})
+      if (name == f) return "solid";
+    for (const char* f : {field::contact_left_cauchy_green, field::contact_left_cauchy_green_zz, field::collision_stress,
+                          field::contact_correction})
+      if (name == f) return "contact";
+    if (name == field::surface_load) return "loads";
+    if (name == field::probe_regions) return "probes";
+    if (name == field::tl_row_count) return "ranks";
+    return "";
+  }
+
+  std::vector<exec::MemoryPart> memory_use() const override {
+    std::vector<exec::MemoryPart> out;
+    for (const auto& info : ps_.fields()) {
+      const std::string physics = field_physics(info.name);
+      if (physics.empty()) continue;
+      const auto& f = ps_.raw(info.name);
+      out.push_back({physics, info.name, exec::bytes_of(f.reals) + exec::bytes_of(f.indices)});
+    }
+    out.push_back({"solid", "T list", tl_.bytes()});
+    out.push_back({"solid", "T moments, F^{n+1}, P L, joined counts",
+                   exec::bytes_of(M_T_) + exec::bytes_of(F_next_) + exec::bytes_of(PL_) + exec::bytes_of(joined_)});
+    if (contact_) out.push_back({"contact", "U list (Verlet, with its cell list)", ul_.bytes()});
+    if (exec::bytes_of(f_load_) > 0) out.push_back({"loads", "surface load force", exec::bytes_of(f_load_)});
+    if (exec::bytes_of(x_halo_) > 0) out.push_back({"ranks", "x at set_halo", exec::bytes_of(x_halo_)});
+    return out;
+  }
+
   // (A member function, not in the constructor: nvcc's extended lambdas need an enclosing
   // function whose address can be taken.)
   void allocate_kept_arrays() {
@@ -583,6 +621,20 @@ class TLSolid final : public SolidStepper<D> {
     if (!ps_.has(field::kinematic)) ps_.template add<Index>(field::kinematic);
     if (!ps_.has(field::material)) ps_.template add<Index>(field::material);
     if (!ps_.has(field::fixed)) ps_.template add<Index>(field::fixed);
+    if (contact_) add_contact_fields();
+    if (ps_.size() > 0) {
+      auto kin = exec::View<const Index>(ps_.template get<Index>(field::kinematic));
+      has_membranes_ = exec::reduce_max(Space{}, kin) >= membrane;
+    }
+  }
+
+  /// The contact state (Bc, tau_c, Lc; Bc_zz in 2D), only in scenes with contact.
+  void add_contact_fields() {
+    auto ensure_mat = [&](const char* name, bool identity) {
+      if (ps_.has(name)) return;
+      auto f = ps_.template add<Mat<D>>(name);
+      if (identity) exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { f[i] = Mat<D>::Identity(); });
+    };
     ensure_mat(field::contact_left_cauchy_green, true);
     if (D == 2 && !ps_.has(field::contact_left_cauchy_green_zz)) {
       auto bzz = ps_.template add<Real>(field::contact_left_cauchy_green_zz);
@@ -590,10 +642,6 @@ class TLSolid final : public SolidStepper<D> {
     }
     ensure_mat(field::collision_stress, false);
     ensure_mat(field::contact_correction, true);
-    if (ps_.size() > 0) {
-      auto kin = exec::View<const Index>(ps_.template get<Index>(field::kinematic));
-      has_membranes_ = exec::reduce_max(Space{}, kin) >= membrane;
-    }
   }
 
   TLState<D> state() {
@@ -630,10 +678,12 @@ class TLSolid final : public SolidStepper<D> {
       s.ul_offsets = ul_.list().offsets_view();
       s.ul_neighbours = ul_.list().indices_view();
     }
-    s.Lc = ps_.template get<Mat<D>>(field::contact_correction);
-    s.Bc = ps_.template get<Mat<D>>(field::contact_left_cauchy_green);
-    s.tau_c = ps_.template get<Mat<D>>(field::collision_stress);
-    if constexpr (D == 2) s.Bc_zz = ps_.template get<Real>(field::contact_left_cauchy_green_zz);
+    if (contact_) {  // (without contact the fields do not exist and no pass reads them)
+      s.Lc = ps_.template get<Mat<D>>(field::contact_correction);
+      s.Bc = ps_.template get<Mat<D>>(field::contact_left_cauchy_green);
+      s.tau_c = ps_.template get<Mat<D>>(field::collision_stress);
+      if constexpr (D == 2) s.Bc_zz = ps_.template get<Real>(field::contact_left_cauchy_green_zz);
+    }
     s.contact_yield = params_.contact_yield;
     s.detachment_keeps_stress = params_.detachment_keeps_stress;
     s.detach_fragments = params_.detach_fragments;

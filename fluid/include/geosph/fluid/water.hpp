@@ -187,6 +187,10 @@ class PoreWater {
   /// Sets v_w = v (water at rest relative to the skeleton), e.g. after a geostatic stage.
   virtual void zero_relative_velocity() = 0;
   virtual const WaterParams<D>& params() const = 0;
+  /// What the module holds (docs/speed-accuracy.md "Bytes per particle"): its particle fields and
+  /// arrays ("pore water"), the PPE's list, matrix and vectors ("PPE"); what PETSc or hypre hold
+  /// (the solver's copy of the matrix, the AMG hierarchy) is not counted.
+  virtual std::vector<exec::MemoryPart> memory_use() const { return {}; }
 };
 
 /// The module on `ps` (the solid stepper's particles, in Space's memory; it must outlive the

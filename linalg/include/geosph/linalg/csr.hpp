@@ -42,6 +42,9 @@ struct CsrMatrix {
   std::uint64_t structure_revision = 0;
 
   exec::MemorySpace space() const { return offsets.space(); }
+  std::size_t bytes() const {
+    return exec::bytes_of(row_ids) + exec::bytes_of(row_nnz) + exec::bytes_of(offsets) + exec::bytes_of(cols) + exec::bytes_of(values);
+  }
   Index local_rows() const { return rows.local; }
 };
 

@@ -41,6 +41,7 @@ struct FcgWork {
     if (t.size() == n && t.space() == mem) return;
     for (auto* a : {&r, &r_old, &z, &d, &q, &t}) *a = exec::Array<Real>(mem, n, "flexible CG vector");
   }
+  std::size_t bytes() const { return 6 * exec::bytes_of(t); }
 };
 
 // The vector operations, each a function of the space alone: nvcc does not allow an extended

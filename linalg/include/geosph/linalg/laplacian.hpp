@@ -79,6 +79,10 @@ struct PoissonSystem {
   bool hash_valid = false;
   Real lattice_factor = 1;         // m_lat used (morris_lattice_normalised), else 1
   Index dirichlet_rows = 0;
+  std::size_t bytes() const {
+    return A.bytes() + exec::bytes_of(lift) + exec::bytes_of(source_scale) + exec::bytes_of(moment) + exec::bytes_of(row_hash) +
+           exec::bytes_of(hash_scratch) + exec::bytes_of(flags);
+  }
 };
 
 /// m_lat of the ideal lattice (square/cubic) of spacing d: (1/D) sum_{k != 0} d^D F(|k| d) |k|^2 d^2.

@@ -4,7 +4,9 @@
 // must be compressive (the sample pushes back, it never pulls the plate in).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "geosph/core/particles/generate.hpp"
 #include "geosph/solid/constitutive/constitutive.hpp"
@@ -85,4 +87,76 @@ INSTANTIATE_TEST_SUITE_P(Ranges, SolidExtremes,
                          ::testing::Values(Extreme{1e6, 0.3, 1e-3}, Extreme{1e11, 0.3, 1e-3},  // E from 1 MPa to 100 GPa
                                            Extreme{1e8, 0.49, 1e-3}, Extreme{1e8, 0.499, 1e-3},  // nearly incompressible
                                            Extreme{1e8, 0.3, 1e-5}, Extreme{1e8, 0.3, 1.0}));   // eps_limit
+
+// validation.md §E "a body fully damaged at once": a 2D block whose every particle is detached
+// (damage = 1) before the first step falls 0.02 m under gravity onto a rigid base. It has no TL
+// stress at all, only the collision stress between its particles and with the base: it must stay
+// finite, never gain more kinetic energy than gravity released (sum m g (Y - y), the energy
+// balance of a system whose only other work is dissipation and stored contact strain), never
+// pass through the base, and come to lie on it (debris, not a body: it spreads sideways).
+TEST(SolidExtremes, ABodyFullyDamagedFromTheStartFallsAsDebrisOntoTheBase) {
+  const double d = 0.01, rho = 2000, g = 9.81;
+  auto ps = generate_bodies<2>({{shapes::Box<2>{Vec2(0, 0.02), Vec2(0.1, 0.12)}, Real(rho), 0, "debris"},
+                                {shapes::Box<2>{Vec2(-0.1, -0.035), Vec2(0.2, 0.005)}, Real(rho), 1, "base"}},
+                               Real(d));
+  auto kin = ps.add<Index>(solid::field::kinematic);
+  auto dmg = ps.add<Real>(solid::field::damage);
+  auto body = ps.get<Index>(geosph::field::body);
+  for (Index i = 0; i < ps.size(); ++i) {
+    kin[i] = body[i] == 1 ? ParticleKind::tool : ParticleKind::deformable;
+    dmg[i] = body[i] == 0 ? Real(1) : Real(0);
+  }
+  const Elastic el = Elastic::from_E_nu(Real(1e7), Real(0.3));
+  const auto mc = MohrCoulomb::make(el, Real(1e4), Real(0.5), Real(0));
+  SolidParams p{Real(d)};
+  p.gravity = Vec3(0, Real(-g), 0);
+  auto s = make_tl_solid<2, exec::Serial, MohrCoulomb>(ps, {{mc, Real(1e-3)}}, p);
+  const Real dt = s->stable_dt(Real(0.3));
+  // 0.15 s: the fall of 0.02 m takes 0.064 s, then 0.09 s on the base.
+  const int steps = int(std::ceil(0.15 / double(dt)));
+  double ke_max = 0, released_at_max = 0;
+  auto released = [&] {
+    const auto h = s->host_copy();
+    const auto x = h.get<Vec2>(geosph::field::position), X = h.get<Vec2>(geosph::field::ref_position);
+    const auto m = h.get<Real>(geosph::field::mass);
+    const auto b = h.get<Index>(geosph::field::body);
+    double e = 0;
+    for (Index i = 0; i < h.size(); ++i)
+      if (b[i] == 0) e += double(m[i]) * g * double(X[i][1] - x[i][1]);
+    return e;
+  };
+  for (int n = 0; n < steps; ++n) {
+    s->step(dt);
+    if (n % 100 == 0) {
+      const double ke = s->kinetic_energy();
+      ASSERT_TRUE(std::isfinite(ke)) << "step " << n;
+      // (10% above the released energy: the kinetic energy is sampled a step after the positions
+      // of `released`, 1e-4 of it; a real energy gain from an unstable contact is of order 1)
+      const double rel = released();
+      EXPECT_LE(ke, 1.1 * rel + 1e-9) << "step " << n << ": more kinetic energy than gravity released";
+      if (ke > ke_max) ke_max = ke, released_at_max = rel;
+    }
+  }
+  const auto h = s->host_copy();
+  const auto x = h.get<Vec2>(geosph::field::position);
+  const auto b = h.get<Index>(geosph::field::body);
+  const auto dh = h.get<Real>(solid::field::damage);
+  double y_min = 1, x_min = 1, x_max = -1;
+  for (Index i = 0; i < h.size(); ++i) {
+    if (b[i] != 0) continue;
+    EXPECT_GE(dh[i], 1) << "particle " << i << " stays detached";
+    y_min = std::min(y_min, double(x[i][1]));
+    x_min = std::min(x_min, double(x[i][0]));
+    x_max = std::max(x_max, double(x[i][0]));
+  }
+  std::printf("[ measured ] fully damaged block: KE max %.3g J/m (gravity had released %.3g), lowest particle y = %.4f m "
+              "(the base's top row at y = 0), spread %.4f to %.4f m, KE at the end %.3g J/m\n",
+              ke_max, released_at_max, y_min, x_min, x_max, s->kinetic_energy());
+  // On the base: the lowest particle within a spacing of the base's top row (y = 0) and above it
+  // by at least half a spacing (the collision stress keeps the rows apart; none passes through).
+  EXPECT_GT(y_min, 0.005);
+  EXPECT_LT(y_min, 0.005 + 1.5 * d) << "the debris did not reach the base";
+  // Debris spreads: without TL stress the heap is wider than the block was (0 to 0.1 m).
+  EXPECT_GT(x_max - x_min, 0.1 + d);
+}
 }  // namespace

@@ -32,10 +32,21 @@ struct View {
 
 // ---- raw memory, implemented in memory.cpp (host) and device_memory.cu (CUDA build) -----------
 void* allocate(MemorySpace space, std::size_t bytes);
-void deallocate(MemorySpace space, void* p) noexcept;
+/// `bytes`: what allocate was asked for (the count of live bytes below).
+void deallocate(MemorySpace space, void* p, std::size_t bytes) noexcept;
 void copy_bytes(MemorySpace dst_space, void* dst, MemorySpace src_space, const void* src,
                 std::size_t bytes);
 void fill_bytes_zero(MemorySpace space, void* p, std::size_t bytes);
+/// Bytes held by the live allocations of exec::allocate in one space, and the most they held at
+/// once since the process started (or since reset_peak_bytes): every Array, hence every particle
+/// field, neighbour list and solver array of geosph. Memory inside PETSc, hypre and std
+/// containers is not in it. `geosph check` reports it per particle (docs/speed-accuracy.md).
+struct AllocatedBytes {
+  std::size_t live = 0, peak = 0;
+};
+AllocatedBytes allocated_bytes(MemorySpace space);
+/// Sets the peak to the live bytes now (to measure the peak of one phase).
+void reset_peak_bytes(MemorySpace space);
 /// Bytes a new allocation in `space` can have now: the host's MemAvailable (/proc/meminfo), the
 /// device's free memory (cudaMemGetInfo). 0 when it cannot be told (no /proc, no device).
 std::size_t available_bytes(MemorySpace space);
@@ -79,6 +90,7 @@ class Array {
   Index size() const { return n_; }
   MemorySpace space() const { return space_; }
   const std::string& label() const { return label_; }
+  bool owns() const { return owning_; }
   T* data() { return ptr_; }
   const T* data() const { return ptr_; }
 
@@ -98,7 +110,7 @@ class Array {
       throw std::logic_error("Array '" + label_ + "': host access to device memory");
   }
   void release() noexcept {
-    if (ptr_ && owning_) deallocate(space_, ptr_);
+    if (ptr_ && owning_) deallocate(space_, ptr_, sizeof(T) * std::size_t(n_));
     ptr_ = nullptr;
     n_ = 0;
   }
@@ -117,6 +129,20 @@ class Array {
   Index n_ = 0;
   std::string label_;
   bool owning_ = true;
+};
+
+/// Bytes an array holds (0 for a non-owning mirror: its owner counts them).
+template <class T>
+std::size_t bytes_of(const Array<T>& a) {
+  return a.owns() ? sizeof(T) * std::size_t(a.size()) : 0;
+}
+
+/// One entry of what a stepper holds (SolidStepper::memory_use, PoreWater::memory_use): the
+/// physics it serves ("particles", "solid", "contact", "loads", "pore water", "PPE", ...), what
+/// it is (a field's name, an array's label) and its bytes. `geosph check` sums them by physics.
+struct MemoryPart {
+  std::string physics, what;
+  std::size_t bytes = 0;
 };
 
 /// Copy all of src into dst (same size, any spaces).

@@ -39,6 +39,10 @@ struct CellList {
   exec::Array<Vec<D>> sorted_x;     // positions in slot order: candidate reads within a cell are
                                     // contiguous instead of scattered over the whole set
   exec::Array<Real> scratch;        // bounding-box reductions (kept: no allocation per rebuild)
+  std::size_t bytes() const {
+    return exec::bytes_of(keys) + exec::bytes_of(order) + exec::bytes_of(cell_start) + exec::bytes_of(cell_end) +
+           exec::bytes_of(sorted_x) + exec::bytes_of(scratch);
+  }
 };
 
 struct NeighbourList {
@@ -48,6 +52,7 @@ struct NeighbourList {
   std::int64_t entries = 0;
   exec::View<const Index> offsets_view() const { return offsets.view(); }
   exec::View<const Index> indices_view() const { return indices.view(); }
+  std::size_t bytes() const { return exec::bytes_of(offsets) + exec::bytes_of(indices); }
 };
 
 /// Every pair within the radius.
@@ -90,6 +95,8 @@ class VerletList {
   Real radius() const { return radius_; }
   Real skin() const { return skin_; }
   std::int64_t builds() const { return builds_; }
+  /// The list, its cell list and the positions at the last build.
+  std::size_t bytes() const { return list_.bytes() + cells_.bytes() + exec::bytes_of(x_at_build_) + exec::bytes_of(work_); }
 
  private:
   Real radius_, skin_;

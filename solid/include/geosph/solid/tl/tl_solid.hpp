@@ -166,6 +166,12 @@ class SolidStepper {
   /// The total force [N] surface load k applied in the last force pass (device reduction).
   virtual Vec<D> surface_load_force(Index k) = 0;
   virtual const SolidPhaseTimes& times() const = 0;
+  /// What this stepper holds, by the physics it serves (docs/speed-accuracy.md "Bytes per
+  /// particle"): the particle fields it knows ("particles" for x, X, v, m, V0, body, kinematic,
+  /// material, fixed; "solid"; "contact" for Bc, tau_c, Lc; "loads"; "probes"; "ranks"), its own
+  /// arrays and the T list ("solid"), the U list ("contact"). Fields another module added to the
+  /// set (the pore water's) are that module's to report.
+  virtual std::vector<exec::MemoryPart> memory_use() const { return {}; }
   /// Runs this stepper as one rank's part of a decomposed scene (docs/parallel.md): its set is
   /// the owned particles followed by the ghosts (halo->local() in all); after each pass the
   /// ghosts get their owners' values of what later passes read from neighbours, and the
