@@ -85,6 +85,71 @@ struct Runnable {
   virtual std::map<std::string, std::string> checkpoint_metadata() const { return {}; }
   /// What the steppers hold, by physics (`check`'s bytes per particle).
   virtual std::vector<exec::MemoryPart> memory_use() const { return {}; }
+  /// The energy watchdog (EnergyWatchdog): "" while the scene holds no energy it was not given,
+  /// else what it gained; and why it is off for this scene ("" when on).
+  virtual std::string energy_gain() { return ""; }
+  virtual std::string energy_watchdog_off() const { return "not a dry solid case"; }
+};
+
+/// The energy watchdog of a dry solid scene (issue 23; docs/speed-accuracy.md, "The extremes"). A
+/// stable step can only lose mechanical energy, to plasticity, damping, viscosity, the hourglass
+/// springs and the collision stress (none of which is in the sum), so the kinetic plus stored
+/// elastic energy E = KE + sum V0 psi(B_e) can grow only by the work of gravity,
+/// W_g = sum m g . (x - x_start). An unstable step (a time.force_dt above the bound) makes energy
+/// from nothing: the run stops when the gain E(t) - E(start) - W_g(t) exceeds the larger of the
+/// largest |W_g| so far and E(start). Measured on the extremes block (docs): the 4-bound ringing
+/// gained 1e3-1e4 times that; every stable run's gain stayed at or below 0. Off where other work
+/// enters the scene: moving or force-driven tools, surface loads, an ambient pressure, membranes
+/// (and water: not a dry case).
+template <int D>
+struct EnergyWatchdog {
+  std::string off;  // why it is off, "" when on
+  Vec<D> g = Vec<D>::Zero();
+  Index bodies = 0;
+  bool started = false;
+  double e0 = 0, w0 = 0, w_max = 0;
+  double ratio_max = 0;  // the largest gain / allowed seen (run.json run.energy_gain_ratio_max)
+
+  static EnergyWatchdog from(const CaseSpec& spec) {
+    EnergyWatchdog w;
+    for (int k = 0; k < D; ++k) w.g[k] = Real(spec.solid.gravity[std::size_t(k)]);
+    w.bodies = Index(spec.in<D>().bodies.size());
+    for (const auto& e : spec.body_extra) {
+      bool moving = e.velocity_table.given() || e.force_free != 0;
+      for (double v : e.velocity) moving = moving || v != 0;
+      if (e.tool && moving) w.off = "a tool moves or is force-driven (its work is not summed)";
+      if (e.membrane) w.off = "membranes (their pressure's work is not summed)";
+    }
+    for (const auto& m : spec.solid.materials)
+      if (m.ambient_pressure != 0) w.off = "an ambient pressure (its work is not summed)";
+    if (!spec.in<D>().loads.empty()) w.off = "surface loads (their work is not summed)";
+    return w;
+  }
+  double gravity_work(solid::SolidStepper<D>& s) const {
+    double w = 0;
+    if (g.squaredNorm() == 0) return 0;
+    for (Index b = 0; b < bodies; ++b) w += s.body_mass(b) * double(g.dot(s.body_displacement(b)));
+    return w;
+  }
+  /// "" or the gain, at a probe row.
+  std::string check(solid::SolidStepper<D>& s) {
+    if (!off.empty()) return "";
+    const double e = s.kinetic_energy() + s.strain_energy(), w = gravity_work(s);
+    if (!started) {
+      started = true;
+      e0 = e, w0 = w;
+      return "";
+    }
+    w_max = std::max(w_max, std::abs(w - w0));
+    const double gain = e - e0 - (w - w0), allowed = std::max(w_max, e0);
+    if (allowed > 0) ratio_max = std::max(ratio_max, gain / allowed);
+    const char* unit = D == 2 ? "J/m" : "J";
+    if (gain > allowed && gain > 0)
+      return fmt::format("its kinetic + elastic energy grew by {:.3g} {} more than gravity's work ({:.3g} {}) and its start "
+                         "({:.3g} {}) can give",
+                         gain, unit, w - w0, unit, e0, unit);
+    return "";
+  }
 };
 
 template <int D>
@@ -125,6 +190,9 @@ struct SolidRun final : Runnable<D> {
   // so a resumed run finds the same ones); scene::PointProbes has the columns.
   PointProbes<D> points;
   SceneProbes<D> scene;  // energies, momentum, tools, loads, region means
+  EnergyWatchdog<D> energy;
+  std::string energy_gain() override { return energy.check(*c.stepper); }
+  std::string energy_watchdog_off() const override { return energy.off; }
   void step(double dt) override { sc.step(Real(dt)); }
   ParticleSet<D> host_copy() const override { return c.stepper->host_copy(); }
   std::vector<exec::MemoryPart> memory_use() const override { return c.stepper->memory_use(); }
@@ -155,6 +223,7 @@ struct SolidRun final : Runnable<D> {
     info.set("performance.phases.integrate", t.integrate);
     info.set("neighbours.tl_entries", c.stepper->tl_entries());
     info.set("neighbours.ul_builds", c.stepper->ul_builds());
+    if (energy.off.empty()) info.set("run.energy_gain_ratio_max", energy.ratio_max);
   }
 };
 
@@ -832,6 +901,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     }
     set_solid_probes<D>(spec, opt, host0, *r);
     check_probe_columns<D>(opt, *r);
+    r->energy = EnergyWatchdog<D>::from(spec);
     const double bound = double(r->c.stable_dt);
     dt = checked_dt(spec, opt, bound);
     output_fields(spec, opt, r->host_copy());
@@ -929,6 +999,10 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     info.set("performance.stage_wall_seconds", stage_wall);
   }
   info.set("run.status", std::string("running"));
+  {
+    const std::string off = stepper->energy_watchdog_off();
+    info.set("run.energy_watchdog", off.empty() ? std::string("on") : "off: " + off);
+  }
   if (opt.resume) {
     info.set("run.resumed_from", opt.resume->string());
     info.set("run.resumed_at_step", step);
@@ -1013,6 +1087,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
                            bad0.field, bad0.component, bad0.particle);
       code = exit_run_failed;
     }
+    stepper->energy_gain();  // the energy watchdog's start: the state before the first step
     while (code == exit_ok && step < spec.time.steps) {
       try {
         const exec::CounterValues before = exec::counter_values();
@@ -1054,16 +1129,31 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
         // the bound) or motion faster than the step resolves: v dt > d is v > c_p / cfl, three
         // times the p-wave speed at the default cfl. Stopped before the state turns to NaN (a
         // forced dt of 10 bounds reached 6 d a step, 2.5 MJ/m of kinetic energy, and "completed").
-        if (const double vmax = stepper->speed_max(); vmax * dt > spec.demo.spacing) {
+        auto fastest_particle = [&] {
           const auto h = stepper->host_copy();
           const auto v = h.template get<Vec<D>>(field::velocity);
           Index fastest = 0;
           for (Index i = 1; i < h.size(); ++i)
             if (v[i].norm() > v[fastest].norm()) fastest = i;
+          return std::pair{fastest, double(v[fastest].norm())};
+        };
+        if (const double vmax = stepper->speed_max(); vmax * dt > spec.demo.spacing) {
+          const auto [fastest, v_fastest] = fastest_particle();
           status = fmt::format("stopped: particle {} moved {:.3g} particle spacings in one step at step {} (t = {:g} s; "
                                "|v| = {:.3g} m/s at dt = {:g} s): the step is unstable (a time.force_dt above the bound?) "
                                "or the scene moves faster than the step resolves",
-                               fastest, vmax * dt / spec.demo.spacing, step, time, vmax, dt);
+                               fastest, vmax * dt / spec.demo.spacing, step, time, v_fastest, dt);
+          code = exit_run_failed;
+          write_snapshot(true);
+          break;
+        }
+        // The energy watchdog: a scene that holds more energy than it was given (an unstable
+        // step that rings without a runaway: 4 bounds forced on the extremes block).
+        if (const std::string gain = stepper->energy_gain(); !gain.empty()) {
+          const auto [fastest, v_fastest] = fastest_particle();
+          status = fmt::format("stopped at step {} (t = {:g} s): the scene made energy: {}; the step is unstable (dt = {:g} s{}); "
+                               "the fastest particle is {} at {:.3g} m/s",
+                               step, time, gain, dt, spec.solid.force_dt ? ", time.force_dt = true" : "", fastest, v_fastest);
           code = exit_run_failed;
           write_snapshot(true);
           break;

@@ -192,7 +192,7 @@ std::string num(double v) {  // all the digits (std::to_string keeps six decimal
 // the static displacement), with the unconfined modulus (the sides are free, so the settlement is
 // at most rho g H^2 / (2 E) at the top): m g * rho g H^2 / E = m rho g^2 H^2 / E (m = rho H^2 per
 // metre, H = 0.1 m). For E = 100 MPa: 3.8e-4 J/m, against 7.3e-5 measured; a forced dt of 4
-// bounds rings at 0.4-1.3 J/m (not caught by the watchdog; see DtForcedFarAboveTheBoundIsStopped).
+// bounds rings at 0.4-1.3 J/m (the energy watchdog stops it: DtForcedAtFourBoundsIsStoppedByTheEnergyWatchdog).
 double settling_bound(double E) {
   const double rho = 2000, H = 0.1, g = 9.81, m = rho * H * H;
   return m * rho * g * g * H * H / E;
@@ -221,8 +221,7 @@ TEST_F(Extremes, DtUpToTheBoundIsStableAndAboveItRefused) {
 
 // Forced far above the bound (10 bounds: c_p dt = 3 d) the block blows up within ten steps; the
 // runaway watchdog stops it when a particle moves more than one spacing in a step, naming the
-// particle and the step, before any NaN. (At 4 bounds the block rings at 1e4 times the stable
-// kinetic energy for 3000 steps without a NaN or a runaway: not detected; docs/speed-accuracy.md.)
+// particle and the step, before any NaN.
 TEST_F(Extremes, DtForcedFarAboveTheBoundIsStopped) {
   const Outcome o = run(kBlock, "--set time.dt=" + num(10 * bound) + " --set time.force_dt=true --set time.steps=3000");
   EXPECT_EQ(o.code, 1) << o.output;
@@ -232,6 +231,30 @@ TEST_F(Extremes, DtForcedFarAboveTheBoundIsStopped) {
   // forced just above the bound it is still stable
   expect_stable(run(kBlock, "--set time.dt=" + num(1.1 * bound) + " --set time.force_dt=true"), settling_bound(1e8),
                 "1.1 forced");
+}
+
+// Forced at 4 bounds the block rings at 1e4 times the stable kinetic energy without a NaN or a
+// runaway (3000 steps "completed" before the energy watchdog). The watchdog (apps/src/runner.cpp
+// EnergyWatchdog) stops it when its kinetic + elastic energy has grown by more than the work of
+// gravity and its initial energy allow; run.json names the step, the energy and the fastest
+// particle. The stable runs' largest gain is recorded as run.energy_gain_ratio_max: measured
+// 9e-5 (0.5 bound) to 0.015 (3 bounds, forced) of the allowance, against 478 when stopped.
+TEST_F(Extremes, DtForcedAtFourBoundsIsStoppedByTheEnergyWatchdog) {
+  const Outcome o = run(kBlock, "--set time.dt=" + num(4 * bound) + " --set time.force_dt=true --set time.steps=3000");
+  EXPECT_EQ(o.code, 1) << o.output;
+  EXPECT_NE(o.status.find("the scene made energy"), std::string::npos) << o.status;
+  EXPECT_NE(o.status.find("at step"), std::string::npos) << o.status;
+  EXPECT_NE(o.status.find("the fastest particle is"), std::string::npos) << o.status;
+  EXPECT_TRUE(o.probes_finite);
+  // The stable runs stay far inside the allowance: at the bound, and forced at 2 bounds.
+  for (double f : {1.0, 2.0}) {
+    const Outcome s = run(kBlock, "--set time.dt=" + num(f * bound) + " --set time.force_dt=true --set time.steps=3000");
+    EXPECT_EQ(s.code, 0) << f << " bounds\n" << s.output;
+    const auto info = nlohmann::json::parse(std::ifstream(dir / "out" / "run.json"));
+    EXPECT_EQ(info["run"]["energy_watchdog"], "on");
+    // (a tenth of the allowance: the measured 0.002 and 0.0065 with room for other machines' round-off)
+    EXPECT_LT(info["run"]["energy_gain_ratio_max"].get<double>(), 0.1) << f << " bounds";
+  }
 }
 
 TEST_F(Extremes, MaterialRangesAreStable) {
