@@ -10,6 +10,10 @@ add_subdirectory(linalg)
 add_executable(geosph_bench_consolidation consolidation/main.cpp)
 target_include_directories(geosph_bench_consolidation PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_link_libraries(geosph_bench_consolidation PRIVATE geosph::app CLI11::CLI11 fmt::fmt)
+# V7 (Terzaghi) over a grid of knobs (d, dt, projection, PPE tolerance, AMG reuse, skin): docs/speed-accuracy.md.
+add_executable(geosph_bench_terzaghi consolidation/terzaghi_front.cpp)
+target_include_directories(geosph_bench_terzaghi PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_link_libraries(geosph_bench_terzaghi PRIVATE geosph::app CLI11::CLI11 fmt::fmt)
 # The TL solid on MPI ranks (docs/parallel.md "Scaling"): run under mpiexec.
 if(GEOSPH_HAVE_MPI)
   add_executable(geosph_bench_solid_ranks parallel/solid_ranks.cpp)
