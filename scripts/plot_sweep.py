@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Error against wall time from a scripts/sweep CSV, the Pareto front marked (docs/speed-accuracy.md).
 Usage: plot_sweep.py SWEEP.csv --png OUT.png [--title T] [--labels KEY,KEY] [--time wall_s|cpu_s]
+                    [--tie E] [--ylim LO,HI]
 A point is on the front when no other run is both faster and at least as accurate (|error|).
 --time cpu_s ranks by the run's CPU time instead of its wall time (a machine under varying load).
 --tie E: errors within E of each other (absolute, as a fraction: 0.001 = 0.1 points) count as equal,
@@ -21,6 +22,7 @@ def main():
     ap.add_argument("--png", required=True)
     ap.add_argument("--title", default="")
     ap.add_argument("--labels", default="variant,dt_fraction", help="columns that name a point")
+    ap.add_argument("--ylim", help="LO,HI of the error axis [%%] (e.g. 0,100 for a pass/fail metric)")
     ap.add_argument("--tie", type=float, default=0.0, help="errors closer than this count as equal")
     ap.add_argument("--time", default="wall_s", help="the column of the cost axis (wall_s or cpu_s)")
     a = ap.parse_args()
@@ -38,6 +40,8 @@ def main():
     for r in rows:
         ax.annotate(r["_name"], (r["_wall"], 100 * r["_err"]), fontsize=7, xytext=(3, 3), textcoords="offset points")
     ax.set_xscale("log")
+    if a.ylim:
+        ax.set_ylim(*[float(v) for v in a.ylim.split(",")])
     ax.set_xlabel("wall time of the run [s]" if a.time == "wall_s" else f"{a.time} of the run [s]")
     ax.set_ylabel("|error| against the reference [%]")
     ax.set_title(a.title, fontsize=9)
