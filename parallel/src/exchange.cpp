@@ -235,6 +235,13 @@ void GhostLayer::refresh(void* data, std::size_t element_bytes) {
   }
 }
 
+std::int64_t GhostLayer::sum_before(std::int64_t v) {
+  const auto all = comm_.all_gather(v);
+  std::int64_t s = 0;
+  for (int r = 0; r < comm_.rank(); ++r) s += all[std::size_t(r)];
+  return s;
+}
+
 GlobalNumbering number_globally(const Communicator& comm, GhostLayer& layer) {
   const auto counts = comm.all_gather(std::int64_t(layer.owned()));
   GlobalNumbering g;

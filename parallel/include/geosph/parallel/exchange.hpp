@@ -60,6 +60,7 @@ class GhostLayer final : public HaloExchange {
   void refresh(void* data, std::size_t element_bytes) override;
   double sum(double v) override { return comm_.sum(v); }
   double max(double v) override { return comm_.max(v); }
+  std::int64_t sum_before(std::int64_t v) override;
   const HaloPlan& plan() const { return plan_; }
 
  private:

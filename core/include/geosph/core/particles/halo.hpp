@@ -8,6 +8,7 @@
 // owners' values into the ghosts, and it sums or maxes its reductions over the ranks. The
 // parallel module implements it (par::GhostLayer) over MPI; the physics never sees MPI.
 #include <cstddef>
+#include <cstdint>
 
 #include "geosph/core/types.hpp"
 
@@ -29,6 +30,9 @@ class HaloExchange {
   /// Reductions over the ranks. Collective.
   virtual double sum(double v) = 0;
   virtual double max(double v) = 0;
+  /// The sum of v over the ranks before this one (0 on rank 0): where this rank's block of a
+  /// global numbering starts (the PPE's rows, fluid/). Collective.
+  virtual std::int64_t sum_before(std::int64_t v) = 0;
 };
 
 }  // namespace geosph
