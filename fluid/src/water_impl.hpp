@@ -3,6 +3,8 @@
 // fluid/uwp.hpp and fluid/operators.hpp. Instantiated in water_host.cpp and water_cuda.cu.
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
+#include <initializer_list>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -16,6 +18,7 @@
 #include "geosph/core/neighbours/neighbour_list.hpp"
 #include "geosph/fluid/operators.hpp"
 #include "geosph/fluid/ppe.hpp"
+#include "geosph/linalg/csr.hpp"
 #include "geosph/linalg/flexible_cg.hpp"
 #include "geosph/linalg/laplacian.hpp"
 #include "geosph/fluid/water.hpp"
@@ -141,6 +144,7 @@ class UwpWater final : public PoreWater<D> {
 
   // ---- public only because nvcc's extended lambdas may not live in private member functions ----
   void begin_step(double t) override {
+    if (halo_) check_halo_covers_neighbours();
     auto x = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position));
     ul_.update(Space{}, x, nbr::AllPairs{});
     const auto offs = ul_.list().offsets_view();
@@ -200,7 +204,10 @@ class UwpWater final : public PoreWater<D> {
       kind[i] = k;
       fl[i] = k == 1 ? 1 : 0;
     });
-    surface_ = Index(exec::count_nonzero(Space{}, exec::View<const Index>(fl)));
+    surface_ = count_owned(fl);
+    // On ranks: a ghost's surface test ran over its cut neighbourhood, and the PPE's columns read
+    // the ghosts' kinds (Dirichlet columns are eliminated; the values are pointwise: zones).
+    refresh_ghosts({field::ppe_kind});
   }
 
 
@@ -278,6 +285,10 @@ class UwpWater final : public PoreWater<D> {
         K[i] = c.K;
       }
     });
+    // On ranks: the source's pair divergence reads q* of the neighbours; a ghost's q* came from
+    // its own kick (a force over a cut neighbourhood) and v_w* (a gradient over one). K is
+    // pointwise (n from the refreshed F).
+    refresh_ghosts({field::ppe_flux});
     // 2. source f = div q* in the Laplacian's pair form (the exact projection forms its own
     //    right-hand side; f stays the field's diagnostic)
     const bool exact = p_.projection == Projection::exact;
@@ -376,6 +387,9 @@ class UwpWater final : public PoreWater<D> {
       v[i] = vn;
       vw[i] = vwn;
     });
+    // On ranks: the next predictor's gradient reads v_w of the neighbours (v is the solid's: its
+    // stress pass refreshes x and v first).
+    refresh_ghosts({field::water_velocity});
     return rep;
   }
 
@@ -495,6 +509,9 @@ class UwpWater final : public PoreWater<D> {
       }
     });
     rep.floating = pin_floating_components(np);
+    // On ranks: the rows made Dirichlet (detached, floating) on their owners; the assembly
+    // eliminates Dirichlet columns with their values.
+    refresh_ghosts({field::ppe_kind, field::ppe_value});
     auto kind = exec::View<const Index>(kind_w);
     auto lk = lkind_.view();
     auto fl = flag_.view();
@@ -506,9 +523,9 @@ class UwpWater final : public PoreWater<D> {
       fl[i] = kind[i] == 0 ? 1 : 0;
       if (!warm && kind[i] == 0) p[i] = 0;
     });
-    rep.unknowns = Index(exec::count_nonzero(Space{}, exec::View<const Index>(fl)));
+    rep.unknowns = count_owned(fl);
     exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { fl[i] = kind[i] == 1 ? 1 : 0; });
-    rep.dirichlet = Index(exec::count_nonzero(Space{}, exec::View<const Index>(fl)));
+    rep.dirichlet = count_owned(fl);
     if (rep.unknowns == 0) {
       exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { p[i] = kind[i] == 1 ? val[i] : Real(0); });
       rep.converged = true;
@@ -542,11 +559,15 @@ class UwpWater final : public PoreWater<D> {
     auto fl = flag_.view();
     // A row that exchanges with the outside (an impermeable face, E > 0) grounds its component.
     auto E = exec::View<const Real>(ps_.template get<Real>(field::ppe_exchange));
-    exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { lab[i] = kind[i] == 0 && !(E[i] > 0) ? i : Index(-1); });
-    // The count that ends the propagation is a host round trip (a wait for the device), taken
-    // every 4 rounds (the 1e6 coupled block needed ~50 rounds a step, one count each before:
-    // docs/performance.md).
-    nbr::propagate_min_labels(Space{}, np, offs, nb, lab, nxt, fl, 4);
+    if (halo_) {
+      propagate_labels_over_ranks(np);
+    } else {
+      exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { lab[i] = kind[i] == 0 && !(E[i] > 0) ? i : Index(-1); });
+      // The count that ends the propagation is a host round trip (a wait for the device), taken
+      // every 4 rounds (the 1e6 coupled block needed ~50 rounds a step, one count each before:
+      // docs/performance.md).
+      nbr::propagate_min_labels(Space{}, np, offs, nb, lab, nxt, fl, 4);
+    }
     exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
       fl[i] = lab[i] >= 0 ? 1 : 0;
       if (fl[i]) {
@@ -554,7 +575,125 @@ class UwpWater final : public PoreWater<D> {
         val[i] = 0;
       }
     });
-    return Index(exec::count_nonzero(Space{}, exec::View<const Index>(fl)));
+    return count_owned(fl);
+  }
+
+  /// pin_floating_components on ranks (host memory; set_halo refuses a GPU space): labels are the
+  /// rows' global numbers (-1 grounded), so that a component's label is the same wherever its rows
+  /// are. Each round propagates the least label through the rank's wet list to its local fixed
+  /// point (in-place sweeps), gives the ghosts their owners' labels and asks over the ranks
+  /// whether an owned label changed; at the global fixed point every row of a grounded component
+  /// is -1 and every row of a floating one holds the component's least global number, the labels
+  /// one rank finds with the global numbers (one rank: the same numbers).
+  void propagate_labels_over_ranks(Index np) {
+    const Index* kind = ps_.template get<Index>(field::ppe_kind).data();
+    const Real* E = ps_.template get<Real>(field::ppe_exchange).data();
+    const Index* offs = wet_.offsets.data();
+    const Index* nb = wet_.indices.data();
+    const Index* gnum = global_.data();
+    Index* lab = lab_.data();
+    const Index owned = halo_->owned();
+    for (Index i = 0; i < np; ++i) lab[i] = i < owned && kind[i] == 0 && !(E[i] > 0) ? gnum[i] : Index(-1);
+    halo_->refresh(lab, sizeof(Index));
+    for (;;) {
+      double changed = 0;
+      for (bool sweep = true; sweep;) {  // forward and backward in-place sweeps to the local fixed point
+        sweep = false;
+        for (int dir = 0; dir < 2; ++dir)
+          for (Index n = 0; n < np; ++n) {
+            const Index i = dir == 0 ? n : np - 1 - n;
+            Index m = lab[i];
+            if (m < 0) continue;
+            for (Index k = offs[i]; k < offs[i + 1]; ++k) m = lab[nb[k]] < m ? lab[nb[k]] : m;
+            if (m != lab[i]) {
+              lab[i] = m;
+              sweep = true;
+              if (i < owned) changed += 1;
+            }
+          }
+      }
+      halo_->refresh(lab, sizeof(Index));
+      if (halo_->sum(changed) == 0) break;
+    }
+  }
+
+  // ---- ranks (set_halo; docs/parallel.md, "The water on ranks") ----
+  void set_halo(HaloExchange* halo) override {
+    if (halo) {
+      if (Space::memory != exec::MemorySpace::host)
+        throw std::logic_error("water: ranks on a GPU space are not built yet (docs/parallel.md)");
+      // Decided over the ranks: a rank refusing alone would leave the others waiting.
+      if (halo->max(halo->local() != ps_.size() ? 1.0 : 0.0) > 0)
+        throw std::invalid_argument("water: a halo whose owned + ghosts differ from the particle set's size (here " +
+                                    std::to_string(halo->owned()) + " + " + std::to_string(halo->local() - halo->owned()) +
+                                    " for " + std::to_string(ps_.size()) + ")");
+      if (halo->max(halo->reach() < w_.radius() ? 1.0 : 0.0) > 0)
+        throw std::invalid_argument("water: a halo reaching " + std::to_string(halo->reach()) + " m beyond the box, less than the kernel's " +
+                                    std::to_string(w_.radius()) + " m");
+      if (p_.projection == Projection::exact)
+        throw std::invalid_argument("water: projection = \"exact\" on ranks is not built yet (its flexible CG's dot products and "
+                                    "matrix-free operator are one rank's; docs/parallel.md)");
+      if (p_.cavitation)
+        throw std::invalid_argument("water: cavitation_pressure on ranks is not built yet (docs/parallel.md)");
+      if (halo->max(sealed_any_ ? 1.0 : 0.0) > 0)
+        throw std::invalid_argument("water: impermeable faces (sealed particles) on ranks are not built yet (docs/parallel.md)");
+      const int ranks = int(halo->sum(1.0));
+      if (ranks > 1 && !solver_->distributed())
+        throw std::invalid_argument("water: the PPE solver '" + backend_ + "' does not run on ranks (" + std::to_string(ranks) +
+                                    " here): water.ppe.solver = \"petsc\" or \"hypre\" (docs/parallel.md)");
+      // The PPE's rows: every local particle is a row (dry ones isolated Dirichlet rows), rank r's
+      // owned particles numbered after those of ranks 0 .. r-1; a ghost gets its owner's number.
+      const std::int64_t first = halo->sum_before(std::int64_t(halo->owned()));
+      const double total = halo->sum(double(halo->owned()));
+      if (total >= 2147483647.0) throw std::invalid_argument("water: more PPE rows than 32-bit global indices hold");
+      part_ = linalg::RowPartition{linalg::GlobalIndex(first), halo->owned(), linalg::GlobalIndex(total), int(halo->sum_before(1)), ranks};
+      global_ = exec::Array<Index>(exec::MemorySpace::host, ps_.size(), "PPE global row of each local particle");
+      for (Index i = 0; i < ps_.size(); ++i) global_.data()[i] = i < halo->owned() ? Index(first + i) : Index(-1);
+      halo->refresh(global_.data(), sizeof(Index));
+      global_cols_.assign(global_.data(), global_.data() + ps_.size());
+      x_halo_ = exec::Array<Vec<D>>(exec::MemorySpace::host, ps_.size(), "water x at set_halo");
+      exec::copy_bytes(exec::MemorySpace::host, x_halo_.data(), Space::memory, ps_.raw(geosph::field::position).reals.data(),
+                       sizeof(Vec<D>) * std::size_t(ps_.size()));
+    }
+    halo_ = halo;
+    // The state the passes read from neighbours before they write it: v_w (the predictor), p.
+    refresh_ghosts({field::water_velocity, field::pressure});
+  }
+
+  /// The U list of an owned particle must find every particle within the kernel's radius among
+  /// the local ones: the ghosts were chosen by the positions at the decomposition within reach()
+  /// of the box, so that holds while radius + 2 (the largest motion since set_halo) <= reach().
+  /// Past that the run stops, on every rank alike.
+  void check_halo_covers_neighbours() {
+    const Vec<D>* x = ps_.template get<Vec<D>>(geosph::field::position).data();
+    const Vec<D>* x0 = x_halo_.data();
+    double moved = 0;
+    for (Index i = 0; i < halo_->owned(); ++i) moved = std::max(moved, double((x[i] - x0[i]).norm()));
+    moved = halo_->max(moved);
+    if (double(w_.radius()) + 2 * moved > double(halo_->reach()))
+      throw std::runtime_error("water: on ranks a particle has moved " + std::to_string(moved) + " m since the halo was planned; the " +
+                               "pore water needs the kernel radius (" + std::to_string(w_.radius()) + " m) plus twice that within the "
+                               "halo's reach (" + std::to_string(halo_->reach()) + " m): rebalance or plan the halo wider (docs/parallel.md)");
+  }
+
+  /// Copies the owners' values of the named fields into the ghosts (on ranks; nothing on one).
+  void refresh_ghosts(std::initializer_list<const char*> names) {
+    if (!halo_) return;
+    for (const char* name : names) {
+      if (!ps_.has(name)) continue;
+      auto& f = ps_.raw(name);
+      if (f.info.type == FieldType::real)
+        halo_->refresh(f.reals.data(), sizeof(Real) * std::size_t(f.info.components));
+      else
+        halo_->refresh(f.indices.data(), sizeof(Index) * std::size_t(f.info.components));
+    }
+  }
+
+  /// Nonzero flags over the owned particles and the ranks (all particles on one rank).
+  Index count_owned(exec::View<Index> fl) {
+    if (!halo_) return Index(exec::count_nonzero(Space{}, exec::View<const Index>(fl)));
+    const double c = halo_->owned() > 0 ? double(exec::count_nonzero(Space{}, exec::View<const Index>{fl.data(), halo_->owned()})) : 0.0;
+    return Index(halo_->sum(c));
   }
 
   void cavitation_passes(Index np, PpeReport& rep) {
@@ -636,8 +775,27 @@ class UwpWater final : public PoreWater<D> {
     });
     exec::fence(Space{});
     const auto t1 = clock::now();
-    solver_->set_matrix(sys_.A);
-    const linalg::SolveReport r = solver_->solve(b_, ps_.raw(field::pressure).reals);
+    linalg::SolveReport r;
+    if (!halo_) {
+      solver_->set_matrix(sys_.A);
+      r = solver_->solve(b_, ps_.raw(field::pressure).reals);
+    } else {
+      // On ranks: the owned rows with global columns (the ghosts' rows, over cut neighbourhoods,
+      // dropped), the owned part of b and of p (the warm start); p's ghosts from their owners.
+      const Index owned = halo_->owned();
+      const linalg::CsrMatrix A = linalg::owned_rows(sys_.A, owned, global_cols_, part_);
+      if (bo_.size() != owned) {
+        bo_ = exec::Array<Real>(exec::MemorySpace::host, owned, "PPE rhs (owned rows)");
+        po_ = exec::Array<Real>(exec::MemorySpace::host, owned, "PPE p (owned rows)");
+      }
+      Real* pp = ps_.template get<Real>(field::pressure).data();
+      std::copy(b_.data(), b_.data() + owned, bo_.data());
+      std::copy(pp, pp + owned, po_.data());
+      solver_->set_matrix(A);
+      r = solver_->solve(bo_, po_);
+      std::copy(po_.data(), po_.data() + owned, pp);
+      refresh_ghosts({field::pressure});
+    }
     const auto t2 = clock::now();
     rep.iterations = r.iterations;
     rep.relative_residual = r.relative_residual();
@@ -811,6 +969,7 @@ class UwpWater final : public PoreWater<D> {
     auto vw = ps_.template get<Vec<D>>(field::water_velocity);
     auto wet = exec::View<const Index>(ps_.template get<Index>(field::wet));
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { vw[i] = wet[i] ? v[i] : Vec<D>::Zero(); });
+    refresh_ghosts({field::water_velocity});  // a ghost's v may be its own kick's
   }
 
   std::vector<exec::MemoryPart> memory_use() const override {
@@ -861,6 +1020,13 @@ class UwpWater final : public PoreWater<D> {
   exec::Array<Index> count_, lkind_, flag_, lab_, lab2_;
   exec::Array<Real> b_;
   linalg::PoissonSystem sys_;
+  // ranks (set_halo)
+  HaloExchange* halo_ = nullptr;
+  linalg::RowPartition part_;
+  exec::Array<Index> global_;                        // the PPE's global row of each local particle
+  std::vector<linalg::GlobalIndex> global_cols_;     // the same, as owned_rows takes it
+  exec::Array<Real> bo_, po_;                        // b and p on the owned rows
+  exec::Array<Vec<D>> x_halo_;                       // positions at set_halo
 };
 
 template <int D, class Space>

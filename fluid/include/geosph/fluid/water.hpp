@@ -14,9 +14,11 @@
 // Mass of a wet soil particle: the grains only, m = (1 - n0) rho_s V0, so the solid's
 // a = f_int / m + g is g + div sigma' / ((1-n) rho_s), the skeleton predictor of method.md §6.
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "geosph/core/particles/halo.hpp"
 #include "geosph/core/particles/particle_set.hpp"
 #include "geosph/core/particles/shared_fields.hpp"
 #include "geosph/fluid/uwp.hpp"
@@ -187,6 +189,21 @@ class PoreWater {
   /// Sets v_w = v (water at rest relative to the skeleton), e.g. after a geostatic stage.
   virtual void zero_relative_velocity() = 0;
   virtual const WaterParams<D>& params() const = 0;
+  /// Makes the module one rank's part of the scene (docs/parallel.md, "The water on ranks"): the
+  /// set is the owned particles followed by the ghosts (the solid's set, on which the solid's
+  /// set_halo runs too). After each pass the ghosts get their owners' values of what later passes
+  /// read from neighbours; counts and residuals are over the owned particles and the ranks; the
+  /// PPE's owned rows in the global numbering are solved by a distributed PoissonSolver (petsc,
+  /// hypre). Refused with std::invalid_argument, on every rank alike: eigen-cg on more than one
+  /// rank, projection = "exact", cavitation, impermeable faces (sealed particles), a halo of the
+  /// wrong size or narrower than the kernel's radius; std::logic_error: a GPU space. While
+  /// stepping, a particle that has moved so far since set_halo that the halo may miss a
+  /// neighbour (kernel radius + 2 max |x - x_halo| > reach) stops the run (std::runtime_error).
+  /// nullptr: one rank. The halo must outlive the module's use of it.
+  virtual void set_halo(HaloExchange* halo) {
+    (void)halo;
+    throw std::logic_error("water: this pore-water module does not run on ranks");
+  }
   /// What the module holds (docs/speed-accuracy.md "Bytes per particle"): its particle fields and
   /// arrays ("pore water"), the PPE's list, matrix and vectors ("PPE"); what PETSc or hypre hold
   /// (the solver's copy of the matrix, the AMG hierarchy) is not counted.
