@@ -72,6 +72,16 @@ class CoupledStepper {
     steps_ = 0;
   }
 
+  /// One rank's part of a coupled scene (docs/parallel.md, "The water on ranks"): the solid's
+  /// particles are the owned ones followed by the ghosts of `halo`; the solid's set_halo (its
+  /// ghosts refreshed after each of its passes, the stress pass run again) and then the seepage
+  /// model's (the pore water's refreshes, its PPE over the ranks). The passes of step() are then
+  /// those of one rank; every rank must step alike (the passes exchange). Collective.
+  void set_halo(HaloExchange* halo) {
+    solid_.set_halo(halo);
+    if (seepage_) seepage_->set_halo(halo);
+  }
+
   double time() const { return t_; }
   std::int64_t steps() const { return steps_; }
   /// Sets the clock of a stepper built from a checkpoint (--resume): the pressure zones' time

@@ -7,9 +7,11 @@
 //                    skeleton feels f_ext = -V grad p. The particles' mass is then the saturated
 //                    mass rho_sat V0 (water moves with the skeleton; docs/coupling.md).
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "geosph/core/particles/halo.hpp"
 #include "geosph/core/particles/particle_set.hpp"
 #include "geosph/fluid/water.hpp"
 
@@ -29,6 +31,12 @@ class SeepageModel {
   virtual void after_kick(Real /*dt*/) {}
   /// The last PPE's report (built-in module), else empty.
   virtual fluid::PpeReport last_ppe() const { return {}; }
+  /// On ranks (CoupledStepper::set_halo, docs/parallel.md): the model's part of the scene is the
+  /// solid's set, owned particles then ghosts. Refused (std::logic_error) by models that do not
+  /// run on ranks.
+  virtual void set_halo(HaloExchange* halo) {
+    if (halo) throw std::logic_error("coupling: the seepage model '" + name() + "' does not run on ranks (docs/parallel.md)");
+  }
 };
 
 /// An external pore-pressure model, evaluated on the host each step.
@@ -56,6 +64,7 @@ class UwpSeepage final : public SeepageModel<D> {
   }
   void after_kick(Real dt) override { last_ = water_.project(dt); }  // PPE, corrector: v, v_w
   fluid::PpeReport last_ppe() const override { return last_; }
+  void set_halo(HaloExchange* halo) override { water_.set_halo(halo); }
 
  private:
   fluid::PoreWater<D>& water_;
