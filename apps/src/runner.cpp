@@ -87,9 +87,54 @@ struct Runnable {
   virtual std::vector<exec::MemoryPart> memory_use() const { return {}; }
   /// The energy watchdog (EnergyWatchdog): "" while the scene holds no energy it was not given,
   /// else what it gained; and why it is off for this scene ("" when on).
-  virtual std::string energy_gain() { return ""; }
+  virtual std::string energy_gain(double dt) {
+    (void)dt;
+    return "";
+  }
   virtual std::string energy_watchdog_off() const { return "not a dry solid case"; }
+  /// The steppers' particle set (nullptr: only host_copy): output and checks read it without a
+  /// copy where it lives in host memory (with_host_fields).
+  virtual const ParticleSet<D>* state_set() const { return nullptr; }
+  /// The fields of the state, without copying it.
+  std::vector<FieldInfo> field_infos() const {
+    if (const ParticleSet<D>* ps = state_set()) return ps->fields();
+    return host_copy().fields();
+  }
 };
+
+/// Calls fn with a host-memory set that holds the named fields of the run's state (all of them
+/// when `names` is empty): the stepper's own set where it lives in host memory (no copy), else a
+/// copy of those fields alone. A full host copy of a 1e7-particle 3D set is about 5 GB: made for
+/// every snapshot and checkpoint it set the peak memory of a host run at 1.8 times what its
+/// steppers hold (docs/speed-accuracy.md, "Bytes per particle").
+template <int D, class Fn>
+void with_host_fields(const Runnable<D>& r, const std::vector<std::string>& names, Fn&& fn) {
+  const ParticleSet<D>* ps = r.state_set();
+  if (!ps) {
+    fn(r.host_copy());
+    return;
+  }
+  if (ps->space() == exec::MemorySpace::host) {
+    fn(*ps);
+    return;
+  }
+  if (names.empty()) {
+    fn(ps->to_host());
+    return;
+  }
+  ParticleSet<D> out(exec::MemorySpace::host, ps->size());
+  for (const auto& info : ps->fields()) {
+    if (std::find(names.begin(), names.end(), info.name) == names.end()) continue;
+    out.add_raw(info);
+    auto& dst = out.raw(info.name);
+    const auto& src = ps->raw(info.name);
+    if (info.type == FieldType::real)
+      exec::deep_copy(dst.reals, src.reals);
+    else
+      exec::deep_copy(dst.indices, src.indices);
+  }
+  fn(out);
+}
 
 /// The energy watchdog of a dry solid scene (issue 23; docs/speed-accuracy.md, "The extremes"). A
 /// stable step can only lose mechanical energy, to plasticity, damping, viscosity, the hourglass
@@ -97,8 +142,11 @@ struct Runnable {
 /// elastic energy E = KE + sum V0 psi(B_e) can grow only by the work of gravity,
 /// W_g = sum m g . (x - x_start). An unstable step (a time.force_dt above the bound) makes energy
 /// from nothing: the run stops when the gain E(t) - E(start) - W_g(t) exceeds the larger of the
-/// largest |W_g| so far and E(start). Measured on the extremes block (docs): the 4-bound ringing
-/// gained 1e3-1e4 times that; every stable run's gain stayed at or below 0. Off where other work
+/// largest |W_g| so far, E(start) and the round-off floor: the kinetic energy of the sample's mass
+/// moving one ulp of its largest coordinate per step, 0.5 M (eps x_max / dt)^2 (negligible in
+/// double; in float it is what the positions' rounding alone makes: measured on the extremes
+/// block, 1e-6 J/m against 1e-5 J/m of floor). Measured (docs): the 4-bound ringing gained 478
+/// times the allowance; stable runs at most 0.015 of it. Off where other work
 /// enters the scene: moving or force-driven tools, surface loads, an ambient pressure, membranes
 /// (and water: not a dry case).
 template <int D>
@@ -108,10 +156,20 @@ struct EnergyWatchdog {
   Index bodies = 0;
   bool started = false;
   double e0 = 0, w0 = 0, w_max = 0;
+  double mass = 0, x_max = 0;  // the deformable bodies' mass, the largest |coordinate| (round-off floor)
   double ratio_max = 0;  // the largest gain / allowed seen (run.json run.energy_gain_ratio_max)
 
-  static EnergyWatchdog from(const CaseSpec& spec) {
+  static EnergyWatchdog from(const CaseSpec& spec, const ParticleSet<D>& host) {
     EnergyWatchdog w;
+    const auto m = host.template get<Real>(field::mass);
+    const auto X = host.template get<Vec<D>>(field::ref_position);
+    const auto body = host.template get<Index>(field::body);
+    for (Index i = 0; i < host.size(); ++i) {
+      const auto b = std::size_t(body[i]);
+      if (b < spec.body_extra.size() && (spec.body_extra[b].tool || spec.body_extra[b].membrane)) continue;
+      w.mass += double(m[i]);
+      w.x_max = std::max(w.x_max, double(X[i].cwiseAbs().maxCoeff()));
+    }
     for (int k = 0; k < D; ++k) w.g[k] = Real(spec.solid.gravity[std::size_t(k)]);
     w.bodies = Index(spec.in<D>().bodies.size());
     for (const auto& e : spec.body_extra) {
@@ -132,7 +190,7 @@ struct EnergyWatchdog {
     return w;
   }
   /// "" or the gain, at a probe row.
-  std::string check(solid::SolidStepper<D>& s) {
+  std::string check(solid::SolidStepper<D>& s, double dt) {
     if (!off.empty()) return "";
     const double e = s.kinetic_energy() + s.strain_energy(), w = gravity_work(s);
     if (!started) {
@@ -141,7 +199,9 @@ struct EnergyWatchdog {
       return "";
     }
     w_max = std::max(w_max, std::abs(w - w0));
-    const double gain = e - e0 - (w - w0), allowed = std::max(w_max, e0);
+    const double ulp_speed = double(std::numeric_limits<Real>::epsilon()) * x_max / dt;
+    const double floor = 0.5 * mass * ulp_speed * ulp_speed;
+    const double gain = e - e0 - (w - w0), allowed = std::max({w_max, e0, floor});
     if (allowed > 0) ratio_max = std::max(ratio_max, gain / allowed);
     const char* unit = D == 2 ? "J/m" : "J";
     if (gain > allowed && gain > 0)
@@ -191,10 +251,11 @@ struct SolidRun final : Runnable<D> {
   PointProbes<D> points;
   SceneProbes<D> scene;  // energies, momentum, tools, loads, region means
   EnergyWatchdog<D> energy;
-  std::string energy_gain() override { return energy.check(*c.stepper); }
+  std::string energy_gain(double dt) override { return energy.check(*c.stepper, dt); }
   std::string energy_watchdog_off() const override { return energy.off; }
   void step(double dt) override { sc.step(Real(dt)); }
   ParticleSet<D> host_copy() const override { return c.stepper->host_copy(); }
+  const ParticleSet<D>* state_set() const override { return &c.stepper->particles(); }
   std::vector<exec::MemoryPart> memory_use() const override { return c.stepper->memory_use(); }
   // Kinetic energy is a sum over every velocity: NaN or inf anywhere shows in it.
   bool all_finite() override { return std::isfinite(c.stepper->kinetic_energy()); }
@@ -233,6 +294,7 @@ struct WaterRun final : Runnable<D> {
   WaterCase<D> c;
   void step(double dt) override { c.step(Real(dt)); }
   ParticleSet<D> host_copy() const override { return c.solid.stepper->host_copy(); }
+  const ParticleSet<D>* state_set() const override { return &c.solid.stepper->particles(); }
   std::vector<exec::MemoryPart> memory_use() const override {
     auto parts = c.solid.stepper->memory_use();
     for (auto& p : c.water->memory_use()) parts.push_back(std::move(p));
@@ -643,12 +705,16 @@ void create_out_dir(const RunOptions& opt) {
 // name is bad input. Called before anything expensive runs (for a water case before the
 // geostatic stage), so a typo costs nothing.
 template <int D>
-std::vector<std::string> output_fields(const CaseSpec& spec, const RunOptions& opt, const ParticleSet<D>& h) {
+std::vector<std::string> output_fields(const CaseSpec& spec, const RunOptions& opt, const Runnable<D>& r) {
+  const std::vector<FieldInfo> infos = r.field_infos();
+  auto has = [&](const std::string& n) {
+    return std::any_of(infos.begin(), infos.end(), [&](const FieldInfo& i) { return i.name == n; });
+  };
   std::vector<std::string> fields{field::position};
   for (const auto& f : spec.output.fields) {
-    if (!h.has(f)) {
+    if (!has(f)) {
       std::string known;
-      for (const auto& i : h.fields()) known += (known.empty() ? "" : ", ") + i.name;
+      for (const auto& i : infos) known += (known.empty() ? "" : ", ") + i.name;
       throw Failure(exit_bad_input, opt.case_file.string() + ": output.fields: no particle field '" + f +
                                         "' in this case (fields: " + known + ")");
     }
@@ -870,7 +936,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     }
     const double bound = double(r->c.solid.stable_dt);
     dt = checked_dt(spec, opt, bound);
-    output_fields(spec, opt, r->host_copy());
+    output_fields<D>(spec, opt, *r);
     // A resumed run continues the recharge clock; its stage and excavation are in the checkpoint.
     if (opt.resume) r->c.coupled->set_clock(time, step);
     // Geostatic stage (no simulated time) and excavation, before the first output.
@@ -901,10 +967,10 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     }
     set_solid_probes<D>(spec, opt, host0, *r);
     check_probe_columns<D>(opt, *r);
-    r->energy = EnergyWatchdog<D>::from(spec);
+    r->energy = EnergyWatchdog<D>::from(spec, host0);
     const double bound = double(r->c.stable_dt);
     dt = checked_dt(spec, opt, bound);
-    output_fields(spec, opt, r->host_copy());
+    output_fields<D>(spec, opt, *r);
     // The self-weight stage (solid.stage_iterations): no simulated time; tools at rest, loads at
     // their t = 0 pressure (CoupledStepper::geostatic). A resumed run has it in its checkpoint.
     if (!opt.resume && spec.solid.stage_iterations > 0) {
@@ -940,12 +1006,12 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
                          "costs\"); use the double build\n", ulps);
   }
 
-  const std::vector<std::string> fields = output_fields(spec, opt, stepper->host_copy());
+  const std::vector<std::string> fields = output_fields<D>(spec, opt, *stepper);
   // A resumed run has every field the case's run keeps: one the checkpoint lacks would start
   // from its default (zero stress, no damage, ...) without a word (issue 26).
   std::vector<std::string> resumed_overrides;
   if (opt.resume) {
-    for (const auto& f : field_refs(stepper->host_copy()))
+    for (const auto& f : stepper->field_infos())
       if (std::find(resumed_fields.begin(), resumed_fields.end(), f.name) == resumed_fields.end())
         throw Failure(exit_bad_input, fmt::format("{}: the checkpoint has no field '{}', which this case's run keeps "
                                                   "(written by another case or build, or cut)", opt.resume->string(), f.name));
@@ -1016,12 +1082,13 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   double t_output = 0;
   auto write_snapshot = [&](bool failed = false) {
     const auto t0 = clock_type::now();
-    const auto h = stepper->host_copy();
-    try {
-      snapshots.write(time, step, field_refs(h, fields), failed);
-    } catch (const std::runtime_error& e) {
-      throw OutputError(e.what());
-    }
+    with_host_fields<D>(*stepper, fields, [&](const ParticleSet<D>& h) {
+      try {
+        snapshots.write(time, step, field_refs(h, fields), failed);
+      } catch (const std::runtime_error& e) {
+        throw OutputError(e.what());
+      }
+    });
     t_output += since(t0);
   };
   // Writes a probe row; returns the first probe column whose value is not finite ("" if none).
@@ -1049,7 +1116,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   };
   auto write_checkpoint = [&] {
     const auto t0 = clock_type::now();
-    const auto h = stepper->host_copy();
+    with_host_fields<D>(*stepper, {}, [&](const ParticleSet<D>& h) {
     auto meta = stepper->checkpoint_metadata();
     // What the checkpoint belongs to (checked on --resume): the case, its configuration text and
     // that text's hash, the particle and body counts and the field set.
@@ -1063,6 +1130,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     } catch (const std::runtime_error& e) {
       throw OutputError(e.what());
     }
+    });
     t_output += since(t0);
   };
 
@@ -1087,7 +1155,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
                            bad0.field, bad0.component, bad0.particle);
       code = exit_run_failed;
     }
-    stepper->energy_gain();  // the energy watchdog's start: the state before the first step
+    stepper->energy_gain(dt);  // the energy watchdog's start: the state before the first step
     while (code == exit_ok && step < spec.time.steps) {
       try {
         const exec::CounterValues before = exec::counter_values();
@@ -1149,7 +1217,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
         }
         // The energy watchdog: a scene that holds more energy than it was given (an unstable
         // step that rings without a runaway: 4 bounds forced on the extremes block).
-        if (const std::string gain = stepper->energy_gain(); !gain.empty()) {
+        if (const std::string gain = stepper->energy_gain(dt); !gain.empty()) {
           const auto [fastest, v_fastest] = fastest_particle();
           status = fmt::format("stopped at step {} (t = {:g} s): the scene made energy: {}; the step is unstable (dt = {:g} s{}); "
                                "the fastest particle is {} at {:.3g} m/s",
@@ -1318,7 +1386,7 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
       r.scene = scene_probes<D>(spec, r.c.solid);
       r.scene.region_fields = {{"p", fluid::field::pressure}};
       check_probe_columns<D>(opt, r);
-      output_fields(spec, opt, r.host_copy());
+      output_fields<D>(spec, opt, r);
       const double dt = spec.solid.dt_given ? spec.time.dt : double(r.c.solid.stable_dt);
       report_cost<D>(spec, opt, r, dt, spec.water.geostatic_iterations + spec.water.excavation_relaxation_iterations);
       report_memory<D>(r, mem.bytes);
@@ -1327,7 +1395,7 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
       r.sc = make_solid_scene<D>(spec, host, exec::Backend::openmp);  // the time loop too: the sample steps
       set_solid_probes<D>(spec, opt, host, r);
       check_probe_columns<D>(opt, r);
-      output_fields(spec, opt, r.host_copy());
+      output_fields<D>(spec, opt, r);
       report_load_areas<D>(r.c);
       const double dt = spec.solid.dt_given ? spec.time.dt : double(r.c.stable_dt);
       report_cost<D>(spec, opt, r, dt, spec.solid.stage_iterations);
@@ -1336,7 +1404,7 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
       refuse_demo_probes<D>(spec, opt);
       DemoRun<D> r;
       r.s = with_backend(exec::Backend::openmp, [&](auto space) { return make_demo_stepper<D, decltype(space)>(host, spec.demo); });
-      output_fields(spec, opt, r.host_copy());
+      output_fields<D>(spec, opt, r);
     }
   } catch (const Failure& f) {
     fmt::print(stderr, "geosph: error: {}\n", f.what());

@@ -54,7 +54,8 @@ Outcome crush(const Extreme& x) {
   // The plate advances 0.015 m (through the 1.5 d gap and 0.5 d, i.e. 5% of the block, into it).
   const int steps = int(std::ceil(0.02 / (speed * double(dt))));
   double fy_peak = 0;
-  EXPECT_NEAR(double(dt), dt_est, 1e-12 * dt_est);
+  // (the bound in the build's Real: float's rounding of c_p and d, 1e-7 relative, with room)
+  EXPECT_NEAR(double(dt), dt_est, (sizeof(Real) == sizeof(float) ? 1e-6 : 1e-12) * dt_est);
   for (int n = 0; n < steps; ++n) {
     s->step(dt);
     if (n % 50 == 0) fy_peak = std::max(fy_peak, double(s->body_force(1)[1]));
