@@ -316,3 +316,23 @@ TEST(WaterOnRanks, WhatIsNotBuiltOnRanksIsRefused) {
   }
   if (comm.size() > 1) EXPECT_TRUE(refused("eigen-cg", nullptr, "eigen-cg"));
 }
+
+// A halo of the kernel's radius alone leaves the U list no room for motion: once a particle has
+// moved, the step stops on every rank alike, naming the reason.
+TEST(WaterOnRanks, MotionPastTheHalosReachStops) {
+  if (!linalg::poisson_solver_available("petsc")) GTEST_SKIP() << "no petsc backend in this build";
+  const auto comm = par::Communicator::world();
+  const Real radius = CubicSpline<2>::from_spacing(Real(spec().d)).radius();
+  par::RankPart<2> part = par::split_over_ranks(comm, par::strided_share(comm, column()), radius);
+  Coupled run = make_run(part.local, "petsc");
+  run.cs->set_halo(part.halo.get());
+  const Real dt = run.solid->stable_dt(Real(0.3));
+  bool stopped = false;
+  try {
+    for (int n = 0; n < 3; ++n) run.cs->step(dt);
+  } catch (const std::runtime_error& e) {
+    stopped = std::string(e.what()).find("the pore water needs the kernel radius") != std::string::npos;
+  }
+  EXPECT_TRUE(stopped);
+  EXPECT_EQ(comm.sum(stopped ? 1.0 : 0.0), double(comm.size())) << "every rank stops";
+}
