@@ -424,15 +424,24 @@ double memory_available(exec::Backend backend) {
   return avail;
 }
 
-/// Refuses a case whose estimate exceeds the memory available, before generating a particle.
+/// The set-up's peak against what the steppers then hold: the generated host set, the solid's
+/// copy of it and the list builds' temporaries overlap. Measured (docs/speed-accuracy.md, "Bytes
+/// per particle"): the process's peak resident memory 1.78 times the steppers' bytes at 1e6
+/// particles, 1.74 at 1e7 (dry elastic 3D block).
+constexpr double set_up_peak_factor = 1.8;
+
+/// Refuses a case whose set-up would exceed the memory available (the estimate times
+/// set_up_peak_factor), before generating a particle.
 template <int D>
 void refuse_too_large(const CaseSpec& spec, const RunOptions& opt, exec::Backend backend) {
   const auto e = estimate_memory<D>(spec);
   const double avail = memory_available(backend);
-  if (avail > 0 && e.bytes > avail)
-    throw Failure(exit_bad_input, fmt::format("{}: the case needs about {:.3g} GiB ({:.3g} particles at spacing {:g} m), "
-                                              "more than the {:.3g} GiB available{}; use a larger spacing or a larger machine",
-                                              opt.case_file.string(), e.bytes / double(1 << 30), e.particles, spec.demo.spacing,
+  if (avail > 0 && set_up_peak_factor * e.bytes > avail)
+    throw Failure(exit_bad_input, fmt::format("{}: the case needs about {:.3g} GiB while it is set up ({:.3g} particles at spacing "
+                                              "{:g} m, {:.3g} GiB held by the run), more than the {:.3g} GiB available{}; use a "
+                                              "larger spacing or a larger machine",
+                                              opt.case_file.string(), set_up_peak_factor * e.bytes / double(1 << 30), e.particles,
+                                              spec.demo.spacing, e.bytes / double(1 << 30),
                                               avail / double(1 << 30), backend == exec::Backend::cuda ? " (host and GPU)" : ""));
 }
 
@@ -833,12 +842,13 @@ void report_memory(const Runnable<D>& r, double estimate_bytes) {
     sum += double(p.bytes);
   }
   const double live = double(exec::allocated_bytes(exec::MemorySpace::host).live + exec::allocated_bytes(exec::MemorySpace::device).live);
+  const double peak = double(exec::allocated_bytes(exec::MemorySpace::host).peak + exec::allocated_bytes(exec::MemorySpace::device).peak);
   std::string list;
   for (const auto& [k, b] : by) list += fmt::format("{}{} {:.0f}", list.empty() ? "" : ", ", k, b / n);
   fmt::print("memory held by the steppers: {:.1f} MiB, {:.0f} bytes a particle: {}\n", sum / (1 << 20), sum / n, list);
   fmt::print("  all of geosph's arrays: {:.1f} MiB, {:.0f} bytes a particle (the rest: the generated host set, cell "
-             "lists, scratch); the estimate: {:.0f} bytes a particle{}\n",
-             live / (1 << 20), live / n, estimate_bytes / n,
+             "lists, scratch), at most {:.1f} MiB during the set-up; the estimate: {:.0f} bytes a particle{}\n",
+             live / (1 << 20), live / n, peak / (1 << 20), estimate_bytes / n,
              std::any_of(parts.begin(), parts.end(), [](const auto& p) { return p.physics == "PPE"; })
                  ? "; PETSc's or hypre's copy of the PPE matrix and the AMG hierarchy are not counted"
                  : "");
@@ -1296,7 +1306,8 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
   const double avail = memory_available(opt.backend);
   fmt::print("case '{}' ({}D) from {}\n", spec.name, D, opt.case_file.string());
   for (const auto& b : spec.in<D>().bodies) fmt::print("  body '{}': density {:g} kg/m^3\n", b.name, double(b.density));
-  fmt::print("memory estimate: {:.1f} MiB for {:.4g} particles ({:.1f} MiB available here)\n", mem.bytes / (1 << 20), mem.particles,
+  fmt::print("memory estimate: {:.1f} MiB for {:.4g} particles, {:.1f} MiB while it is set up ({:.1f} MiB available here)\n",
+             mem.bytes / (1 << 20), mem.particles, set_up_peak_factor * mem.bytes / (1 << 20),
              avail / (1 << 20));
   refuse_too_large<D>(spec, opt, opt.backend);
   auto host = generate_particles<D>(spec);  // the set-up below adds fields
