@@ -424,11 +424,12 @@ double memory_available(exec::Backend backend) {
   return avail;
 }
 
-/// The set-up's peak against what the steppers then hold: the generated host set, the solid's
-/// copy of it and the list builds' temporaries overlap. Measured (docs/speed-accuracy.md, "Bytes
-/// per particle"): the process's peak resident memory 1.78 times the steppers' bytes at 1e6
-/// particles, 1.74 at 1e7 (dry elastic 3D block).
-constexpr double set_up_peak_factor = 1.8;
+/// The set-up's peak against what the steppers then hold: the generated host set stays beside
+/// the solid's copy of it, and the list builds have temporaries. Measured (docs/speed-accuracy.md,
+/// "The extremes", the dry elastic 3D block): the process's peak resident memory 1.19 times the
+/// steppers' bytes at 1e7 particles (`check`), 1.23 at 1e6 (`run`, with its snapshots and
+/// checkpoint); 1.74-1.78 before output and check stopped copying the whole set.
+constexpr double set_up_peak_factor = 1.3;
 
 /// Refuses a case whose set-up would exceed the memory available (the estimate times
 /// set_up_peak_factor), before generating a particle.
@@ -890,7 +891,13 @@ template <int D>
 void report_load_areas(SolidCase<D>& c) {
   auto& s = *c.stepper;
   const Index n = s.surface_loads();
-  const auto h = s.host_copy();
+  if (n == 0) return;
+  // (the load index of every particle only: a full host copy would double the set's memory)
+  ParticleSet<D> h(exec::MemorySpace::host, s.particles().size());
+  if (s.particles().has(solid::field::surface_load)) {
+    h.template add<Index>(solid::field::surface_load);
+    exec::deep_copy(h.raw(solid::field::surface_load).indices, s.particles().raw(solid::field::surface_load).indices);
+  }
   for (Index k = 0; k < n; ++k) {
     for (Index j = 0; j < n; ++j) s.set_surface_pressure(j, j == k ? Real(1) : Real(0));
     s.compute_acceleration(0);

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <set>
 #include <string>
 
@@ -48,10 +49,14 @@ void dry_elastic_block_holds_its_minimum() {
   const ParticleSet<D> host = block<D>(1);
   const Index n = host.size();
   const std::size_t live0 = exec::allocated_bytes(exec::MemorySpace::host).live;
+  exec::reset_peak_bytes(exec::MemorySpace::host);
   auto s = make_tl_solid<D, exec::Serial, ElasticOnly>(host, ElasticOnly{Elastic::from_E_nu(Real(1e7), Real(0.3))},
                                                       SolidParams{Real(0.01)});
+  const std::size_t made_peak = exec::allocated_bytes(exec::MemorySpace::host).peak - live0;
   for (int k = 0; k < 3; ++k) s->step(s->stable_dt(Real(0.3)));  // the passes allocate nothing more
   const std::size_t held = exec::allocated_bytes(exec::MemorySpace::host).live - live0;
+  std::printf("[ measured ] %dD dry elastic block, %d particles: %.1f bytes a particle held, %.1f at the peak of its construction\n",
+              D, int(n), double(held) / n, double(made_peak) / n);
 
   EXPECT_FALSE(s->has_contact()) << "one body without damage has no contact";
   // The fields, by name: the kinematics and the TL state, nothing else.
