@@ -315,6 +315,22 @@ TEST(WaterOnRanks, WhatIsNotBuiltOnRanksIsRefused) {
     EXPECT_TRUE(refused("petsc", [](fluid::WaterParams<2>& w) { w.cavitation = true; }, "cavitation"));
   }
   if (comm.size() > 1) EXPECT_TRUE(refused("eigen-cg", nullptr, "eigen-cg"));
+  // Impermeable faces: the top row sealed (the rank holding it decides; the refusal is agreed).
+  if (linalg::poisson_solver_available("petsc")) {
+    ParticleSet<2> sealed_column = column();
+    auto sealed = sealed_column.get<Index>(fluid::field::sealed);
+    const auto X = sealed_column.get<Vec2>(geosph::field::ref_position);
+    for (Index i = 0; i < sealed_column.size(); ++i) sealed[i] = X[i][1] > spec().H - spec().d ? 1 : 0;
+    par::RankPart<2> sp = par::split_over_ranks(comm, par::strided_share(comm, sealed_column), radius + Real(0.5 * spec().d));
+    Coupled run = make_run(sp.local, "petsc");
+    bool refused_faces = false;
+    try {
+      run.cs->set_halo(sp.halo.get());
+    } catch (const std::invalid_argument& e) {
+      refused_faces = std::string(e.what()).find("impermeable faces") != std::string::npos;
+    }
+    EXPECT_TRUE(refused_faces);
+  }
 }
 
 // A halo of the kernel's radius alone leaves the U list no room for motion: once a particle has
