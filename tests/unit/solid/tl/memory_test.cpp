@@ -25,16 +25,12 @@ namespace {
 template <int D>
 ParticleSet<D> block(int bodies) {
   const Real d = Real(0.01);
-  std::vector<BodySpec<D>> spec;
-  Vec<D> lo = Vec<D>::Zero(), hi = Vec<D>::Constant(Real(0.1));
-  spec.push_back({shapes::Box<D>{lo, hi}, Real(2000), 0, "block"});
-  if (bodies > 1) {
-    Vec<D> lo2 = lo, hi2 = hi;
-    lo2[D - 1] = Real(0.1) + Real(1.5) * d;
-    hi2[D - 1] = Real(0.15);
-    spec.push_back({shapes::Box<D>{lo2, hi2}, Real(2000), 1, "second block"});
-  }
-  return generate_bodies<D>(spec, d);
+  const Vec<D> lo = Vec<D>::Zero(), hi = Vec<D>::Constant(Real(0.1));
+  Vec<D> lo2 = lo, hi2 = hi;  // a second block 1.5 d above the first
+  lo2[D - 1] = Real(0.1) + Real(1.5) * d;
+  hi2[D - 1] = Real(0.15);
+  if (bodies == 1) return generate_bodies<D>({{shapes::Box<D>{lo, hi}, Real(2000), 0, "block"}}, d);
+  return generate_bodies<D>({{shapes::Box<D>{lo, hi}, Real(2000), 0, "block"}, {shapes::Box<D>{lo2, hi2}, Real(2000), 1, "second block"}}, d);
 }
 
 std::size_t total(const std::vector<exec::MemoryPart>& parts, const std::string& physics = "") {
