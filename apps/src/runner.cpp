@@ -1134,19 +1134,19 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   auto write_checkpoint = [&] {
     const auto t0 = clock_type::now();
     with_host_fields<D>(*stepper, {}, [&](const ParticleSet<D>& h) {
-    auto meta = stepper->checkpoint_metadata();
-    // What the checkpoint belongs to (checked on --resume): the case, its configuration text and
-    // that text's hash, the particle and body counts and the field set.
-    std::string names;
-    for (const auto& f : field_refs(h)) names += (names.empty() ? "" : ",") + f.name + ":" + field_layout(f);
-    meta.insert({{"case", spec.name}, {"geosph", build_info::version}, {"config", opt.effective_config},
-                 {"config_hash", text_hash(opt.effective_config)}, {"particles", std::to_string(h.size())},
-                 {"bodies", std::to_string(spec.in<D>().bodies.size())}, {"fields", names}});
-    try {
-      io::write_checkpoint(opt.out_dir / "checkpoint.h5", time, step, D, field_refs(h), meta);
-    } catch (const std::runtime_error& e) {
-      throw OutputError(e.what());
-    }
+      auto meta = stepper->checkpoint_metadata();
+      // What the checkpoint belongs to (checked on --resume): the case, its configuration text and
+      // that text's hash, the particle and body counts and the field set.
+      std::string names;
+      for (const auto& f : field_refs(h)) names += (names.empty() ? "" : ",") + f.name + ":" + field_layout(f);
+      meta.insert({{"case", spec.name}, {"geosph", build_info::version}, {"config", opt.effective_config},
+                   {"config_hash", text_hash(opt.effective_config)}, {"particles", std::to_string(h.size())},
+                   {"bodies", std::to_string(spec.in<D>().bodies.size())}, {"fields", names}});
+      try {
+        io::write_checkpoint(opt.out_dir / "checkpoint.h5", time, step, D, field_refs(h), meta);
+      } catch (const std::runtime_error& e) {
+        throw OutputError(e.what());
+      }
     });
     t_output += since(t0);
   };
