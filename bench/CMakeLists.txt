@@ -4,15 +4,16 @@ add_executable(geosph_bench_neighbours neighbours/main.cpp neighbours/gather_hos
 if(GEOSPH_HAVE_CUDA)
   target_sources(geosph_bench_neighbours PRIVATE neighbours/gather_cuda.cu)
 endif()
+target_include_directories(geosph_bench_neighbours PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(geosph_bench_neighbours PRIVATE geosph::app CLI11::CLI11 fmt::fmt)
 add_subdirectory(linalg)
 # Accuracy of the consolidation rate (u–w–p) against the series: cost and error side by side.
 add_executable(geosph_bench_consolidation consolidation/main.cpp)
-target_include_directories(geosph_bench_consolidation PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_include_directories(geosph_bench_consolidation PRIVATE ${PROJECT_SOURCE_DIR}/tests/support ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(geosph_bench_consolidation PRIVATE geosph::app CLI11::CLI11 fmt::fmt)
 # V7 (Terzaghi) over a grid of knobs (d, dt, projection, PPE tolerance, AMG reuse, skin): docs/speed-accuracy.md.
 add_executable(geosph_bench_terzaghi consolidation/terzaghi_front.cpp)
-target_include_directories(geosph_bench_terzaghi PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_include_directories(geosph_bench_terzaghi PRIVATE ${PROJECT_SOURCE_DIR}/tests/support ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(geosph_bench_terzaghi PRIVATE geosph::app CLI11::CLI11 fmt::fmt)
 # The TL solid on MPI ranks (docs/parallel.md "Scaling"): run under mpiexec.
 if(GEOSPH_HAVE_MPI)

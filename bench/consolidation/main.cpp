@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "build_info.hpp"
+#include "csv_append.hpp"
 #include "geosph_test/soil_column.hpp"
 
 using namespace geosph;
@@ -162,24 +163,21 @@ int main(int argc, char** argv) {
       }
     }
   if (!c.csv.empty()) {
-    const bool header = !std::filesystem::exists(c.csv);
-    std::ofstream out(c.csv, std::ios::app);
-    if (!out) {
+    const std::string date = bench::utc_now();
+    std::vector<std::string> lines;
+    for (const ResultRow& r : rows)
+      lines.push_back(fmt::format("{},{},host serial,{},{},{},{},{},{},{},{},{},{},{:.4g},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.2f},\"{}\",{},{}",
+                                  date, app::build_info::git_revision, app::build_info::precision, c.E, c.nu, c.rho_s, c.n0,
+                                  c.k, c.H, r.d, r.dt, r.t, r.b, r.front_sim, r.front_ref, r.p1_sim, r.p1_ref,
+                                  r.integral_ratio, r.wall, c.note, c.projection,
+                                  c.projection == "exact" ? fmt::format("{:g}", c.beta) : std::string()));
+    if (!bench::append_csv(c.csv,
+                           "date,git_revision,device,precision,E,nu,rho_s,n,k,H,d,dt,t,b,front_sim_m,front_series_m,"
+                           "p_1m_sim_over_dp,p_1m_series_over_dp,integral_p_ratio,wall_s,note,projection,beta",
+                           lines)) {
       fmt::print(stderr, "cannot append to {}\n", c.csv);
       return 1;
     }
-    char date[32];
-    const std::time_t now = std::time(nullptr);
-    std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-    if (header)
-      out << "date,git_revision,device,precision,E,nu,rho_s,n,k,H,d,dt,t,b,front_sim_m,front_series_m,"
-             "p_1m_sim_over_dp,p_1m_series_over_dp,integral_p_ratio,wall_s,note,projection,beta\n";
-    for (const ResultRow& r : rows)
-      out << fmt::format("{},{},host serial,{},{},{},{},{},{},{},{},{},{},{:.4g},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.2f},\"{}\",{},{}\n",
-                         date, app::build_info::git_revision, app::build_info::precision, c.E, c.nu, c.rho_s, c.n0,
-                         c.k, c.H, r.d, r.dt, r.t, r.b, r.front_sim, r.front_ref, r.p1_sim, r.p1_ref,
-                         r.integral_ratio, r.wall, c.note, c.projection,
-                         c.projection == "exact" ? fmt::format("{:g}", c.beta) : std::string());
   }
   return 0;
 }

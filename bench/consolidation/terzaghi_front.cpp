@@ -14,14 +14,13 @@
 
 #include <chrono>
 #include <cmath>
-#include <ctime>
-#include <filesystem>
-#include <fstream>
 #include <sstream>
+#include <type_traits>
 #include <string>
 #include <vector>
 
 #include "build_info.hpp"
+#include "csv_append.hpp"
 #include "geosph_test/soil_column.hpp"
 #include "geosph_test/terzaghi.hpp"
 
@@ -157,20 +156,16 @@ int main(int argc, char** argv) {
                                           r.ppe_iterations, r.wall, r.finite ? 1 : 0, note));
             }
   if (!csv.empty()) {
-    const bool header = !std::filesystem::exists(csv);
-    std::ofstream out(csv, std::ios::app);
-    if (!out) {
+    const std::string stamp = fmt::format("{},{},host serial,{},", bench::utc_now(), app::build_info::git_revision,
+                                          app::build_info::precision);
+    for (auto& l : lines) l = stamp + l;
+    if (!bench::append_csv(csv,
+                           "date,git_revision,device,precision,d,dt_fraction,dt,projection,ppe_rtol,amg_setup_interval,skin,"
+                           "particles,steps,k,l2_T0.1,l2_T0.5,U_T0.2,ppe_iterations,wall_s,finite,note",
+                           lines)) {
       fmt::print(stderr, "cannot append to {}\n", csv);
       return 1;
     }
-    char date[32];
-    const std::time_t now = std::time(nullptr);
-    std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-    if (header)
-      out << "date,git_revision,device,precision,d,dt_fraction,dt,projection,ppe_rtol,amg_setup_interval,skin,particles,steps,k,"
-             "l2_T0.1,l2_T0.5,U_T0.2,ppe_iterations,wall_s,finite,note\n";
-    for (const auto& l : lines)
-      out << date << ',' << app::build_info::git_revision << ",host serial," << app::build_info::precision << ',' << l << '\n';
   }
   return 0;
 }

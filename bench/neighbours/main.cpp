@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "build_info.hpp"
+#include "csv_append.hpp"
 #include "gather.hpp"
 #include "geosph/core/exec/algorithms.hpp"
 #include "geosph/core/versions.hpp"
@@ -76,21 +77,16 @@ int run_bench(int side, int repeat, const std::string& device, const std::string
              n / gather, list.entries / gather);
   fmt::print("mean kernel density / rho: {:.4f}\n", mean / 2000.0);
   if (!csv.empty()) {
-    const bool header = !std::filesystem::exists(csv);
-    std::ofstream out(csv, std::ios::app);
-    if (!out) {
+    const std::string row = fmt::format("{},{},\"{}\",{},{},{},{:.3f},{},{:.4f},{:.4e},{:.4f},{:.4e},\"{}\"", bench::utc_now(),
+                                        app::build_info::git_revision, devname, device, app::build_info::precision, n, per_particle,
+                                        repeat, build * 1e3, n / build, gather * 1e3, n / gather, note);
+    if (!bench::append_csv(csv,
+                           "date,git_revision,device,backend,precision,particles,neighbours_per_particle,repeats,"
+                           "build_ms,build_particles_per_s,gather_ms,gather_particles_per_s,note",
+                           {row})) {
       fmt::print(stderr, "cannot append to {}\n", csv);
       return 3;
     }
-    if (header)
-      out << "date,git_revision,device,backend,precision,particles,neighbours_per_particle,repeats,"
-             "build_ms,build_particles_per_s,gather_ms,gather_particles_per_s,note\n";
-    const std::time_t now = std::time(nullptr);
-    char date[32];
-    std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-    out << fmt::format("{},{},\"{}\",{},{},{},{:.3f},{},{:.4f},{:.4e},{:.4f},{:.4e},\"{}\"\n", date,
-                       app::build_info::git_revision, devname, device, app::build_info::precision, n, per_particle,
-                       repeat, build * 1e3, n / build, gather * 1e3, n / gather, note);
   }
   return 0;
 }

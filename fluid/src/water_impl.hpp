@@ -677,17 +677,7 @@ class UwpWater final : public PoreWater<D> {
   }
 
   /// Copies the owners' values of the named fields into the ghosts (on ranks; nothing on one).
-  void refresh_ghosts(std::initializer_list<const char*> names) {
-    if (!halo_) return;
-    for (const char* name : names) {
-      if (!ps_.has(name)) continue;
-      auto& f = ps_.raw(name);
-      if (f.info.type == FieldType::real)
-        halo_->refresh(f.reals.data(), sizeof(Real) * std::size_t(f.info.components));
-      else
-        halo_->refresh(f.indices.data(), sizeof(Index) * std::size_t(f.info.components));
-    }
-  }
+  void refresh_ghosts(std::initializer_list<const char*> names) { refresh_fields<D>(halo_, ps_, names); }
 
   /// Nonzero flags over the owned particles and the ranks (all particles on one rank).
   Index count_owned(exec::View<Index> fl) {

@@ -291,7 +291,9 @@ TEST(WaterOnRanks, AFloatingBlockIsFoundAcrossRanks) {
   EXPECT_EQ(ref.seep->last_ppe().floating, 80);
   EXPECT_EQ(run.seep->last_ppe().floating, ref.seep->last_ppe().floating);
   EXPECT_EQ(right_nonzero, 0) << "every row of the floating block held at p = 0";
-  if (comm.size() == 4) EXPECT_EQ(ranks_holding_right, 2) << "the block should lie on two ranks";
+  if (comm.size() == 4) {
+    EXPECT_EQ(ranks_holding_right, 2) << "the block should lie on two ranks";
+  }
   EXPECT_LE(dif.p, 10 * rev.p + 1e-14 * scale);
 }
 
@@ -314,7 +316,9 @@ TEST(WaterOnRanks, WhatIsNotBuiltOnRanksIsRefused) {
     EXPECT_TRUE(refused("petsc", [](fluid::WaterParams<2>& w) { w.projection = fluid::Projection::exact; }, "exact"));
     EXPECT_TRUE(refused("petsc", [](fluid::WaterParams<2>& w) { w.cavitation = true; }, "cavitation"));
   }
-  if (comm.size() > 1) EXPECT_TRUE(refused("eigen-cg", nullptr, "eigen-cg"));
+  if (comm.size() > 1) {
+    EXPECT_TRUE(refused("eigen-cg", nullptr, "eigen-cg"));
+  }
   // Impermeable faces: the top row sealed (the rank holding it decides; the refusal is agreed).
   if (linalg::poisson_solver_available("petsc")) {
     ParticleSet<2> sealed_column = column();

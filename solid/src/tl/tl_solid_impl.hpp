@@ -223,17 +223,7 @@ class TLSolid final : public SolidStepper<D> {
   }
 
   /// Copies the owners' values of the named fields (those the set has) into the ghosts.
-  void refresh_ghosts(std::initializer_list<const char*> names) {
-    if (!halo_) return;
-    for (const char* name : names) {
-      if (!ps_.has(name)) continue;
-      auto& f = ps_.raw(name);
-      if (f.info.type == FieldType::real)
-        halo_->refresh(f.reals.data(), sizeof(Real) * std::size_t(f.info.components));
-      else
-        halo_->refresh(f.indices.data(), sizeof(Index) * std::size_t(f.info.components));
-    }
-  }
+  void refresh_ghosts(std::initializer_list<const char*> names) { refresh_fields<D>(halo_, ps_, names); }
   /// Particles the reductions sum over: the owned ones on ranks, all on one rank.
   Index owned_count() const { return halo_ ? halo_->owned() : ps_.size(); }
   double global_sum(double v) const { return halo_ ? halo_->sum(v) : v; }

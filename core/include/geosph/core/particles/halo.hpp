@@ -9,7 +9,9 @@
 // parallel module implements it (par::GhostLayer) over MPI; the physics never sees MPI.
 #include <cstddef>
 #include <cstdint>
+#include <initializer_list>
 
+#include "geosph/core/particles/particle_set.hpp"
 #include "geosph/core/types.hpp"
 
 namespace geosph {
@@ -34,5 +36,20 @@ class HaloExchange {
   /// global numbering starts (the PPE's rows, fluid/). Collective.
   virtual std::int64_t sum_before(std::int64_t v) = 0;
 };
+
+/// Copies the owners' values of the named fields of `ps` (those the set has) into its ghosts; does
+/// nothing without a halo (one rank). The drivers' refresh after a pass (solid, pore water).
+template <int D>
+void refresh_fields(HaloExchange* halo, ParticleSet<D>& ps, std::initializer_list<const char*> names) {
+  if (!halo) return;
+  for (const char* name : names) {
+    if (!ps.has(name)) continue;
+    auto& f = ps.raw(name);
+    if (f.info.type == FieldType::real)
+      halo->refresh(f.reals.data(), sizeof(Real) * std::size_t(f.info.components));
+    else
+      halo->refresh(f.indices.data(), sizeof(Index) * std::size_t(f.info.components));
+  }
+}
 
 }  // namespace geosph
