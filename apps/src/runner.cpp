@@ -157,6 +157,8 @@ struct EnergyWatchdog {
   bool started = false;
   double e0 = 0, w0 = 0, w_max = 0;
   double mass = 0, x_max = 0;  // the deformable bodies' mass, the largest |coordinate| (round-off floor)
+  std::vector<double> body_mass;  // per body (constant in a dry scene): one reduction fewer a body and row
+  std::vector<bool> tool;         // per body: a tool (at rest where the watchdog is on: no work)
   double ratio_max = 0;  // the largest gain / allowed seen (run.json run.energy_gain_ratio_max)
 
   static EnergyWatchdog from(const CaseSpec& spec, const ParticleSet<D>& host) {
@@ -164,14 +166,18 @@ struct EnergyWatchdog {
     const auto m = host.template get<Real>(field::mass);
     const auto X = host.template get<Vec<D>>(field::ref_position);
     const auto body = host.template get<Index>(field::body);
+    w.bodies = Index(spec.in<D>().bodies.size());
+    w.body_mass.assign(std::size_t(w.bodies), 0.0);
+    w.tool.assign(std::size_t(w.bodies), false);
+    for (std::size_t b = 0; b < spec.body_extra.size() && b < w.tool.size(); ++b) w.tool[b] = spec.body_extra[b].tool;
     for (Index i = 0; i < host.size(); ++i) {
       const auto b = std::size_t(body[i]);
+      if (b < w.body_mass.size()) w.body_mass[b] += double(m[i]);
       if (b < spec.body_extra.size() && (spec.body_extra[b].tool || spec.body_extra[b].membrane)) continue;
       w.mass += double(m[i]);
       w.x_max = std::max(w.x_max, double(X[i].cwiseAbs().maxCoeff()));
     }
     for (int k = 0; k < D; ++k) w.g[k] = Real(spec.solid.gravity[std::size_t(k)]);
-    w.bodies = Index(spec.in<D>().bodies.size());
     for (const auto& e : spec.body_extra) {
       bool moving = e.velocity_table.given() || e.force_free != 0;
       for (double v : e.velocity) moving = moving || v != 0;
@@ -186,7 +192,9 @@ struct EnergyWatchdog {
   double gravity_work(solid::SolidStepper<D>& s) const {
     double w = 0;
     if (g.squaredNorm() == 0) return 0;
-    for (Index b = 0; b < bodies; ++b) w += s.body_mass(b) * double(g.dot(s.body_displacement(b)));
+    // (the bodies at rest, tools, do no work: skipped without a reduction)
+    for (Index b = 0; b < bodies; ++b)
+      if (body_mass[std::size_t(b)] > 0 && !tool[std::size_t(b)]) w += body_mass[std::size_t(b)] * double(g.dot(s.body_displacement(b)));
     return w;
   }
   /// "" or the gain, at a probe row.

@@ -689,6 +689,38 @@ TEST_F(ProgramTest, CheckPrintsTheRunsCostFromTimedSampleSteps) {
   EXPECT_EQ(run("check " + disc + " --sample-steps -1").code, 2);
 }
 
+// `check`'s bytes per particle (docs/speed-accuracy.md "Bytes per particle"): what the steppers
+// hold, by physics, against the estimate a case is admitted with. The estimate counts shape volume
+// / d^D particles and an interior particle's neighbours (a body's surface particles have fewer), so
+// it cannot be exact; measured 2-9% from what is held on these cases (cantilever 451 / 428, 2D ring
+// 668 / 682, drained Selborne 1335 / 1229). The bound, 15%, fails an estimate that leaves out or
+// double counts a physics' fields (contact is about 250 bytes of 680 in 2D). And contact's share
+// appears exactly where the scene has contact.
+TEST_F(ProgramTest, CheckReportsBytesPerParticleByPhysicsNearTheEstimate) {
+  struct Case {
+    std::string file;
+    bool contact, water;
+  };
+  for (const Case& c : {Case{"loads/cantilever-mode-2d.toml", false, false}, Case{"brazilian/ring-2d-ci.toml", true, false},
+                        Case{"selborne/selborne-2d-drained.toml", true, true}}) {
+    const auto chk = run("check " + std::string(GEOSPH_SOURCE_DIR) + "/cases/" + c.file + " --sample-steps 1");
+    ASSERT_EQ(chk.code, 0) << chk.output;
+    const auto at = chk.output.find("memory held by the steppers: ");
+    ASSERT_NE(at, std::string::npos) << chk.output;
+    const std::string line = chk.output.substr(at, chk.output.find('\n', at) - at);
+    const auto mib = line.find("MiB, ");
+    const double held = std::stod(line.substr(mib + 5));
+    const auto est_at = chk.output.find("the estimate: ", at);
+    ASSERT_NE(est_at, std::string::npos) << chk.output;
+    const double estimate = std::stod(chk.output.substr(est_at + 14));
+    std::printf("[ measured ] %s: %.0f bytes a particle held, %.0f estimated\n", c.file.c_str(), held, estimate);
+    EXPECT_NEAR(estimate / held, 1.0, 0.15) << line;
+    EXPECT_EQ(line.find("contact ") != std::string::npos, c.contact) << line;
+    EXPECT_EQ(line.find("pore water ") != std::string::npos, c.water) << line;
+    EXPECT_EQ(line.find("PPE ") != std::string::npos, c.water) << line;
+  }
+}
+
 // `check` of a water case: the stable bound is the one `run` uses (grains-only mass (1 - n0) rho_s,
 // docs/fluid.md), computed here from the case's numbers; b = dt n g / k is printed per wet
 // material with the projection the run will use: water.projection = "auto" takes the exact one at
