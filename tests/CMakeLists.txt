@@ -26,6 +26,10 @@ foreach(src ${GEOSPH_HOST_TESTS_LIST})
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit" ENVIRONMENT "${GEOSPH_TEST_ENVIRONMENT}")
   endif()
 endforeach()
+# The program on MPI ranks (program_ranks_test runs `mpiexec -n N geosph run`): where mpiexec is.
+if(TARGET program_ranks_test AND GEOSPH_HAVE_MPI AND MPIEXEC_EXECUTABLE)
+  target_compile_definitions(program_ranks_test PRIVATE GEOSPH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
 # The stale-hypre-error test calls hypre itself (Debian's CPU hypre, the one PETSc uses).
 if(TARGET linalg_solver_test AND GEOSPH_HAVE_HYPRE AND NOT GEOSPH_HYPRE_IS_CUDA)
   target_link_libraries(linalg_solver_test PRIVATE HYPRE::HYPRE MPI::MPI_C)

@@ -8,9 +8,11 @@
 #include <fmt/format.h>
 
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include "build_info.hpp"
+#include "geosph/parallel/communicator.hpp"
 #include "geosph/scene/case_spec.hpp"
 #include "exit_codes.hpp"
 #include "info.hpp"
@@ -63,19 +65,22 @@ int main(int argc, char** argv) {
     return code == 0 ? exit_ok : exit_bad_input;
   }
 
-  // N copies of `geosph run` under mpirun would each step the whole case into one directory.
-  if (run->parsed()) {
-    const LauncherRanks ranks = launcher_ranks();
-    if (ranks.size > 1) {
+  // Under mpirun (or srun) `geosph run` is one run on the ranks (docs/parallel.md "The program on
+  // ranks"): MPI is initialised here, and only then; one rank needs no MPI at run time.
+  std::optional<par::MpiSession> mpi;
+  const LauncherRanks ranks = launcher_ranks();
+  if (run->parsed() && ranks.size > 1) {
+    if (!par::built_with_mpi()) {
       if (ranks.rank == 0)
-        fmt::print(stderr,
-                   "geosph: error: started as {} MPI ranks; `geosph run` steps a case on one rank (its copies would each run the "
-                   "whole case into the same output). Run it without mpirun; ranks are reached from the library for now "
-                   "(scene::RankedSolidScene, docs/parallel.md)\n",
-                   ranks.size);
+        fmt::print(stderr, "geosph: error: started as {} MPI ranks, but this geosph was built without MPI (its copies would "
+                           "each run the whole case into the same output): install openmpi and rebuild, or run it without "
+                           "mpirun\n", ranks.size);
       return exit_bad_input;
     }
+    mpi.emplace(argc, argv);
   }
+  // (a case that cannot be read is every rank's error alike: rank 0 says it)
+  const bool speaks = ranks.size == 1 || ranks.rank == 0;
 
   try {
     if (info->parsed()) {
@@ -90,10 +95,10 @@ int main(int argc, char** argv) {
     opt.out_dir = out.empty() ? std::filesystem::path("out") / spec.name : std::filesystem::path(out);
     return run->parsed() ? run_case(spec, opt) : check_case(spec, opt);
   } catch (const config::ConfigError& e) {
-    fmt::print(stderr, "geosph: error: {}\n", e.what());
+    if (speaks) fmt::print(stderr, "geosph: error: {}\n", e.what());
     return exit_bad_input;
   } catch (const std::invalid_argument& e) {
-    fmt::print(stderr, "geosph: error: {}\n", e.what());
+    if (speaks) fmt::print(stderr, "geosph: error: {}\n", e.what());
     return exit_bad_input;
   } catch (const std::logic_error& e) {
     fmt::print(stderr, "geosph: internal error (please report it): {}\n", e.what());

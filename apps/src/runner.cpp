@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <omp.h>
 #include <unistd.h>
@@ -33,6 +34,9 @@
 #include "geosph/core/math/tensor.hpp"
 #include "geosph/coupling/coupled_stepper.hpp"
 #include "geosph/scene/probes.hpp"
+#include "geosph/scene/ranks.hpp"
+#include "geosph/core/kernel/cubic_spline.hpp"
+#include "geosph/parallel/communicator.hpp"
 #include "geosph/core/exec/with_backend.hpp"
 
 namespace geosph::app {
@@ -55,8 +59,40 @@ std::string hms(double s) {
 
 struct Failure : std::runtime_error {
   int code;
+  // On ranks: whether this rank prints it (a failure every rank meets alike: rank 0 alone; one
+  // that agreed() shared: rank 0 where it met it, else the ranks that did).
+  bool print = true;
+  bool shared = false;  // made by agreed() (else met by every rank alike, printed by rank 0)
   Failure(int c, const std::string& m) : std::runtime_error(m), code(c) {}
 };
+
+/// On MPI ranks, a Failure one rank meets is every rank's: fn runs on every rank (on rank 0
+/// alone with `root_only`: the output directory's files), the ranks agree on the largest exit
+/// code, and every rank throws it, so none waits in a collective the others left. One rank:
+/// fn, as it is.
+template <class Fn>
+void agreed(const par::Communicator& comm, bool root_only, Fn&& fn) {
+  if (comm.size() == 1) {
+    fn();
+    return;
+  }
+  int code = 0;
+  std::string what;
+  if (!root_only || comm.rank() == 0) try {
+      fn();
+    } catch (const Failure& f) {
+      code = f.code, what = f.what();
+    } catch (const std::exception& e) {
+      code = exit_internal, what = e.what();
+    }
+  const int all = int(comm.max(double(code)));
+  if (all == 0) return;
+  const bool rank0_met = comm.max(comm.rank() == 0 && code != 0 ? 1.0 : 0.0) > 0;
+  Failure f(all, code != 0 ? what : "another rank stopped the run (its message names why)");
+  f.print = comm.rank() == 0 ? code != 0 || !rank0_met : code != 0 && !rank0_met;
+  f.shared = true;
+  throw f;
+}
 
 /// An output file that could not be written, met in the time loop (ends the run with exit 3).
 struct OutputError : std::runtime_error {
@@ -96,7 +132,7 @@ struct Runnable {
   /// copy where it lives in host memory (with_host_fields).
   virtual const ParticleSet<D>* state_set() const { return nullptr; }
   /// The fields of the state, without copying it.
-  std::vector<FieldInfo> field_infos() const {
+  virtual std::vector<FieldInfo> field_infos() const {
     if (const ParticleSet<D>* ps = state_set()) return ps->fields();
     return host_copy().fields();
   }
@@ -292,6 +328,101 @@ struct SolidRun final : Runnable<D> {
     info.set("performance.phases.integrate", t.integrate);
     info.set("neighbours.tl_entries", c.stepper->tl_entries());
     info.set("neighbours.ul_builds", c.stepper->ul_builds());
+    if (energy.off.empty()) info.set("run.energy_gain_ratio_max", energy.ratio_max);
+  }
+};
+
+/// A dry solid case on MPI ranks (`mpirun -n N geosph run CASE`; docs/parallel.md "The program on
+/// ranks"): scene::RankedSolidScene steps each rank's particles and rebalances them as the mass
+/// moves. Every probe value is a sum or a maximum over the ranks (a point probe's particle is read
+/// on the rank that owns it, found by its global id), and the output is gathered on rank 0 in one
+/// rank's particle order: snapshots, checkpoints and probes.csv read as a one-rank run's, and a
+/// checkpoint resumes on any number of ranks.
+template <int D>
+struct RankedSolidRun final : Runnable<D> {
+  std::unique_ptr<RankedSolidScene<D>> ranked;
+  Index particles = 0;   // over the ranks
+  double reach = 0;      // the halo's width
+  PointProbes<D> points;  // index: each probe particle's global id
+  SceneProbes<D> scene;
+  EnergyWatchdog<D> energy;
+  solid::SolidStepper<D>& s() const { return ranked->stepper(); }
+  const par::Communicator& comm() const { return ranked->communicator(); }
+  std::string energy_gain(double dt) override { return energy.check(s(), dt); }
+  std::string energy_watchdog_off() const override { return energy.off; }
+  void step(double dt) override { ranked->step(Real(dt)); }
+  ParticleSet<D> host_copy() const override { return ranked->gather_on_root(); }  // collective
+  std::vector<FieldInfo> field_infos() const override {
+    std::vector<FieldInfo> out;
+    for (const auto& f : s().particles().fields())
+      if (!rank_only_field(f.name)) out.push_back(f);
+    return out;
+  }
+  std::vector<exec::MemoryPart> memory_use() const override { return s().memory_use(); }
+  bool all_finite() override { return std::isfinite(s().kinetic_energy()); }
+  // The lowest global id with a non-finite value in the first field (in the set's order, the same
+  // on every rank) that has one anywhere: the particle a one-rank run would name.
+  NonFiniteValue non_finite() override {
+    const ParticleSet<D>& ps = s().particles();
+    const NonFiniteValue here = first_non_finite<D>(ps);
+    const std::vector<FieldInfo> infos = ps.fields();
+    constexpr double per_field = 1099511627776.0;  // 2^40 ids a field: key = field * 2^40 + id, exact in a double
+    double key = std::numeric_limits<double>::infinity();
+    if (here) {
+      std::size_t k = 0;
+      while (k < infos.size() && infos[k].name != here.field) ++k;
+      key = double(k) * per_field + double(ranked->global_id(here.particle));
+    }
+    const double best = comm().min(key);
+    if (!std::isfinite(best)) return {};
+    const double component = comm().min(key == best ? double(here.component) : std::numeric_limits<double>::infinity());
+    NonFiniteValue out;
+    const auto k = std::size_t(std::floor(best / per_field));
+    out.field = k < infos.size() ? infos[k].name : "?";
+    out.particle = Index(best - double(k) * per_field);
+    out.component = int(component);
+    return out;
+  }
+  double speed_max() override { return s().speed_max(); }
+  Index size() const override { return particles; }
+  std::vector<std::string> probe_columns() const override {
+    std::vector<std::string> cols{"kinetic_energy", "uncorrected_particles"};
+    scene.columns(cols);
+    points.columns(cols);
+    return cols;
+  }
+  std::vector<double> probe_values() override {
+    std::vector<double> v{s().kinetic_energy(), double(s().uncorrected_count())};
+    scene.values(s(), v);
+    // Each point probe on the rank that owns its particle, zeros elsewhere, summed over the ranks.
+    std::vector<double> at_points;
+    for (std::size_t p = 0; p < points.names.size(); ++p) {
+      const PointProbes<D> one{{points.names[p]}, {ranked->owned_index(points.index[p])}, false,
+                               {{points.fields.names[p]}, {points.fields.fields[p]}}};
+      std::vector<std::string> cols;
+      one.columns(cols);
+      std::vector<double> vals;
+      if (one.index[0] >= 0) one.values(s().particles(), vals);
+      else vals.assign(cols.size(), 0.0);
+      at_points.insert(at_points.end(), vals.begin(), vals.end());
+    }
+    at_points = comm().sum(at_points);
+    v.insert(v.end(), at_points.begin(), at_points.end());
+    return v;
+  }
+  void record(io::RunJson& info) const override {
+    info.set("run.modules_built", std::string("core; solid (TL") + (s().has_contact() ? " + UL contact" : "") + "); parallel (MPI ranks)");
+    info.set("run.stable_dt", double(ranked->scene().solid.stable_dt));
+    info.set("run.ranks", comm().size());
+    info.set("run.rebalances", ranked->rebalances());
+    info.set("run.halo_reach", reach);
+    const auto& t = s().times();  // rank 0's
+    info.set("performance.phases.neighbours", t.neighbours);
+    info.set("performance.phases.stress_pass", t.stress);
+    info.set("performance.phases.force_pass", t.forces);
+    info.set("performance.phases.integrate", t.integrate);
+    info.set("neighbours.tl_entries", comm().sum(std::int64_t(s().tl_entries())));
+    info.set("neighbours.ul_builds", s().ul_builds());
     if (energy.off.empty()) info.set("run.energy_gain_ratio_max", energy.ratio_max);
   }
 };
@@ -780,8 +911,8 @@ SceneProbes<D> scene_probes(const CaseSpec& spec, const SolidCase<D>& c) {
 
 /// [[probes]] of a solid case: the particle nearest to each point by X (constant in a solid
 /// case, so a resumed run finds the same ones).
-template <int D>
-void set_solid_probes(const CaseSpec& spec, const RunOptions& opt, const ParticleSet<D>& host, SolidRun<D>& r) {
+template <int D, class Run>
+void set_solid_probes(const CaseSpec& spec, const RunOptions& opt, const ParticleSet<D>& host, Run& r, SolidCase<D>& c) {
   const auto& probes = spec.in<D>().probes;
   const auto X = host.template get<Vec<D>>(field::ref_position);
   for (const auto& p : probes) {
@@ -795,8 +926,8 @@ void set_solid_probes(const CaseSpec& spec, const RunOptions& opt, const Particl
     r.points.names.push_back(p.name);
     r.points.index.push_back(best);
   }
-  r.points.fields = point_probe_fields<D>(spec, opt, r.c.stepper->particles());
-  r.scene = scene_probes<D>(spec, r.c);
+  r.points.fields = point_probe_fields<D>(spec, opt, c.stepper->particles());
+  r.scene = scene_probes<D>(spec, c);
 }
 
 /// `check`'s cost estimate (issue 23): particle-steps, and the wall time the run's steps would take
@@ -924,10 +1055,24 @@ void report_load_areas(SolidCase<D>& c) {
 template <int D>
 int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   const auto t_start = clock_type::now();
+  // Under mpirun with MPI initialised (main), the ranks of one run: a dry solid case steps on them
+  // (RankedSolidRun); rank 0 alone writes the output, every rank agrees on every stop.
+  const par::Communicator comm = par::Communicator::world();
+  const bool ranks = comm.size() > 1, root = comm.rank() == 0;
   check_backend(opt.backend);
+  if (ranks) {
+    const std::string where = opt.case_file.string() + ": started as " + std::to_string(comm.size()) + " MPI ranks: ";
+    if (opt.backend == exec::Backend::cuda)
+      throw Failure(exit_bad_input, where + "--device cuda on ranks (one GPU a rank) is not built yet (issue 25); run on the "
+                                            "ranks' cores (--device cpu) or on one rank");
+    if (spec.water.enabled)
+      throw Failure(exit_bad_input, where + "a case with [water] runs on one rank (the pore water on ranks is reached from "
+                                            "the library for now: docs/parallel.md)");
+    if (!spec.solid.enabled) throw Failure(exit_bad_input, where + "the kinematic demo (no [solid]) runs on one rank");
+  }
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
-  refuse_earlier_run(opt);
-  if (!opt.resume) refuse_too_large<D>(spec, opt, opt.backend);
+  agreed(comm, false, [&] { refuse_earlier_run(opt); });
+  if (!opt.resume) agreed(comm, false, [&] { refuse_too_large<D>(spec, opt, opt.backend); });
 
   double time = 0;
   std::int64_t step = 0;
@@ -979,6 +1124,42 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     }
     geostatic_wall = since(t_geo);
     stepper = std::move(r);
+  } else if (ranks) {
+    auto r = std::make_unique<RankedSolidRun<D>>();
+    r->particles = host0.size();
+    // The halo: the kernel's support and 3 spacings for the motion between rebalances (the scene
+    // rebalances when the particles have used half of that margin), so contact stays inside it.
+    r->reach = CubicSpline<D>::from_spacing(Real(spec.demo.spacing), Real(spec.demo.radius_factor)).radius() + 3 * spec.demo.spacing;
+    add_global_ids<D>(host0);
+    agreed(comm, false, [&] {
+      try {
+        r->ranked = std::make_unique<RankedSolidScene<D>>(comm, spec, par::strided_share(comm, host0), Real(r->reach), opt.backend);
+        if (opt.resume) r->ranked->scene().loop->set_clock(time, step);
+      } catch (const std::invalid_argument& e) {
+        throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
+      } catch (const FieldLayoutError& e) {
+        if (!opt.resume) throw;
+        throw Failure(exit_bad_input, misfit_message(opt, e));
+      }
+    });
+    set_solid_probes<D>(spec, opt, host0, *r, r->ranked->scene().solid);
+    check_probe_columns<D>(opt, *r);
+    r->energy = EnergyWatchdog<D>::from(spec, host0);
+    const double bound = double(r->ranked->scene().solid.stable_dt);
+    dt = checked_dt(spec, opt, bound);
+    output_fields<D>(spec, opt, *r);
+    if (!opt.resume && spec.solid.stage_iterations > 0) {
+      const auto t_stage = clock_type::now();
+      try {
+        r->ranked->run_self_weight_stage(Real(dt));
+      } catch (const std::runtime_error& e) {
+        throw Failure(exit_run_failed, e.what());
+      }
+      stage_wall = since(t_stage);
+      if (!opt.quiet && root)
+        fmt::print(stderr, "geosph: self-weight stage {} iterations in {:.1f} s\n", spec.solid.stage_iterations, stage_wall);
+    }
+    stepper = std::move(r);
   } else if (spec.solid.enabled) {
     auto r = std::make_unique<SolidRun<D>>();
     try {
@@ -990,7 +1171,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
       if (!opt.resume) throw;
       throw Failure(exit_bad_input, misfit_message(opt, e));
     }
-    set_solid_probes<D>(spec, opt, host0, *r);
+    set_solid_probes<D>(spec, opt, host0, *r, r->c);
     check_probe_columns<D>(opt, *r);
     r->energy = EnergyWatchdog<D>::from(spec, host0);
     const double bound = double(r->c.stable_dt);
@@ -1037,7 +1218,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   std::vector<std::string> resumed_overrides;
   if (opt.resume) {
     for (const auto& f : stepper->field_infos())
-      if (std::find(resumed_fields.begin(), resumed_fields.end(), f.name) == resumed_fields.end())
+      if (!rank_only_field(f.name) && std::find(resumed_fields.begin(), resumed_fields.end(), f.name) == resumed_fields.end())
         throw Failure(exit_bad_input, fmt::format("{}: the checkpoint has no field '{}', which this case's run keeps "
                                                   "(written by another case or build, or cut)", opt.resume->string(), f.name));
     if (const auto it = resumed_metadata.find("config"); it != resumed_metadata.end())
@@ -1046,32 +1227,41 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
 
   // Resumed in place, the run continues its directory's probe file and snapshot series (the
   // probe file first: its columns must match, and nothing is removed before that is known).
+  // On ranks the files are rank 0's: the others hold no series and no probe file.
   const bool in_place = resumes_in_place(opt);
-  create_out_dir(opt);
   std::vector<std::string> columns{"time", "step"};
   for (const auto& c : stepper->probe_columns()) columns.push_back(c);
   io::SnapshotSeries snapshots(opt.out_dir, D);
-  std::int64_t last_snapshot_step = -1;
-  if (in_place) try {
-      last_snapshot_step = snapshots.continue_after(step);  // reads only: nothing changed yet
-    } catch (const std::runtime_error& e) {
-      throw Failure(exit_bad_input, std::string(e.what()) + " (resume with --out another directory)");
-    }
-  io::ProbeCsv probes = [&] {
-    if (!in_place) return io::ProbeCsv(opt.out_dir / "probes.csv", columns);
-    try {
-      return io::ProbeCsv::continuing(opt.out_dir / "probes.csv", columns, step);
-    } catch (const std::invalid_argument& e) {
-      throw Failure(exit_bad_input, e.what());
-    } catch (const std::exception& e) {
-      throw Failure(exit_io_error, e.what());
-    }
-  }();
-  if (in_place) try {
-      snapshots.drop_later();  // the probe file accepted: the earlier run's later snapshots go
-    } catch (const std::runtime_error& e) {
-      throw Failure(exit_io_error, e.what());
-    }
+  std::int64_t last_snapshot_step = -1, last_probe_step = -1;
+  std::optional<io::ProbeCsv> probes;
+  agreed(comm, true, [&] {
+    create_out_dir(opt);
+    if (in_place) try {
+        last_snapshot_step = snapshots.continue_after(step);  // reads only: nothing changed yet
+      } catch (const std::runtime_error& e) {
+        throw Failure(exit_bad_input, std::string(e.what()) + " (resume with --out another directory)");
+      }
+    if (!in_place) {
+      probes.emplace(opt.out_dir / "probes.csv", columns);
+    } else try {
+        probes.emplace(io::ProbeCsv::continuing(opt.out_dir / "probes.csv", columns, step));
+      } catch (const std::invalid_argument& e) {
+        throw Failure(exit_bad_input, e.what());
+      } catch (const std::exception& e) {
+        throw Failure(exit_io_error, e.what());
+      }
+    if (in_place) try {
+        snapshots.drop_later();  // the probe file accepted: the earlier run's later snapshots go
+      } catch (const std::runtime_error& e) {
+        throw Failure(exit_io_error, e.what());
+      }
+    last_probe_step = probes->last_step();
+  });
+  // (every rank takes the same path through the loop: rank 0's view of the earlier run's files)
+  if (ranks) {
+    last_snapshot_step = std::int64_t(comm.max(root ? double(last_snapshot_step) : -1e300));
+    last_probe_step = std::int64_t(comm.max(root ? double(last_probe_step) : -1e300));
+  }
   io::RunJson info;
   info.set("geosph.version", build_info::version);
   info.set("geosph.git_revision", build_info::git_revision);
@@ -1083,6 +1273,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   info.set("run.device", exec::to_string(opt.backend));
   info.set("run.threads", opt.backend == exec::Backend::cuda ? 0 : omp_get_max_threads());
   info.set("run.particles", n);
+  if (ranks) info.set("run.ranks", comm.size());
   info.set("run.dt", dt);
   if (spec.water.enabled) info.set("performance.geostatic_wall_seconds", geostatic_wall);
   if (spec.solid.stage_iterations > 0 && !spec.water.enabled) {
@@ -1102,18 +1293,28 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     for (const auto& k : resumed_overrides) keys += (keys.empty() ? "" : ", ") + k;
     info.set("run.resumed_overrides", keys);  // the keys that differ from the checkpoint's case
   }
-  info.write(opt.out_dir / "run.json");
+  agreed(comm, true, [&] { info.write(opt.out_dir / "run.json"); });
 
+  // An output error on rank 0 is every rank's (they agree after each write: none is left waiting).
+  auto agree_output = [&](const std::string& error) {
+    if (!ranks) {
+      if (!error.empty()) throw OutputError(error);
+      return;
+    }
+    if (comm.max(error.empty() ? 0.0 : 1.0) > 0) throw OutputError(error.empty() ? "rank 0 could not write the output" : error);
+  };
   double t_output = 0;
   auto write_snapshot = [&](bool failed = false) {
     const auto t0 = clock_type::now();
-    with_host_fields<D>(*stepper, fields, [&](const ParticleSet<D>& h) {
-      try {
-        snapshots.write(time, step, field_refs(h, fields), failed);
-      } catch (const std::runtime_error& e) {
-        throw OutputError(e.what());
-      }
+    std::string error;
+    with_host_fields<D>(*stepper, fields, [&](const ParticleSet<D>& h) {  // (on ranks: gathered on rank 0)
+      if (root) try {
+          snapshots.write(time, step, field_refs(h, fields), failed);
+        } catch (const std::runtime_error& e) {
+          error = e.what();
+        }
     });
+    agree_output(error);
     t_output += since(t0);
   };
   // Writes a probe row; returns the first probe column whose value is not finite ("" if none).
@@ -1131,31 +1332,41 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
         if (std::find(vanished.begin(), vanished.end(), name) == vanished.end()) bad = name;
       }
     }
-    try {
-      probes.row(row);
-    } catch (const std::runtime_error& e) {
-      throw OutputError(e.what());
-    }
+    std::string error;
+    if (root) try {
+        probes->row(row);
+      } catch (const std::runtime_error& e) {
+        error = e.what();
+      }
+    agree_output(error);
     t_output += since(t0);
     return bad;
   };
   auto write_checkpoint = [&] {
     const auto t0 = clock_type::now();
-    with_host_fields<D>(*stepper, {}, [&](const ParticleSet<D>& h) {
+    std::string error;
+    with_host_fields<D>(*stepper, {}, [&](const ParticleSet<D>& h) {  // (on ranks: gathered on rank 0)
+      if (!root) return;
       auto meta = stepper->checkpoint_metadata();
+      // The case's state alone: a checkpoint of a run on ranks is one rank's (its particles in one
+      // rank's order, without the ranks' own fields), so it resumes on any number of ranks.
+      std::vector<io::FieldRef> refs;
+      for (auto& f : field_refs(h))
+        if (!rank_only_field(f.name)) refs.push_back(f);
       // What the checkpoint belongs to (checked on --resume): the case, its configuration text and
       // that text's hash, the particle and body counts and the field set.
       std::string names;
-      for (const auto& f : field_refs(h)) names += (names.empty() ? "" : ",") + f.name + ":" + field_layout(f);
+      for (const auto& f : refs) names += (names.empty() ? "" : ",") + f.name + ":" + field_layout(f);
       meta.insert({{"case", spec.name}, {"geosph", build_info::version}, {"config", opt.effective_config},
                    {"config_hash", text_hash(opt.effective_config)}, {"particles", std::to_string(h.size())},
                    {"bodies", std::to_string(spec.in<D>().bodies.size())}, {"fields", names}});
       try {
-        io::write_checkpoint(opt.out_dir / "checkpoint.h5", time, step, D, field_refs(h), meta);
+        io::write_checkpoint(opt.out_dir / "checkpoint.h5", time, step, D, refs, meta);
       } catch (const std::runtime_error& e) {
-        throw OutputError(e.what());
+        error = e.what();
       }
     });
+    agree_output(error);
     t_output += since(t0);
   };
 
@@ -1170,10 +1381,10 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   try {
     // (a run resumed in place has these rows already when its checkpoint step was an output step)
     if (last_snapshot_step != step) write_snapshot();
-    if (!in_place || probes.last_step() != step) write_probe();
+    if (!in_place || last_probe_step != step) write_probe();
     t_loop = clock_type::now();
     auto last_print = t_loop;
-    const bool tty = isatty(fileno(stderr));
+    const bool tty = isatty(fileno(stderr)) && root;
     // The initial state passes the watchdog too (a state made non-finite by set-up: no step is run).
     if (const NonFiniteValue bad0 = stepper->non_finite(); bad0 && step < spec.time.steps) {
       status = fmt::format("stopped: non-finite value in field '{}' (component {}) of particle {} in the initial state",
@@ -1190,6 +1401,20 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
         // A state gone bad inside a pass (e.g. a non-finite position reaching the neighbour
         // search) stops the run like the watchdog does: message, last snapshot, exit code 1.
         status = fmt::format("stopped at step {} (t = {:g} s): {}", step + 1, time + dt, e.what());
+        if (ranks && !dynamic_cast<const CollectiveError*>(&e)) {
+          // Met on this rank alone, inside a step whose exchanges the other ranks wait in: no
+          // collective can follow. This rank says why (run.json too) and ends every rank. (A
+          // CollectiveError, decided over the ranks, stops them all as one rank's error does.)
+          status += fmt::format(" (on rank {} of {})", comm.rank(), comm.size());
+          fmt::print(stderr, "geosph: {}\n", status);
+          info.set("run.status", status);
+          info.set("run.final_step", step);
+          try {
+            info.write(opt.out_dir / "run.json");
+          } catch (const std::exception&) {
+          }
+          comm.abort(exit_run_failed);
+        }
         // Name what went bad where the watchdog can (the pass that threw knows only its own input).
         if (const NonFiniteValue bad = stepper->non_finite())
           status += fmt::format("; non-finite value in field '{}' (component {}) of particle {}", bad.field, bad.component,
@@ -1207,7 +1432,9 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
         // energy and the PPE's residual.
         const std::string bad_probe = write_probe();  // the row is written either way (diagnosis)
         const NonFiniteValue bad = stepper->non_finite();
-        if (bad || !bad_probe.empty() || !stepper->all_finite()) {
+        // (on ranks every verdict is agreed: the values are the ranks' sums, each stop everyone's)
+        auto agree = [&](bool stop) { return ranks ? comm.max(stop ? 1.0 : 0.0) > 0 : stop; };
+        if (agree(bad || !bad_probe.empty() || !stepper->all_finite())) {
           status = bad ? fmt::format("stopped: non-finite value in field '{}' (component {}) of particle {} at step {} (t = {:g} s)",
                                      bad.field, bad.component, bad.particle, step, time)
                    : !bad_probe.empty()
@@ -1223,14 +1450,15 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
         // times the p-wave speed at the default cfl. Stopped before the state turns to NaN (a
         // forced dt of 10 bounds reached 6 d a step, 2.5 MJ/m of kinetic energy, and "completed").
         auto fastest_particle = [&] {
-          const auto h = stepper->host_copy();
+          const auto h = stepper->host_copy();  // (on ranks: gathered on rank 0, empty elsewhere)
+          if (h.size() == 0) return std::pair{Index(-1), 0.0};
           const auto v = h.template get<Vec<D>>(field::velocity);
           Index fastest = 0;
           for (Index i = 1; i < h.size(); ++i)
             if (v[i].norm() > v[fastest].norm()) fastest = i;
           return std::pair{fastest, double(v[fastest].norm())};
         };
-        if (const double vmax = stepper->speed_max(); vmax * dt > spec.demo.spacing) {
+        if (const double vmax = stepper->speed_max(); agree(vmax * dt > spec.demo.spacing)) {
           const auto [fastest, v_fastest] = fastest_particle();
           status = fmt::format("stopped: particle {} moved {:.3g} particle spacings in one step at step {} (t = {:g} s; "
                                "|v| = {:.3g} m/s at dt = {:g} s): the step is unstable (a time.force_dt above the bound?) "
@@ -1242,7 +1470,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
         }
         // The energy watchdog: a scene that holds more energy than it was given (an unstable
         // step that rings without a runaway: 4 bounds forced on the extremes block).
-        if (const std::string gain = stepper->energy_gain(dt); !gain.empty()) {
+        if (const std::string gain = stepper->energy_gain(dt); agree(!gain.empty())) {
           const auto [fastest, v_fastest] = fastest_particle();
           status = fmt::format("stopped at step {} (t = {:g} s): the scene made energy: {}; the step is unstable (dt = {:g} s{}); "
                                "the fastest particle is {} at {:.3g} m/s",
@@ -1254,7 +1482,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
       }
       if ((spec.output.snapshot_every > 0 && step % spec.output.snapshot_every == 0) || last) write_snapshot();
       if (spec.output.checkpoint_every > 0 && step % spec.output.checkpoint_every == 0 && !last) write_checkpoint();
-      if (!opt.quiet && (since(last_print) > (tty ? 1.0 : 10.0) || last)) {
+      if (!opt.quiet && root && (since(last_print) > (tty ? 1.0 : 10.0) || last)) {
         last_print = clock_type::now();
         const double wall = since(t_loop), done = double(step - first_step);
         const double mips = n * done / wall / 1e6;
@@ -1266,11 +1494,13 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     // A stopped run keeps its last periodic checkpoint: the state after a failed step is partly
     // advanced (the step threw or went non-finite midway) and is no point to resume from.
     if (code == exit_ok) write_checkpoint();
-    try {
-      probes.close();
-    } catch (const std::runtime_error& e) {
-      throw OutputError(e.what());
-    }
+    std::string error;
+    if (root) try {
+        probes->close();
+      } catch (const std::runtime_error& e) {
+        error = e.what();
+      }
+    agree_output(error);
   } catch (const OutputError& e) {
     if (code == exit_ok) {
       status = std::string("failed: cannot write the output: ") + e.what();
@@ -1298,14 +1528,16 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   info.set("performance.per_step.passes", double(in_steps.passes) * per);
   info.set("performance.per_step.host_results", double(in_steps.host_results) * per);
   info.set("performance.per_step.copies", double(in_steps.copies) * per);
-  stepper->record(info);
-  try {
-    info.write(opt.out_dir / "run.json");
-  } catch (const std::runtime_error& e) {  // the run.json of the start stays, saying "running"
-    fmt::print(stderr, "geosph: error: cannot write run.json: {}\n", e.what());
-    if (code == exit_ok) status = "failed: cannot write run.json";
-    code = exit_io_error;
-  }
+  stepper->record(info);  // (collective on ranks)
+  if (root) try {
+      info.write(opt.out_dir / "run.json");
+    } catch (const std::runtime_error& e) {  // the run.json of the start stays, saying "running"
+      fmt::print(stderr, "geosph: error: cannot write run.json: {}\n", e.what());
+      if (code == exit_ok) status = "failed: cannot write run.json";
+      code = exit_io_error;
+    }
+  if (ranks) code = int(comm.max(double(code)));  // every rank exits with rank 0's verdict
+  if (!root) return code;
   if (code != exit_ok) fmt::print(stderr, "geosph: {}\n", status);
   if (!opt.quiet)
     fmt::print(stderr, "geosph: {} particles, {} steps in {:.2f} s ({:.2f} Mip/s); results in {}\n", n, steps_run,
@@ -1419,7 +1651,7 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
     } else if (spec.solid.enabled) {
       SolidRun<D> r;
       r.sc = make_solid_scene<D>(spec, host, exec::Backend::openmp);  // the time loop too: the sample steps
-      set_solid_probes<D>(spec, opt, host, r);
+      set_solid_probes<D>(spec, opt, host, r, r.c);
       check_probe_columns<D>(opt, r);
       output_fields<D>(spec, opt, r);
       report_load_areas<D>(r.c);
@@ -1445,7 +1677,10 @@ int run_case(const CaseSpec& spec, const RunOptions& opt) {
   try {
     return spec.dimension == 2 ? run_dim<2>(spec, opt) : run_dim<3>(spec, opt);
   } catch (const Failure& f) {
-    fmt::print(stderr, "geosph: error: {}\n", f.what());
+    // On ranks: the rank that met it says why (rank 0 also when every rank met it alike).
+    const auto comm = par::Communicator::world();
+    if (f.print && (comm.rank() == 0 || f.shared))
+      fmt::print(stderr, "geosph: error: {}{}\n", comm.rank() > 0 ? fmt::format("(rank {}) ", comm.rank()) : "", f.what());
     return f.code;
   } catch (const FieldLayoutError& e) {
     // A resumed checkpoint without a field record (an older file) whose field has another layout

@@ -93,6 +93,11 @@ void Communicator::barrier() const {
   if (mpi_) check(MPI_Barrier(MPI_COMM_WORLD), "MPI_Barrier");
 }
 
+void Communicator::abort(int code) const {
+  if (mpi_) MPI_Abort(MPI_COMM_WORLD, code);
+  std::exit(code);
+}
+
 MpiSession::MpiSession(int& argc, char**& argv) {
   int init = 0;
   MPI_Initialized(&init);

@@ -1,4 +1,5 @@
 // Communicator without MPI (built when CMake found no MPI): one rank, collectives are identities.
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 
@@ -22,6 +23,7 @@ std::vector<std::vector<char>> Communicator::all_to_all(const std::vector<std::v
   return send;
 }
 void Communicator::barrier() const {}
+void Communicator::abort(int code) const { std::exit(code); }
 
 MpiSession::MpiSession(int&, char**&) {}
 MpiSession::~MpiSession() = default;

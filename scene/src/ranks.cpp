@@ -13,6 +13,14 @@
 
 namespace geosph::scene {
 
+bool rank_only_field(const std::string& name) { return name == global_id_field || name == solid::field::tl_row_count; }
+
+template <int D>
+void add_global_ids(ParticleSet<D>& all) {
+  auto gid = all.has(global_id_field) ? all.template get<Index>(global_id_field) : all.template add<Index>(global_id_field);
+  for (Index i = 0; i < all.size(); ++i) gid[i] = i;
+}
+
 template <int D>
 RankedSolidScene<D>::RankedSolidScene(const par::Communicator& comm, const CaseSpec& spec, const ParticleSet<D>& share, Real reach,
                                       exec::Backend backend)
@@ -48,7 +56,17 @@ void RankedSolidScene<D>::build(const ParticleSet<D>& share, bool first) {
   dec_ = std::move(part.decomposition);
   ParticleSet<D>& local = part.local;
   if (first) {
+    if (!local.has(global_id_field)) throw std::invalid_argument("ranks: the particles have no global id (add_global_ids)");
     scene_ = make_solid_scene<D>(spec_, local, backend_, /*whole_set=*/false);
+    // (the builder added the particle kinds to `local`; the velocities are still the case's)
+    initial_velocities_ = ParticleSet<D>(exec::MemorySpace::host, local.size());
+    for (const char* f : {geosph::field::velocity, solid::field::kinematic}) {
+      initial_velocities_.add_raw(local.raw(f).info);
+      if (local.raw(f).info.type == FieldType::real)
+        exec::deep_copy(initial_velocities_.raw(f).reals, local.raw(f).reals);
+      else
+        exec::deep_copy(initial_velocities_.raw(f).indices, local.raw(f).indices);
+    }
   } else {
     // The particles carry their whole state: the stepper is rebuilt from it as after an
     // excavation (make_solid_stepper keeps every field); tools, loads and the clock carry on.
@@ -79,6 +97,48 @@ ParticleSet<D> RankedSolidScene<D>::owned() const {
 }
 
 template <int D>
+ParticleSet<D> RankedSolidScene<D>::gather_on_root() const {
+  const ParticleSet<D> mine = owned();
+  ParticleSet<D> all = par::migrate(comm_, mine, std::vector<int>(std::size_t(mine.size()), 0));
+  if (comm_.rank() != 0) return all;
+  const auto gid = all.template get<Index>(global_id_field);
+  std::vector<Index> order(std::size_t(all.size()), -1);
+  for (Index i = 0; i < all.size(); ++i) {
+    const Index g = gid[i];
+    if (g < 0 || g >= all.size() || order[std::size_t(g)] >= 0)
+      throw std::logic_error("ranks: the gathered particles' global ids are not 0..n-1 once each (at " + std::to_string(g) + ")");
+    order[std::size_t(g)] = i;
+  }
+  return select_particles(all, order);
+}
+
+template <int D>
+bool RankedSolidScene<D>::run_self_weight_stage(Real dt) {
+  if (rebalances_ > 0 || scene_.loop->steps() > 0)
+    throw std::logic_error("ranks: the self-weight stage runs before the first step");
+  return scene::run_self_weight_stage<D>(spec_, scene_, initial_velocities_, dt);
+}
+
+template <int D>
+Index RankedSolidScene<D>::global_id(Index i) const {
+  const auto& ps = scene_.solid.stepper->particles();
+  Index g = -1;
+  exec::copy_bytes(exec::MemorySpace::host, &g, ps.space(), ps.template get<Index>(global_id_field).data() + i, sizeof(Index));
+  return g;
+}
+
+template <int D>
+Index RankedSolidScene<D>::owned_index(Index gid) const {
+  // (a search of the owned ids: a probe row's few lookups; the ranks' spaces are the host's)
+  const auto& ps = scene_.solid.stepper->particles();
+  if (ps.space() != exec::MemorySpace::host) throw std::logic_error("ranks: owned_index of a set in device memory");
+  const auto g = ps.template get<Index>(global_id_field);
+  for (Index i = 0; i < halo_->owned(); ++i)
+    if (g[i] == gid) return i;
+  return -1;
+}
+
+template <int D>
 void RankedSolidScene<D>::rebalance() {
   const ParticleSet<D> mine = owned();
   build(mine, false);
@@ -95,6 +155,8 @@ void RankedSolidScene<D>::step(Real dt) {
   scene_.step(dt);
 }
 
+template void add_global_ids(ParticleSet<2>&);
+template void add_global_ids(ParticleSet<3>&);
 template class RankedSolidScene<2>;
 template class RankedSolidScene<3>;
 

@@ -216,7 +216,7 @@ class TLSolid final : public SolidStepper<D> {
   void check_halo_covers_contact() {
     const double moved = halo_motion();
     if (double(w_.radius()) + 2 * moved > double(halo_->reach()))
-      throw std::runtime_error("solid: on ranks a particle has moved " + std::to_string(moved) + " m since the halo was planned; contact needs " +
+      throw CollectiveError("solid: on ranks a particle has moved " + std::to_string(moved) + " m since the halo was planned; contact needs " +
                                "the kernel radius (" + std::to_string(w_.radius()) + " m) plus twice that within the halo's reach (" +
                                std::to_string(halo_->reach()) + " m): rebalance before (scene::RankedSolidScene does) or plan the halo "
                                "wider (docs/parallel.md)");
@@ -228,9 +228,6 @@ class TLSolid final : public SolidStepper<D> {
   Index owned_count() const { return halo_ ? halo_->owned() : ps_.size(); }
   double global_sum(double v) const { return halo_ ? halo_->sum(v) : v; }
   double global_max(double v) const { return halo_ ? halo_->max(v) : v; }
-  void refuse_on_ranks(const char* what) const {
-    if (halo_) throw std::logic_error(std::string("solid: ") + what + " on ranks is not built yet (docs/parallel.md)");
-  }
 
   /// Adds the time since t0 (after a fence) to `acc`; returns now.
   static std::chrono::steady_clock::time_point lap(double& acc, std::chrono::steady_clock::time_point t0) {
@@ -362,7 +359,6 @@ class TLSolid final : public SolidStepper<D> {
   }
 
   std::vector<double> region_mean(Index k) override {
-    refuse_on_ranks("region_mean");
     std::vector<double> out(3 * D + 2, 0.0);
     if (!ps_.has(field::probe_regions)) return out;
     auto mask = exec::View<const Index>(ps_.template get<Index>(field::probe_regions));
@@ -393,7 +389,6 @@ class TLSolid final : public SolidStepper<D> {
   }
 
   double region_field_mean(Index k, const std::string& real_field) override {
-    refuse_on_ranks("region_field_mean");
     if (!ps_.has(field::probe_regions)) return 0;
     auto mask = exec::View<const Index>(ps_.template get<Index>(field::probe_regions));
     auto kin = ps_.template get<Index>(field::kinematic);

@@ -20,6 +20,7 @@
 #include <hdf5.h>
 
 #include "geosph/core/io/checkpoint.hpp"
+#include "geosph/parallel/communicator.hpp"
 
 namespace fs = std::filesystem;
 
@@ -464,21 +465,31 @@ TEST_F(ProgramTest, NonFiniteValuesNamesAndCommandLineAreCheckedCleanly) {
   EXPECT_NE(v.output.find("geosph 0.1.0 (git "), std::string::npos) << v.output;
 }
 
-// `geosph run` started as several MPI ranks (mpirun sets OMPI_COMM_WORLD_SIZE; MPICH PMI_SIZE;
-// srun SLURM_STEP_NUM_TASKS) refuses before it reads the case: exit code 2, a message from rank 0
-// only, no output directory. One rank under a launcher runs as usual.
-TEST_F(ProgramTest, RunStartedAsSeveralMpiRanksRefusesToStart) {
+// `geosph run` under a launcher (mpirun sets OMPI_COMM_WORLD_SIZE; MPICH PMI_SIZE; srun
+// SLURM_STEP_NUM_TASKS) is one run on the ranks MPI gives it (program_ranks_test runs it under
+// mpiexec). A build without MPI cannot: it refuses before it reads the case, exit code 2, a
+// message from rank 0 only, no output directory. A launcher's variables without a launcher (as
+// here) leave an MPI build one rank: it runs as usual.
+TEST_F(ProgramTest, RunUnderALauncherIsOneRunOnItsRanks) {
   const auto c = write_case(small_case);
   for (const std::string env : {"OMPI_COMM_WORLD_SIZE=4 OMPI_COMM_WORLD_RANK=0", "PMI_SIZE=2 PMI_RANK=0",
                                 "SLURM_STEP_NUM_TASKS=3 SLURM_PROCID=0"}) {
     const auto r = run_env(env + " ", "run " + c.string() + " --quiet --out " + (dir / "ranks").string());
-    EXPECT_EQ(r.code, 2) << env << ": " << r.output;
-    EXPECT_NE(r.output.find("MPI ranks; `geosph run` steps a case on one rank"), std::string::npos) << env << ": " << r.output;
-    EXPECT_FALSE(fs::exists(dir / "ranks")) << env;
+    if (geosph::par::built_with_mpi()) {
+      EXPECT_EQ(r.code, 0) << env << ": " << r.output;
+      EXPECT_TRUE(fs::exists(dir / "ranks" / "run.json")) << env;
+    } else {
+      EXPECT_EQ(r.code, 2) << env << ": " << r.output;
+      EXPECT_NE(r.output.find("MPI ranks, but this geosph was built without MPI"), std::string::npos) << env << ": " << r.output;
+      EXPECT_FALSE(fs::exists(dir / "ranks")) << env;
+    }
+    fs::remove_all(dir / "ranks");
   }
-  const auto quiet_rank = run_env("OMPI_COMM_WORLD_SIZE=4 OMPI_COMM_WORLD_RANK=2 ", "run " + c.string() + " --quiet --out " + (dir / "ranks").string());
-  EXPECT_EQ(quiet_rank.code, 2);
-  EXPECT_EQ(quiet_rank.output.find("MPI ranks"), std::string::npos) << "only rank 0 speaks: " << quiet_rank.output;
+  if (!geosph::par::built_with_mpi()) {
+    const auto quiet_rank = run_env("OMPI_COMM_WORLD_SIZE=4 OMPI_COMM_WORLD_RANK=2 ", "run " + c.string() + " --quiet --out " + (dir / "ranks").string());
+    EXPECT_EQ(quiet_rank.code, 2);
+    EXPECT_EQ(quiet_rank.output.find("MPI ranks"), std::string::npos) << "only rank 0 speaks: " << quiet_rank.output;
+  }
   const auto one = run_env("OMPI_COMM_WORLD_SIZE=1 OMPI_COMM_WORLD_RANK=0 ", "run " + c.string() + " --quiet --out " + (dir / "one").string());
   EXPECT_EQ(one.code, 0) << one.output;
 }

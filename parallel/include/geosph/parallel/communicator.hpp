@@ -35,6 +35,9 @@ class Communicator {
   /// source rank. Collective.
   std::vector<std::vector<char>> all_to_all(const std::vector<std::vector<char>>& send) const;
   void barrier() const;
+  /// Ends every rank's process with `code` (MPI_Abort): for a failure met on one rank where the
+  /// others wait in a collective and cannot be told. One rank: std::exit(code).
+  [[noreturn]] void abort(int code) const;
 
  private:
   Communicator() = default;

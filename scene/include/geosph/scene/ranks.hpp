@@ -7,6 +7,7 @@
 // rows are checked complete after every rebuild (the solid's set_halo), the U set's halo each
 // stress pass; rebalancing before the motion uses the halo's margin keeps contact within it.
 #include <memory>
+#include <string>
 
 #include "geosph/parallel/communicator.hpp"
 #include "geosph/parallel/decomposition.hpp"
@@ -14,6 +15,17 @@
 #include "geosph/scene/solid_scene.hpp"
 
 namespace geosph::scene {
+
+/// The particle's name across migrations: its index in the set the ranks were given (the case's
+/// generated set, or a checkpoint's), so that a run on ranks writes its particles in one rank's
+/// order (gather_on_root) and a checkpoint resumes on any number of ranks.
+inline constexpr const char* global_id_field = "gid";
+/// Fields that exist only on ranks (the global id, the T rows' lengths the solid checks after a
+/// rebalance): not part of the case's state, left out of the checks of a resumed run's fields.
+bool rank_only_field(const std::string& name);
+/// Adds (or renumbers) field gid = the particle's index.
+template <int D>
+void add_global_ids(ParticleSet<D>& all);
 
 template <int D>
 class RankedSolidScene {
@@ -40,6 +52,18 @@ class RankedSolidScene {
   int check_every = 10;
   /// This rank's owned particles with their full state, on the host.
   ParticleSet<D> owned() const;
+  /// Every rank's owned particles on rank 0, in the order of their global ids (field gid: the
+  /// order of the set the ranks were given), every field; an empty set on the other ranks.
+  /// Collective. (Rank 0 holds the whole set for it: the output of `mpirun geosph run`.)
+  ParticleSet<D> gather_on_root() const;
+  /// The case's self-weight stage on the ranks (run_self_weight_stage, the initial velocities
+  /// from the particles as given), before the first step. Collective.
+  bool run_self_weight_stage(Real dt);
+  /// The global id of local particle i (owned or ghost).
+  Index global_id(Index i) const;
+  /// The local index of the owned particle with global id `gid`, or -1 when another rank owns it.
+  Index owned_index(Index gid) const;
+  const par::Communicator& communicator() const { return comm_; }
 
  private:
   void build(const ParticleSet<D>& share, bool first);
@@ -51,6 +75,7 @@ class RankedSolidScene {
   par::Decomposition<D> dec_;
   std::unique_ptr<par::GhostLayer> halo_;
   SolidScene<D> scene_;
+  ParticleSet<D> initial_velocities_;  // the first build's local v and kinds (the stage's restore)
   int rebalances_ = 0;
   long steps_since_check_ = 0;
 };
