@@ -13,6 +13,7 @@ ParticleSet<D> generate_particles(const CaseSpec& spec) {
                                 std::to_string(spec.dimension) + "D");
   ParticleSet<D> ps = generate_bodies<D>(spec.in<D>().bodies, Real(spec.demo.spacing));
   check_body_placement<D>(ps, body_names<D>(spec), Real(spec.demo.spacing), spec.allow_distant_bodies ? 0.0 : 10.0);
+  check_shape_overlap<D>(ps, spec.in<D>().bodies, Real(spec.demo.spacing));
   return ps;
 }
 

@@ -128,6 +128,47 @@ void check_body_placement(const ParticleSet<D>& ps, const std::vector<std::strin
   }
 }
 
+template <int D>
+void check_shape_overlap(const ParticleSet<D>& ps, const std::vector<BodySpec<D>>& bodies, Real spacing) {
+  const Index n = ps.size();
+  if (n == 0 || bodies.size() < 2) return;
+  const auto x = ps.template get<Vec<D>>("x");
+  const auto body = ps.template get<Index>("body");
+  // Each body's particle box, a prefilter: a particle outside another body's box widened by the
+  // largest gap its lattice can leave to its shape's boundary is outside that shape.
+  std::vector<Box<D>> boxes(bodies.size());
+  for (Index i = 0; i < n; ++i) {
+    const Index b = body[i];
+    if (b < 0 || std::size_t(b) >= boxes.size()) continue;
+    for (int k = 0; k < D; ++k) {
+      boxes[std::size_t(b)].lo[k] = std::min(boxes[std::size_t(b)].lo[k], double(x[i][k]));
+      boxes[std::size_t(b)].hi[k] = std::max(boxes[std::size_t(b)].hi[k], double(x[i][k]));
+    }
+  }
+  for (auto& box : boxes) {
+    // (a lattice leaves less than a spacing between its outer particles and its shape's boundary)
+    const double grow = box.empty() ? 0 : 0.5 * box.size() + 2 * double(spacing);
+    for (int k = 0; k < D; ++k) box.lo[k] -= grow, box.hi[k] += grow;
+  }
+  for (Index i = 0; i < n; ++i) {
+    for (std::size_t b = 0; b < bodies.size(); ++b) {
+      if (Index(b) == body[i] || boxes[b].empty()) continue;
+      bool near = true;
+      for (int k = 0; k < D && near; ++k) near = double(x[i][k]) >= boxes[b].lo[k] && double(x[i][k]) <= boxes[b].hi[k];
+      if (!near || !shapes::contains(bodies[b].shape, x[i])) continue;
+      const Index a = body[i];
+      double p[3] = {double(x[i][0]), double(x[i][1]), D > 2 ? double(x[i][D - 1]) : 0.0};
+      const std::string na = a >= 0 && std::size_t(a) < bodies.size() ? bodies[std::size_t(a)].name : std::to_string(a);
+      throw std::invalid_argument(fmt::format(
+          "bodies '{}' and '{}' overlap at the start: a particle of '{}' at {} lies inside the shape of '{}'; move one "
+          "of them, or make one body with [[material_regions]]",
+          na, bodies[b].name, na, at(p, D), bodies[b].name));
+    }
+  }
+}
+
+template void check_shape_overlap(const ParticleSet<2>&, const std::vector<BodySpec<2>>&, Real);
+template void check_shape_overlap(const ParticleSet<3>&, const std::vector<BodySpec<3>>&, Real);
 template void check_body_placement(const ParticleSet<2>&, const std::vector<std::string>&, Real, double);
 template void check_body_placement(const ParticleSet<3>&, const std::vector<std::string>&, Real, double);
 

@@ -986,3 +986,18 @@ TEST_F(ProgramTest, CheckReportsTheStepAgainstAFloatPositionsResolution) {
   EXPECT_GT(tri, 10.0) << tri_line;
   EXPECT_EQ(tri_line.find("too few"), std::string::npos) << tri_line;
 }
+
+// Bodies that overlap on lattices offset by half a spacing (issue 26): the coarse disc's top
+// plate moved 8 mm into the disc (its lattice d/2 off the disc's in y, so the nearest particles
+// are d/2 apart, which the distance check passes) is refused by `check` and `run` alike, exit
+// code 2, naming both bodies, no output directory.
+TEST_F(ProgramTest, BodiesOverlappingOnOffsetLatticesAreRefused) {
+  const std::string c = (fs::path(GEOSPH_SOURCE_DIR) / "cases" / "brazilian" / "disc-2d-coarse.toml").string();
+  const std::string moved = " --set 'bodies[1].shape.min=[-0.01,0.0175]'";
+  for (const std::string cmd : {"check " + c + moved + " --sample-steps 0", "run " + c + moved + " --quiet --out " + (dir / "o").string()}) {
+    const auto r = run(cmd);
+    EXPECT_EQ(r.code, 2) << cmd << ": " << r.output;
+    EXPECT_NE(r.output.find("bodies 'disc' and 'top_plate' overlap at the start"), std::string::npos) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir / "o"));
+}

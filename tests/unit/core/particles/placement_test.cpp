@@ -47,3 +47,35 @@ TEST(Placement, ABodyFarFromTheOthersIsRefusedUnlessAllowed) {
   EXPECT_NE(far.find("case.allow_distant_bodies"), std::string::npos) << far;
   EXPECT_EQ(refusal(two_boxes(100.0, 100.1), 0.0), "");  // allowed: the check off
 }
+
+// Shapes that overlap on lattices offset by d/2 in each axis: the particles of the two bodies
+// stay 0.71 d apart, which the distance check passes; check_shape_overlap finds the particles of
+// one inside the other's shape (the audit's plate, 7.5 spacings inside a disc, started). A disc
+// and a plate that touch it (tangent), and two boxes side by side, pass.
+TEST(Placement, ShapesOverlappingOnOffsetLatticesAreRefused) {
+  const double d = 0.002;
+  auto scene = [&](double plate_y0) {
+    return std::vector<BodySpec<2>>{{Round<2>{Vec2(0, 0), 0.02}, 2000.0, 0, "disc"},
+                                    {Box<2>{Vec2(-0.005, plate_y0), Vec2(0.005, plate_y0 + 0.004)}, 7800.0, 1, "plate"}};
+  };
+  auto refusal_of = [&](const std::vector<BodySpec<2>>& bodies) -> std::string {
+    const ParticleSet<2> ps = generate_bodies<2>(bodies, d);
+    try {
+      check_body_placement<2>(ps, {"disc", "plate"}, d, 10.0);
+      check_shape_overlap<2>(ps, bodies, d);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(refusal_of(scene(0.02)), "") << "a plate tangent to the disc";
+  // 7.5 spacings in: the disc's lattice (anchored on its box at -0.02) at odd multiples of d/2, the
+  // plate's (anchored at -0.005 and 0.005) at even ones: offset by d/2 in x and in y
+  const auto inside = scene(0.02 - 7.5 * d);
+  const ParticleSet<2> ps = generate_bodies<2>(inside, d);
+  EXPECT_NO_THROW(check_body_placement<2>(ps, {"disc", "plate"}, d, 10.0)) << "the distance check alone misses it";
+  const std::string r = refusal_of(inside);
+  EXPECT_NE(r.find("bodies 'disc' and 'plate' overlap at the start: a particle of 'disc' at"), std::string::npos) << r;
+  EXPECT_NE(r.find("inside the shape of 'plate'"), std::string::npos) << r;
+  EXPECT_EQ(refusal_of({{Box<2>{Vec2(0, 0), Vec2(0.1, 0.1)}, 1000.0, 0, "disc"}, {Box<2>{Vec2(0.1, 0), Vec2(0.2, 0.1)}, 1000.0, 1, "plate"}}), "");
+}
