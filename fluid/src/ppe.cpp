@@ -2,6 +2,9 @@
 #include "geosph/fluid/ppe.hpp"
 
 #include <sstream>
+
+#include "geosph/core/exec/memory.hpp"
+#include "geosph/linalg/csr.hpp"
 #include <stdexcept>
 
 namespace geosph::fluid {
@@ -77,6 +80,54 @@ linalg::SolverOptions ppe_solver_options(const PpeOptions& o, const std::string&
     throw std::invalid_argument("water: the PPE solver '" + backend + "' takes no options string");
   }
   return s;
+}
+
+void check_ppe_solver(const PpeOptions& o, bool on_device) {
+  const std::string backend = ppe_backend(o, on_device);
+  linalg::SolverOptions opts = ppe_solver_options(o, backend);
+  if (ppe_memory(backend, on_device) == "device") opts.memory = linalg::SolverMemory::device;
+  const Index n = 4;
+  linalg::CsrMatrix A;
+  A.rows = linalg::RowPartition::serial(n);
+  A.row_ids = exec::Array<linalg::GlobalIndex>(exec::MemorySpace::host, n, "ppe check rows");
+  A.row_nnz = exec::Array<Index>(exec::MemorySpace::host, n, "ppe check nnz");
+  A.offsets = exec::Array<Index>(exec::MemorySpace::host, n + 1, "ppe check offsets");
+  A.cols = exec::Array<linalg::GlobalIndex>(exec::MemorySpace::host, 3 * n, "ppe check cols");
+  A.values = exec::Array<Real>(exec::MemorySpace::host, 3 * n, "ppe check values");
+  Index k = 0;
+  for (Index i = 0; i < n; ++i) {
+    A.row_ids.data()[i] = i;
+    A.offsets.data()[i] = k;
+    for (Index j = i - 1; j <= i + 1; ++j) {
+      if (j < 0 || j >= n) continue;
+      A.cols.data()[k] = j;
+      A.values.data()[k] = j == i ? Real(2) : Real(-1);
+      ++k;
+    }
+    A.row_nnz.data()[i] = k - A.offsets.data()[i];
+  }
+  A.offsets.data()[n] = k;
+  A.nnz = k;
+  exec::Array<Real> b(exec::MemorySpace::host, n, "ppe check b"), x(exec::MemorySpace::host, n, "ppe check x");
+  for (Index i = 0; i < n; ++i) b.data()[i] = 1, x.data()[i] = 0;
+  try {
+    auto solver = linalg::make_poisson_solver(backend, opts);
+    if (opts.memory == linalg::SolverMemory::device) {
+      const linalg::CsrMatrix Ad = linalg::copy_to(A, exec::MemorySpace::device);
+      exec::Array<Real> bd(exec::MemorySpace::device, n, "ppe check b"), xd(exec::MemorySpace::device, n, "ppe check x");
+      exec::deep_copy(bd, b);
+      exec::deep_copy(xd, x);
+      solver->set_matrix(Ad);
+      solver->solve(bd, xd);
+    } else {
+      solver->set_matrix(A);
+      solver->solve(b, x);
+    }
+  } catch (const std::exception& e) {
+    throw std::invalid_argument("water.ppe: the PPE solver '" + backend + "' refuses its configuration (solver, options " +
+                                (o.options.empty() ? std::string("none") : "'" + o.options + "'") +
+                                ") on a four-row test system: " + e.what());
+  }
 }
 
 }  // namespace geosph::fluid

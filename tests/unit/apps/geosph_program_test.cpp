@@ -1001,3 +1001,19 @@ TEST_F(ProgramTest, BodiesOverlappingOnOffsetLatticesAreRefused) {
   }
   EXPECT_FALSE(fs::exists(dir / "o"));
 }
+
+// A PPE configuration the solver refuses only when it solves (issue 26: `check` accepted a PETSc
+// options string naming an unknown KSP type, and `run` then failed in the geostatic stage, exit
+// 1): `check` and `run` refuse it alike, exit code 2, naming the solver and its complaint, and
+// the run leaves no output directory.
+TEST_F(ProgramTest, APpeConfigurationTheSolverRefusesIsRefusedByCheckAndRun) {
+  if (run("info").output.find("petsc") == std::string::npos) GTEST_SKIP() << "no PETSc in this build";
+  const std::string c = (fs::path(GEOSPH_SOURCE_DIR) / "cases" / "selborne" / "selborne-2d-drained.toml").string();
+  const std::string bad = " --set 'water.ppe.solver=\"petsc\"' --set 'water.ppe.options=\"-ksp_type bogus\"'";
+  for (const std::string cmd : {"check " + c + bad + " --sample-steps 0", "run " + c + bad + " --quiet --out " + (dir / "o").string()}) {
+    const auto r = run(cmd);
+    EXPECT_EQ(r.code, 2) << cmd << ": " << r.output;
+    EXPECT_NE(r.output.find("the PPE solver 'petsc' refuses its configuration"), std::string::npos) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir / "o"));
+}

@@ -195,3 +195,24 @@ TEST(FluidPpe, OptionsStringsAreValidated) {
   o.setup_interval = 0;
   EXPECT_THROW(fluid::ppe_solver_options(o, "petsc"), std::invalid_argument);
 }
+
+// check_ppe_solver (issue 26: `check` and `run` agree): a configuration the backend refuses only
+// when it first solves is bad input before anything runs; a good one passes.
+TEST(FluidPpe, TheSolversConfigurationIsTriedBeforeTheRun) {
+  fluid::PpeOptions o;
+  o.solver = "eigen-cg";
+  EXPECT_NO_THROW(fluid::check_ppe_solver(o, false));
+  if (!linalg::poisson_solver_available("petsc")) GTEST_SKIP() << "no PETSc in this build";
+  o.solver = "petsc";
+  o.options = "-ksp_type cg -pc_type jacobi";
+  EXPECT_NO_THROW(fluid::check_ppe_solver(o, false));
+  o.options = "-ksp_type bogus";
+  try {
+    fluid::check_ppe_solver(o, false);
+    ADD_FAILURE() << "an unknown KSP type passed";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("water.ppe: the PPE solver 'petsc' refuses its configuration"), std::string::npos) << m;
+    EXPECT_NE(m.find("bogus"), std::string::npos) << m;
+  }
+}

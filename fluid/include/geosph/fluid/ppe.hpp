@@ -26,4 +26,12 @@ std::string ppe_memory(const std::string& backend, bool on_device);
 /// offending token for a malformed hypre string or a string given to eigen-cg.
 linalg::SolverOptions ppe_solver_options(const PpeOptions& o, const std::string& backend);
 
+/// Builds the PPE's solver as a run would and solves a four-row test system with it (a 1D
+/// Dirichlet Laplacian, in the memory the run would use), so that a configuration the backend
+/// refuses only when it first solves (a PETSc options string naming an unknown KSP or PC type,
+/// say) is bad input before anything runs: `geosph check` and `run` then refuse it alike.
+/// Throws std::invalid_argument naming the backend and its complaint. One process only (the
+/// test system is not split over ranks).
+void check_ppe_solver(const PpeOptions& o, bool on_device);
+
 }  // namespace geosph::fluid
