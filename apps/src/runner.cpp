@@ -793,11 +793,20 @@ ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, do
   step = c.step;
   metadata = c.metadata;
   for (const auto& f : c.fields) field_names.push_back(f.name);
+  ParticleSet<D> ps;
   try {
-    return particles_from_checkpoint<D>(c, opt.resume->string());
+    ps = particles_from_checkpoint<D>(c, opt.resume->string());
   } catch (const std::invalid_argument& e) {
     throw Failure(exit_bad_input, e.what());
   }
+  // A state with a non-finite value is no point to go on from (a run writes none: a stopped run
+  // keeps its last good checkpoint): bad input, named, before anything is built or written (a NaN
+  // position reached the neighbour search and stopped the set-up unnamed, exit 1).
+  if (const NonFiniteValue bad = first_non_finite<D>(ps))
+    throw Failure(exit_bad_input, fmt::format("{}: non-finite value in field '{}' (component {}) of particle {}: a checkpoint "
+                                              "of a state that went bad, or a damaged one; resume from an earlier one",
+                                              ck, bad.field, bad.component, bad.particle));
+  return ps;
 }
 
 /// The step of a solid or coupled run: the stable bound when the case gives no dt; the case's dt

@@ -1017,3 +1017,29 @@ TEST_F(ProgramTest, APpeConfigurationTheSolverRefusesIsRefusedByCheckAndRun) {
   }
   EXPECT_FALSE(fs::exists(dir / "o"));
 }
+
+// A checkpoint holding a non-finite value (issue 26) is bad input on --resume, whatever field it
+// is in: exit code 2 naming the field, component and particle, no output directory (a NaN
+// position stopped the set-up in the neighbour search, exit 1, unnamed; NaN in B_e, v or eps_p
+// ran and stopped at the first watchdog, exit 1, with an output directory).
+TEST_F(ProgramTest, ResumeRefusesACheckpointWithANonFiniteValue) {
+  const auto c = write_case(solid_resume_case);
+  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "a").string() + " --quiet --set time.steps=20").code, 0);
+  const auto ck = geosph::io::read_checkpoint(dir / "a" / "checkpoint.h5");
+  for (const auto& [name, at] : std::vector<std::pair<std::string, std::size_t>>{{"x", 7}, {"Be", 12}, {"v", 1}, {"eps_p", 3}}) {
+    auto fields = ck.fields;
+    auto f = std::find_if(fields.begin(), fields.end(), [&](const auto& g) { return g.name == name; });
+    ASSERT_NE(f, fields.end()) << name;
+    f->real[at] = name == "v" ? INFINITY : NAN;
+    std::vector<geosph::io::FieldRef> refs;
+    for (const auto& g : fields) refs.push_back(g.ref());
+    const fs::path p = dir / ("bad-" + name + ".h5");
+    geosph::io::write_checkpoint(p, ck.time, ck.step, ck.dimension, refs, ck.metadata);
+    const auto r = run("run " + c.string() + " --quiet --out " + (dir / "b").string() + " --resume " + p.string());
+    EXPECT_EQ(r.code, 2) << name << ": " << r.output;
+    const std::string want = "non-finite value in field '" + name + "' (component " + std::to_string(at % std::size_t(f->components)) +
+                             ") of particle " + std::to_string(at / std::size_t(f->components));
+    EXPECT_NE(r.output.find(want), std::string::npos) << want << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(dir / "b")) << name;
+  }
+}
