@@ -1410,6 +1410,11 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
         // A state gone bad inside a pass (e.g. a non-finite position reaching the neighbour
         // search) stops the run like the watchdog does: message, last snapshot, exit code 1.
         status = fmt::format("stopped at step {} (t = {:g} s): {}", step + 1, time + dt, e.what());
+        if (ranks && dynamic_cast<const CollectiveError*>(&e))
+          status += fmt::format(" (the program's halo reaches {:.3g} m beyond each rank's box and the ranks rebalance every {} steps: "
+                                "particles that outrun it moved faster than an unstable step or a stable one resolves)",
+                                static_cast<RankedSolidRun<D>*>(stepper.get())->reach,
+                                static_cast<RankedSolidRun<D>*>(stepper.get())->ranked->check_every);
         if (ranks && !dynamic_cast<const CollectiveError*>(&e)) {
           // Met on this rank alone, inside a step whose exchanges the other ranks wait in: no
           // collective can follow. This rank says why (run.json too) and ends every rank. (A
