@@ -606,6 +606,11 @@ CaseSpec read_case(const config::Document& doc) {
   if (c.name.find_first_of("/\\") != std::string::npos || c.name == "." || c.name == ".." ||
       c.name.find_first_of(std::string("\0", 1)) != std::string::npos)
     meta.fail("name", "is a name, not a path: no '/', '\\', '.' or '..' (give the output directory with --out)");
+  // (a directory name that shell tools misread: control characters, blanks only, a leading '-')
+  for (const char ch : c.name)
+    if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) meta.fail("name", "must not hold control characters (a line break, a tab)");
+  if (c.name.find_first_not_of(" \t") == std::string::npos) meta.fail("name", "must not be blanks only");
+  if (c.name.front() == '-') meta.fail("name", "must not start with '-' (it names the output directory, which a command would read as an option)");
   c.dimension = int(meta.get<std::int64_t>("dimension", Bound<std::int64_t>::in(2, 3)));
   c.allow_distant_bodies = meta.get_or<bool>("allow_distant_bodies", false);
 

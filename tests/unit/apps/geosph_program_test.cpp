@@ -448,6 +448,12 @@ TEST_F(ProgramTest, NonFiniteValuesNamesAndCommandLineAreCheckedCleanly) {
       {"run " + c.string() + " --quiet --out " + (dir / "bad").string() + " --set time.dt=inf", "(finite)"},
       {"check " + c.string() + " --set 'case.name=\"../up\"'", "case.name: is a name, not a path"},
       {"check " + c.string() + " --set 'case.name=\"\"'", "case.name: must not be empty"},
+      {"check " + c.string() + " --set 'case.name=\"a/b\"'", "case.name: is a name, not a path"},
+      {"check " + c.string() + " --set 'case.name=\"..\"'", "case.name: is a name, not a path"},
+      {"check " + c.string() + " --set 'case.name=\"" + std::string(101, 'a') + "\"'", "case.name: at most 100 characters"},
+      {"check " + c.string() + " --set 'case.name=\"two\\nlines\"'", "case.name: must not hold control characters"},
+      {"check " + c.string() + " --set 'case.name=\"   \"'", "case.name: must not be blanks only"},
+      {"check " + c.string() + " --set 'case.name=\"-rf\"'", "case.name: must not start with '-'"},
       {"frobnicate " + c.string(), "unknown sub-command 'frobnicate'"},
       {"run " + c.string() + " --quiet --threads 100000 --out " + (dir / "bad").string(), "--threads"},
       {"run " + write_case(std::string(small_case) + "[[probes]]\nname = \"a\"\npoint = [0.0, 0.0, 0.0]\n").string() +
