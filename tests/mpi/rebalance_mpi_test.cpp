@@ -142,4 +142,36 @@ TEST(RanksRebalance, AThrownBlockCrossingTheBoxesEqualsOneRank) {
   EXPECT_LE(dx, 10 * rx + 1e-14 * u_max);
   EXPECT_LE(dv, 10 * rv + 1e-14 * v_max);
   EXPECT_LE(std::abs(ke - ke_ref), 1e-11 * ke_ref);
+
+  // The gathered set (the program's output, gather_on_root): after the rebalances, rank 0 holds
+  // every particle once, in the order of their global ids, with the owners' values bit for bit
+  // (a migration copies); the other ranks hold none.
+  const ParticleSet<2> G = ranks.gather_on_root();
+  if (comm.rank() == 0) {
+    ASSERT_EQ(G.size(), all.size());
+    const auto gg = G.get<Index>(gid_field);
+    const auto xg = G.get<Vec2>(geosph::field::position);
+    double dg = 0;
+    for (Index i = 0; i < G.size(); ++i) {
+      EXPECT_EQ(gg[i], i) << "the gathered set in global-id order";
+      dg = std::max(dg, double((xg[i] - xr[i]).norm()));
+    }
+    EXPECT_LE(dg, 10 * rx + 1e-14 * u_max) << "the gathered positions are the ranks' own";
+  } else {
+    EXPECT_EQ(G.size(), 0);
+  }
+  // each rank's owned particles in the gathered set, bit for bit, found by owned_index
+  const std::int64_t n_all = all.size();
+  std::vector<double> xs(std::size_t(2 * n_all), 0.0);
+  for (Index i = 0; i < H.size(); ++i) {
+    EXPECT_EQ(ranks.owned_index(g[i]), i);
+    EXPECT_EQ(ranks.global_id(i), g[i]);
+    for (int k = 0; k < 2; ++k) xs[std::size_t(2 * g[i] + k)] = double(x[i][k]);
+  }
+  xs = comm.sum(xs);
+  if (comm.rank() == 0) {
+    const auto xg = G.get<Vec2>(geosph::field::position);
+    for (Index i = 0; i < G.size(); ++i)
+      for (int k = 0; k < 2; ++k) EXPECT_EQ(double(xg[i][k]), xs[std::size_t(2 * i + k)]) << "particle " << i;
+  }
 }
