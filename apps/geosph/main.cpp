@@ -78,6 +78,14 @@ int main(int argc, char** argv) {
       return exit_bad_input;
     }
     mpi.emplace(argc, argv);
+    // An MPI that is not the launcher's (MPICH's mpiexec with an Open MPI build, say) gives each
+    // process a world of one: N whole runs into one directory. Refused on every process.
+    if (const int world = par::Communicator::world().size(); world != ranks.size) {
+      if (ranks.rank == 0)
+        fmt::print(stderr, "geosph: error: the launcher started {} ranks, but this geosph's MPI sees {}: its MPI is not the "
+                           "launcher's (use the mpirun of the MPI geosph was built with: `geosph info`)\n", ranks.size, world);
+      return exit_bad_input;
+    }
   }
   // (a case that cannot be read is every rank's error alike: rank 0 says it)
   const bool speaks = ranks.size == 1 || ranks.rank == 0;

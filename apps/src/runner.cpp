@@ -105,6 +105,12 @@ struct Runnable {
   virtual ~Runnable() = default;
   virtual void step(double dt) = 0;
   virtual ParticleSet<D> host_copy() const = 0;
+  /// The named fields (all when empty) of the state on the host, where there is no state_set():
+  /// on ranks the gathered set, only what the output writes.
+  virtual ParticleSet<D> host_fields(const std::vector<std::string>& names) const {
+    (void)names;
+    return host_copy();
+  }
   virtual bool all_finite() = 0;
   /// The first non-finite value of the state's fields (the watchdog), or none (demo: none).
   virtual NonFiniteValue non_finite() { return {}; }
@@ -147,7 +153,7 @@ template <int D, class Fn>
 void with_host_fields(const Runnable<D>& r, const std::vector<std::string>& names, Fn&& fn) {
   const ParticleSet<D>* ps = r.state_set();
   if (!ps) {
-    fn(r.host_copy());
+    fn(r.host_fields(names));
     return;
   }
   if (ps->space() == exec::MemorySpace::host) {
@@ -352,6 +358,7 @@ struct RankedSolidRun final : Runnable<D> {
   std::string energy_watchdog_off() const override { return energy.off; }
   void step(double dt) override { ranked->step(Real(dt)); }
   ParticleSet<D> host_copy() const override { return ranked->gather_on_root(); }  // collective
+  ParticleSet<D> host_fields(const std::vector<std::string>& names) const override { return ranked->gather_on_root(names); }
   std::vector<FieldInfo> field_infos() const override {
     std::vector<FieldInfo> out;
     for (const auto& f : s().particles().fields())
@@ -364,14 +371,27 @@ struct RankedSolidRun final : Runnable<D> {
   // on every rank) that has one anywhere: the particle a one-rank run would name.
   NonFiniteValue non_finite() override {
     const ParticleSet<D>& ps = s().particles();
-    const NonFiniteValue here = first_non_finite<D>(ps);
+    NonFiniteValue here = first_non_finite<D>(ps);
     const std::vector<FieldInfo> infos = ps.fields();
     constexpr double per_field = 1099511627776.0;  // 2^40 ids a field: key = field * 2^40 + id, exact in a double
     double key = std::numeric_limits<double>::infinity();
     if (here) {
       std::size_t k = 0;
       while (k < infos.size() && infos[k].name != here.field) ++k;
-      key = double(k) * per_field + double(ranked->global_id(here.particle));
+      // the lowest global id among this rank's non-finite values of that field (a rare path: the
+      // field is read on the host)
+      const ParticleSet<D> h = ps.space() == exec::MemorySpace::host ? ParticleSet<D>() : ps.to_host();
+      const ParticleSet<D>& hp = ps.space() == exec::MemorySpace::host ? ps : h;
+      const auto& raw = hp.raw(here.field);
+      const auto gid = hp.template get<Index>(global_id_field);
+      const int c = raw.info.components;
+      Index best_gid = std::numeric_limits<Index>::max();
+      int best_c = 0;
+      for (Index i = 0; i < hp.size(); ++i)
+        for (int a = 0; a < c; ++a)
+          if (!std::isfinite(double(raw.reals.data()[i * c + a])) && gid[i] < best_gid) best_gid = gid[i], best_c = a;
+      here.component = best_c;
+      key = double(k) * per_field + double(best_gid);
     }
     const double best = comm().min(key);
     if (!std::isfinite(best)) return {};
@@ -1069,7 +1089,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   const par::Communicator comm = par::Communicator::world();
   const bool ranks = comm.size() > 1, root = comm.rank() == 0;
   check_backend(opt.backend);
-  if (ranks) {
+  if (ranks) agreed(comm, false, [&] {
     const std::string where = opt.case_file.string() + ": started as " + std::to_string(comm.size()) + " MPI ranks: ";
     if (opt.backend == exec::Backend::cuda)
       throw Failure(exit_bad_input, where + "--device cuda on ranks (one GPU a rank) is not built yet (issue 25); run on the "
@@ -1078,7 +1098,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
       throw Failure(exit_bad_input, where + "a case with [water] runs on one rank (the pore water on ranks is reached from "
                                             "the library for now: docs/parallel.md)");
     if (!spec.solid.enabled) throw Failure(exit_bad_input, where + "the kinematic demo (no [solid]) runs on one rank");
-  }
+  });
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
   agreed(comm, false, [&] { refuse_earlier_run(opt); });
   if (!opt.resume) agreed(comm, false, [&] { refuse_too_large<D>(spec, opt, opt.backend); });
@@ -1087,7 +1107,8 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   std::int64_t step = 0;
   std::map<std::string, std::string> resumed_metadata;
   std::vector<std::string> resumed_fields;
-  ParticleSet<D> host0 = initial_particles<D>(spec, opt, time, step, resumed_metadata, resumed_fields);
+  ParticleSet<D> host0;
+  agreed(comm, false, [&] { host0 = initial_particles<D>(spec, opt, time, step, resumed_metadata, resumed_fields); });
   std::unique_ptr<Runnable<D>> stepper;
   double dt = spec.time.dt;
   double geostatic_wall = 0, stage_wall = 0;
@@ -1140,23 +1161,44 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     // rebalances when the particles have used half of that margin), so contact stays inside it.
     r->reach = CubicSpline<D>::from_spacing(Real(spec.demo.spacing), Real(spec.demo.radius_factor)).radius() + 3 * spec.demo.spacing;
     add_global_ids<D>(host0);
+    // What the builder checks on the whole set, checked on the whole set (every rank holds it:
+    // the same verdict and the one-rank particle numbers), then the whole-set counts over the
+    // shares (RankedSolidScene::check_share: collective, every rank throws alike).
     agreed(comm, false, [&] {
       try {
-        r->ranked = std::make_unique<RankedSolidScene<D>>(comm, spec, par::strided_share(comm, host0), Real(r->reach), opt.backend);
-        if (opt.resume) r->ranked->scene().loop->set_clock(time, step);
+        if (opt.resume) check_checkpoint_particles<D>(spec, host0);
       } catch (const std::invalid_argument& e) {
         throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
-      } catch (const FieldLayoutError& e) {
-        if (!opt.resume) throw;
-        throw Failure(exit_bad_input, misfit_message(opt, e));
       }
     });
-    set_solid_probes<D>(spec, opt, host0, *r, r->ranked->scene().solid);
-    check_probe_columns<D>(opt, *r);
-    r->energy = EnergyWatchdog<D>::from(spec, host0);
+    ParticleSet<D> share = par::strided_share(comm, host0);
+    agreed(comm, false, [&] {
+      try {
+        RankedSolidScene<D>::check_share(comm, spec, share);
+      } catch (const std::invalid_argument& e) {
+        throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
+      }
+    });
+    // The build (collective): a fault met here on one rank alone ends every rank (run_case).
+    try {
+      r->ranked = std::make_unique<RankedSolidScene<D>>(comm, spec, share, Real(r->reach), opt.backend);
+      if (opt.resume) r->ranked->scene().loop->set_clock(time, step);
+    } catch (const std::invalid_argument& e) {
+      throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
+    } catch (const FieldLayoutError& e) {
+      if (!opt.resume) throw;
+      throw Failure(exit_bad_input, misfit_message(opt, e));
+    }
+    share = ParticleSet<D>();
+    // (each of these the same on every rank: checked from the whole set and the spec)
     const double bound = double(r->ranked->scene().solid.stable_dt);
-    dt = checked_dt(spec, opt, bound);
-    output_fields<D>(spec, opt, *r);
+    agreed(comm, false, [&] {
+      set_solid_probes<D>(spec, opt, host0, *r, r->ranked->scene().solid);
+      check_probe_columns<D>(opt, *r);
+      r->energy = EnergyWatchdog<D>::from(spec, host0);
+      dt = checked_dt(spec, opt, bound);
+      output_fields<D>(spec, opt, *r);
+    });
     if (!opt.resume && spec.solid.stage_iterations > 0) {
       const auto t_stage = clock_type::now();
       try {
@@ -1240,13 +1282,18 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   const bool in_place = resumes_in_place(opt);
   std::vector<std::string> columns{"time", "step"};
   for (const auto& c : stepper->probe_columns()) columns.push_back(c);
-  io::SnapshotSeries snapshots(opt.out_dir, D);
+  std::optional<io::SnapshotSeries> snapshots;  // (made after the directory: it creates it too)
   std::int64_t last_snapshot_step = -1, last_probe_step = -1;
   std::optional<io::ProbeCsv> probes;
   agreed(comm, true, [&] {
     create_out_dir(opt);
+    try {
+      snapshots.emplace(opt.out_dir, D);
+    } catch (const std::exception& e) {
+      throw Failure(exit_io_error, e.what());
+    }
     if (in_place) try {
-        last_snapshot_step = snapshots.continue_after(step);  // reads only: nothing changed yet
+        last_snapshot_step = snapshots->continue_after(step);  // reads only: nothing changed yet
       } catch (const std::runtime_error& e) {
         throw Failure(exit_bad_input, std::string(e.what()) + " (resume with --out another directory)");
       }
@@ -1260,7 +1307,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
         throw Failure(exit_io_error, e.what());
       }
     if (in_place) try {
-        snapshots.drop_later();  // the probe file accepted: the earlier run's later snapshots go
+        snapshots->drop_later();  // the probe file accepted: the earlier run's later snapshots go
       } catch (const std::runtime_error& e) {
         throw Failure(exit_io_error, e.what());
       }
@@ -1318,7 +1365,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     std::string error;
     with_host_fields<D>(*stepper, fields, [&](const ParticleSet<D>& h) {  // (on ranks: gathered on rank 0)
       if (root) try {
-          snapshots.write(time, step, field_refs(h, fields), failed);
+          snapshots->write(time, step, field_refs(h, fields), failed);
         } catch (const std::runtime_error& e) {
           error = e.what();
         }
@@ -1448,7 +1495,8 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
         const NonFiniteValue bad = stepper->non_finite();
         // (on ranks every verdict is agreed: the values are the ranks' sums, each stop everyone's)
         auto agree = [&](bool stop) { return ranks ? comm.max(stop ? 1.0 : 0.0) > 0 : stop; };
-        if (agree(bad || !bad_probe.empty() || !stepper->all_finite())) {
+        const bool finite = stepper->all_finite();  // (a collective on ranks: always taken)
+        if (agree(bad || !bad_probe.empty() || !finite)) {
           status = bad ? fmt::format("stopped: non-finite value in field '{}' (component {}) of particle {} at step {} (t = {:g} s)",
                                      bad.field, bad.component, bad.particle, step, time)
                    : !bad_probe.empty()
@@ -1688,20 +1736,37 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
 }  // namespace
 
 int run_case(const CaseSpec& spec, const RunOptions& opt) {
+  const auto comm = par::Communicator::world();
+  // On ranks, a fault that reached here on some ranks only (met inside a collective stretch of
+  // the set-up or the loop, not agreed) leaves the others waiting in an exchange: it is said by
+  // the rank that met it and ends every rank (MPI_Abort) instead of returning to an MPI_Finalize
+  // that would wait for them. Faults agreed by every rank (agreed()) return as on one rank.
+  auto unagreed = [&](int code, const std::string& what) {
+    fmt::print(stderr, "geosph: error: (rank {} of {}) {}\n", comm.rank(), comm.size(), what);
+    std::fflush(stderr);
+    comm.abort(code);
+  };
   try {
     return spec.dimension == 2 ? run_dim<2>(spec, opt) : run_dim<3>(spec, opt);
   } catch (const Failure& f) {
+    if (comm.size() > 1 && !f.shared) unagreed(f.code, f.what());
     // On ranks: the rank that met it says why (rank 0 also when every rank met it alike).
-    const auto comm = par::Communicator::world();
     if (f.print && (comm.rank() == 0 || f.shared))
       fmt::print(stderr, "geosph: error: {}{}\n", comm.rank() > 0 ? fmt::format("(rank {}) ", comm.rank()) : "", f.what());
     return f.code;
   } catch (const FieldLayoutError& e) {
     // A resumed checkpoint without a field record (an older file) whose field has another layout
     // than the case reads it with, met after set-up (the checks above catch it in a recorded one).
+    if (comm.size() > 1) unagreed(opt.resume ? exit_bad_input : exit_internal, opt.resume ? misfit_message(opt, e) : e.what());
     if (!opt.resume) throw;
     fmt::print(stderr, "geosph: error: {}\n", misfit_message(opt, e));
     return exit_bad_input;
+  } catch (const std::logic_error& e) {
+    if (comm.size() > 1) unagreed(exit_internal, std::string("internal error (please report it): ") + e.what());
+    throw;
+  } catch (const std::exception& e) {
+    if (comm.size() > 1) unagreed(exit_run_failed, e.what());
+    throw;
   }
 }
 

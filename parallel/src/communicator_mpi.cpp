@@ -76,8 +76,11 @@ std::vector<std::vector<char>> Communicator::all_to_all(const std::vector<std::v
     sc[std::size_t(r)] = int(send_bytes[std::size_t(r)]), rc[std::size_t(r)] = int(recv_bytes[std::size_t(r)]);
     s_total += send_bytes[std::size_t(r)], r_total += recv_bytes[std::size_t(r)];
   }
-  if (s_total > std::numeric_limits<int>::max() || r_total > std::numeric_limits<int>::max())
-    throw std::runtime_error("Communicator::all_to_all: more than 2 GiB in one exchange on rank " + std::to_string(rank_));
+  // Decided over the ranks (every rank throws, none is left waiting in the exchange).
+  const bool too_large = s_total > std::numeric_limits<int>::max() || r_total > std::numeric_limits<int>::max();
+  if (max(too_large ? 1.0 : 0.0) > 0)
+    throw std::runtime_error("Communicator::all_to_all: more than 2 GiB in one exchange" +
+                             (too_large ? " on rank " + std::to_string(rank_) : std::string(" on another rank")));
   std::vector<char> sbuf(static_cast<std::size_t>(s_total)), rbuf(static_cast<std::size_t>(r_total));
   for (int r = 0; r < size_; ++r)
     if (!send[std::size_t(r)].empty()) std::copy(send[std::size_t(r)].begin(), send[std::size_t(r)].end(), sbuf.begin() + sd[std::size_t(r)]);

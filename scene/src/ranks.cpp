@@ -1,6 +1,7 @@
 // RankedSolidScene (ranks.hpp): a dry case's solid on MPI ranks, rebalanced as the mass moves.
 #include "geosph/scene/ranks.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -29,25 +30,50 @@ RankedSolidScene<D>::RankedSolidScene(const par::Communicator& comm, const CaseS
   if (!(reach >= kernel_radius_))
     throw std::invalid_argument("ranks: a halo reaching " + std::to_string(reach) + " m, less than the kernel's radius " +
                                 std::to_string(kernel_radius_) + " m");
-  // A load's region must hold particles of its body somewhere (make_solid_case checks that on one
-  // rank; here each rank holds a part): counted over the ranks, refused on every rank alike.
+  check_share(comm_, spec_, share);
+  build(share, true);
+}
+
+template <int D>
+void RankedSolidScene<D>::check_share(const par::Communicator& comm, const CaseSpec& spec, const ParticleSet<D>& share) {
+  // A checkpoint's particles: each rank checks its share; the first fault's text stays with the
+  // rank that met it, the verdict is every rank's.
+  std::string fault;
+  if (share.has(solid::field::kinematic)) try {
+      check_checkpoint_particles<D>(spec, share);
+    } catch (const std::invalid_argument& e) {
+      fault = e.what();
+    }
+  // A load's region must hold particles of its body somewhere, a region probe's deformable
+  // particles (make_solid_case checks that on one rank; here each rank holds a part): counted
+  // over the ranks, refused on every rank alike.
   const auto& loads = spec.in<D>().loads;
-  if (!loads.empty()) {
+  const auto& regions = spec.in<D>().region_probes;
+  std::vector<double> held(loads.size() + regions.size() + 1, 0.0);
+  held.back() = fault.empty() ? 0.0 : 1.0;
+  if (fault.empty() && (!loads.empty() || !regions.empty())) {
     const auto x = share.template get<Vec<D>>(geosph::field::position);
     const auto body = share.template get<Index>(geosph::field::body);
-    std::vector<double> loaded(loads.size(), 0.0);
     for (Index i = 0; i < share.size(); ++i) {
       Index k_last = -1;
       for (std::size_t k = 0; k < loads.size(); ++k)  // later tables win, as in make_solid_case
         if (loads[k].body == body[i] && shapes::contains(loads[k].region, x[i])) k_last = Index(k);
-      if (k_last >= 0) loaded[std::size_t(k_last)] += 1;
+      if (k_last >= 0) held[std::size_t(k_last)] += 1;
+      const auto b = std::size_t(body[i]);
+      const bool deformable = b < spec.body_extra.size() && !spec.body_extra[b].tool && !spec.body_extra[b].membrane;
+      for (std::size_t k = 0; k < regions.size() && deformable; ++k)
+        if (shapes::contains(regions[k].region, x[i])) held[loads.size() + k] += 1;
     }
-    loaded = comm_.sum(loaded);
-    for (std::size_t k = 0; k < loads.size(); ++k)
-      if (loaded[k] == 0)
-        throw std::invalid_argument("loads[" + std::to_string(k) + "] ('" + loads[k].name + "'): its region holds no particle of its body");
   }
-  build(share, true);
+  held = comm.sum(held);
+  if (held.back() > 0)
+    throw std::invalid_argument(fault.empty() ? "another rank's part of the checkpoint does not fit the case (its message names why)" : fault);
+  for (std::size_t k = 0; k < loads.size(); ++k)
+    if (held[k] == 0)
+      throw std::invalid_argument("loads[" + std::to_string(k) + "] ('" + loads[k].name + "'): its region holds no particle of its body");
+  for (std::size_t k = 0; k < regions.size(); ++k)
+    if (held[loads.size() + k] == 0)
+      throw std::invalid_argument("region_probes[" + std::to_string(k) + "] ('" + regions[k].name + "'): its region holds no sample particle");
 }
 
 template <int D>
@@ -98,7 +124,24 @@ ParticleSet<D> RankedSolidScene<D>::owned() const {
 
 template <int D>
 ParticleSet<D> RankedSolidScene<D>::gather_on_root() const {
-  const ParticleSet<D> mine = owned();
+  return gather_on_root({});
+}
+
+template <int D>
+ParticleSet<D> RankedSolidScene<D>::gather_on_root(const std::vector<std::string>& names) const {
+  ParticleSet<D> mine = owned();
+  if (!names.empty()) {  // the named fields and the global id alone
+    ParticleSet<D> few(exec::MemorySpace::host, mine.size());
+    for (const auto& info : mine.fields()) {
+      if (info.name != global_id_field && std::find(names.begin(), names.end(), info.name) == names.end()) continue;
+      few.add_raw(info);
+      if (info.type == FieldType::real)
+        exec::deep_copy(few.raw(info.name).reals, mine.raw(info.name).reals);
+      else
+        exec::deep_copy(few.raw(info.name).indices, mine.raw(info.name).indices);
+    }
+    mine = std::move(few);
+  }
   ParticleSet<D> all = par::migrate(comm_, mine, std::vector<int>(std::size_t(mine.size()), 0));
   if (comm_.rank() != 0) return all;
   const auto gid = all.template get<Index>(global_id_field);

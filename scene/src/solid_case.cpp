@@ -90,7 +90,7 @@ void set_initial_velocities(const CaseSpec& spec, ParticleSet<D>& host) {
 /// corrupted or foreign checkpoint is bad input naming the field and particle, never a run that
 /// treats a particle as a body the case does not have.
 template <int D>
-void check_checkpoint_particles(const CaseSpec& spec, const ParticleSet<D>& host) {
+void checkpoint_particles_fit(const CaseSpec& spec, const ParticleSet<D>& host) {
   const auto& bodies = spec.in<D>().bodies;
   const auto& loads = spec.in<D>().loads;
   const auto& regions = spec.in<D>().region_probes;
@@ -161,6 +161,13 @@ void set_load_program(const CaseSpec& spec, SolidCase<D>& c) {
 }  // namespace
 
 template <int D>
+void check_checkpoint_particles(const CaseSpec& spec, const ParticleSet<D>& host) {
+  checkpoint_particles_fit<D>(spec, host);
+}
+template void check_checkpoint_particles(const CaseSpec&, const ParticleSet<2>&);
+template void check_checkpoint_particles(const CaseSpec&, const ParticleSet<3>&);
+
+template <int D>
 std::unique_ptr<solid::SolidStepper<D>> make_solid_stepper(const CaseSpec& spec, const ParticleSet<D>& host, exec::Backend backend) {
   std::unique_ptr<solid::SolidStepper<D>> out;
   solid::SolidParams p;
@@ -215,7 +222,7 @@ SolidCase<D> make_solid_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
     set_load_program<D>(spec, c);
     if (!c.loads.pressures.empty() && !host.has(solid::field::surface_load))
       throw std::invalid_argument("the checkpoint has no surface_load field, the case has [[loads]]");
-    check_checkpoint_particles<D>(spec, host);
+    checkpoint_particles_fit<D>(spec, host);
     c.stepper = make_solid_stepper<D>(spec, host, backend);
     c.stable_dt = c.stepper->stable_dt(Real(spec.solid.cfl));
     return c;

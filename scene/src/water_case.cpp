@@ -1,5 +1,6 @@
 #include "geosph/scene/water_case.hpp"
 #include "geosph/fluid/ppe.hpp"
+#include "geosph/parallel/communicator.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -210,7 +211,8 @@ WaterCase<D> make_water_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
   c.solid = make_solid_case<D>(spec, host, backend);
   c.params = water_params<D>(spec);
   // The solver's configuration, tried on a small system before anything runs (check and run alike).
-  fluid::check_ppe_solver(c.params.ppe, backend == exec::Backend::cuda);
+  // (one process: the test system is not split over ranks, and its solver would be the world's)
+  if (par::Communicator::world().size() == 1) fluid::check_ppe_solver(c.params.ppe, backend == exec::Backend::cuda);
   c.projection = choose_projection(spec, spec.solid.dt_given ? spec.time.dt : double(c.solid.stable_dt));
   c.params.projection = c.projection.projection;
   build_water<D>(c);

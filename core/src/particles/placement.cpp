@@ -128,6 +128,22 @@ void check_body_placement(const ParticleSet<D>& ps, const std::vector<std::strin
   }
 }
 
+// Inside `s` by at least `margin` along every axis: a lattice whose body's size is a half-integer
+// multiple of d puts its outer row exactly on its shape's boundary, which a touching neighbour's
+// `contains` (boundary included) would count as inside; d/4 of depth tells touching from
+// overlapping by half a spacing.
+template <int D>
+bool inside_by(const shapes::Shape<D>& s, const Vec<D>& p, Real margin) {
+  if (!shapes::contains(s, p)) return false;
+  for (int k = 0; k < D; ++k)
+    for (const Real sign : {Real(-1), Real(1)}) {
+      Vec<D> q = p;
+      q[k] += sign * margin;
+      if (!shapes::contains(s, q)) return false;
+    }
+  return true;
+}
+
 template <int D>
 void check_shape_overlap(const ParticleSet<D>& ps, const std::vector<BodySpec<D>>& bodies, Real spacing) {
   const Index n = ps.size();
@@ -147,7 +163,7 @@ void check_shape_overlap(const ParticleSet<D>& ps, const std::vector<BodySpec<D>
   }
   for (auto& box : boxes) {
     // (a lattice leaves less than a spacing between its outer particles and its shape's boundary)
-    const double grow = box.empty() ? 0 : 0.5 * box.size() + 2 * double(spacing);
+    const double grow = box.empty() ? 0 : 2 * double(spacing);
     for (int k = 0; k < D; ++k) box.lo[k] -= grow, box.hi[k] += grow;
   }
   for (Index i = 0; i < n; ++i) {
@@ -155,7 +171,7 @@ void check_shape_overlap(const ParticleSet<D>& ps, const std::vector<BodySpec<D>
       if (Index(b) == body[i] || boxes[b].empty()) continue;
       bool near = true;
       for (int k = 0; k < D && near; ++k) near = double(x[i][k]) >= boxes[b].lo[k] && double(x[i][k]) <= boxes[b].hi[k];
-      if (!near || !shapes::contains(bodies[b].shape, x[i])) continue;
+      if (!near || !inside_by(bodies[b].shape, x[i], Real(0.25) * spacing)) continue;
       const Index a = body[i];
       double p[3] = {double(x[i][0]), double(x[i][1]), D > 2 ? double(x[i][D - 1]) : 0.0};
       const std::string na = a >= 0 && std::size_t(a) < bodies.size() ? bodies[std::size_t(a)].name : std::to_string(a);

@@ -473,17 +473,21 @@ TEST_F(ProgramTest, NonFiniteValuesNamesAndCommandLineAreCheckedCleanly) {
 
 // `geosph run` under a launcher (mpirun sets OMPI_COMM_WORLD_SIZE; MPICH PMI_SIZE; srun
 // SLURM_STEP_NUM_TASKS) is one run on the ranks MPI gives it (program_ranks_test runs it under
-// mpiexec). A build without MPI cannot: it refuses before it reads the case, exit code 2, a
-// message from rank 0 only, no output directory. A launcher's variables without a launcher (as
-// here) leave an MPI build one rank: it runs as usual.
+// mpiexec). Where it cannot be (a build without MPI; an MPI that sees another number of ranks
+// than the launcher started, as here, where the variables are set without a launcher) it refuses
+// before it reads the case: exit code 2, a message from rank 0 only, no output directory. A
+// launcher of one rank runs as usual.
 TEST_F(ProgramTest, RunUnderALauncherIsOneRunOnItsRanks) {
   const auto c = write_case(small_case);
   for (const std::string env : {"OMPI_COMM_WORLD_SIZE=4 OMPI_COMM_WORLD_RANK=0", "PMI_SIZE=2 PMI_RANK=0",
                                 "SLURM_STEP_NUM_TASKS=3 SLURM_PROCID=0"}) {
     const auto r = run_env(env + " ", "run " + c.string() + " --quiet --out " + (dir / "ranks").string());
     if (geosph::par::built_with_mpi()) {
-      EXPECT_EQ(r.code, 0) << env << ": " << r.output;
-      EXPECT_TRUE(fs::exists(dir / "ranks" / "run.json")) << env;
+      // MPI sees one rank where the launcher's variables say more (as with an MPI that is not
+      // the launcher's): refused, lest N whole runs write one directory
+      EXPECT_EQ(r.code, 2) << env << ": " << r.output;
+      EXPECT_NE(r.output.find("but this geosph's MPI sees 1"), std::string::npos) << env << ": " << r.output;
+      EXPECT_FALSE(fs::exists(dir / "ranks")) << env;
     } else {
       EXPECT_EQ(r.code, 2) << env << ": " << r.output;
       EXPECT_NE(r.output.find("MPI ranks, but this geosph was built without MPI"), std::string::npos) << env << ": " << r.output;
@@ -491,7 +495,7 @@ TEST_F(ProgramTest, RunUnderALauncherIsOneRunOnItsRanks) {
     }
     fs::remove_all(dir / "ranks");
   }
-  if (!geosph::par::built_with_mpi()) {
+  {
     const auto quiet_rank = run_env("OMPI_COMM_WORLD_SIZE=4 OMPI_COMM_WORLD_RANK=2 ", "run " + c.string() + " --quiet --out " + (dir / "ranks").string());
     EXPECT_EQ(quiet_rank.code, 2);
     EXPECT_EQ(quiet_rank.output.find("MPI ranks"), std::string::npos) << "only rank 0 speaks: " << quiet_rank.output;

@@ -262,6 +262,37 @@ TEST_F(ProgramRanksTest, WhatRanksCannotRunIsRefusedBeforeAnyOutput) {
   EXPECT_NE(again.output.find("holds an earlier run"), std::string::npos) << again.output;
 }
 
+// Faults a rank's part cannot show, and output that cannot be made, on ranks: a region probe
+// whose region holds no particle (each rank's part was not checked: 2 ranks ran and wrote zeros);
+// a checkpoint of the case with two region probes resumed with one (met by one rank alone inside
+// the build, it left the other waiting forever); an output directory below a file (every rank
+// made the directory, exit 1). Each exits with one rank's code and message, no rank left waiting.
+TEST_F(ProgramRanksTest, FaultsOfTheWholeSetAndTheOutputAreEveryRanks) {
+  std::ifstream in(disc);
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string probe = "\n[[region_probes]]\nname = \"centre\"\nregion = { type = \"box\", min = [-0.005, -0.005], max = [0.005, 0.005] }\n";
+  const std::string empty = "\n[[region_probes]]\nname = \"nowhere\"\nregion = { type = \"box\", min = [0.5, 0.5], max = [0.6, 0.6] }\n";
+  const fs::path one = dir / "one.toml", two = dir / "two.toml", none = dir / "none.toml";
+  std::ofstream(one) << text.str() << probe;
+  std::ofstream(two) << text.str() << probe << "\n[[region_probes]]\nname = \"top\"\nregion = { type = \"box\", min = [-0.005, 0.015], max = [0.005, 0.024] }\n";
+  std::ofstream(none) << text.str() << empty;
+  const auto e = run_on(2, "run " + none.string() + loading + " --set time.steps=20" + out("none"));
+  EXPECT_EQ(e.code, 2) << e.output;
+  EXPECT_NE(e.output.find("region_probes[0] ('nowhere'): its region holds no sample particle"), std::string::npos) << e.output;
+  EXPECT_EQ(count(e.output, "geosph: error:"), 1) << e.output;
+  EXPECT_FALSE(fs::exists(dir / "none"));
+  ASSERT_EQ(run_on(1, "run " + two.string() + loading + " --set time.steps=20" + out("a")).code, 0);
+  const auto r = run_on(2, "run " + one.string() + loading + " --set time.steps=40 --resume " + (dir / "a" / "checkpoint.h5").string() + out("b"));
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("probe_regions"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "b"));
+  std::ofstream(dir / "afile") << "x";
+  const auto w = run_on(2, "run " + disc.string() + loading + " --set time.steps=20" + out("afile/sub"));
+  EXPECT_EQ(w.code, 3) << w.output;
+  EXPECT_EQ(count(w.output, "geosph: error:"), 1) << w.output;
+}
+
 // An unstable run on ranks stops every rank, with exit code 1, a message and the stopped state
 // written, no later than one rank stops: a forced dt of 30 bounds (2e-6 s) runs away within the
 // first probe rows (one rank: the runaway watchdog at step 20). On ranks the particles' motion
@@ -275,7 +306,9 @@ TEST_F(ProgramRanksTest, AnUnstableRunStopsEveryRank) {
   const auto j1 = run_json(dir / "one"), j2 = run_json(dir / "two");
   const auto s2 = j2["run"]["status"].get<std::string>();
   EXPECT_EQ(s2.rfind("stopped", 0), 0u) << s2;
-  EXPECT_NE(s2.find("moved"), std::string::npos) << s2;
+  // the halo guard (measured: steps 4-5) or the runaway watchdog (one rank's stop), nothing else
+  EXPECT_TRUE(s2.find("since the halo was planned") != std::string::npos || s2.find("particle spacings in one step") != std::string::npos)
+      << s2;
   EXPECT_LE(j2["run"]["final_step"].get<int>(), j1["run"]["final_step"].get<int>());
   EXPECT_GT(j2["run"]["final_step"].get<int>(), 0);
   // the stopped state, for diagnosis: tagged in the series, gathered from every rank

@@ -36,6 +36,13 @@ class RankedSolidScene {
   /// between rebalances). Collective; throws as make_solid_scene and set_halo do.
   RankedSolidScene(const par::Communicator& comm, const CaseSpec& spec, const ParticleSet<D>& share, Real reach,
                    exec::Backend backend);
+  /// The checks on the whole set that the builder makes on one rank and cannot on a rank's part:
+  /// every load's and region probe's region holds particles (counted over the ranks), a
+  /// checkpoint's particles fit the case (each share checked, the verdict agreed). Collective;
+  /// throws std::invalid_argument on every rank alike (the ranks that met the fault with its
+  /// text), so a caller may catch it and agree without a rank left waiting. The constructor runs
+  /// it first.
+  static void check_share(const par::Communicator& comm, const CaseSpec& spec, const ParticleSet<D>& share);
   /// One step of the case's loop. Every `check_every` steps it asks how far the particles have
   /// moved since the halo was planned and rebalances first when that has used half the halo's
   /// margin for contact ((reach - kernel radius) / 2 of motion allowed).
@@ -56,6 +63,10 @@ class RankedSolidScene {
   /// order of the set the ranks were given), every field; an empty set on the other ranks.
   /// Collective. (Rank 0 holds the whole set for it: the output of `mpirun geosph run`.)
   ParticleSet<D> gather_on_root() const;
+  /// The same with only the named fields (and the global id): a snapshot's, not the whole state.
+  /// A rank sends at most 2 GiB in one exchange (MPI's int counts): the gather fails on every
+  /// rank alike beyond that (about 4e6 particles of the whole 3D state, 2e7 of x and v alone).
+  ParticleSet<D> gather_on_root(const std::vector<std::string>& names) const;
   /// The case's self-weight stage on the ranks (run_self_weight_stage, the initial velocities
   /// from the particles as given), before the first step. Collective.
   bool run_self_weight_stage(Real dt);

@@ -40,4 +40,10 @@ std::unique_ptr<solid::SolidStepper<D>> make_solid_stepper(const CaseSpec& spec,
 template <int D>
 bool restore_initial_velocities(const ParticleSet<D>& host0, solid::SolidStepper<D>& stepper);
 
+/// A particle set from a checkpoint checked against the case (body ids, kinds, supports, load and
+/// region-probe memberships): std::invalid_argument naming the field and particle. make_solid_case
+/// runs it on the set it is given; on ranks, scene::RankedSolidScene::check_share on each share.
+template <int D>
+void check_checkpoint_particles(const CaseSpec& spec, const ParticleSet<D>& host);
+
 }  // namespace geosph::scene

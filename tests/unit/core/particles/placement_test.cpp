@@ -78,4 +78,11 @@ TEST(Placement, ShapesOverlappingOnOffsetLatticesAreRefused) {
   EXPECT_NE(r.find("bodies 'disc' and 'plate' overlap at the start: a particle of 'disc' at"), std::string::npos) << r;
   EXPECT_NE(r.find("inside the shape of 'plate'"), std::string::npos) << r;
   EXPECT_EQ(refusal_of({{Box<2>{Vec2(0, 0), Vec2(0.1, 0.1)}, 1000.0, 0, "disc"}, {Box<2>{Vec2(0.1, 0), Vec2(0.2, 0.1)}, 1000.0, 1, "plate"}}), "");
+  // A body 10.5 spacings wide puts its last lattice row on its boundary (0.005 + 10 d = 0.105 =
+  // the neighbour's edge): touching, not overlapping (the review found the triaxial slice at
+  // d = 4 mm refused so); the neighbour 0.6 d further in is refused.
+  EXPECT_EQ(refusal_of({{Box<2>{Vec2(0, 0), Vec2(0.105, 0.1)}, 1000.0, 0, "disc"},
+                        {Box<2>{Vec2(0.105, 0), Vec2(0.2, 0.1)}, 1000.0, 1, "plate"}}), "") << "a row on the shared boundary";
+  EXPECT_NE(refusal_of({{Box<2>{Vec2(0, 0), Vec2(0.105, 0.1)}, 1000.0, 0, "disc"},
+                        {Box<2>{Vec2(0.099, 0), Vec2(0.2, 0.1)}, 1000.0, 1, "plate"}}).find("overlap"), std::string::npos);
 }
