@@ -195,7 +195,9 @@ TEST_F(ProgramRanksTest, TheDiscOnTwoAndFourRanksEqualsOneRank) {
 // Mohr–Coulomb under gravity, a surface load ramped on the crest, a point probe under the
 // footing), its self-weight stage shortened to 300 iterations, and a region probe added (the
 // V0-weighted means under the footing): the stage, the load's resultant, the point probe and the
-// region means on 2 ranks equal one rank's (the mark of the file's head).
+// region means on 2 ranks equal one rank's (the mark of the file's head: measured on the disc;
+// the footing's probe columns differed by at most 7.3e-10 of their own scales, under_sxx, and
+// 2.5e-10 of the stresses' common one).
 TEST_F(ProgramRanksTest, TheFootingsStageLoadAndProbesOnTwoRanksEqualOneRank) {
   std::ifstream in(fs::path(GEOSPH_SOURCE_DIR) / "cases" / "loads" / "footing-on-slope-2d.toml");
   std::stringstream text;
