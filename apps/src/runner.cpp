@@ -1262,6 +1262,10 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
                          "step: this float build rounds most of that motion away (docs/performance.md, \"What float "
                          "costs\"); use the double build\n", ulps);
   }
+  // The steppers hold their own copies: the generated (or read) set is not needed past here, and
+  // held through the run it was the set-up's whole set beside the steppers' (on ranks the whole
+  // case on every rank).
+  host0 = ParticleSet<D>();
 
   const std::vector<std::string> fields = output_fields<D>(spec, opt, *stepper);
   // A resumed run has every field the case's run keeps: one the checkpoint lacks would start
@@ -1470,8 +1474,12 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
           fmt::print(stderr, "geosph: {}\n", status);
           info.set("run.status", status);
           info.set("run.final_step", step);
+          // (through a file of its own, renamed over run.json: two ranks failing at once each
+          // leave a whole file, never one written by both through run.json's .partial)
           try {
-            info.write(opt.out_dir / "run.json");
+            const auto mine = opt.out_dir / ("run.rank" + std::to_string(comm.rank()) + ".json");
+            info.write(mine);
+            std::filesystem::rename(mine, opt.out_dir / "run.json");
           } catch (const std::exception&) {
           }
           comm.abort(exit_run_failed);
