@@ -779,7 +779,8 @@ ParticleSet<D> initial_particles(const CaseSpec& spec, const RunOptions& opt, do
   } catch (const std::exception& e) {
     throw Failure(exit_io_error, e.what());
   }
-  if (!c.conversion_note.empty()) fmt::print(stderr, "geosph: note: {}\n", c.conversion_note);
+  if (!c.conversion_note.empty() && par::Communicator::world().rank() == 0)  // (every rank reads it; one says so)
+    fmt::print(stderr, "geosph: note: {}\n", c.conversion_note);
   check_checkpoint_record(c, opt.resume->string());
   // A checkpoint belongs to one case: its name, dimension and particle spacing (the spacing makes
   // the particle set; steps, output and solver keys may change on a resume).
@@ -1255,7 +1256,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     stepper = std::move(r);
   }
   const Index n = stepper->size();
-  if (std::string(build_info::precision) == "float" && spec.solid.enabled) {
+  if (std::string(build_info::precision) == "float" && spec.solid.enabled && root) {
     const double ulps = float_ulps_per_step<D>(spec, host0, dt);
     if (ulps < float_ulps_per_step_min)
       fmt::print(stderr, "geosph: warning: the fastest given speed moves {:.3g} float ulps of the largest coordinate per "
