@@ -89,6 +89,9 @@ int main(int argc, char** argv) {
   }
   // (a case that cannot be read is every rank's error alike: rank 0 says it)
   const bool speaks = ranks.size == 1 || ranks.rank == 0;
+  // `check` is one rank's (it builds the case on this machine's cores as one rank would): under a
+  // launcher the first rank checks, the others leave at once (the launcher returns rank 0's code).
+  if (check->parsed() && ranks.size > 1 && ranks.rank != 0) return exit_ok;
 
   try {
     if (info->parsed()) {
