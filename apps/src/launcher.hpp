@@ -1,8 +1,9 @@
 #pragma once
 // Whether the program was started as one of several MPI ranks (mpirun, mpiexec, srun), read from
-// the launcher's environment without initialising MPI. `geosph run` steps a case on one rank; N
-// copies of it would each run the whole case into the same output directory, so it refuses to
-// start (docs/parallel.md: ranks are reached from the library for now).
+// the launcher's environment without initialising MPI: main initialises MPI only under a launcher
+// of more than one rank (one rank needs no MPI at run time), refuses where the build has no MPI
+// or MPI sees another number of ranks (N copies would each run the whole case into one output
+// directory), and lets `check` run on the first rank alone (docs/parallel.md "The program on ranks").
 namespace geosph::app {
 
 struct LauncherRanks {
