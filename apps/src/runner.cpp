@@ -292,6 +292,25 @@ struct DemoRun final : Runnable<D> {
   }
 };
 
+/// The solid's phase timings in run.json (the dry and the wet runs, on one rank or on ranks).
+template <int D>
+void record_solid_phases(io::RunJson& info, const solid::SolidStepper<D>& s) {
+  const auto& t = s.times();
+  info.set("performance.phases.neighbours", t.neighbours);
+  info.set("performance.phases.stress_pass", t.stress);
+  info.set("performance.phases.force_pass", t.forces);
+  info.set("performance.phases.integrate", t.integrate);
+}
+
+/// probes.csv's columns of a dry solid case (after time and step), on one rank or on ranks.
+template <int D>
+std::vector<std::string> dry_probe_columns(const SceneProbes<D>& scene, const PointProbes<D>& points) {
+  std::vector<std::string> cols{"kinetic_energy", "uncorrected_particles"};
+  scene.columns(cols);
+  points.columns(cols);
+  return cols;
+}
+
 template <int D>
 struct SolidRun final : Runnable<D> {
   SolidScene<D> sc;       // the case and its time loop (clock, loads, tools' programs, stage)
@@ -312,12 +331,7 @@ struct SolidRun final : Runnable<D> {
   NonFiniteValue non_finite() override { return first_non_finite<D>(c.stepper->particles()); }
   double speed_max() override { return c.stepper->speed_max(); }
   Index size() const override { return c.stepper->particles().size(); }
-  std::vector<std::string> probe_columns() const override {
-    std::vector<std::string> cols{"kinetic_energy", "uncorrected_particles"};
-    scene.columns(cols);
-    points.columns(cols);
-    return cols;
-  }
+  std::vector<std::string> probe_columns() const override { return dry_probe_columns<D>(scene, points); }
   std::vector<double> probe_values() override {
     std::vector<double> v{c.stepper->kinetic_energy(), double(c.stepper->uncorrected_count())};
     scene.values(*c.stepper, v);
@@ -327,11 +341,7 @@ struct SolidRun final : Runnable<D> {
   void record(io::RunJson& info) const override {
     info.set("run.modules_built", std::string("core; solid (TL") + (c.stepper->has_contact() ? " + UL contact" : "") + ")");
     info.set("run.stable_dt", double(c.stable_dt));
-    const auto& t = c.stepper->times();
-    info.set("performance.phases.neighbours", t.neighbours);
-    info.set("performance.phases.stress_pass", t.stress);
-    info.set("performance.phases.force_pass", t.forces);
-    info.set("performance.phases.integrate", t.integrate);
+    record_solid_phases<D>(info, *c.stepper);
     info.set("neighbours.tl_entries", c.stepper->tl_entries());
     info.set("neighbours.ul_builds", c.stepper->ul_builds());
     if (energy.off.empty()) info.set("run.energy_gain_ratio_max", energy.ratio_max);
@@ -405,12 +415,7 @@ struct RankedSolidRun final : Runnable<D> {
   }
   double speed_max() override { return s().speed_max(); }
   Index size() const override { return particles; }
-  std::vector<std::string> probe_columns() const override {
-    std::vector<std::string> cols{"kinetic_energy", "uncorrected_particles"};
-    scene.columns(cols);
-    points.columns(cols);
-    return cols;
-  }
+  std::vector<std::string> probe_columns() const override { return dry_probe_columns<D>(scene, points); }
   std::vector<double> probe_values() override {
     std::vector<double> v{s().kinetic_energy(), double(s().uncorrected_count())};
     scene.values(s(), v);
@@ -436,11 +441,7 @@ struct RankedSolidRun final : Runnable<D> {
     info.set("run.ranks", comm().size());
     info.set("run.rebalances", ranked->rebalances());
     info.set("run.halo_reach", reach);
-    const auto& t = s().times();  // rank 0's
-    info.set("performance.phases.neighbours", t.neighbours);
-    info.set("performance.phases.stress_pass", t.stress);
-    info.set("performance.phases.force_pass", t.forces);
-    info.set("performance.phases.integrate", t.integrate);
+    record_solid_phases<D>(info, s());  // rank 0's
     info.set("neighbours.tl_entries", comm().sum(std::int64_t(s().tl_entries())));
     info.set("neighbours.ul_builds", s().ul_builds());
     if (energy.off.empty()) info.set("run.energy_gain_ratio_max", energy.ratio_max);
@@ -511,11 +512,7 @@ struct WaterRun final : Runnable<D> {
     if (c.params.projection == fluid::Projection::exact)
       info.set("water.ppe_outer_iterations_mean",
                c.ppe_solves > 0 ? double(c.ppe_outer_iterations) / double(c.ppe_solves) : 0.0);
-    const auto& t = s.times();
-    info.set("performance.phases.neighbours", t.neighbours);
-    info.set("performance.phases.stress_pass", t.stress);
-    info.set("performance.phases.force_pass", t.forces);
-    info.set("performance.phases.integrate", t.integrate);
+    record_solid_phases<D>(info, s);
     info.set("performance.phases.ppe_assembly", c.ppe_assembly);
     info.set("performance.phases.amg_setup", c.ppe_setup);
     info.set("performance.phases.ppe_solve", c.ppe_solve);

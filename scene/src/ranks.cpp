@@ -116,10 +116,30 @@ void RankedSolidScene<D>::build(const ParticleSet<D>& share, bool first) {
 
 template <int D>
 ParticleSet<D> RankedSolidScene<D>::owned() const {
-  const ParticleSet<D> h = scene_.solid.stepper->host_copy();
-  std::vector<Index> keep(std::size_t(halo_->owned()));
-  for (Index i = 0; i < halo_->owned(); ++i) keep[std::size_t(i)] = i;
-  return select_particles(h, keep);
+  return owned_fields({});
+}
+
+template <int D>
+ParticleSet<D> RankedSolidScene<D>::owned_fields(const std::vector<std::string>& names) const {
+  // The owned particles are the set's first ones (the ghosts follow): one copy of that prefix of
+  // each field wanted, from the stepper's own host set (a device set is copied to the host first).
+  const ParticleSet<D>& live = scene_.solid.stepper->particles();
+  const ParticleSet<D> copied = live.space() == exec::MemorySpace::host ? ParticleSet<D>() : live.to_host();
+  const ParticleSet<D>& ps = live.space() == exec::MemorySpace::host ? live : copied;
+  const Index m = halo_->owned();
+  ParticleSet<D> out(exec::MemorySpace::host, m);
+  for (const auto& info : ps.fields()) {
+    if (!names.empty() && info.name != global_id_field && std::find(names.begin(), names.end(), info.name) == names.end()) continue;
+    out.add_raw(info);
+    const auto& src = ps.raw(info.name);
+    auto& dst = out.raw(info.name);
+    const std::size_t count = std::size_t(m) * std::size_t(info.components);
+    if (info.type == FieldType::real)
+      exec::copy_bytes(exec::MemorySpace::host, dst.reals.data(), exec::MemorySpace::host, src.reals.data(), count * sizeof(Real));
+    else
+      exec::copy_bytes(exec::MemorySpace::host, dst.indices.data(), exec::MemorySpace::host, src.indices.data(), count * sizeof(Index));
+  }
+  return out;
 }
 
 template <int D>
@@ -129,19 +149,7 @@ ParticleSet<D> RankedSolidScene<D>::gather_on_root() const {
 
 template <int D>
 ParticleSet<D> RankedSolidScene<D>::gather_on_root(const std::vector<std::string>& names) const {
-  ParticleSet<D> mine = owned();
-  if (!names.empty()) {  // the named fields and the global id alone
-    ParticleSet<D> few(exec::MemorySpace::host, mine.size());
-    for (const auto& info : mine.fields()) {
-      if (info.name != global_id_field && std::find(names.begin(), names.end(), info.name) == names.end()) continue;
-      few.add_raw(info);
-      if (info.type == FieldType::real)
-        exec::deep_copy(few.raw(info.name).reals, mine.raw(info.name).reals);
-      else
-        exec::deep_copy(few.raw(info.name).indices, mine.raw(info.name).indices);
-    }
-    mine = std::move(few);
-  }
+  const ParticleSet<D> mine = owned_fields(names);  // the named fields (all when none) and the global id
   ParticleSet<D> all = par::migrate(comm_, mine, std::vector<int>(std::size_t(mine.size()), 0));
   if (comm_.rank() != 0) return all;
   const auto gid = all.template get<Index>(global_id_field);

@@ -39,6 +39,21 @@ struct Box {
   }
 };
 
+/// Each body's particle box (empty for a body without particles).
+template <int D>
+std::vector<Box<D>> body_boxes(exec::View<const Vec<D>> x, exec::View<const Index> body, Index n, std::size_t bodies) {
+  std::vector<Box<D>> boxes(bodies);
+  for (Index i = 0; i < n; ++i) {
+    const Index b = body[i];
+    if (b < 0 || std::size_t(b) >= boxes.size()) continue;
+    for (int k = 0; k < D; ++k) {
+      boxes[std::size_t(b)].lo[k] = std::min(boxes[std::size_t(b)].lo[k], double(x[i][k]));
+      boxes[std::size_t(b)].hi[k] = std::max(boxes[std::size_t(b)].hi[k], double(x[i][k]));
+    }
+  }
+  return boxes;
+}
+
 std::string at(const double* p, int d) {
   return d == 2 ? fmt::format("({:.4g}, {:.4g})", p[0], p[1]) : fmt::format("({:.4g}, {:.4g}, {:.4g})", p[0], p[1], p[2]);
 }
@@ -98,15 +113,7 @@ void check_body_placement(const ParticleSet<D>& ps, const std::vector<std::strin
 
   // Distance: each body's box against the nearest other body's.
   if (distant_factor <= 0) return;
-  std::vector<Box<D>> boxes(names.size());
-  for (Index i = 0; i < n; ++i) {
-    const Index b = body[i];
-    if (b < 0 || std::size_t(b) >= boxes.size()) continue;
-    for (int k = 0; k < D; ++k) {
-      boxes[std::size_t(b)].lo[k] = std::min(boxes[std::size_t(b)].lo[k], double(x[i][k]));
-      boxes[std::size_t(b)].hi[k] = std::max(boxes[std::size_t(b)].hi[k], double(x[i][k]));
-    }
-  }
+  std::vector<Box<D>> boxes = body_boxes<D>(x, body, n, names.size());
   for (std::size_t a = 0; a < boxes.size(); ++a) {
     if (boxes[a].empty()) continue;
     double nearest = std::numeric_limits<double>::infinity(), allowed = 0;
@@ -152,15 +159,7 @@ void check_shape_overlap(const ParticleSet<D>& ps, const std::vector<BodySpec<D>
   const auto body = ps.template get<Index>("body");
   // Each body's particle box, a prefilter: a particle outside another body's box widened by the
   // largest gap its lattice can leave to its shape's boundary is outside that shape.
-  std::vector<Box<D>> boxes(bodies.size());
-  for (Index i = 0; i < n; ++i) {
-    const Index b = body[i];
-    if (b < 0 || std::size_t(b) >= boxes.size()) continue;
-    for (int k = 0; k < D; ++k) {
-      boxes[std::size_t(b)].lo[k] = std::min(boxes[std::size_t(b)].lo[k], double(x[i][k]));
-      boxes[std::size_t(b)].hi[k] = std::max(boxes[std::size_t(b)].hi[k], double(x[i][k]));
-    }
-  }
+  std::vector<Box<D>> boxes = body_boxes<D>(x, body, n, bodies.size());
   for (auto& box : boxes) {
     // (a lattice leaves less than a spacing between its outer particles and its shape's boundary)
     const double grow = box.empty() ? 0 : 2 * double(spacing);

@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "geosph_test/shell.hpp"
+
 #include <nlohmann/json.hpp>
 
 namespace fs = std::filesystem;
@@ -137,17 +139,14 @@ class Extremes : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir); }
 
   Outcome run(const std::string& text, const std::string& args, const std::string& env = "") {
-    const fs::path c = dir / "case.toml", out = dir / "out", log = dir / "log.txt";
+    const fs::path c = dir / "case.toml", out = dir / "out";
     std::ofstream(c) << text;
     fs::remove_all(out);  // each run's own outputs only
-    const std::string cmd = env + program.string() + " run " + c.string() + " --out " + out.string() +
-                            " --overwrite --quiet --device serial " + args + " > " + log.string() + " 2>&1";
-    const int st = std::system(cmd.c_str());
+    const auto r = geosph_test::run_shell(env + program.string() + " run " + c.string() + " --out " + out.string() +
+                                          " --overwrite --quiet --device serial " + args);
     Outcome o;
-    o.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    std::stringstream ss;
-    ss << std::ifstream(log).rdbuf();
-    o.output = ss.str();
+    o.code = r.code;
+    o.output = r.output;
     if (fs::exists(out / "run.json")) o.status = nlohmann::json::parse(std::ifstream(out / "run.json"))["run"]["status"];
     std::ifstream p(out / "probes.csv");
     std::string line, header;

@@ -20,6 +20,7 @@
 #include <hdf5.h>
 
 #include "geosph/core/io/checkpoint.hpp"
+#include "geosph_test/shell.hpp"
 #include "geosph/parallel/communicator.hpp"
 
 namespace fs = std::filesystem;
@@ -27,25 +28,11 @@ namespace fs = std::filesystem;
 namespace {
 const fs::path program = fs::path(GEOSPH_BINARY_DIR) / "apps" / "geosph";
 
-struct Result {
-  int code;
-  std::string output;
-};
+using Result = geosph_test::ShellResult;
 
-Result run_env(const std::string& env, const std::string& args);
+/// The program with environment assignments ("NAME=value ") before it.
+Result run_env(const std::string& env, const std::string& args) { return geosph_test::run_shell(env + program.string() + " " + args); }
 Result run(const std::string& args) { return run_env("", args); }
-
-/// `run` with environment assignments ("NAME=value ") before the program.
-Result run_env(const std::string& env, const std::string& args) {
-  const fs::path log = fs::temp_directory_path() / ("geosph_cli_" + std::to_string(::getpid()) + ".log");
-  const std::string cmd = env + program.string() + " " + args + " > " + log.string() + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(log);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  fs::remove(log);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
-}
 
 class ProgramTest : public ::testing::Test {
  protected:
@@ -1004,7 +991,7 @@ TEST_F(ProgramTest, CheckReportsTheStepAgainstAFloatPositionsResolution) {
 TEST_F(ProgramTest, BodiesOverlappingOnOffsetLatticesAreRefused) {
   const std::string c = (fs::path(GEOSPH_SOURCE_DIR) / "cases" / "brazilian" / "disc-2d-coarse.toml").string();
   const std::string moved = " --set 'bodies[1].shape.min=[-0.01,0.0175]'";
-  for (const std::string cmd : {"check " + c + moved + " --sample-steps 0", "run " + c + moved + " --quiet --out " + (dir / "o").string()}) {
+  for (const std::string& cmd : {"check " + c + moved + " --sample-steps 0", "run " + c + moved + " --quiet --out " + (dir / "o").string()}) {
     const auto r = run(cmd);
     EXPECT_EQ(r.code, 2) << cmd << ": " << r.output;
     EXPECT_NE(r.output.find("bodies 'disc' and 'top_plate' overlap at the start"), std::string::npos) << r.output;
@@ -1020,7 +1007,7 @@ TEST_F(ProgramTest, APpeConfigurationTheSolverRefusesIsRefusedByCheckAndRun) {
   if (run("info").output.find("petsc") == std::string::npos) GTEST_SKIP() << "no PETSc in this build";
   const std::string c = (fs::path(GEOSPH_SOURCE_DIR) / "cases" / "selborne" / "selborne-2d-drained.toml").string();
   const std::string bad = " --set 'water.ppe.solver=\"petsc\"' --set 'water.ppe.options=\"-ksp_type bogus\"'";
-  for (const std::string cmd : {"check " + c + bad + " --sample-steps 0", "run " + c + bad + " --quiet --out " + (dir / "o").string()}) {
+  for (const std::string& cmd : {"check " + c + bad + " --sample-steps 0", "run " + c + bad + " --quiet --out " + (dir / "o").string()}) {
     const auto r = run(cmd);
     EXPECT_EQ(r.code, 2) << cmd << ": " << r.output;
     EXPECT_NE(r.output.find("the PPE solver 'petsc' refuses its configuration"), std::string::npos) << r.output;

@@ -30,6 +30,7 @@
 #include <nlohmann/json.hpp>
 
 #include "geosph/core/io/checkpoint.hpp"
+#include "geosph_test/shell.hpp"
 
 namespace fs = std::filesystem;
 
@@ -41,14 +42,10 @@ const std::string loading = " --set bodies[1].velocity=[0.0,-0.5] --set bodies[2
                             " --set output.snapshot_every=300 --set output.checkpoint_every=300 --threads 1 --quiet";
 constexpr double mark = 1e-8;  // of each quantity's scale: see the file's head
 
-struct Result {
-  int code;
-  std::string output;
-};
+using Result = geosph_test::ShellResult;
 
 /// The program on `ranks` MPI ranks (1: without mpiexec), its output and exit code.
 Result run_on(int ranks, const std::string& args) {
-  const fs::path log = fs::temp_directory_path() / ("geosph_ranks_" + std::to_string(::getpid()) + ".log");
   std::string launcher;
 #ifdef GEOSPH_MPIEXEC
   // Open MPI refuses root (CI runs as root) unless told; shared memory without the CMA single-copy
@@ -57,13 +54,7 @@ Result run_on(int ranks, const std::string& args) {
     launcher = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl_vader_single_copy_mechanism=none " +
                std::string(GEOSPH_MPIEXEC) + " -n " + std::to_string(ranks) + " --oversubscribe ";
 #endif
-  const std::string cmd = launcher + program.string() + " " + args + " > " + log.string() + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(log);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  fs::remove(log);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+  return geosph_test::run_shell(launcher + program.string() + " " + args);
 }
 
 struct Probes {

@@ -78,6 +78,8 @@ class RankedSolidScene {
 
  private:
   void build(const ParticleSet<D>& share, bool first);
+  /// The owned particles' named fields (all when `names` is empty) and their global ids, on the host.
+  ParticleSet<D> owned_fields(const std::vector<std::string>& names) const;
 
   par::Communicator comm_;
   CaseSpec spec_;
