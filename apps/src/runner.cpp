@@ -35,6 +35,7 @@
 #include "geosph/coupling/coupled_stepper.hpp"
 #include "geosph/scene/probes.hpp"
 #include "geosph/scene/ranks.hpp"
+#include "geosph/scene/water_ranks.hpp"
 #include "geosph/core/kernel/cubic_spline.hpp"
 #include "geosph/parallel/communicator.hpp"
 #include "geosph/core/exec/with_backend.hpp"
@@ -134,6 +135,8 @@ struct Runnable {
     return "";
   }
   virtual std::string energy_watchdog_off() const { return "not a dry solid case"; }
+  /// On ranks: the steps between the scene's checks of how far the particles have moved (0: one rank).
+  virtual int rebalance_check_every() const { return 0; }
   /// The steppers' particle set (nullptr: only host_copy): output and checks read it without a
   /// copy where it lives in host memory (with_host_fields).
   virtual const ParticleSet<D>* state_set() const { return nullptr; }
@@ -311,6 +314,65 @@ std::vector<std::string> dry_probe_columns(const SceneProbes<D>& scene, const Po
   return cols;
 }
 
+/// On ranks: the first non-finite value of the ranks' owned state, the one a one-rank run would
+/// name: the lowest global id with a non-finite value in the first field (in the set's order, the
+/// same on every rank) that has one anywhere. Collective.
+template <int D>
+NonFiniteValue ranked_non_finite(const par::Communicator& comm, const ParticleSet<D>& ps) {
+  NonFiniteValue here = first_non_finite<D>(ps);
+  const std::vector<FieldInfo> infos = ps.fields();
+  constexpr double per_field = 1099511627776.0;  // 2^40 ids a field: key = field * 2^40 + id, exact in a double
+  double key = std::numeric_limits<double>::infinity();
+  if (here) {
+    std::size_t k = 0;
+    while (k < infos.size() && infos[k].name != here.field) ++k;
+    // the lowest global id among this rank's non-finite values of that field (a rare path: the
+    // field is read on the host)
+    const ParticleSet<D> h = ps.space() == exec::MemorySpace::host ? ParticleSet<D>() : ps.to_host();
+    const ParticleSet<D>& hp = ps.space() == exec::MemorySpace::host ? ps : h;
+    const auto& raw = hp.raw(here.field);
+    const auto gid = hp.template get<Index>(global_id_field);
+    const int c = raw.info.components;
+    Index best_gid = std::numeric_limits<Index>::max();
+    int best_c = 0;
+    for (Index i = 0; i < hp.size(); ++i)
+      for (int a = 0; a < c; ++a)
+        if (!std::isfinite(double(raw.reals.data()[i * c + a])) && gid[i] < best_gid) best_gid = gid[i], best_c = a;
+    here.component = best_c;
+    key = double(k) * per_field + double(best_gid);
+  }
+  const double best = comm.min(key);
+  if (!std::isfinite(best)) return {};
+  const double component = comm.min(key == best ? double(here.component) : std::numeric_limits<double>::infinity());
+  NonFiniteValue out;
+  const auto k = std::size_t(std::floor(best / per_field));
+  out.field = k < infos.size() ? infos[k].name : "?";
+  out.particle = Index(best - double(k) * per_field);
+  out.component = int(component);
+  return out;
+}
+
+/// On ranks: the point probes' values (`points.index`: global ids), each read on the rank that
+/// owns its particle (`owned_index(gid)`, -1 elsewhere), zeros on the others, summed over the
+/// ranks; appended to v. Collective.
+template <int D, class OwnedIndex>
+void ranked_point_values(const par::Communicator& comm, const PointProbes<D>& points, OwnedIndex&& owned_index,
+                         const ParticleSet<D>& ps, std::vector<double>& v) {
+  std::vector<double> at_points;
+  for (std::size_t p = 0; p < points.names.size(); ++p) {
+    const PointProbes<D> one{{points.names[p]}, {points.index[p] >= 0 ? owned_index(points.index[p]) : Index(-1)}, points.water,
+                             {{points.fields.names[p]}, {points.fields.fields[p]}}};
+    std::vector<std::string> cols;
+    one.columns(cols);
+    std::vector<double> vals;
+    if (one.index[0] >= 0) one.values(ps, vals);
+    else vals.assign(cols.size(), 0.0);
+    at_points.insert(at_points.end(), vals.begin(), vals.end());
+  }
+  at_points = comm.sum(at_points);
+  v.insert(v.end(), at_points.begin(), at_points.end());
+}
+
 template <int D>
 struct SolidRun final : Runnable<D> {
   SolidScene<D> sc;       // the case and its time loop (clock, loads, tools' programs, stage)
@@ -367,6 +429,7 @@ struct RankedSolidRun final : Runnable<D> {
   std::string energy_gain(double dt) override { return energy.check(s(), dt); }
   std::string energy_watchdog_off() const override { return energy.off; }
   void step(double dt) override { ranked->step(Real(dt)); }
+  int rebalance_check_every() const override { return ranked->check_every; }
   ParticleSet<D> host_copy() const override { return ranked->gather_on_root(); }  // collective
   ParticleSet<D> host_fields(const std::vector<std::string>& names) const override { return ranked->gather_on_root(names); }
   std::vector<FieldInfo> field_infos() const override {
@@ -377,62 +440,14 @@ struct RankedSolidRun final : Runnable<D> {
   }
   std::vector<exec::MemoryPart> memory_use() const override { return s().memory_use(); }
   bool all_finite() override { return std::isfinite(s().kinetic_energy()); }
-  // The lowest global id with a non-finite value in the first field (in the set's order, the same
-  // on every rank) that has one anywhere: the particle a one-rank run would name.
-  NonFiniteValue non_finite() override {
-    const ParticleSet<D>& ps = s().particles();
-    NonFiniteValue here = first_non_finite<D>(ps);
-    const std::vector<FieldInfo> infos = ps.fields();
-    constexpr double per_field = 1099511627776.0;  // 2^40 ids a field: key = field * 2^40 + id, exact in a double
-    double key = std::numeric_limits<double>::infinity();
-    if (here) {
-      std::size_t k = 0;
-      while (k < infos.size() && infos[k].name != here.field) ++k;
-      // the lowest global id among this rank's non-finite values of that field (a rare path: the
-      // field is read on the host)
-      const ParticleSet<D> h = ps.space() == exec::MemorySpace::host ? ParticleSet<D>() : ps.to_host();
-      const ParticleSet<D>& hp = ps.space() == exec::MemorySpace::host ? ps : h;
-      const auto& raw = hp.raw(here.field);
-      const auto gid = hp.template get<Index>(global_id_field);
-      const int c = raw.info.components;
-      Index best_gid = std::numeric_limits<Index>::max();
-      int best_c = 0;
-      for (Index i = 0; i < hp.size(); ++i)
-        for (int a = 0; a < c; ++a)
-          if (!std::isfinite(double(raw.reals.data()[i * c + a])) && gid[i] < best_gid) best_gid = gid[i], best_c = a;
-      here.component = best_c;
-      key = double(k) * per_field + double(best_gid);
-    }
-    const double best = comm().min(key);
-    if (!std::isfinite(best)) return {};
-    const double component = comm().min(key == best ? double(here.component) : std::numeric_limits<double>::infinity());
-    NonFiniteValue out;
-    const auto k = std::size_t(std::floor(best / per_field));
-    out.field = k < infos.size() ? infos[k].name : "?";
-    out.particle = Index(best - double(k) * per_field);
-    out.component = int(component);
-    return out;
-  }
+  NonFiniteValue non_finite() override { return ranked_non_finite<D>(comm(), s().particles()); }
   double speed_max() override { return s().speed_max(); }
   Index size() const override { return particles; }
   std::vector<std::string> probe_columns() const override { return dry_probe_columns<D>(scene, points); }
   std::vector<double> probe_values() override {
     std::vector<double> v{s().kinetic_energy(), double(s().uncorrected_count())};
     scene.values(s(), v);
-    // Each point probe on the rank that owns its particle, zeros elsewhere, summed over the ranks.
-    std::vector<double> at_points;
-    for (std::size_t p = 0; p < points.names.size(); ++p) {
-      const PointProbes<D> one{{points.names[p]}, {ranked->owned_index(points.index[p])}, false,
-                               {{points.fields.names[p]}, {points.fields.fields[p]}}};
-      std::vector<std::string> cols;
-      one.columns(cols);
-      std::vector<double> vals;
-      if (one.index[0] >= 0) one.values(s().particles(), vals);
-      else vals.assign(cols.size(), 0.0);
-      at_points.insert(at_points.end(), vals.begin(), vals.end());
-    }
-    at_points = comm().sum(at_points);
-    v.insert(v.end(), at_points.begin(), at_points.end());
+    ranked_point_values<D>(comm(), points, [&](Index gid) { return ranked->owned_index(gid); }, s().particles(), v);
     return v;
   }
   void record(io::RunJson& info) const override {
@@ -448,28 +463,52 @@ struct RankedSolidRun final : Runnable<D> {
   }
 };
 
-/// A coupled soil-water case ([water]): the u-w-p pore water on the solid's particles.
+/// A coupled soil-water case ([water]): the u-w-p pore water on the solid's particles; on one
+/// rank (`own`) or, under mpirun, on the ranks (scene::RankedWaterScene; docs/parallel.md "Wet
+/// cases on ranks"): then the probe values are the ranks' sums and maxima, a point probe's
+/// particle is read on the rank that owns it, and the output is gathered on rank 0 in one rank's
+/// particle order, as for RankedSolidRun.
 template <int D>
 struct WaterRun final : Runnable<D> {
-  WaterCase<D> c;
-  void step(double dt) override { c.step(Real(dt)); }
-  ParticleSet<D> host_copy() const override { return c.solid.stepper->host_copy(); }
-  const ParticleSet<D>* state_set() const override { return &c.solid.stepper->particles(); }
+  WaterCase<D> own;
+  std::unique_ptr<RankedWaterScene<D>> ranked;
+  Index particles = 0;  // on ranks: over the ranks
+  double reach = 0;     // on ranks: the halo's width
+  WaterCase<D>& c() { return ranked ? ranked->water_case() : own; }
+  const WaterCase<D>& c() const { return ranked ? ranked->water_case() : own; }
+  solid::SolidStepper<D>& s() const { return *c().solid.stepper; }
+  void step(double dt) override {
+    if (ranked) ranked->step(Real(dt));
+    else own.step(Real(dt));
+  }
+  ParticleSet<D> host_copy() const override { return ranked ? ranked->gather_on_root() : s().host_copy(); }  // (ranks: collective)
+  ParticleSet<D> host_fields(const std::vector<std::string>& names) const override {
+    return ranked ? ranked->gather_on_root(names) : s().host_copy();
+  }
+  const ParticleSet<D>* state_set() const override { return ranked ? nullptr : &s().particles(); }
+  int rebalance_check_every() const override { return ranked ? ranked->check_every : 0; }
+  std::vector<FieldInfo> field_infos() const override {
+    std::vector<FieldInfo> out;
+    for (const auto& f : s().particles().fields())
+      if (!rank_only_field(f.name)) out.push_back(f);
+    return out;
+  }
   std::vector<exec::MemoryPart> memory_use() const override {
-    auto parts = c.solid.stepper->memory_use();
-    for (auto& p : c.water->memory_use()) parts.push_back(std::move(p));
+    auto parts = s().memory_use();
+    for (auto& p : c().water->memory_use()) parts.push_back(std::move(p));
     return parts;
   }
-  bool all_finite() override {
-    return std::isfinite(c.solid.stepper->kinetic_energy()) && std::isfinite(c.last.relative_residual);
+  bool all_finite() override { return std::isfinite(s().kinetic_energy()) && std::isfinite(c().last.relative_residual); }
+  NonFiniteValue non_finite() override {
+    return ranked ? ranked_non_finite<D>(ranked->communicator(), s().particles()) : first_non_finite<D>(s().particles());
   }
-  NonFiniteValue non_finite() override { return first_non_finite<D>(c.solid.stepper->particles()); }
-  double speed_max() override { return c.solid.stepper->speed_max(); }
-  Index size() const override { return c.solid.stepper->particles().size(); }
+  double speed_max() override { return s().speed_max(); }
+  Index size() const override { return ranked ? particles : s().particles().size(); }
   SceneProbes<D> scene;  // energies, momentum, tools, loads, region means (with the mean pore pressure)
   PointProbeFields<D> point_fields;
-  // [[probes]] at the particles the water case follows (an excavation or a resume changes them).
-  PointProbes<D> points() const { return PointProbes<D>{c.probe_names, c.probe_index, true, point_fields}; }
+  // [[probes]] at the particles the water case follows (an excavation or a resume changes them;
+  // on ranks their global ids).
+  PointProbes<D> points() const { return PointProbes<D>{c().probe_names, c().probe_index, true, point_fields}; }
   std::vector<std::string> probe_columns() const override {
     std::vector<std::string> cols{"kinetic_energy", "uncorrected_particles", "ppe_iterations", "ppe_relative_residual",
                                   "ppe_dirichlet_rows", "p_max", "displacement_max"};
@@ -479,47 +518,55 @@ struct WaterRun final : Runnable<D> {
   }
   std::vector<std::string> vanished_probe_columns() const override { return points().vanished_columns(); }
   std::vector<double> probe_values() override {
-    auto& s = *c.solid.stepper;
-    std::vector<double> v{s.kinetic_energy(), double(s.uncorrected_count()), double(c.last.iterations), c.last.relative_residual,
-                          double(c.last.dirichlet)};
-    v.push_back(std::max(0.0, s.field_max(fluid::field::pressure)));
-    v.push_back(s.displacement_max());
-    scene.values(s, v);
-    points().values(s.particles(), v);
+    const auto& last = c().last;  // (the PPE's counts and residual are the ranks' already)
+    std::vector<double> v{s().kinetic_energy(), double(s().uncorrected_count()), double(last.iterations), last.relative_residual,
+                          double(last.dirichlet)};
+    v.push_back(std::max(0.0, s().field_max(fluid::field::pressure)));
+    v.push_back(s().displacement_max());
+    scene.values(s(), v);
+    if (ranked)
+      ranked_point_values<D>(ranked->communicator(), points(), [&](Index gid) { return ranked->owned_index(gid); }, s().particles(), v);
+    else
+      points().values(s().particles(), v);
     return v;
   }
   std::map<std::string, std::string> checkpoint_metadata() const override {
-    return {{"water.probe_particles", probe_particles(c)}};
+    return {{"water.probe_particles", probe_particles(c())}};  // (on ranks the global ids: the gathered set's indices)
   }
   void record(io::RunJson& info) const override {
-    const auto& s = *c.solid.stepper;
-    info.set("run.modules_built", std::string("core; solid (TL") + (s.has_contact() ? " + UL contact" : "") +
-                                      "); fluid (u-w-p, PPE '" + fluid::ppe_backend(c.params.ppe, c.backend == exec::Backend::cuda) +
-                                      "' via linalg); coupling");
-    info.set("run.stable_dt", double(c.solid.stable_dt));
-    info.set("water.ppe_solver", fluid::ppe_backend(c.params.ppe, c.backend == exec::Backend::cuda));
-    info.set("water.ppe_memory", fluid::ppe_memory(fluid::ppe_backend(c.params.ppe, c.backend == exec::Backend::cuda),
-                                                   c.backend == exec::Backend::cuda));
-    info.set("water.geostatic_steps", c.geostatic_steps);
-    info.set("water.excavated_particles", c.removed);
-    info.set("water.ppe_solves", c.ppe_solves);
-    info.set("water.ppe_amg_setups", c.ppe_setups);
-    info.set("water.ppe_floating_rows", c.ppe_floating_rows);
-    info.set("water.ppe_floating_steps", c.ppe_floating_steps);
-    info.set("water.ppe_iterations_mean", c.ppe_solves > 0 ? double(c.ppe_iterations) / double(c.ppe_solves) : 0.0);
-    info.set("water.projection", c.params.projection == fluid::Projection::exact ? std::string("exact") : std::string("approximate"));
-    info.set("water.projection_choice", c.projection.reason);
-    if (c.params.projection == fluid::Projection::exact)
+    const auto& w = c();
+    const bool gpu = w.backend == exec::Backend::cuda;
+    info.set("run.modules_built", std::string("core; solid (TL") + (s().has_contact() ? " + UL contact" : "") +
+                                      "); fluid (u-w-p, PPE '" + fluid::ppe_backend(w.params.ppe, gpu) + "' via linalg); coupling" +
+                                      (ranked ? "; parallel (MPI ranks)" : ""));
+    info.set("run.stable_dt", double(w.solid.stable_dt));
+    if (ranked) {
+      info.set("run.ranks", ranked->communicator().size());
+      info.set("run.rebalances", ranked->rebalances());
+      info.set("run.halo_reach", reach);
+    }
+    info.set("water.ppe_solver", fluid::ppe_backend(w.params.ppe, gpu));
+    info.set("water.ppe_memory", fluid::ppe_memory(fluid::ppe_backend(w.params.ppe, gpu), gpu));
+    info.set("water.geostatic_steps", w.geostatic_steps);
+    info.set("water.excavated_particles", w.removed);
+    info.set("water.ppe_solves", w.ppe_solves);
+    info.set("water.ppe_amg_setups", w.ppe_setups);
+    info.set("water.ppe_floating_rows", w.ppe_floating_rows);
+    info.set("water.ppe_floating_steps", w.ppe_floating_steps);
+    info.set("water.ppe_iterations_mean", w.ppe_solves > 0 ? double(w.ppe_iterations) / double(w.ppe_solves) : 0.0);
+    info.set("water.projection", w.params.projection == fluid::Projection::exact ? std::string("exact") : std::string("approximate"));
+    info.set("water.projection_choice", w.projection.reason);
+    if (w.params.projection == fluid::Projection::exact)
       info.set("water.ppe_outer_iterations_mean",
-               c.ppe_solves > 0 ? double(c.ppe_outer_iterations) / double(c.ppe_solves) : 0.0);
-    record_solid_phases<D>(info, s);
-    info.set("performance.phases.ppe_assembly", c.ppe_assembly);
-    info.set("performance.phases.amg_setup", c.ppe_setup);
-    info.set("performance.phases.ppe_solve", c.ppe_solve);
-    info.set("performance.phases.geostatic_stage", c.geostatic_seconds);
-    info.set("performance.phases.excavation", c.excavation_seconds);
-    info.set("neighbours.tl_entries", s.tl_entries());
-    info.set("neighbours.ul_builds", s.ul_builds());
+               w.ppe_solves > 0 ? double(w.ppe_outer_iterations) / double(w.ppe_solves) : 0.0);
+    record_solid_phases<D>(info, s());  // (on ranks rank 0's, as the PPE's phases)
+    info.set("performance.phases.ppe_assembly", w.ppe_assembly);
+    info.set("performance.phases.amg_setup", w.ppe_setup);
+    info.set("performance.phases.ppe_solve", w.ppe_solve);
+    info.set("performance.phases.geostatic_stage", w.geostatic_seconds);
+    info.set("performance.phases.excavation", w.excavation_seconds);
+    info.set("neighbours.tl_entries", ranked ? ranked->communicator().sum(std::int64_t(s().tl_entries())) : std::int64_t(s().tl_entries()));
+    info.set("neighbours.ul_builds", s().ul_builds());
   }
 };
 
@@ -1079,6 +1126,30 @@ void report_load_areas(SolidCase<D>& c) {
   }
 }
 
+/// What a wet case cannot do on MPI ranks yet, refused before anything is built (exit code 2,
+/// naming the key; the same on every rank). The exact projection that water.projection = "auto"
+/// may choose is refused by the builder, which knows the step.
+template <int D>
+void refuse_water_on_ranks(const CaseSpec& spec, const RunOptions& opt) {
+  const auto& w = spec.water;
+  const std::string where = opt.case_file.string() + ": on MPI ranks ";
+  const std::string one = " is not built yet (docs/parallel.md \"Wet cases on ranks\"): run the case on one rank";
+  if (!spec.in<D>().excavation.empty()) throw Failure(exit_bad_input, where + "[[excavation]]" + one);
+  if (w.projection == "exact") throw Failure(exit_bad_input, where + "water.projection = \"exact\"" + one);
+  if (w.cavitation) throw Failure(exit_bad_input, where + "water.cavitation_pressure" + one);
+  if (!spec.in<D>().sealed.empty()) throw Failure(exit_bad_input, where + "[[water.impermeable_faces]]" + one);
+  fluid::PpeOptions ppe;
+  ppe.solver = w.ppe_solver;
+  std::string solver;
+  try {
+    solver = fluid::ppe_backend(ppe, false);
+  } catch (const std::invalid_argument& e) {
+    throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
+  }
+  if (solver != "petsc" && solver != "hypre")
+    throw Failure(exit_bad_input, where + "water.ppe.solver = \"" + solver + "\" (one process's solver): \"petsc\" or \"hypre\" run on ranks");
+}
+
 template <int D>
 int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   const auto t_start = clock_type::now();
@@ -1092,9 +1163,6 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     if (opt.backend == exec::Backend::cuda)
       throw Failure(exit_bad_input, where + "--device cuda on ranks (one GPU a rank) is not built yet (issue 25); run on the "
                                             "ranks' cores (--device cpu) or on one rank");
-    if (spec.water.enabled)
-      throw Failure(exit_bad_input, where + "a case with [water] runs on one rank (the pore water on ranks is reached from "
-                                            "the library for now: docs/parallel.md)");
     if (!spec.solid.enabled) throw Failure(exit_bad_input, where + "the kinematic demo (no [solid]) runs on one rank");
   });
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
@@ -1110,54 +1178,12 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   std::unique_ptr<Runnable<D>> stepper;
   double dt = spec.time.dt;
   double geostatic_wall = 0, stage_wall = 0;
-  if (spec.water.enabled) {
-    if (opt.resume && !host0.has(fluid::field::porosity0))
-      throw Failure(exit_bad_input, opt.resume->string() + ": the checkpoint has no pore-water fields (porosity0), the case has [water]");
-    auto r = std::make_unique<WaterRun<D>>();
-    try {
-      r->c = make_water_case<D>(spec, host0, opt.backend);
-      r->scene = scene_probes<D>(spec, r->c.solid);
-      r->scene.region_fields = {{"p", fluid::field::pressure}};
-      r->point_fields = point_probe_fields<D>(spec, opt, r->c.solid.stepper->particles());
-      check_probe_columns<D>(opt, *r);
-      if (opt.resume) {
-        const auto it = resumed_metadata.find("water.probe_particles");
-        if (it == resumed_metadata.end())
-          throw std::invalid_argument("the checkpoint " + opt.resume->string() + " has no 'water.probe_particles' attribute");
-        set_probe_particles<D>(r->c, it->second);
-      }
-    } catch (const std::invalid_argument& e) {
-      throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
-    } catch (const FieldLayoutError& e) {
-      if (!opt.resume) throw;
-      throw Failure(exit_bad_input, misfit_message(opt, e));
-    }
-    const double bound = double(r->c.solid.stable_dt);
-    dt = checked_dt(spec, opt, bound);
-    output_fields<D>(spec, opt, *r);
-    // A resumed run continues the recharge clock; its stage and excavation are in the checkpoint.
-    if (opt.resume) r->c.coupled->set_clock(time, step);
-    // Geostatic stage (no simulated time) and excavation, before the first output.
-    const auto t_geo = clock_type::now();
-    if (!opt.resume) try {
-      const Index removed = geostatic_and_excavate<D>(spec, r->c, Real(dt));
-      // The stage ends at rest; the run starts from the case's initial velocities (a case with
-      // an excavation has none: case_file.cpp refuses them, the particles are renumbered).
-      if (spec.water.geostatic_iterations > 0 && removed == 0) restore_initial_velocities<D>(host0, *r->c.solid.stepper);
-      if (!opt.quiet)
-        fmt::print(stderr, "geosph: geostatic stage {} iterations in {:.1f} s; {} particles excavated\n",
-                   spec.water.geostatic_iterations, since(t_geo), removed);
-    } catch (const std::runtime_error& e) {
-      throw Failure(exit_run_failed, std::string("geostatic stage / excavation: ") + e.what());
-    }
-    geostatic_wall = since(t_geo);
-    stepper = std::move(r);
-  } else if (ranks) {
-    auto r = std::make_unique<RankedSolidRun<D>>();
-    r->particles = host0.size();
-    // The halo: the kernel's support and 3 spacings for the motion between rebalances (the scene
-    // rebalances when the particles have used half of that margin), so contact stays inside it.
-    r->reach = CubicSpline<D>::from_spacing(Real(spec.demo.spacing), Real(spec.demo.radius_factor)).radius() + 3 * spec.demo.spacing;
+  // On ranks: the halo (the kernel's support and 3 spacings for the motion between rebalances: the
+  // scenes rebalance when the particles have used half of that margin, so contact and the water's
+  // neighbour lists stay inside it), the global ids, and this rank's share of the set, checked as
+  // the builder checks the whole set on one rank.
+  const double reach = CubicSpline<D>::from_spacing(Real(spec.demo.spacing), Real(spec.demo.radius_factor)).radius() + 3 * spec.demo.spacing;
+  auto checked_share = [&] {
     add_global_ids<D>(host0);
     // What the builder checks on the whole set, checked on the whole set (every rank holds it:
     // the same verdict and the one-rank particle numbers), then the whole-set counts over the
@@ -1177,6 +1203,78 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
         throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
       }
     });
+    return share;
+  };
+  if (spec.water.enabled) {
+    agreed(comm, false, [&] {
+      if (opt.resume && !host0.has(fluid::field::porosity0))
+        throw Failure(exit_bad_input, opt.resume->string() + ": the checkpoint has no pore-water fields (porosity0), the case has [water]");
+      if (ranks) refuse_water_on_ranks<D>(spec, opt);
+    });
+    auto r = std::make_unique<WaterRun<D>>();
+    // The build (on ranks collective: a fault met on one rank alone ends every rank, run_case).
+    try {
+      if (ranks) {
+        if (!host0.has(fluid::field::porosity0)) prepare_water_host<D>(spec, host0);
+        r->particles = host0.size();
+        r->reach = reach;
+        ParticleSet<D> share = checked_share();
+        r->ranked = std::make_unique<RankedWaterScene<D>>(comm, spec, share, Real(reach), opt.backend);
+      } else {
+        r->own = make_water_case<D>(spec, host0, opt.backend);
+      }
+    } catch (const std::invalid_argument& e) {
+      throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
+    } catch (const FieldLayoutError& e) {
+      if (!opt.resume) throw;
+      throw Failure(exit_bad_input, misfit_message(opt, e));
+    }
+    // (each of these the same on every rank: from the spec, the set's fields and the checkpoint)
+    agreed(comm, false, [&] {
+      try {
+        r->scene = scene_probes<D>(spec, r->c().solid);
+        r->scene.region_fields = {{"p", fluid::field::pressure}};
+        r->point_fields = point_probe_fields<D>(spec, opt, r->s().particles());
+        check_probe_columns<D>(opt, *r);
+        if (opt.resume) {
+          const auto it = resumed_metadata.find("water.probe_particles");
+          if (it == resumed_metadata.end())
+            throw std::invalid_argument("the checkpoint " + opt.resume->string() + " has no 'water.probe_particles' attribute");
+          set_probe_particles<D>(r->c(), it->second, ranks ? r->particles : Index(-1));
+        }
+      } catch (const std::invalid_argument& e) {
+        throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
+      }
+      dt = checked_dt(spec, opt, double(r->c().solid.stable_dt));  // (on ranks the bound over the ranks)
+      output_fields<D>(spec, opt, *r);
+    });
+    // A resumed run continues the recharge clock; its stage and excavation are in the checkpoint.
+    if (opt.resume) r->c().coupled->set_clock(time, step);
+    // Geostatic stage (no simulated time) and excavation, before the first output.
+    const auto t_geo = clock_type::now();
+    if (!opt.resume) try {
+      Index removed = 0;
+      if (ranks) {
+        r->ranked->run_geostatic_stage(Real(dt));  // (then the initial velocities; no excavation on ranks)
+      } else {
+        removed = geostatic_and_excavate<D>(spec, r->own, Real(dt));
+        // The stage ends at rest; the run starts from the case's initial velocities (a case with
+        // an excavation has none: case_file.cpp refuses them, the particles are renumbered).
+        if (spec.water.geostatic_iterations > 0 && removed == 0) restore_initial_velocities<D>(host0, r->s());
+      }
+      if (!opt.quiet && root)
+        fmt::print(stderr, "geosph: geostatic stage {} iterations in {:.1f} s; {} particles excavated\n",
+                   spec.water.geostatic_iterations, since(t_geo), removed);
+    } catch (const std::runtime_error& e) {
+      throw Failure(exit_run_failed, std::string("geostatic stage / excavation: ") + e.what());
+    }
+    geostatic_wall = since(t_geo);
+    stepper = std::move(r);
+  } else if (ranks) {
+    auto r = std::make_unique<RankedSolidRun<D>>();
+    r->particles = host0.size();
+    r->reach = reach;
+    ParticleSet<D> share = checked_share();
     // The build (collective): a fault met here on one rank alone ends every rank (run_case).
     try {
       r->ranked = std::make_unique<RankedSolidScene<D>>(comm, spec, share, Real(r->reach), opt.backend);
@@ -1462,8 +1560,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
         if (ranks && dynamic_cast<const CollectiveError*>(&e))
           status += fmt::format(" (the program's halo reaches {:.3g} m beyond each rank's box and the ranks rebalance every {} steps: "
                                 "particles that outrun it moved faster than an unstable step or a stable one resolves)",
-                                static_cast<RankedSolidRun<D>*>(stepper.get())->reach,
-                                static_cast<RankedSolidRun<D>*>(stepper.get())->ranked->check_every);
+                                reach, stepper->rebalance_check_every());
         if (ranks && !dynamic_cast<const CollectiveError*>(&e)) {
           // Met on this rank alone, inside a step whose exchanges the other ranks wait in: no
           // collective can follow. This rank says why (run.json too) and ends every rank. (A
@@ -1707,13 +1804,13 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
   try {
     if (spec.water.enabled) {
       WaterRun<D> r;
-      r.c = make_water_case<D>(spec, host, exec::Backend::openmp);
-      r.point_fields = point_probe_fields<D>(spec, opt, r.c.solid.stepper->particles());
-      r.scene = scene_probes<D>(spec, r.c.solid);
+      r.own = make_water_case<D>(spec, host, exec::Backend::openmp);
+      r.point_fields = point_probe_fields<D>(spec, opt, r.s().particles());
+      r.scene = scene_probes<D>(spec, r.own.solid);
       r.scene.region_fields = {{"p", fluid::field::pressure}};
       check_probe_columns<D>(opt, r);
       output_fields<D>(spec, opt, r);
-      const double dt = spec.solid.dt_given ? spec.time.dt : double(r.c.solid.stable_dt);
+      const double dt = spec.solid.dt_given ? spec.time.dt : double(r.own.solid.stable_dt);
       report_cost<D>(spec, opt, r, dt, spec.water.geostatic_iterations + spec.water.excavation_relaxation_iterations);
       report_memory<D>(r, mem.bytes);
     } else if (spec.solid.enabled) {

@@ -671,7 +671,7 @@ class UwpWater final : public PoreWater<D> {
     for (Index i = 0; i < halo_->owned(); ++i) moved = std::max(moved, double((x[i] - x0[i]).norm()));
     moved = halo_->max(moved);
     if (double(w_.radius()) + 2 * moved > double(halo_->reach()))
-      throw std::runtime_error("water: on ranks a particle has moved " + std::to_string(moved) + " m since the halo was planned; the " +
+      throw CollectiveError("water: on ranks a particle has moved " + std::to_string(moved) + " m since the halo was planned; the " +
                                "pore water needs the kernel radius (" + std::to_string(w_.radius()) + " m) plus twice that within the "
                                "halo's reach (" + std::to_string(halo_->reach()) + " m): rebalance or plan the halo wider (docs/parallel.md)");
   }

@@ -23,6 +23,60 @@ void add_global_ids(ParticleSet<D>& all) {
 }
 
 template <int D>
+ParticleSet<D> owned_fields(const ParticleSet<D>& live, Index m, const std::vector<std::string>& names) {
+  // The owned particles are the set's first ones (the ghosts follow): one copy of that prefix of
+  // each field wanted, from the stepper's own host set (a device set is copied to the host first).
+  const ParticleSet<D> copied = live.space() == exec::MemorySpace::host ? ParticleSet<D>() : live.to_host();
+  const ParticleSet<D>& ps = live.space() == exec::MemorySpace::host ? live : copied;
+  ParticleSet<D> out(exec::MemorySpace::host, m);
+  for (const auto& info : ps.fields()) {
+    if (!names.empty() && info.name != global_id_field && std::find(names.begin(), names.end(), info.name) == names.end()) continue;
+    out.add_raw(info);
+    const auto& src = ps.raw(info.name);
+    auto& dst = out.raw(info.name);
+    const std::size_t count = std::size_t(m) * std::size_t(info.components);
+    if (info.type == FieldType::real)
+      exec::copy_bytes(exec::MemorySpace::host, dst.reals.data(), exec::MemorySpace::host, src.reals.data(), count * sizeof(Real));
+    else
+      exec::copy_bytes(exec::MemorySpace::host, dst.indices.data(), exec::MemorySpace::host, src.indices.data(), count * sizeof(Index));
+  }
+  return out;
+}
+
+template <int D>
+ParticleSet<D> gather_on_root(const par::Communicator& comm, const ParticleSet<D>& local, Index owned,
+                              const std::vector<std::string>& names) {
+  const ParticleSet<D> mine = owned_fields<D>(local, owned, names);  // the named fields (all when none) and the global id
+  ParticleSet<D> all = par::migrate(comm, mine, std::vector<int>(std::size_t(mine.size()), 0));
+  if (comm.rank() != 0) return all;
+  const auto gid = all.template get<Index>(global_id_field);
+  std::vector<Index> order(std::size_t(all.size()), -1);
+  for (Index i = 0; i < all.size(); ++i) {
+    const Index g = gid[i];
+    if (g < 0 || g >= all.size() || order[std::size_t(g)] >= 0)
+      throw std::logic_error("ranks: the gathered particles' global ids are not 0..n-1 once each (at " + std::to_string(g) + ")");
+    order[std::size_t(g)] = i;
+  }
+  return select_particles(all, order);
+}
+
+template <int D>
+Index owned_index(const ParticleSet<D>& ps, Index owned, Index gid) {
+  if (ps.space() != exec::MemorySpace::host) throw std::logic_error("ranks: owned_index of a set in device memory");
+  const auto g = ps.template get<Index>(global_id_field);
+  for (Index i = 0; i < owned; ++i)
+    if (g[i] == gid) return i;
+  return -1;
+}
+
+template <int D>
+Index global_id(const ParticleSet<D>& ps, Index i) {
+  Index g = -1;
+  exec::copy_bytes(exec::MemorySpace::host, &g, ps.space(), ps.template get<Index>(global_id_field).data() + i, sizeof(Index));
+  return g;
+}
+
+template <int D>
 RankedSolidScene<D>::RankedSolidScene(const par::Communicator& comm, const CaseSpec& spec, const ParticleSet<D>& share, Real reach,
                                       exec::Backend backend)
     : comm_(comm), spec_(spec), reach_(reach), backend_(backend) {
@@ -116,30 +170,7 @@ void RankedSolidScene<D>::build(const ParticleSet<D>& share, bool first) {
 
 template <int D>
 ParticleSet<D> RankedSolidScene<D>::owned() const {
-  return owned_fields({});
-}
-
-template <int D>
-ParticleSet<D> RankedSolidScene<D>::owned_fields(const std::vector<std::string>& names) const {
-  // The owned particles are the set's first ones (the ghosts follow): one copy of that prefix of
-  // each field wanted, from the stepper's own host set (a device set is copied to the host first).
-  const ParticleSet<D>& live = scene_.solid.stepper->particles();
-  const ParticleSet<D> copied = live.space() == exec::MemorySpace::host ? ParticleSet<D>() : live.to_host();
-  const ParticleSet<D>& ps = live.space() == exec::MemorySpace::host ? live : copied;
-  const Index m = halo_->owned();
-  ParticleSet<D> out(exec::MemorySpace::host, m);
-  for (const auto& info : ps.fields()) {
-    if (!names.empty() && info.name != global_id_field && std::find(names.begin(), names.end(), info.name) == names.end()) continue;
-    out.add_raw(info);
-    const auto& src = ps.raw(info.name);
-    auto& dst = out.raw(info.name);
-    const std::size_t count = std::size_t(m) * std::size_t(info.components);
-    if (info.type == FieldType::real)
-      exec::copy_bytes(exec::MemorySpace::host, dst.reals.data(), exec::MemorySpace::host, src.reals.data(), count * sizeof(Real));
-    else
-      exec::copy_bytes(exec::MemorySpace::host, dst.indices.data(), exec::MemorySpace::host, src.indices.data(), count * sizeof(Index));
-  }
-  return out;
+  return owned_fields<D>(scene_.solid.stepper->particles(), halo_->owned(), {});
 }
 
 template <int D>
@@ -149,18 +180,7 @@ ParticleSet<D> RankedSolidScene<D>::gather_on_root() const {
 
 template <int D>
 ParticleSet<D> RankedSolidScene<D>::gather_on_root(const std::vector<std::string>& names) const {
-  const ParticleSet<D> mine = owned_fields(names);  // the named fields (all when none) and the global id
-  ParticleSet<D> all = par::migrate(comm_, mine, std::vector<int>(std::size_t(mine.size()), 0));
-  if (comm_.rank() != 0) return all;
-  const auto gid = all.template get<Index>(global_id_field);
-  std::vector<Index> order(std::size_t(all.size()), -1);
-  for (Index i = 0; i < all.size(); ++i) {
-    const Index g = gid[i];
-    if (g < 0 || g >= all.size() || order[std::size_t(g)] >= 0)
-      throw std::logic_error("ranks: the gathered particles' global ids are not 0..n-1 once each (at " + std::to_string(g) + ")");
-    order[std::size_t(g)] = i;
-  }
-  return select_particles(all, order);
+  return scene::gather_on_root<D>(comm_, scene_.solid.stepper->particles(), halo_->owned(), names);
 }
 
 template <int D>
@@ -168,25 +188,6 @@ bool RankedSolidScene<D>::run_self_weight_stage(Real dt) {
   if (rebalances_ > 0 || scene_.loop->steps() > 0)
     throw std::logic_error("ranks: the self-weight stage runs before the first step");
   return scene::run_self_weight_stage<D>(spec_, scene_, initial_velocities_, dt);
-}
-
-template <int D>
-Index RankedSolidScene<D>::global_id(Index i) const {
-  const auto& ps = scene_.solid.stepper->particles();
-  Index g = -1;
-  exec::copy_bytes(exec::MemorySpace::host, &g, ps.space(), ps.template get<Index>(global_id_field).data() + i, sizeof(Index));
-  return g;
-}
-
-template <int D>
-Index RankedSolidScene<D>::owned_index(Index gid) const {
-  // (a search of the owned ids: a probe row's few lookups; the ranks' spaces are the host's)
-  const auto& ps = scene_.solid.stepper->particles();
-  if (ps.space() != exec::MemorySpace::host) throw std::logic_error("ranks: owned_index of a set in device memory");
-  const auto g = ps.template get<Index>(global_id_field);
-  for (Index i = 0; i < halo_->owned(); ++i)
-    if (g[i] == gid) return i;
-  return -1;
 }
 
 template <int D>
@@ -208,6 +209,14 @@ void RankedSolidScene<D>::step(Real dt) {
 
 template void add_global_ids(ParticleSet<2>&);
 template void add_global_ids(ParticleSet<3>&);
+template ParticleSet<2> owned_fields(const ParticleSet<2>&, Index, const std::vector<std::string>&);
+template ParticleSet<2> gather_on_root(const par::Communicator&, const ParticleSet<2>&, Index, const std::vector<std::string>&);
+template Index owned_index(const ParticleSet<2>&, Index, Index);
+template Index global_id(const ParticleSet<2>&, Index);
+template ParticleSet<3> owned_fields(const ParticleSet<3>&, Index, const std::vector<std::string>&);
+template ParticleSet<3> gather_on_root(const par::Communicator&, const ParticleSet<3>&, Index, const std::vector<std::string>&);
+template Index owned_index(const ParticleSet<3>&, Index, Index);
+template Index global_id(const ParticleSet<3>&, Index);
 template class RankedSolidScene<2>;
 template class RankedSolidScene<3>;
 

@@ -1,4 +1,5 @@
 #include "geosph/scene/water_case.hpp"
+#include "geosph/scene/ranks.hpp"
 #include "geosph/fluid/ppe.hpp"
 #include "geosph/parallel/communicator.hpp"
 
@@ -89,6 +90,7 @@ void build_water(WaterCase<D>& c) {
     c.coupled->set_loads(c.solid.loads);
     return 0;
   });
+  if (c.halo) c.coupled->set_halo(c.halo);  // (the solid's set_halo, then the water's)
 }
 }  // namespace
 
@@ -191,7 +193,7 @@ ProjectionChoice choose_projection(const CaseSpec& spec, double dt) {
 }
 
 template <int D>
-WaterCase<D> make_water_case(const CaseSpec& spec, ParticleSet<D>& host, exec::Backend backend) {
+WaterCase<D> make_water_case(const CaseSpec& spec, ParticleSet<D>& host, exec::Backend backend, HaloExchange* halo) {
   WaterCase<D> c;
   c.backend = backend;
   // A set from a checkpoint (--resume) already holds the water fields and the grains-only mass.
@@ -208,26 +210,56 @@ WaterCase<D> make_water_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
         if (shapes::contains(f.region, X[i])) sealed[i] = 1;
     }
   }
-  c.solid = make_solid_case<D>(spec, host, backend);
+  c.solid = make_solid_case<D>(spec, host, backend, /*whole_set=*/halo == nullptr);
+  if (halo) {
+    // The stable bound over the ranks (the builder's is this rank's particles'), so that every
+    // rank chooses the same projection and steps the same dt.
+    c.solid.stepper->set_halo(halo);
+    c.solid.stable_dt = c.solid.stepper->stable_dt(Real(spec.solid.cfl));
+  }
   c.params = water_params<D>(spec);
   // The solver's configuration, tried on a small system before anything runs (check and run alike).
   // (one process: the test system is not split over ranks, and its solver would be the world's)
   if (par::Communicator::world().size() == 1) fluid::check_ppe_solver(c.params.ppe, backend == exec::Backend::cuda);
   c.projection = choose_projection(spec, spec.solid.dt_given ? spec.time.dt : double(c.solid.stable_dt));
   c.params.projection = c.projection.projection;
+  if (halo && c.projection.projection == fluid::Projection::exact)
+    throw std::invalid_argument("water.projection: the exact projection (" + c.projection.reason +
+                                ") does not run on ranks yet (its flexible CG is one rank's; docs/parallel.md): "
+                                "water.projection = \"approximate\", or one rank");
+  c.halo = halo;
   build_water<D>(c);
+  // The point probes: the particle nearest each point (the first in the set's order among equals;
+  // on ranks the least global id among the owned particles of every rank, the one one rank picks).
   const auto x = host.template get<Vec<D>>(geosph::field::position);
+  const Index searched = halo ? halo->owned() : host.size();
   for (const auto& p : spec.in<D>().probes) {
     Index best = -1;
     Real d2 = std::numeric_limits<Real>::max();
-    for (Index i = 0; i < host.size(); ++i) {
+    for (Index i = 0; i < searched; ++i) {
       const Real r = (x[i] - p.point).squaredNorm();
       if (r < d2) d2 = r, best = i;
+    }
+    if (halo) {
+      const auto gid = host.template get<Index>(global_id_field);
+      const double here = best >= 0 ? double(d2) : std::numeric_limits<double>::infinity();
+      const double nearest = -halo->max(-here);
+      const double mine = best >= 0 && here == nearest ? double(gid[best]) : std::numeric_limits<double>::infinity();
+      best = Index(-halo->max(-mine));
     }
     c.probe_names.push_back(p.name);
     c.probe_index.push_back(best);
   }
   return c;
+}
+
+template <int D>
+void rebuild_water_case(const CaseSpec& spec, WaterCase<D>& c, const ParticleSet<D>& host) {
+  c.coupled.reset();
+  c.seepage.reset();
+  c.water.reset();
+  c.solid.stepper = make_solid_stepper<D>(spec, host, c.backend);
+  build_water<D>(c);
 }
 
 template <int D>
@@ -238,7 +270,7 @@ std::string probe_particles(const WaterCase<D>& c) {
 }
 
 template <int D>
-void set_probe_particles(WaterCase<D>& c, const std::string& list) {
+void set_probe_particles(WaterCase<D>& c, const std::string& list, Index particles) {
   std::vector<Index> idx;
   std::stringstream in(list);
   std::string item;
@@ -250,7 +282,7 @@ void set_probe_particles(WaterCase<D>& c, const std::string& list) {
     } catch (const std::exception&) {
       used = 0;
     }
-    const Index n = c.solid.stepper->particles().size();
+    const Index n = particles >= 0 ? particles : c.solid.stepper->particles().size();
     if (used != item.size() || v < -1 || v >= n)
       throw std::invalid_argument("probe particle '" + item + "' is not an index of the checkpoint's " + std::to_string(n) +
                                   " particles");
@@ -266,6 +298,8 @@ template <int D>
 Index excavate(const CaseSpec& spec, WaterCase<D>& c) {
   const auto& regions = spec.in<D>().excavation;
   if (regions.empty()) return 0;
+  if (c.halo)  // (the removal renumbers the particles and re-plans nothing: one rank's for now)
+    throw std::invalid_argument("[[excavation]] on MPI ranks is not built yet (docs/parallel.md): run the case on one rank");
   const auto t0 = std::chrono::steady_clock::now();
   ParticleSet<D> h = c.solid.stepper->host_copy();
   const auto x = h.template get<Vec<D>>(geosph::field::position);
@@ -303,11 +337,7 @@ Index excavate(const CaseSpec& spec, WaterCase<D>& c) {
       F[i] = Mat<D>::Identity();
     }
   }
-  c.coupled.reset();
-  c.seepage.reset();
-  c.water.reset();
-  c.solid.stepper = make_solid_stepper<D>(spec, kept, c.backend);
-  build_water<D>(c);
+  rebuild_water_case<D>(spec, c, kept);
   for (auto& p : c.probe_index) p = p >= 0 ? new_index[std::size_t(p)] : -1;  // -1: excavated
   c.removed += removed;
   c.excavation_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -359,12 +389,14 @@ template struct WaterCase<2>;
 template struct WaterCase<3>;
 template void prepare_water_host(const CaseSpec&, ParticleSet<2>&);
 template void prepare_water_host(const CaseSpec&, ParticleSet<3>&);
-template WaterCase<2> make_water_case(const CaseSpec&, ParticleSet<2>&, exec::Backend);
-template WaterCase<3> make_water_case(const CaseSpec&, ParticleSet<3>&, exec::Backend);
+template WaterCase<2> make_water_case(const CaseSpec&, ParticleSet<2>&, exec::Backend, HaloExchange*);
+template WaterCase<3> make_water_case(const CaseSpec&, ParticleSet<3>&, exec::Backend, HaloExchange*);
 template std::string probe_particles(const WaterCase<2>&);
 template std::string probe_particles(const WaterCase<3>&);
-template void set_probe_particles(WaterCase<2>&, const std::string&);
-template void set_probe_particles(WaterCase<3>&, const std::string&);
+template void set_probe_particles(WaterCase<2>&, const std::string&, Index);
+template void set_probe_particles(WaterCase<3>&, const std::string&, Index);
+template void rebuild_water_case(const CaseSpec&, WaterCase<2>&, const ParticleSet<2>&);
+template void rebuild_water_case(const CaseSpec&, WaterCase<3>&, const ParticleSet<3>&);
 template Index excavate(const CaseSpec&, WaterCase<2>&);
 template Index excavate(const CaseSpec&, WaterCase<3>&);
 template Index geostatic_and_excavate(const CaseSpec&, WaterCase<2>&, Real);

@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -88,8 +89,16 @@ std::string kind_of(const std::string& c) {
   return c;  // time, step, tool travel, uncorrected particles: each its own
 }
 
-/// Every probe row of `b` equals `a`'s within mark of its kind's scale; the same rows.
-void expect_probes_equal(const fs::path& a_dir, const fs::path& b_dir, const std::string& what) {
+/// The PPE solver's own columns: its iterations and where it stopped are the distributed solver's
+/// (its preconditioner on a split matrix takes other iterates), not the state's; compared apart.
+bool solver_column(const std::string& c) { return c == "ppe_iterations" || c == "ppe_relative_residual"; }
+
+/// Every probe row of `b` equals `a`'s within `within` of its kind's scale (the PPE solver's own
+/// columns apart); the same rows.
+/// `floor`: the least scale of a kind (a physical one where the run's own values are the solver's
+/// noise, as a column's momentum at rest); `from_row`: the first row compared.
+void expect_probes_equal(const fs::path& a_dir, const fs::path& b_dir, const std::string& what, double within = mark,
+                         const std::map<std::string, double>& floor = {}, std::size_t from_row = 0) {
   const Probes a = read_probes(a_dir / "probes.csv"), b = read_probes(b_dir / "probes.csv");
   ASSERT_EQ(a.columns, b.columns) << what;
   ASSERT_EQ(a.rows.size(), b.rows.size()) << what;
@@ -97,16 +106,24 @@ void expect_probes_equal(const fs::path& a_dir, const fs::path& b_dir, const std
   std::map<std::string, double> scale;
   for (const auto& r : a.rows)
     for (std::size_t j = 0; j < a.columns.size(); ++j) scale[kind_of(a.columns[j])] = std::max(scale[kind_of(a.columns[j])], std::abs(r[j]));
+  for (const auto& [kind, least] : floor) scale[kind] = std::max(scale[kind], least);
+  double worst = 0;
+  std::string at;
   for (std::size_t j = 0; j < a.columns.size(); ++j) {
+    if (solver_column(a.columns[j])) continue;
     double diff = 0;
-    for (std::size_t k = 0; k < a.rows.size(); ++k) diff = std::max(diff, std::abs(a.rows[k][j] - b.rows[k][j]));
-    EXPECT_LE(diff, mark * scale[kind_of(a.columns[j])]) << what << ": column " << a.columns[j];
+    for (std::size_t k = from_row; k < a.rows.size(); ++k) diff = std::max(diff, std::abs(a.rows[k][j] - b.rows[k][j]));
+    EXPECT_LE(diff, within * scale[kind_of(a.columns[j])]) << what << ": column " << a.columns[j];
+    if (scale[kind_of(a.columns[j])] > 0 && diff / scale[kind_of(a.columns[j])] > worst) worst = diff / scale[kind_of(a.columns[j])], at = a.columns[j];
   }
+  std::printf("[ measured ] %s: probe columns within %.2e of their scales (largest: %s)\n", what.c_str(), worst, at.c_str());
 }
 
 /// The final checkpoints of two runs: the same fields (index fields equal), every real field
 /// within mark of its scale (x as x - X).
-void expect_checkpoints_equal(const fs::path& a_dir, const fs::path& b_dir, const std::string& what) {
+/// `floor`: the least scale of a field (as for the probes).
+void expect_checkpoints_equal(const fs::path& a_dir, const fs::path& b_dir, const std::string& what, double within = mark,
+                              const std::map<std::string, double>& floor = {}) {
   const auto a = geosph::io::read_checkpoint(a_dir / "checkpoint.h5");
   const auto b = geosph::io::read_checkpoint(b_dir / "checkpoint.h5");
   EXPECT_EQ(a.step, b.step) << what;
@@ -118,6 +135,8 @@ void expect_checkpoints_equal(const fs::path& a_dir, const fs::path& b_dir, cons
   std::sort(fb.begin(), fb.end());
   ASSERT_EQ(fa, fb) << what << ": a checkpoint of ranks holds the case's fields, no rank's own";
   const auto& X = a.field("X").real;
+  double worst = 0;
+  std::string at;
   for (const auto& f : a.fields) {
     const auto& g = b.field(f.name);
     if (f.type == geosph::io::FieldRef::Type::index) {
@@ -131,8 +150,11 @@ void expect_checkpoints_equal(const fs::path& a_dir, const fs::path& b_dir, cons
       scale = std::max(scale, std::abs(positions ? f.real[j] - X[j] : f.real[j]));
       diff = std::max(diff, std::abs(f.real[j] - g.real[j]));
     }
-    EXPECT_LE(diff, mark * scale) << what << ": field " << f.name << " (scale " << scale << ")";
+    if (const auto it = floor.find(f.name); it != floor.end()) scale = std::max(scale, it->second);
+    EXPECT_LE(diff, within * scale) << what << ": field " << f.name << " (scale " << scale << ")";
+    if (scale > 0 && diff / scale > worst) worst = diff / scale, at = f.name;
   }
+  std::printf("[ measured ] %s: checkpoint fields within %.2e of their scales (largest: %s)\n", what.c_str(), worst, at.c_str());
 }
 
 int count(const std::string& text, const std::string& what) {
@@ -236,12 +258,12 @@ TEST_F(ProgramRanksTest, CheckpointsResumeOnAnotherNumberOfRanks) {
 // What runs on one rank only is refused on ranks before anything is written: exit code 2, one
 // message (rank 0's), no output directory.
 TEST_F(ProgramRanksTest, WhatRanksCannotRunIsRefusedBeforeAnyOutput) {
-  const fs::path wet = fs::path(GEOSPH_SOURCE_DIR) / "cases" / "selborne" / "selborne-2d-drained.toml";
-  const auto r = run_on(2, "run " + wet.string() + " --quiet" + out("wet"));
+  const fs::path demo = fs::path(GEOSPH_SOURCE_DIR) / "cases" / "demo" / "lattice-demo.toml";
+  const auto r = run_on(2, "run " + demo.string() + " --quiet" + out("demo"));
   EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find("started as 2 MPI ranks: a case with [water] runs on one rank"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("started as 2 MPI ranks: the kinematic demo (no [solid]) runs on one rank"), std::string::npos) << r.output;
   EXPECT_EQ(count(r.output, "geosph: error:"), 1) << "one message: " << r.output;
-  EXPECT_FALSE(fs::exists(dir / "wet"));
+  EXPECT_FALSE(fs::exists(dir / "demo"));
   // a bad key: every rank meets it, rank 0 alone says it
   const auto bad = run_on(2, "run " + disc.string() + " --quiet --set time.dt=-1" + out("bad"));
   EXPECT_EQ(bad.code, 2) << bad.output;
@@ -309,6 +331,165 @@ TEST_F(ProgramRanksTest, AnUnstableRunStopsEveryRank) {
   std::stringstream ss;
   ss << xdmf.rdbuf();
   EXPECT_NE(ss.str().find("failed"), std::string::npos) << ss.str();
+}
+
+// ---- Wet cases on ranks (docs/parallel.md "Wet cases on ranks") ----
+//
+// Terzaghi's column as a case file (cases/consolidation/terzaghi-column-2d-ci.toml: validation.md's
+// V7 column, 208 particles, 10 kPa on the top at t = 0, the PPE by petsc to |r| <= 1e-11 |b|), run
+// to T = 0.1. On ranks the PPE's matrix is split between them and its default preconditioner
+// (BoomerAMG) takes other iterates on the split matrix: the difference from one rank is where each
+// solve stops, about rtol of p0 (the library's column on ranks, tests/mpi/water_mpi_test.cpp:
+// 1.2e-11 to 2e-11 p0 at rtol 1e-11), not the neighbour sums' round-off, which is below it. The
+// mark for the wet cases is 1e-9 of each quantity's scale: 50 times that stop, and 1000 times
+// below what k changed by 1e-6 does to p at T = 0.1 (dp/dk k ~ 0.3 p0 there). The solver's own
+// columns (iterations, residual) are not the state's: each row's residual is checked against the
+// case's rtol instead. Velocities (of the skeleton and the water, the fluxes, the accelerations)
+// come from the pressure's gradient, so they carry the solve's stop amplified by H / d (measured on
+// the column: 1.1e-9 of v's own largest value at T = 0.1, where the column has nearly stopped), and
+// in a state near rest their own values are that noise: they are compared on the scale of the
+// speed the case's loading gives, p0 / (rho c_p) = 1e4 / (1855 * 85.2) = 0.063 m/s for the
+// column's step load (rho the grains' (1 - n0) rho_s, c_p the p-wave speed), the momentum on M
+// times that (M = 148 kg/m), the accelerations on that speed a step (0.063 m/s / 7.04e-5 s), the
+// PPE's source (the flux's divergence) on that speed over a spacing.
+const fs::path terzaghi_case = fs::path(GEOSPH_SOURCE_DIR) / "cases" / "consolidation" / "terzaghi-column-2d-ci.toml";
+const std::string wet_args = " --set output.probe_every=26 --threads 1 --quiet";
+constexpr double wet_mark = 1e-9;
+/// Least scales of the velocity-like fields and probe kinds for a case whose loading gives speed
+/// `v_ref` over steps of `dt` to a mass `mass`, at spacing `d` (the PPE's source, the divergence
+/// of the flux q*, on v_ref / d).
+std::map<std::string, double> speed_floor(double v_ref, double dt, double mass, double d) {
+  std::map<std::string, double> f;
+  for (const char* n : {"v", "v_old", "vw", "vw_old", "vw_star", "q_star"}) f[n] = v_ref;
+  f["a"] = v_ref / dt;
+  f["ppe_f"] = v_ref / d;
+  f["momentum"] = mass * v_ref;
+  return f;
+}
+const std::map<std::string, double> column_floor = speed_floor(1e4 / (1855 * 85.19), 7.043e-5, 1855 * 0.08, 0.02);
+
+/// The L2 error of the checkpoint's pore pressure against Terzaghi's series, over the wet
+/// particles: p0 = 10 kPa, c_v = k M / (rho_w g), drained at the surface row (Hd = H - d / 2).
+double terzaghi_l2(const fs::path& d) {
+  const auto ck = geosph::io::read_checkpoint(d / "checkpoint.h5");
+  const auto& p = ck.field("p").real;
+  const auto& X = ck.field("X").real;
+  const auto& wet = ck.field("wet").index;
+  const double E = 1e7, nu = 0.3, k = 1e-3, H = 1.0, dx = 0.02, p0 = 1e4, pi = 3.14159265358979323846;
+  const double M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu)), cv = k * M / (1000 * 9.81), Hd = H - dx / 2;
+  const double T = cv * ck.time / (Hd * Hd);
+  double e2 = 0, r2 = 0;
+  for (std::size_t i = 0; i < wet.size(); ++i) {
+    if (!wet[i]) continue;
+    const double z = std::max(Hd - X[2 * i + 1], 0.0);
+    double series = 0;
+    for (int m = 0; m < 200; ++m) {
+      const double Mm = (2 * m + 1) * pi / 2;
+      series += 2 / Mm * std::sin(Mm * z / Hd) * std::exp(-Mm * Mm * T);
+    }
+    e2 += (p[i] - p0 * series) * (p[i] - p0 * series);
+    r2 += p0 * series * p0 * series;
+  }
+  return std::sqrt(e2 / r2);
+}
+
+/// Every row's PPE residual at or below `rtol` (the solve met the case's tolerance on ranks too).
+void expect_solves_converged(const fs::path& d, double rtol, const std::string& what) {
+  const Probes p = read_probes(d / "probes.csv");
+  const auto col = std::size_t(std::find(p.columns.begin(), p.columns.end(), "ppe_relative_residual") - p.columns.begin());
+  ASSERT_LT(col, p.columns.size());
+  for (const auto& r : p.rows) EXPECT_LE(r[col], rtol) << what << " at t = " << r[0];
+}
+
+TEST_F(ProgramRanksTest, TheTerzaghiColumnOnTwoAndFourRanksEqualsOneRank) {
+  const std::string c = "run " + terzaghi_case.string() + wet_args;
+  ASSERT_EQ(run_on(1, c + out("one")).code, 0);
+  const double l2 = terzaghi_l2(dir / "one");
+  std::printf("[ measured ] Terzaghi column from its case file, one rank: L2 against the series %.4f at T = 0.1\n", l2);
+  EXPECT_LT(l2, 0.05) << "V7's mark (validation.md)";
+  for (int ranks : {2, 4}) {
+    const std::string name = "ranks" + std::to_string(ranks);
+    const auto r = run_on(ranks, c + out(name));
+    ASSERT_EQ(r.code, 0) << r.output;
+    expect_probes_equal(dir / "one", dir / name, "Terzaghi column on " + std::to_string(ranks) + " ranks", wet_mark, column_floor);
+    expect_checkpoints_equal(dir / "one", dir / name, "Terzaghi column on " + std::to_string(ranks) + " ranks", wet_mark, column_floor);
+    expect_solves_converged(dir / name, 1e-11, name);
+    const auto info = run_json(dir / name);
+    EXPECT_EQ(info["run"]["ranks"], ranks);
+    EXPECT_EQ(info["run"]["status"], "completed");
+    EXPECT_EQ(info["water"]["ppe_solver"], "petsc");
+    EXPECT_EQ(info["water"]["ppe_solves"], 1014);
+  }
+}
+
+// The saturated column under gravity (tests/data/saturated-column-2d.toml: 6 m of clay on a dry
+// base, d = 0.25 m) with its drained geostatic stage (1500 iterations at k = 0.1 m/s, then the
+// clay's own k = 1e-8), then 300 steps: the stage on the ranks, the rebalance after it (the run's
+// halo planned by the settled positions) and the steps equal one rank's (the wet mark, above; the
+// column is at rest, so its velocities are compared on the speed gravity gives it in one step,
+// g dt = 9.81 * 4.57e-4 s = 4.5e-3 m/s, its momentum on its mass, 6000 kg/m, times that). The
+// first row (the settled state, t = 0) is not compared: one rank reports there the stress of the
+// stage's last stress pass, at the positions one step before, while the ranks' rebuild after the
+// stage ran the pass at the settled positions (measured: 4.6e-6 of the strain energy, its one-step
+// change); from the first step's pass on both are of the same positions.
+TEST_F(ProgramRanksTest, TheGeostaticStageOnTwoRanksEqualsOneRank) {
+  const fs::path column = fs::path(GEOSPH_SOURCE_DIR) / "tests" / "data" / "saturated-column-2d.toml";
+  const std::string c = "run " + column.string() + " --set time.steps=300 --set water.ppe.solver=petsc --set water.ppe.rtol=1e-11" +
+                        " --set output.probe_every=20" + wet_args;
+  ASSERT_EQ(run_on(1, c + out("one")).code, 0);
+  const auto two = run_on(2, c + out("two"));
+  ASSERT_EQ(two.code, 0) << two.output;
+  const auto floor = speed_floor(9.81 * 4.57e-4, 4.57e-4, 6000, 0.25);
+  expect_probes_equal(dir / "one", dir / "two", "saturated column with its stage on 2 ranks", wet_mark, floor, 1);
+  expect_checkpoints_equal(dir / "one", dir / "two", "saturated column with its stage on 2 ranks", wet_mark, floor);
+  const auto info = run_json(dir / "two");
+  EXPECT_EQ(info["water"]["geostatic_steps"], 1500);
+  EXPECT_GE(info["run"]["rebalances"].get<int>(), 1) << "the halo planned again after the stage";
+  // the stage settled the column under its buoyant weight: the probe's p_max is the hydrostatic 6 m
+  const Probes p = read_probes(dir / "two" / "probes.csv");
+  const auto col = std::size_t(std::find(p.columns.begin(), p.columns.end(), "p_max") - p.columns.begin());
+  ASSERT_LT(col, p.columns.size());
+  EXPECT_NEAR(p.rows.back()[col], 1000 * 9.81 * 6.0, 0.1 * 1000 * 9.81 * 6.0) << "p_max after the stage: about rho_w g H";
+}
+
+// A wet checkpoint of ranks is one rank's too: Terzaghi's column stopped at step 500 on 2 ranks
+// resumes on 1 rank, and one rank's on 4, each ending as the uninterrupted run (its point probe
+// follows the same particle: the checkpoint names it by its index in the gathered set).
+TEST_F(ProgramRanksTest, AWetCheckpointResumesOnAnotherNumberOfRanks) {
+  const std::string c = "run " + terzaghi_case.string() + wet_args;
+  ASSERT_EQ(run_on(1, c + out("full")).code, 0);
+  const auto half2 = run_on(2, c + " --set time.steps=500" + out("half2"));
+  ASSERT_EQ(half2.code, 0) << half2.output;
+  ASSERT_EQ(run_on(1, c + " --set time.steps=500" + out("half1")).code, 0);
+  const auto on1 = run_on(1, c + " --resume " + (dir / "half2" / "checkpoint.h5").string() + out("on1"));
+  ASSERT_EQ(on1.code, 0) << on1.output;
+  expect_checkpoints_equal(dir / "full", dir / "on1", "wet 2-rank checkpoint resumed on 1 rank", wet_mark, column_floor);
+  const auto on4 = run_on(4, c + " --resume " + (dir / "half1" / "checkpoint.h5").string() + out("on4"));
+  ASSERT_EQ(on4.code, 0) << on4.output;
+  expect_checkpoints_equal(dir / "full", dir / "on4", "wet 1-rank checkpoint resumed on 4 ranks", wet_mark, column_floor);
+  // the point probe's last row: the same particle's pore pressure
+  const Probes f = read_probes(dir / "full" / "probes.csv"), r = read_probes(dir / "on4" / "probes.csv");
+  const auto col = std::size_t(std::find(f.columns.begin(), f.columns.end(), "mid_p") - f.columns.begin());
+  ASSERT_LT(col, f.columns.size());
+  ASSERT_EQ(f.columns, r.columns);
+  EXPECT_NEAR(r.rows.back()[col], f.rows.back()[col], wet_mark * 1e4);
+}
+
+// What the pore water does not do on ranks is refused before any output, naming it.
+TEST_F(ProgramRanksTest, WhatTheWaterCannotDoOnRanksIsRefused) {
+  const fs::path cut = fs::path(GEOSPH_SOURCE_DIR) / "cases" / "selborne" / "selborne-2d-drained.toml";
+  const auto r = run_on(2, "run " + cut.string() + " --quiet" + out("cut"));
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("on MPI ranks [[excavation]] is not built yet"), std::string::npos) << r.output;
+  EXPECT_EQ(count(r.output, "geosph: error:"), 1) << "one message: " << r.output;
+  EXPECT_FALSE(fs::exists(dir / "cut"));
+  for (const std::string& set : {std::string("water.ppe.solver=eigen-cg"), std::string("water.projection=exact")}) {
+    const auto e = run_on(2, "run " + terzaghi_case.string() + " --quiet --set " + set + out("x"));
+    EXPECT_EQ(e.code, 2) << set << ": " << e.output;
+    EXPECT_NE(e.output.find(set.substr(0, set.find('='))), std::string::npos) << e.output;
+    EXPECT_EQ(count(e.output, "geosph: error:"), 1) << "one message: " << e.output;
+    EXPECT_FALSE(fs::exists(dir / "x"));
+  }
 }
 
 }  // namespace

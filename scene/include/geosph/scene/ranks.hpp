@@ -8,6 +8,7 @@
 // stress pass; rebalancing before the motion uses the halo's margin keeps contact within it.
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "geosph/parallel/communicator.hpp"
 #include "geosph/parallel/decomposition.hpp"
@@ -26,6 +27,26 @@ bool rank_only_field(const std::string& name);
 /// Adds (or renumbers) field gid = the particle's index.
 template <int D>
 void add_global_ids(ParticleSet<D>& all);
+
+// What the ranked scenes (RankedSolidScene, RankedWaterScene) share about one rank's set, whose
+// first `owned` particles are the rank's own and the rest ghosts:
+/// The owned particles' named fields (all when `names` is empty) and their global ids, on the
+/// host (one copy of the owned prefix of each field; a device set is copied to the host first).
+template <int D>
+ParticleSet<D> owned_fields(const ParticleSet<D>& local, Index owned, const std::vector<std::string>& names);
+/// Every rank's owned particles' named fields on rank 0, in the order of their global ids; an
+/// empty set on the other ranks. Collective. A rank sends at most 2 GiB in one exchange (MPI's
+/// int counts): the gather fails on every rank alike beyond that.
+template <int D>
+ParticleSet<D> gather_on_root(const par::Communicator& comm, const ParticleSet<D>& local, Index owned,
+                              const std::vector<std::string>& names);
+/// The local index of the owned particle with global id `gid`, or -1 when another rank owns it
+/// (a search of the owned ids: a probe row's few lookups; host sets only).
+template <int D>
+Index owned_index(const ParticleSet<D>& local, Index owned, Index gid);
+/// The global id of local particle i (owned or ghost).
+template <int D>
+Index global_id(const ParticleSet<D>& local, Index i);
 
 template <int D>
 class RankedSolidScene {
@@ -71,15 +92,13 @@ class RankedSolidScene {
   /// from the particles as given), before the first step. Collective.
   bool run_self_weight_stage(Real dt);
   /// The global id of local particle i (owned or ghost).
-  Index global_id(Index i) const;
+  Index global_id(Index i) const { return scene::global_id<D>(scene_.solid.stepper->particles(), i); }
   /// The local index of the owned particle with global id `gid`, or -1 when another rank owns it.
-  Index owned_index(Index gid) const;
+  Index owned_index(Index gid) const { return scene::owned_index<D>(scene_.solid.stepper->particles(), halo_->owned(), gid); }
   const par::Communicator& communicator() const { return comm_; }
 
  private:
   void build(const ParticleSet<D>& share, bool first);
-  /// The owned particles' named fields (all when `names` is empty) and their global ids, on the host.
-  ParticleSet<D> owned_fields(const std::vector<std::string>& names) const;
 
   par::Communicator comm_;
   CaseSpec spec_;

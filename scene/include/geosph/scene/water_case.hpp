@@ -53,6 +53,9 @@ struct WaterCase {
   std::int64_t ppe_floating_steps = 0;    // steps with at least one such row
   Index removed = 0;
   fluid::PpeReport last;
+  /// On MPI ranks (scene::RankedWaterScene): the halo every stepper built for this case runs
+  /// with (CoupledStepper::set_halo); nullptr on one rank. probe_index then holds global ids.
+  HaloExchange* halo = nullptr;
 
   void step(Real dt);
 };
@@ -67,8 +70,20 @@ void prepare_water_host(const CaseSpec& spec, ParticleSet<D>& host);
 /// (it has the water fields) is used as it is: no porosity or mass set-up again.
 /// (`--resume` of a water case then skips the geostatic stage and the excavation, sets the
 /// stepper's clock and restores the probe particles with set_probe_particles.)
+/// With `halo` (one MPI rank's part of the case, scene::RankedWaterScene): `host` is the rank's
+/// owned particles and ghosts, with field gid; the whole-set checks are left to the ranks
+/// (RankedSolidScene::check_share), the stable dt is the bound over the ranks, the point probes
+/// follow the particle nearest each point over the ranks (by global id), and what the water does
+/// not do on ranks is refused on every rank alike (std::invalid_argument: the exact projection,
+/// also where "auto" chose it, cavitation, impermeable faces, a one-rank PPE solver). Collective.
 template <int D>
-WaterCase<D> make_water_case(const CaseSpec& spec, ParticleSet<D>& host, exec::Backend backend);
+WaterCase<D> make_water_case(const CaseSpec& spec, ParticleSet<D>& host, exec::Backend backend, HaloExchange* halo = nullptr);
+
+/// The solid's stepper and the pore water rebuilt from `host`, a set with the case's whole state
+/// (every field kept: after an excavation, or a rebalance on ranks); the clock and the counters
+/// are the caller's to carry.
+template <int D>
+void rebuild_water_case(const CaseSpec& spec, WaterCase<D>& c, const ParticleSet<D>& host);
 
 /// The geostatic stage (water.geostatic_iterations at dt), then the excavation: particles in the
 /// [[excavation]] regions are removed (host copy, select, solid and water rebuilt from it: every
@@ -82,9 +97,10 @@ Index geostatic_and_excavate(const CaseSpec& spec, WaterCase<D>& c, Real dt);
 template <int D>
 std::string probe_particles(const WaterCase<D>& c);
 
-/// Restores probe_particles' list; std::invalid_argument when it does not fit the case or set.
+/// Restores probe_particles' list; std::invalid_argument when it does not fit the case or set
+/// (`particles`: the case's count, where it is not the stepper's set: on ranks; -1: the set's).
 template <int D>
-void set_probe_particles(WaterCase<D>& c, const std::string& list);
+void set_probe_particles(WaterCase<D>& c, const std::string& list, Index particles = -1);
 
 /// Removes the particles inside the regions now (what geostatic_and_excavate does after the stage).
 template <int D>

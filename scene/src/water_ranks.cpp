@@ -1,0 +1,96 @@
+// RankedWaterScene (water_ranks.hpp): a coupled soil-water case on MPI ranks.
+#include "geosph/scene/water_ranks.hpp"
+
+#include <stdexcept>
+#include <string>
+
+#include "geosph/core/kernel/cubic_spline.hpp"
+
+namespace geosph::scene {
+
+template <int D>
+RankedWaterScene<D>::RankedWaterScene(const par::Communicator& comm, const CaseSpec& spec, const ParticleSet<D>& share, Real reach,
+                                      exec::Backend backend)
+    : comm_(comm), spec_(spec), reach_(reach), backend_(backend) {
+  kernel_radius_ = CubicSpline<D>::from_spacing(Real(spec.demo.spacing), Real(spec.demo.radius_factor)).radius();
+  if (!(reach >= kernel_radius_))
+    throw std::invalid_argument("ranks: a halo reaching " + std::to_string(reach) + " m, less than the kernel's radius " +
+                                std::to_string(kernel_radius_) + " m");
+  RankedSolidScene<D>::check_share(comm_, spec_, share);
+  build(share, true);
+}
+
+template <int D>
+void RankedWaterScene<D>::build(const ParticleSet<D>& share, bool first) {
+  par::RankPart<D> part = par::split_over_ranks(comm_, share, reach_);
+  dec_ = std::move(part.decomposition);
+  ParticleSet<D>& local = part.local;
+  if (!local.has(global_id_field)) throw std::invalid_argument("ranks: the particles have no global id (add_global_ids)");
+  if (first) {
+    // (the old halo, if any, goes after the case that used it)
+    halo_ = std::move(part.halo);
+    c_ = make_water_case<D>(spec_, local, backend_, halo_.get());
+    // (the builder added the particle kinds to `local`; the velocities are still the case's)
+    initial_velocities_ = ParticleSet<D>(exec::MemorySpace::host, local.size());
+    for (const char* f : {geosph::field::velocity, solid::field::kinematic}) {
+      initial_velocities_.add_raw(local.raw(f).info);
+      if (local.raw(f).info.type == FieldType::real)
+        exec::deep_copy(initial_velocities_.raw(f).reals, local.raw(f).reals);
+      else
+        exec::deep_copy(initial_velocities_.raw(f).indices, local.raw(f).indices);
+    }
+  } else {
+    // The particles carry their whole state (the water's among it): the solid and the water are
+    // rebuilt from it as after an excavation; loads and the clock carry on.
+    const double t = c_.coupled->time();
+    const auto steps = c_.coupled->steps();
+    c_.coupled.reset();
+    c_.seepage.reset();
+    c_.water.reset();
+    c_.solid.stepper.reset();
+    halo_ = std::move(part.halo);
+    c_.halo = halo_.get();
+    rebuild_water_case<D>(spec_, c_, local);
+    c_.coupled->set_clock(t, steps);
+    c_.solid.stable_dt = c_.solid.stepper->stable_dt(Real(spec_.solid.cfl));
+  }
+  steps_since_check_ = 0;
+}
+
+template <int D>
+void RankedWaterScene<D>::rebalance() {
+  const ParticleSet<D> mine = owned_fields<D>(c_.solid.stepper->particles(), halo_->owned(), {});
+  build(mine, false);
+  ++rebalances_;
+}
+
+template <int D>
+bool RankedWaterScene<D>::run_geostatic_stage(Real dt) {
+  if (rebalances_ > 0 || c_.coupled->steps() > 0) throw std::logic_error("ranks: the geostatic stage runs before the first step");
+  if (spec_.water.geostatic_iterations <= 0) return false;
+  geostatic_and_excavate<D>(spec_, c_, dt);  // (an excavation is refused on ranks)
+  restore_initial_velocities<D>(initial_velocities_, *c_.solid.stepper);
+  // The stage's last rebuild kept the halo planned by the unsettled positions: plan it again.
+  rebalance();
+  return true;
+}
+
+template <int D>
+ParticleSet<D> RankedWaterScene<D>::gather_on_root(const std::vector<std::string>& names) const {
+  return scene::gather_on_root<D>(comm_, c_.solid.stepper->particles(), halo_->owned(), names);
+}
+
+template <int D>
+void RankedWaterScene<D>::step(Real dt) {
+  if (++steps_since_check_ >= check_every) {
+    steps_since_check_ = 0;
+    const double moved = c_.solid.stepper->halo_motion();
+    if (2 * moved > 0.5 * double(reach_ - kernel_radius_)) rebalance();
+  }
+  c_.step(dt);
+}
+
+template class RankedWaterScene<2>;
+template class RankedWaterScene<3>;
+
+}  // namespace geosph::scene
