@@ -29,6 +29,7 @@
 #include "geosph/scene/particles.hpp"
 #include "geosph/scene/ranks.hpp"
 #include "geosph/scene/solid_scene.hpp"
+#include "geosph/scene/water_ranks.hpp"
 #include "geosph_test/case_driver.hpp"
 #include "ranks_support.hpp"
 
@@ -170,4 +171,52 @@ TEST(CaseOnRanks, FootingSurfaceLoadEqualsOneRank) {
   EXPECT_GT(f_max, 1e3) << "the footing should load the crest";
   EXPECT_LE(df, 10 * rf + 1e-13 * f_max);
   EXPECT_LE(de, 10 * re + 1e-13 * e_max);
+}
+
+// A wet case's rebalance carries the pore water's state (docs/parallel.md "Wet cases on ranks"):
+// Terzaghi's column from its case file (cases/consolidation/terzaghi-column-2d-ci.toml) on the
+// ranks by scene::RankedWaterScene, rebalanced by force at steps 300 and 600 (the column hardly
+// moves, so the program's motion check would never ask), against the same ranks without a
+// rebalance, 900 steps. A rebalance migrates every particle with its whole state and rebuilds the
+// solid, the water and the PPE solver (a new AMG hierarchy) from it: the pore pressure must go on
+// as if nothing happened, within what the distributed solve's stop leaves (the PPE to 1e-11: about
+// 2e-11 p0 between solvers, tests/mpi/water_mpi_test.cpp); mark 1e-9 p0 and 1e-9 of the largest
+// displacement. Measured 0.9e-11 to 1.5e-11 p0 on 1, 2 and 4 ranks. A state the rebuild lost fails
+// it by far: v_w zeroed at each rebalance moved p by 1.3e-3 p0 and the displacement by 2.6e-3 (the
+// fields the step makes afresh, q*, v_old and vw_old, zeroed there changed nothing).
+TEST(CaseOnRanks, AWetRebalanceCarriesThePoreWatersState) {
+  const auto comm = par::Communicator::world();
+  const auto spec = case_spec("consolidation", "terzaghi-column-2d-ci.toml", {});
+  ParticleSet<2> all = scene::generate_particles<2>(spec);
+  scene::prepare_water_host<2>(spec, all);
+  scene::add_global_ids<2>(all);
+  const Real reach = Real(2 * spec.demo.spacing + 3 * spec.demo.spacing);  // kernel radius (1.99 d) + 3 d, the program's
+  auto run = [&](bool rebalance) {
+    scene::RankedWaterScene<2> s(comm, spec, par::strided_share(comm, all), reach, exec::Backend::serial);
+    const Real dt = s.water_case().solid.stable_dt;
+    for (int n = 0; n < 900; ++n) {
+      if (rebalance && (n == 300 || n == 600)) s.rebalance();
+      s.step(dt);
+    }
+    EXPECT_EQ(s.rebalances(), rebalance ? 2 : 0);
+    return s.gather_on_root({fluid::field::pressure, geosph::field::position, geosph::field::ref_position});
+  };
+  const ParticleSet<2> a = run(false), b = run(true);
+  if (comm.rank() != 0) return;
+  ASSERT_EQ(a.size(), b.size());
+  const auto pa = a.get<Real>(fluid::field::pressure), pb = b.get<Real>(fluid::field::pressure);
+  const auto xa = a.get<Vec2>(geosph::field::position), xb = b.get<Vec2>(geosph::field::position);
+  const auto X = a.get<Vec2>(geosph::field::ref_position);
+  double dp = 0, du = 0, p_max = 0, u_max = 0;
+  for (Index i = 0; i < a.size(); ++i) {
+    dp = std::max(dp, std::abs(double(pa[i] - pb[i])));
+    du = std::max(du, double((xa[i] - xb[i]).norm()));
+    p_max = std::max(p_max, double(pa[i]));
+    u_max = std::max(u_max, double((xa[i] - X[i]).norm()));
+  }
+  std::printf("[ measured ] Terzaghi column on %d ranks, rebalanced twice against not: p differs by %.2e p0, the displacement by "
+              "%.2e of the largest (%.3g m)\n", comm.size(), dp / 1e4, du / u_max, u_max);
+  EXPECT_GT(p_max, 0.5e4) << "the column should hold its excess pore pressure at T = 0.09";
+  EXPECT_LE(dp, 1e-9 * 1e4);
+  EXPECT_LE(du, 1e-9 * u_max);
 }
