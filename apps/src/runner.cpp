@@ -17,6 +17,7 @@
 
 #include "build_info.hpp"
 #include "exit_codes.hpp"
+#include "probe_watchdog.hpp"
 #include "geosph/core/io/checkpoint.hpp"
 #include "geosph/core/io/probe_csv.hpp"
 #include "geosph/core/io/run_json.hpp"
@@ -1478,16 +1479,9 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   auto write_probe = [&] {
     const auto t0 = clock_type::now();
     std::vector<double> row{time, double(step)};
-    std::string bad;
     const std::vector<double> values = stepper->probe_values();
-    const std::vector<std::string> vanished = stepper->vanished_probe_columns();
-    for (std::size_t k = 0; k < values.size(); ++k) {
-      row.push_back(values[k]);
-      if (bad.empty() && !std::isfinite(values[k])) {
-        const std::string name = k < probe_names.size() ? probe_names[k] : std::to_string(k);
-        if (std::find(vanished.begin(), vanished.end(), name) == vanished.end()) bad = name;
-      }
-    }
+    row.insert(row.end(), values.begin(), values.end());
+    const std::string bad = first_non_finite_probe(values, probe_names, stepper->vanished_probe_columns());
     std::string error;
     if (root) try {
         probes->row(row);
