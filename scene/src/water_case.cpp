@@ -233,15 +233,16 @@ WaterCase<D> make_water_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
   // on ranks the least global id among the owned particles of every rank, the one one rank picks).
   const auto x = host.template get<Vec<D>>(geosph::field::position);
   const Index searched = halo ? halo->owned() : host.size();
+  const exec::View<const Index> gid = halo ? exec::View<const Index>(host.template get<Index>(global_id_field)) : exec::View<const Index>();
   for (const auto& p : spec.in<D>().probes) {
     Index best = -1;
     Real d2 = std::numeric_limits<Real>::max();
     for (Index i = 0; i < searched; ++i) {
       const Real r = (x[i] - p.point).squaredNorm();
-      if (r < d2) d2 = r, best = i;
+      // (a rank's particles are not in global-id order: among equals the least id, as on one rank)
+      if (r < d2 || (halo && r == d2 && gid[i] < gid[best])) d2 = r, best = i;
     }
     if (halo) {
-      const auto gid = host.template get<Index>(global_id_field);
       const double here = best >= 0 ? double(d2) : std::numeric_limits<double>::infinity();
       const double nearest = -halo->max(-here);
       const double mine = best >= 0 && here == nearest ? double(gid[best]) : std::numeric_limits<double>::infinity();
