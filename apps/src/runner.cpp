@@ -96,6 +96,15 @@ void agreed(const par::Communicator& comm, bool root_only, Fn&& fn) {
   throw f;
 }
 
+/// A Failure every rank meets alike, from an error decided over the ranks (CollectiveError,
+/// CollectiveRefusal): said once, by rank 0, with the same exit code everywhere.
+inline Failure everyones_failure(const par::Communicator& comm, int code, const std::string& what) {
+  Failure f(code, what);
+  f.shared = true;
+  f.print = comm.rank() == 0;
+  return f;
+}
+
 /// An output file that could not be written, met in the time loop (ends the run with exit 3).
 struct OutputError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -1224,6 +1233,8 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
       } else {
         r->own = make_water_case<D>(spec, host0, opt.backend);
       }
+    } catch (const CollectiveRefusal& e) {  // (on ranks every rank refuses alike: said once)
+      throw everyones_failure(comm, exit_bad_input, opt.case_file.string() + ": " + e.what());
     } catch (const std::invalid_argument& e) {
       throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
     } catch (const FieldLayoutError& e) {
@@ -1266,6 +1277,8 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
       if (!opt.quiet && root)
         fmt::print(stderr, "geosph: geostatic stage {} iterations in {:.1f} s; {} particles excavated\n",
                    spec.water.geostatic_iterations, since(t_geo), removed);
+    } catch (const CollectiveError& e) {  // (decided over the ranks: a halo outrun, a PPE solve failed)
+      throw everyones_failure(comm, exit_run_failed, std::string("geostatic stage / excavation: ") + e.what());
     } catch (const std::runtime_error& e) {
       throw Failure(exit_run_failed, std::string("geostatic stage / excavation: ") + e.what());
     }
@@ -1280,6 +1293,8 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     try {
       r->ranked = std::make_unique<RankedSolidScene<D>>(comm, spec, share, Real(r->reach), opt.backend);
       if (opt.resume) r->ranked->scene().loop->set_clock(time, step);
+    } catch (const CollectiveRefusal& e) {
+      throw everyones_failure(comm, exit_bad_input, opt.case_file.string() + ": " + e.what());
     } catch (const std::invalid_argument& e) {
       throw Failure(exit_bad_input, opt.case_file.string() + ": " + e.what());
     } catch (const FieldLayoutError& e) {
@@ -1300,6 +1315,8 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
       const auto t_stage = clock_type::now();
       try {
         r->ranked->run_self_weight_stage(Real(dt));
+      } catch (const CollectiveError& e) {
+        throw everyones_failure(comm, exit_run_failed, e.what());
       } catch (const std::runtime_error& e) {
         throw Failure(exit_run_failed, e.what());
       }

@@ -118,7 +118,7 @@ class UwpWater final : public PoreWater<D> {
     if (p.projection == Projection::exact) {
       if (p.cavitation) throw std::invalid_argument("water: cavitation_pressure works with projection = \"approximate\" only");
       if (p.explicit_drag) throw std::invalid_argument("water: explicit_drag works with projection = \"approximate\" only");
-      if (sealed_any_) throw std::invalid_argument("water: impermeable faces (sealed particles) work with projection = \"approximate\" only");
+      if (sealed_any_) throw CollectiveRefusal("water: impermeable faces (sealed particles) work with projection = \"approximate\" only");
       if (!p.ppe.warm_start) throw std::invalid_argument("water: projection = \"exact\" needs ppe.warm_start (the last p is p_old)");
       if (!(p.projection_stabilisation >= 0)) throw std::invalid_argument("water: projection_stabilisation must be >= 0");
       if (!(p.projection_inner_rtol > 0 && p.projection_inner_rtol < 1))
@@ -624,22 +624,22 @@ class UwpWater final : public PoreWater<D> {
         throw std::logic_error("water: ranks on a GPU space are not built yet (docs/parallel.md)");
       // Decided over the ranks: a rank refusing alone would leave the others waiting.
       if (halo->max(halo->local() != ps_.size() ? 1.0 : 0.0) > 0)
-        throw std::invalid_argument("water: a halo whose owned + ghosts differ from the particle set's size (here " +
+        throw CollectiveRefusal("water: a halo whose owned + ghosts differ from the particle set's size (here " +
                                     std::to_string(halo->owned()) + " + " + std::to_string(halo->local() - halo->owned()) +
                                     " for " + std::to_string(ps_.size()) + ")");
       if (halo->max(halo->reach() < w_.radius() ? 1.0 : 0.0) > 0)
-        throw std::invalid_argument("water: a halo reaching " + std::to_string(halo->reach()) + " m beyond the box, less than the kernel's " +
+        throw CollectiveRefusal("water: a halo reaching " + std::to_string(halo->reach()) + " m beyond the box, less than the kernel's " +
                                     std::to_string(w_.radius()) + " m");
       if (p_.projection == Projection::exact)
-        throw std::invalid_argument("water: projection = \"exact\" on ranks is not built yet (its flexible CG's dot products and "
+        throw CollectiveRefusal("water: projection = \"exact\" on ranks is not built yet (its flexible CG's dot products and "
                                     "matrix-free operator are one rank's; docs/parallel.md)");
       if (p_.cavitation)
-        throw std::invalid_argument("water: cavitation_pressure on ranks is not built yet (docs/parallel.md)");
+        throw CollectiveRefusal("water: cavitation_pressure on ranks is not built yet (docs/parallel.md)");
       if (halo->max(sealed_any_ ? 1.0 : 0.0) > 0)
-        throw std::invalid_argument("water: impermeable faces (sealed particles) on ranks are not built yet (docs/parallel.md)");
+        throw CollectiveRefusal("water: impermeable faces (sealed particles) on ranks are not built yet (docs/parallel.md)");
       const int ranks = int(halo->sum(1.0));
       if (ranks > 1 && !solver_->distributed())
-        throw std::invalid_argument("water: the PPE solver '" + backend_ + "' does not run on ranks (" + std::to_string(ranks) +
+        throw CollectiveRefusal("water: the PPE solver '" + backend_ + "' does not run on ranks (" + std::to_string(ranks) +
                                     " here): water.ppe.solver = \"petsc\" or \"hypre\" (docs/parallel.md)");
       // The PPE's rows: every local particle is a row (dry ones isolated Dirichlet rows), rank r's
       // owned particles numbered after those of ranks 0 .. r-1; a ghost gets its owner's number.

@@ -44,7 +44,7 @@ bool run_self_weight_stage(const CaseSpec& spec, SolidScene<D>& scene, const Par
   // The stage ends at rest; the run starts from the case's initial velocities.
   restore_initial_velocities<D>(host0, *scene.solid.stepper);
   if (!std::isfinite(scene.solid.stepper->kinetic_energy()))
-    throw std::runtime_error("self-weight stage: the state is not finite after the stage");
+    throw CollectiveError("self-weight stage: the state is not finite after the stage");  // (the energy is the ranks')
   return true;
 }
 

@@ -224,7 +224,7 @@ WaterCase<D> make_water_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
   c.projection = choose_projection(spec, spec.solid.dt_given ? spec.time.dt : double(c.solid.stable_dt));
   c.params.projection = c.projection.projection;
   if (halo && c.projection.projection == fluid::Projection::exact)
-    throw std::invalid_argument("water.projection: the exact projection (" + c.projection.reason +
+    throw CollectiveRefusal("water.projection: the exact projection (" + c.projection.reason +
                                 ") does not run on ranks yet (its flexible CG is one rank's; docs/parallel.md): "
                                 "water.projection = \"approximate\", or one rank");
   c.halo = halo;

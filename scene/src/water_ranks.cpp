@@ -27,8 +27,7 @@ void RankedWaterScene<D>::build(const ParticleSet<D>& share, bool first) {
   ParticleSet<D>& local = part.local;
   if (!local.has(global_id_field)) throw std::invalid_argument("ranks: the particles have no global id (add_global_ids)");
   if (first) {
-    // (the old halo, if any, goes after the case that used it)
-    halo_ = std::move(part.halo);
+    halo_ = std::move(part.halo);  // (the first build: no stepper holds an older one)
     c_ = make_water_case<D>(spec_, local, backend_, halo_.get());
     // (the builder added the particle kinds to `local`; the velocities are still the case's)
     initial_velocities_ = ParticleSet<D>(exec::MemorySpace::host, local.size());

@@ -117,10 +117,10 @@ class TLSolid final : public SolidStepper<D> {
         add_contact_fields();
       }
       if (halo->max(halo->reach() < w_.radius() ? 1.0 : 0.0) > 0)
-        throw std::invalid_argument("solid: a halo reaching " + std::to_string(halo->reach()) + " m beyond the box, less than the kernel's " +
+        throw CollectiveRefusal("solid: a halo reaching " + std::to_string(halo->reach()) + " m beyond the box, less than the kernel's " +
                                     std::to_string(w_.radius()) + " m");
       if (halo->max(halo->local() != ps_.size() ? 1.0 : 0.0) > 0)
-        throw std::invalid_argument("solid: a halo whose owned + ghosts differ from the particle set's size (here " +
+        throw CollectiveRefusal("solid: a halo whose owned + ghosts differ from the particle set's size (here " +
                                     std::to_string(halo->owned()) + " + " + std::to_string(halo->local() - halo->owned()) +
                                     " for " + std::to_string(ps_.size()) + ")");
       // What the constructor decided from this rank's particles alone, agreed over the ranks:
@@ -178,7 +178,7 @@ class TLSolid final : public SolidStepper<D> {
     if (short_rows > 0) {
       HaloExchange* h = halo_;
       halo_ = nullptr;
-      throw std::invalid_argument(
+      throw CollectiveRefusal(
           "solid: " + std::to_string(long(short_rows)) + " owned particles miss reference neighbours on this decomposition" +
           (first_short >= 0 ? " (here particle " + std::to_string(first_short) + ")" : std::string()) +
           ": a halo reaching " + std::to_string(h->reach()) + " m is too narrow for how far their reference neighbours have moved");
@@ -188,7 +188,7 @@ class TLSolid final : public SolidStepper<D> {
       if (double(w_.radius()) + 2 * moved > double(halo_->reach())) {
         const double reach = halo_->reach();
         halo_ = nullptr;
-        throw std::invalid_argument("solid: the particles have moved up to " + std::to_string(moved) + " m from X; a halo reaching " +
+        throw CollectiveRefusal("solid: the particles have moved up to " + std::to_string(moved) + " m from X; a halo reaching " +
                                     std::to_string(reach) + " m cannot hold every reference neighbour (kernel radius " +
                                     std::to_string(w_.radius()) + " m plus twice that)");
       }

@@ -341,8 +341,8 @@ TEST_F(ProgramRanksTest, AnUnstableRunStopsEveryRank) {
 // (BoomerAMG) takes other iterates on the split matrix: the difference from one rank is where each
 // solve stops, about rtol of p0 (the library's column on ranks, tests/mpi/water_mpi_test.cpp:
 // 1.2e-11 to 2e-11 p0 at rtol 1e-11), not the neighbour sums' round-off, which is below it. The
-// mark for the wet cases is 1e-9 of each quantity's scale: 50 times that stop, and 1000 times
-// below what k changed by 1e-6 does to p at T = 0.1 (dp/dk k ~ 0.3 p0 there). The solver's own
+// mark for the wet cases is 1e-9 of each quantity's scale: 50 times that stop, and 300 times
+// below what k changed by 1e-6 does to p at T = 0.1 (dp/dk k ~ 0.3 p0 there: 3e-7 p0). The solver's own
 // columns (iterations, residual) are not the state's: each row's residual is checked against the
 // case's rtol instead. Velocities (of the skeleton and the water, the fluxes, the accelerations)
 // come from the pressure's gradient, so they carry the solve's stop amplified by H / d (measured on
@@ -445,11 +445,13 @@ TEST_F(ProgramRanksTest, TheGeostaticStageOnTwoRanksEqualsOneRank) {
   const auto info = run_json(dir / "two");
   EXPECT_EQ(info["water"]["geostatic_steps"], 1500);
   EXPECT_GE(info["run"]["rebalances"].get<int>(), 1) << "the halo planned again after the stage";
-  // the stage settled the column under its buoyant weight: the probe's p_max is the hydrostatic 6 m
+  // the stage settled the column under its buoyant weight and it stays at rest (k = 1e-8): p_max
+  // at the first step's row and at the end (step 300) is the hydrostatic 6 m
   const Probes p = read_probes(dir / "two" / "probes.csv");
   const auto col = std::size_t(std::find(p.columns.begin(), p.columns.end(), "p_max") - p.columns.begin());
   ASSERT_LT(col, p.columns.size());
-  EXPECT_NEAR(p.rows.back()[col], 1000 * 9.81 * 6.0, 0.1 * 1000 * 9.81 * 6.0) << "p_max after the stage: about rho_w g H";
+  for (const std::size_t row : {std::size_t(1), p.rows.size() - 1})
+    EXPECT_NEAR(p.rows[row][col], 1000 * 9.81 * 6.0, 0.1 * 1000 * 9.81 * 6.0) << "p_max at t = " << p.rows[row][0] << ": about rho_w g H";
 }
 
 // A wet checkpoint of ranks is one rank's too: Terzaghi's column stopped at step 500 on 2 ranks
@@ -464,15 +466,42 @@ TEST_F(ProgramRanksTest, AWetCheckpointResumesOnAnotherNumberOfRanks) {
   const auto on1 = run_on(1, c + " --resume " + (dir / "half2" / "checkpoint.h5").string() + out("on1"));
   ASSERT_EQ(on1.code, 0) << on1.output;
   expect_checkpoints_equal(dir / "full", dir / "on1", "wet 2-rank checkpoint resumed on 1 rank", wet_mark, column_floor);
+
   const auto on4 = run_on(4, c + " --resume " + (dir / "half1" / "checkpoint.h5").string() + out("on4"));
   ASSERT_EQ(on4.code, 0) << on4.output;
   expect_checkpoints_equal(dir / "full", dir / "on4", "wet 1-rank checkpoint resumed on 4 ranks", wet_mark, column_floor);
-  // the point probe's last row: the same particle's pore pressure
-  const Probes f = read_probes(dir / "full" / "probes.csv"), r = read_probes(dir / "on4" / "probes.csv");
+  // the point probe's last row: the same particle's pore pressure (the ranks' checkpoint names it
+  // by its global id, resumed on 1 rank; one rank's by its index, resumed on 4)
+  const Probes f = read_probes(dir / "full" / "probes.csv");
   const auto col = std::size_t(std::find(f.columns.begin(), f.columns.end(), "mid_p") - f.columns.begin());
   ASSERT_LT(col, f.columns.size());
-  ASSERT_EQ(f.columns, r.columns);
-  EXPECT_NEAR(r.rows.back()[col], f.rows.back()[col], wet_mark * 1e4);
+  for (const char* name : {"on1", "on4"}) {
+    const Probes r = read_probes(dir / name / "probes.csv");
+    ASSERT_EQ(f.columns, r.columns) << name;
+    EXPECT_NEAR(r.rows.back()[col], f.rows.back()[col], wet_mark * 1e4) << name;
+  }
+}
+
+// An unstable wet run on ranks stops every rank as one rank stops: exit code 1, the reason said once,
+// the stopped state written. A forced dt of 30 bounds (2.1e-3 s) on Terzaghi's column; whatever
+// stops it first (the runaway watchdog, a non-finite value, a PPE solve that fails: its verdict is
+// the distributed solver's, so every rank's, or the halo guard) is decided over the ranks.
+TEST_F(ProgramRanksTest, AnUnstableWetRunStopsEveryRank) {
+  const std::string c = "run " + terzaghi_case.string() + " --quiet --threads 1 --set time.force_dt=true --set time.dt=2.1e-3";
+  const auto one = run_on(1, c + out("one"));
+  const auto two = run_on(2, c + out("two"));
+  EXPECT_EQ(one.code, 1) << one.output;
+  EXPECT_EQ(two.code, 1) << two.output;
+  EXPECT_EQ(count(two.output, "geosph: "), 1) << "one message: " << two.output;
+  EXPECT_EQ(two.output.find("MPI_ABORT"), std::string::npos) << "stopped, not aborted: " << two.output;
+  const auto s2 = run_json(dir / "two")["run"]["status"].get<std::string>();
+  EXPECT_EQ(s2.rfind("stopped", 0), 0u) << s2;
+  std::ifstream xdmf(dir / "two" / "particles.xdmf");
+  std::stringstream ss;
+  ss << xdmf.rdbuf();
+  EXPECT_NE(ss.str().find("failed"), std::string::npos) << "the stopped state, tagged in the series";
+  std::printf("[ measured ] unstable Terzaghi column: one rank %s; two ranks %s\n",
+              run_json(dir / "one")["run"]["status"].get<std::string>().c_str(), s2.c_str());
 }
 
 // What the pore water does not do on ranks is refused before any output, naming it.
@@ -483,6 +512,13 @@ TEST_F(ProgramRanksTest, WhatTheWaterCannotDoOnRanksIsRefused) {
   EXPECT_NE(r.output.find("on MPI ranks [[excavation]] is not built yet"), std::string::npos) << r.output;
   EXPECT_EQ(count(r.output, "geosph: error:"), 1) << "one message: " << r.output;
   EXPECT_FALSE(fs::exists(dir / "cut"));
+  // the exact projection that `auto` chooses at large b (k = 1e-5: b = dt n0 g / k = 21), refused by
+  // the builder on every rank alike: said once
+  const auto a = run_on(2, "run " + terzaghi_case.string() + " --quiet --set water.projection=auto --set water.permeability=1e-5" + out("auto"));
+  EXPECT_EQ(a.code, 2) << a.output;
+  EXPECT_NE(a.output.find("the exact projection (auto: largest b"), std::string::npos) << a.output;
+  EXPECT_EQ(count(a.output, "geosph: error:"), 1) << "one message: " << a.output;
+  EXPECT_FALSE(fs::exists(dir / "auto"));
   for (const std::string& set : {std::string("water.ppe.solver=eigen-cg"), std::string("water.projection=exact")}) {
     const auto e = run_on(2, "run " + terzaghi_case.string() + " --quiet --set " + set + out("x"));
     EXPECT_EQ(e.code, 2) << set << ": " << e.output;

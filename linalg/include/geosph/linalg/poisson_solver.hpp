@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "geosph/core/collective_error.hpp"
 #include "geosph/core/exec/memory.hpp"
 #include "geosph/linalg/csr.hpp"
 
@@ -71,9 +72,10 @@ struct SolveReport {
   std::string summary() const;
 };
 
-class SolveError : public std::runtime_error {
+// (A CollectiveError: a distributed solve's verdict is global, so every rank throws it alike.)
+class SolveError : public CollectiveError {
  public:
-  SolveError(const std::string& what, SolveReport report) : std::runtime_error(what), report_(std::move(report)) {}
+  SolveError(const std::string& what, SolveReport report) : CollectiveError(what), report_(std::move(report)) {}
   const SolveReport& report() const { return report_; }
 
  private:

@@ -12,17 +12,11 @@
 #include <initializer_list>
 #include <stdexcept>
 
+#include "geosph/core/collective_error.hpp"
 #include "geosph/core/particles/particle_set.hpp"
 #include "geosph/core/types.hpp"
 
 namespace geosph {
-
-/// A stop decided over the ranks (from a reduction every rank takes part in), so thrown on every
-/// rank at the same point: a driver on ranks may still take a collective step after catching it
-/// (write the stopped state), which it cannot after an error met on one rank alone.
-struct CollectiveError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
 
 class HaloExchange {
  public:
