@@ -77,13 +77,24 @@ Index global_id(const ParticleSet<D>& ps, Index i) {
 }
 
 template <int D>
+Real halo_kernel_radius(const CaseSpec& spec, Real reach) {
+  const Real radius = CubicSpline<D>::from_spacing(Real(spec.demo.spacing), Real(spec.demo.radius_factor)).radius();
+  if (!(reach >= radius))
+    throw std::invalid_argument("ranks: a halo reaching " + std::to_string(reach) + " m, less than the kernel's radius " +
+                                std::to_string(radius) + " m");
+  return radius;
+}
+
+template <int D>
+ParticleSet<D> initial_velocities_of(const ParticleSet<D>& local) {
+  return owned_fields<D>(local, local.size(), {geosph::field::velocity, solid::field::kinematic});
+}
+
+template <int D>
 RankedSolidScene<D>::RankedSolidScene(const par::Communicator& comm, const CaseSpec& spec, const ParticleSet<D>& share, Real reach,
                                       exec::Backend backend)
     : comm_(comm), spec_(spec), reach_(reach), backend_(backend) {
-  kernel_radius_ = CubicSpline<D>::from_spacing(Real(spec.demo.spacing), Real(spec.demo.radius_factor)).radius();
-  if (!(reach >= kernel_radius_))
-    throw std::invalid_argument("ranks: a halo reaching " + std::to_string(reach) + " m, less than the kernel's radius " +
-                                std::to_string(kernel_radius_) + " m");
+  kernel_radius_ = halo_kernel_radius<D>(spec, reach);
   check_share(comm_, spec_, share);
   build(share, true);
 }
@@ -139,14 +150,7 @@ void RankedSolidScene<D>::build(const ParticleSet<D>& share, bool first) {
     if (!local.has(global_id_field)) throw std::invalid_argument("ranks: the particles have no global id (add_global_ids)");
     scene_ = make_solid_scene<D>(spec_, local, backend_, /*whole_set=*/false);
     // (the builder added the particle kinds to `local`; the velocities are still the case's)
-    initial_velocities_ = ParticleSet<D>(exec::MemorySpace::host, local.size());
-    for (const char* f : {geosph::field::velocity, solid::field::kinematic}) {
-      initial_velocities_.add_raw(local.raw(f).info);
-      if (local.raw(f).info.type == FieldType::real)
-        exec::deep_copy(initial_velocities_.raw(f).reals, local.raw(f).reals);
-      else
-        exec::deep_copy(initial_velocities_.raw(f).indices, local.raw(f).indices);
-    }
+    initial_velocities_ = initial_velocities_of<D>(local);
   } else {
     // The particles carry their whole state: the stepper is rebuilt from it as after an
     // excavation (make_solid_stepper keeps every field); tools, loads and the clock carry on.
@@ -201,8 +205,7 @@ template <int D>
 void RankedSolidScene<D>::step(Real dt) {
   if (++steps_since_check_ >= check_every) {
     steps_since_check_ = 0;
-    const double moved = scene_.solid.stepper->halo_motion();
-    if (2 * moved > 0.5 * double(reach_ - kernel_radius_)) rebalance();
+    if (rebalance_due(scene_.solid.stepper->halo_motion(), reach_, kernel_radius_)) rebalance();
   }
   scene_.step(dt);
 }
@@ -213,10 +216,14 @@ template ParticleSet<2> owned_fields(const ParticleSet<2>&, Index, const std::ve
 template ParticleSet<2> gather_on_root(const par::Communicator&, const ParticleSet<2>&, Index, const std::vector<std::string>&);
 template Index owned_index(const ParticleSet<2>&, Index, Index);
 template Index global_id(const ParticleSet<2>&, Index);
+template Real halo_kernel_radius<2>(const CaseSpec&, Real);
+template ParticleSet<2> initial_velocities_of(const ParticleSet<2>&);
 template ParticleSet<3> owned_fields(const ParticleSet<3>&, Index, const std::vector<std::string>&);
 template ParticleSet<3> gather_on_root(const par::Communicator&, const ParticleSet<3>&, Index, const std::vector<std::string>&);
 template Index owned_index(const ParticleSet<3>&, Index, Index);
 template Index global_id(const ParticleSet<3>&, Index);
+template Real halo_kernel_radius<3>(const CaseSpec&, Real);
+template ParticleSet<3> initial_velocities_of(const ParticleSet<3>&);
 template class RankedSolidScene<2>;
 template class RankedSolidScene<3>;
 

@@ -212,8 +212,13 @@ WaterCase<D> make_water_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
   }
   c.solid = make_solid_case<D>(spec, host, backend, /*whole_set=*/halo == nullptr);
   if (halo) {
-    // The stable bound over the ranks (the builder's is this rank's particles'), so that every
-    // rank chooses the same projection and steps the same dt.
+    // The solid on the ranks before the water is built: its set_halo agrees what each rank decided
+    // alone (contact: a rank without one adds the contact fields), so every rank's set has the
+    // same fields in the same order before the water adds its own (migration and the gather on
+    // rank 0 need one layout; a min over the stable dt alone left the contact fields after the
+    // water's on such a rank). The stable bound is then the ranks', so that every rank chooses
+    // the same projection and steps the same dt. (build_water's set_halo repeats the stress pass:
+    // one pass at set-up.)
     c.solid.stepper->set_halo(halo);
     c.solid.stable_dt = c.solid.stepper->stable_dt(Real(spec.solid.cfl));
   }

@@ -2,9 +2,6 @@
 #include "geosph/scene/water_ranks.hpp"
 
 #include <stdexcept>
-#include <string>
-
-#include "geosph/core/kernel/cubic_spline.hpp"
 
 namespace geosph::scene {
 
@@ -12,10 +9,7 @@ template <int D>
 RankedWaterScene<D>::RankedWaterScene(const par::Communicator& comm, const CaseSpec& spec, const ParticleSet<D>& share, Real reach,
                                       exec::Backend backend)
     : comm_(comm), spec_(spec), reach_(reach), backend_(backend) {
-  kernel_radius_ = CubicSpline<D>::from_spacing(Real(spec.demo.spacing), Real(spec.demo.radius_factor)).radius();
-  if (!(reach >= kernel_radius_))
-    throw std::invalid_argument("ranks: a halo reaching " + std::to_string(reach) + " m, less than the kernel's radius " +
-                                std::to_string(kernel_radius_) + " m");
+  kernel_radius_ = halo_kernel_radius<D>(spec, reach);
   RankedSolidScene<D>::check_share(comm_, spec_, share);
   build(share, true);
 }
@@ -30,14 +24,7 @@ void RankedWaterScene<D>::build(const ParticleSet<D>& share, bool first) {
     halo_ = std::move(part.halo);  // (the first build: no stepper holds an older one)
     c_ = make_water_case<D>(spec_, local, backend_, halo_.get());
     // (the builder added the particle kinds to `local`; the velocities are still the case's)
-    initial_velocities_ = ParticleSet<D>(exec::MemorySpace::host, local.size());
-    for (const char* f : {geosph::field::velocity, solid::field::kinematic}) {
-      initial_velocities_.add_raw(local.raw(f).info);
-      if (local.raw(f).info.type == FieldType::real)
-        exec::deep_copy(initial_velocities_.raw(f).reals, local.raw(f).reals);
-      else
-        exec::deep_copy(initial_velocities_.raw(f).indices, local.raw(f).indices);
-    }
+    initial_velocities_ = initial_velocities_of<D>(local);
   } else {
     // The particles carry their whole state (the water's among it): the solid and the water are
     // rebuilt from it as after an excavation; loads and the clock carry on.
@@ -83,8 +70,7 @@ template <int D>
 void RankedWaterScene<D>::step(Real dt) {
   if (++steps_since_check_ >= check_every) {
     steps_since_check_ = 0;
-    const double moved = c_.solid.stepper->halo_motion();
-    if (2 * moved > 0.5 * double(reach_ - kernel_radius_)) rebalance();
+    if (rebalance_due(c_.solid.stepper->halo_motion(), reach_, kernel_radius_)) rebalance();
   }
   c_.step(dt);
 }

@@ -163,6 +163,15 @@ int count(const std::string& text, const std::string& what) {
   return n;
 }
 
+/// A run refused on ranks before any output: exit `code`, one message (rank 0's) holding `text`,
+/// no output directory `absent`.
+void expect_refused_once(const Result& r, int code, const std::string& text, const fs::path& absent) {
+  EXPECT_EQ(r.code, code) << r.output;
+  EXPECT_NE(r.output.find(text), std::string::npos) << r.output;
+  EXPECT_EQ(count(r.output, "geosph: error:"), 1) << "one message: " << r.output;
+  EXPECT_FALSE(fs::exists(absent)) << absent;
+}
+
 nlohmann::json run_json(const fs::path& d) {
   std::ifstream in(d / "run.json");
   return nlohmann::json::parse(in);
@@ -260,16 +269,10 @@ TEST_F(ProgramRanksTest, CheckpointsResumeOnAnotherNumberOfRanks) {
 TEST_F(ProgramRanksTest, WhatRanksCannotRunIsRefusedBeforeAnyOutput) {
   const fs::path demo = fs::path(GEOSPH_SOURCE_DIR) / "cases" / "demo" / "lattice-demo.toml";
   const auto r = run_on(2, "run " + demo.string() + " --quiet" + out("demo"));
-  EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find("started as 2 MPI ranks: the kinematic demo (no [solid]) runs on one rank"), std::string::npos) << r.output;
-  EXPECT_EQ(count(r.output, "geosph: error:"), 1) << "one message: " << r.output;
-  EXPECT_FALSE(fs::exists(dir / "demo"));
+  expect_refused_once(r, 2, "started as 2 MPI ranks: the kinematic demo (no [solid]) runs on one rank", dir / "demo");
   // a bad key: every rank meets it, rank 0 alone says it
   const auto bad = run_on(2, "run " + disc.string() + " --quiet --set time.dt=-1" + out("bad"));
-  EXPECT_EQ(bad.code, 2) << bad.output;
-  EXPECT_NE(bad.output.find("time.dt"), std::string::npos) << bad.output;
-  EXPECT_EQ(count(bad.output, "geosph: error:"), 1) << "one message: " << bad.output;
-  EXPECT_FALSE(fs::exists(dir / "bad"));
+  expect_refused_once(bad, 2, "time.dt", dir / "bad");
   // an earlier run in the directory: refused on every rank alike
   ASSERT_EQ(run_on(1, "run " + disc.string() + loading + " --set time.steps=20" + out("earlier")).code, 0);
   const auto again = run_on(2, "run " + disc.string() + loading + " --set time.steps=20" + out("earlier"));
@@ -293,10 +296,7 @@ TEST_F(ProgramRanksTest, FaultsOfTheWholeSetAndTheOutputAreEveryRanks) {
   std::ofstream(two) << text.str() << probe << "\n[[region_probes]]\nname = \"top\"\nregion = { type = \"box\", min = [-0.005, 0.015], max = [0.005, 0.024] }\n";
   std::ofstream(none) << text.str() << empty;
   const auto e = run_on(2, "run " + none.string() + loading + " --set time.steps=20" + out("none"));
-  EXPECT_EQ(e.code, 2) << e.output;
-  EXPECT_NE(e.output.find("region_probes[0] ('nowhere'): its region holds no sample particle"), std::string::npos) << e.output;
-  EXPECT_EQ(count(e.output, "geosph: error:"), 1) << e.output;
-  EXPECT_FALSE(fs::exists(dir / "none"));
+  expect_refused_once(e, 2, "region_probes[0] ('nowhere'): its region holds no sample particle", dir / "none");
   ASSERT_EQ(run_on(1, "run " + two.string() + loading + " --set time.steps=20" + out("a")).code, 0);
   const auto r = run_on(2, "run " + one.string() + loading + " --set time.steps=40 --resume " + (dir / "a" / "checkpoint.h5").string() + out("b"));
   EXPECT_EQ(r.code, 2) << r.output;
@@ -508,23 +508,14 @@ TEST_F(ProgramRanksTest, AnUnstableWetRunStopsEveryRank) {
 TEST_F(ProgramRanksTest, WhatTheWaterCannotDoOnRanksIsRefused) {
   const fs::path cut = fs::path(GEOSPH_SOURCE_DIR) / "cases" / "selborne" / "selborne-2d-drained.toml";
   const auto r = run_on(2, "run " + cut.string() + " --quiet" + out("cut"));
-  EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find("on MPI ranks [[excavation]] is not built yet"), std::string::npos) << r.output;
-  EXPECT_EQ(count(r.output, "geosph: error:"), 1) << "one message: " << r.output;
-  EXPECT_FALSE(fs::exists(dir / "cut"));
+  expect_refused_once(r, 2, "on MPI ranks [[excavation]] is not built yet", dir / "cut");
   // the exact projection that `auto` chooses at large b (k = 1e-5: b = dt n0 g / k = 21), refused by
   // the builder on every rank alike: said once
   const auto a = run_on(2, "run " + terzaghi_case.string() + " --quiet --set water.projection=auto --set water.permeability=1e-5" + out("auto"));
-  EXPECT_EQ(a.code, 2) << a.output;
-  EXPECT_NE(a.output.find("the exact projection (auto: largest b"), std::string::npos) << a.output;
-  EXPECT_EQ(count(a.output, "geosph: error:"), 1) << "one message: " << a.output;
-  EXPECT_FALSE(fs::exists(dir / "auto"));
+  expect_refused_once(a, 2, "the exact projection (auto: largest b", dir / "auto");
   for (const std::string& set : {std::string("water.ppe.solver=eigen-cg"), std::string("water.projection=exact")}) {
-    const auto e = run_on(2, "run " + terzaghi_case.string() + " --quiet --set " + set + out("x"));
-    EXPECT_EQ(e.code, 2) << set << ": " << e.output;
-    EXPECT_NE(e.output.find(set.substr(0, set.find('='))), std::string::npos) << e.output;
-    EXPECT_EQ(count(e.output, "geosph: error:"), 1) << "one message: " << e.output;
-    EXPECT_FALSE(fs::exists(dir / "x"));
+    expect_refused_once(run_on(2, "run " + terzaghi_case.string() + " --quiet --set " + set + out("x")), 2,
+                        set.substr(0, set.find('=')), dir / "x");
   }
 }
 

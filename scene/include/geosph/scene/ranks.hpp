@@ -47,6 +47,16 @@ Index owned_index(const ParticleSet<D>& local, Index owned, Index gid);
 /// The global id of local particle i (owned or ghost).
 template <int D>
 Index global_id(const ParticleSet<D>& local, Index i);
+/// The case's kernel radius, checked against a halo reaching `reach` beyond each box
+/// (std::invalid_argument when the halo is narrower).
+template <int D>
+Real halo_kernel_radius(const CaseSpec& spec, Real reach);
+/// Whether the particles, `moved` at most since the halo was planned, have used half its margin
+/// (reach - kernel radius, of which the neighbour lists need twice the motion): time to rebalance.
+inline bool rebalance_due(double moved, Real reach, Real kernel_radius) { return 2 * moved > 0.5 * double(reach - kernel_radius); }
+/// The velocities and kinds of a freshly built local set, what a stage restores after it.
+template <int D>
+ParticleSet<D> initial_velocities_of(const ParticleSet<D>& local);
 
 template <int D>
 class RankedSolidScene {
