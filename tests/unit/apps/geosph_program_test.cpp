@@ -846,6 +846,98 @@ TEST_F(ProgramTest, SolidCaseProbesFollowTheirParticle) {
   EXPECT_LT(col("top_syy"), 0);             // compression
 }
 
+// A 3D water case's probes give every axis (until 0.1.0 they gave the first and the last, named
+// _ux/_uy and _sxx_eff/_syy_eff, so a 3D slope with y vertical read u_z as its settlement: the
+// twenty-third session's 3D Selborne run on the GPU showed a crest that never settled). The column
+// stands on a fixed base with gravity along -y and x, z held: it settles in y only, so the y and z
+// columns must differ (u_y < 0, u_z = 0 to round-off) and equal the checkpoint's x - X of the
+// probe's particle, found independently (exact: the same numbers).
+TEST_F(ProgramTest, WaterCaseProbesIn3DGiveEveryAxis) {
+  const auto c = write_case(R"([case]
+name = "column3d"
+dimension = 3
+[particles]
+spacing = 0.25
+[[materials]]
+name = "clay"
+model = "mohr_coulomb"
+E = 20e6
+nu = 0.3
+cohesion = 1e6
+friction_angle = 26
+[solid]
+gravity = [0.0, -9.81, 0.0]
+[[bodies]]
+name = "soil"
+density = 2000
+material = "clay"
+shape = { type = "box", min = [0.0, 0.0, 0.0], max = [1.0, 3.0, 1.0] }
+[[bodies]]
+name = "base"
+density = 2000
+material = "clay"
+shape = { type = "box", min = [0.0, -0.5, 0.0], max = [1.0, 0.0, 1.0] }
+[[constraints]]
+body = "base"
+region = { type = "box", min = [-1.0, -1.0, -1.0], max = [2.0, 0.0, 2.0] }
+fix = ["x", "y", "z"]
+[[constraints]]
+body = "soil"
+region = { type = "box", min = [-1.0, -1.0, -1.0], max = [2.0, 4.0, 2.0] }
+fix = ["x", "z"]
+[water]
+porosity = 0.5
+permeability = 1e-8
+[[water.bodies]]
+name = "base"
+dry = true
+[[water.walls]]
+region = { type = "box", min = [-1.0, -1.0, -1.0], max = [2.0, 4.0, 2.0] }
+hold = ["x", "z"]
+[time]
+steps = 40
+[output]
+probe_every = 20
+[[probes]]
+name = "top"
+point = [0.375, 2.875, 0.625]
+)");
+  const auto r = run("run " + c.string() + " --out " + (dir / "w3").string() + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream probes(dir / "w3" / "probes.csv");
+  std::string header, line, last;
+  std::getline(probes, header);
+  while (std::getline(probes, line)) last = line;
+  std::vector<std::string> cols;
+  std::stringstream hs(header);
+  for (std::string cell; std::getline(hs, cell, ',');) cols.push_back(cell);
+  std::vector<double> v;
+  std::stringstream ls(last);
+  for (std::string cell; std::getline(ls, cell, ',');) v.push_back(std::stod(cell));
+  ASSERT_EQ(cols.size(), v.size()) << header;
+  std::size_t first = 0;
+  while (first < cols.size() && cols[first] != "top_p") ++first;
+  const std::vector<std::string> expected = {"top_p", "top_sxx_eff", "top_syy_eff", "top_szz_eff", "top_ux", "top_uy", "top_uz"};
+  ASSERT_LE(first + expected.size(), cols.size()) << header;
+  for (std::size_t k = 0; k < expected.size(); ++k) EXPECT_EQ(cols[first + k], expected[k]) << header;
+  const auto ck = geosph::io::read_checkpoint(dir / "w3" / "checkpoint.h5");
+  const geosph::io::OwnedField *x = nullptr, *X = nullptr;
+  for (const auto& f : ck.fields) {
+    if (f.name == "x") x = &f;
+    if (f.name == "X") X = &f;
+  }
+  ASSERT_TRUE(x && X);
+  std::size_t best = 0;
+  double d2 = 1e30;
+  for (std::size_t i = 0; i < std::size_t(X->n); ++i) {
+    const double dx = X->real[3 * i] - 0.375, dy = X->real[3 * i + 1] - 2.875, dz = X->real[3 * i + 2] - 0.625;
+    if (dx * dx + dy * dy + dz * dz < d2) d2 = dx * dx + dy * dy + dz * dz, best = i;
+  }
+  for (int k = 0; k < 3; ++k) EXPECT_DOUBLE_EQ(v[first + 4 + k], x->real[3 * best + k] - X->real[3 * best + k]) << expected[4 + k];
+  EXPECT_LT(v[first + 5], 0.0);                             // it settles under gravity
+  EXPECT_LT(std::abs(v[first + 6]), 1e-9 * std::abs(v[first + 5]));  // and does not move along z (held)
+}
+
 TEST_F(ProgramTest, SolidCaseRunsAndTheToolFeelsTheLoad) {
   const auto c = write_case(solid_case);
   const auto r = run("run " + c.string() + " --out " + (dir / "s").string() + " --quiet");

@@ -122,9 +122,10 @@ struct PointProbeFields {
 
 /// Point probes ([[probes]], docs/case-file.md "Probes"), read at each probe's particle (a few
 /// single-element copies, wherever the set lives). Dry: NAME_ux, _uy(, _uz) (u = x - X) and NAME_sxx,
-/// _syy(, _szz) (Cauchy sigma = tau / J). With pore water: NAME_p, NAME_sxx_eff, NAME_syy_eff (the
-/// effective Cauchy stress: the skeleton's tau / J), NAME_ux, NAME_uy (the first and the last axis,
-/// 3D included). The stress reads NaN at a particle with J <= 0. Then each probe's extra `fields`. A probe whose particle is gone (index < 0:
+/// _syy(, _szz) (Cauchy sigma = tau / J). With pore water: NAME_p, then NAME_sxx_eff, _syy_eff(,
+/// _szz_eff) (the effective Cauchy stress: the skeleton's tau / J), then NAME_ux, _uy(, _uz): every
+/// axis, as dry (until 0.1.0 a 3D water case wrote the first and the last axis under the names
+/// _sxx/_syy and _ux/_uy, so its _uy was u_z: wrong for a 3D slope with y vertical). The stress reads NaN at a particle with J <= 0. Then each probe's extra `fields`. A probe whose particle is gone (index < 0:
 /// excavated) reads NaN.
 template <int D>
 struct PointProbes {
@@ -152,7 +153,7 @@ struct PointProbes {
   void values(const ParticleSet<D>& ps, std::vector<double>& v) const {
     for (Index i : index) {
       if (i < 0) {
-        for (int k = 0; k < (water ? 5 : 2 * D); ++k) v.push_back(std::nan(""));
+        for (int k = 0; k < (water ? 1 : 0) + 2 * D; ++k) v.push_back(std::nan(""));
         continue;
       }
       const Vec<D> x = element_of<Vec<D>, D>(ps, field::position, i), X = element_of<Vec<D>, D>(ps, field::ref_position, i);
@@ -163,10 +164,8 @@ struct PointProbes {
       auto sigma = [&](int k) { return J > 0 ? double(tau(k, k)) / J : std::nan(""); };
       if (water) {
         v.push_back(double(element_of<Real, D>(ps, fluid::field::pressure, i)));
-        v.push_back(sigma(0));
-        v.push_back(sigma(D - 1));
-        v.push_back(double(x[0] - X[0]));
-        v.push_back(double(x[D - 1] - X[D - 1]));
+        for (int k = 0; k < D; ++k) v.push_back(sigma(k));
+        for (int k = 0; k < D; ++k) v.push_back(double(x[k] - X[k]));
       } else {
         for (int k = 0; k < D; ++k) v.push_back(double(x[k] - X[k]));
         for (int k = 0; k < D; ++k) v.push_back(sigma(k));
@@ -178,7 +177,9 @@ struct PointProbes {
  private:
   void fixed_columns(const std::string& n, std::vector<std::string>& cols) const {
     if (water) {
-      for (const char* q : {"_p", "_sxx_eff", "_syy_eff", "_ux", "_uy"}) cols.push_back(n + q);
+      cols.push_back(n + "_p");
+      for (int k = 0; k < D; ++k) cols.push_back(n + "_s" + probe_axis[k] + probe_axis[k] + "_eff");
+      for (int k = 0; k < D; ++k) cols.push_back(n + "_u" + probe_axis[k]);
       return;
     }
     for (int k = 0; k < D; ++k) cols.push_back(n + "_u" + probe_axis[k]);
