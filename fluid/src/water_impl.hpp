@@ -285,9 +285,9 @@ class UwpWater final : public PoreWater<D> {
         K[i] = c.K;
       }
     });
-    // On ranks: the source's pair divergence reads q* of the neighbours; a ghost's q* came from
-    // its own kick (a force over a cut neighbourhood) and v_w* (a gradient over one). K is
-    // pointwise (n from the refreshed F).
+    // On ranks: the source's pair divergence reads q* of the neighbours; a ghost's own q* is not
+    // its owner's (a ghost does not kick, so its v is the v^n of the last refresh, and its v_w*
+    // is a gradient over a cut neighbourhood). K is pointwise (n from the refreshed F).
     refresh_ghosts({field::ppe_flux});
     // 2. source f = div q* in the Laplacian's pair form (the exact projection forms its own
     //    right-hand side; f stays the field's diagnostic)
@@ -959,7 +959,7 @@ class UwpWater final : public PoreWater<D> {
     auto vw = ps_.template get<Vec<D>>(field::water_velocity);
     auto wet = exec::View<const Index>(ps_.template get<Index>(field::wet));
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { vw[i] = wet[i] ? v[i] : Vec<D>::Zero(); });
-    refresh_ghosts({field::water_velocity});  // a ghost's v may be its own kick's
+    refresh_ghosts({field::water_velocity});  // a ghost's v is its last refresh's, not its owner's now
   }
 
   std::vector<exec::MemoryPart> memory_use() const override {

@@ -75,16 +75,22 @@ class TLSolid final : public SolidStepper<D> {
     const TLState<D> s = state();
     const MaterialTable<Model> mt = mt_;
     const ContactFriction friction = friction_;
-    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { tl_gather<D>(i, s); },
+    // On ranks the passes run over the owned particles alone: what a ghost's neighbours read of
+    // it comes from its owner (the refreshes below), so a ghost's own pass would be overwritten.
+    // (Until the twenty-third session they ran over the ghosts too: with the program's halo of
+    // kernel radius + 3 d a 64,000-particle rank of a 3D block on 16 ranks steps 1.7 times the
+    // particles it owns; docs/parallel.md "Scaling".)
+    const Index n_pass = owned_count();
+    exec::for_each(Space{}, n_pass, [=] GEOSPH_HD(Index i) { tl_gather<D>(i, s); },
                    exec::MinBlocksPerSM<GEOSPH_MIN_BLOCKS_GATHER>{});
-    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { constitutive_update<D>(i, s, mt); });
+    exec::for_each(Space{}, n_pass, [=] GEOSPH_HD(Index i) { constitutive_update<D>(i, s, mt); });
     // What the force pass reads of a neighbour (internal_force: F, P L, corrected) and the state
     // a ghost carries on (its owner's, not what its incomplete neighbourhood gave it).
     refresh_ghosts({field::deformation_gradient, field::nominal_stress, field::correction, field::corrected,
                     field::kirchhoff_stress, field::kirchhoff_stress_zz, field::elastic_left_cauchy_green,
                     field::elastic_left_cauchy_green_zz, field::plastic_strain});
     if (halo_) halo_->refresh(PL_.data(), sizeof(Mat<D>));
-    if (s.contact) exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { contact_update<D>(i, s, mt, friction, dt); });
+    if (s.contact) exec::for_each(Space{}, n_pass, [=] GEOSPH_HD(Index i) { contact_update<D>(i, s, mt, friction, dt); });
     // The force pass reads a neighbour's contact correction and collision stress.
     if (s.contact)
       refresh_ghosts({field::contact_correction, field::collision_stress, field::contact_left_cauchy_green,
@@ -99,11 +105,16 @@ class TLSolid final : public SolidStepper<D> {
   /// docs/solid.md "When a detachment takes effect"). `damage_before_forces` keeps the older
   /// order, in which the force pass already used the new mask with P L built on the old set.
   void damage_pass(const TLState<D>& s) {
-    if (s.damage_on) exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { update_damage<D>(i, s); });
+    if (s.damage_on) exec::for_each(Space{}, owned_count(), [=] GEOSPH_HD(Index i) { update_damage<D>(i, s); });
     if (s.damage_on) refresh_ghosts({field::damage});
   }
 
   void set_halo(HaloExchange* halo) override {
+    // The halo this stepper already has (a coupled stepper rebuilt around it: the pore water
+    // rebuilt after the geostatic stage or for the relaxation after a cut): nothing to agree or
+    // refresh, and no stress pass, which one rank would not run there either (measured: it moved
+    // the stress at a cut one step ahead of one rank's, 4.6e-6 of the strain energy).
+    if (halo && halo == halo_) return;
     if (halo) {
       if (Space::memory != exec::MemorySpace::host)
         throw std::logic_error("solid: ranks on a GPU space are not built yet (docs/parallel.md)");
@@ -261,9 +272,10 @@ class TLSolid final : public SolidStepper<D> {
     if (has_ext) f_ext = ps_.template get<Vec<D>>(field::external_force);
     auto t0 = std::chrono::steady_clock::now();
     const ArtificialViscosity av{params_.viscosity_alpha, params_.viscosity_beta, params_.spacing};
+    const Index n_pass = owned_count();  // a ghost has no force of its own: it does not kick (below)
     if (av.on())
       exec::for_each(
-          Space{}, ps_.size(),
+          Space{}, n_pass,
           [=] GEOSPH_HD(Index i) {
             Vec<D> f = internal_force<D, true>(i, s, alpha, av);
             if (has_ext) f += f_ext[i];
@@ -272,7 +284,7 @@ class TLSolid final : public SolidStepper<D> {
           exec::MinBlocksPerSM<GEOSPH_MIN_BLOCKS_FORCE>{});
     else
       exec::for_each(
-          Space{}, ps_.size(),
+          Space{}, n_pass,
           [=] GEOSPH_HD(Index i) {
             Vec<D> f = internal_force<D>(i, s, alpha);
             if (has_ext) f += f_ext[i];
@@ -292,7 +304,7 @@ class TLSolid final : public SolidStepper<D> {
     auto load = exec::View<const Index>(ps_.template get<Index>(field::surface_load));
     auto f_load = f_load_.view();
     const SurfacePressures pressures = pressures_;
-    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
+    exec::for_each(Space{}, owned_count(), [=] GEOSPH_HD(Index i) {
       const Index k = load[i];
       if (k < 0 || s.kinematic[i] != deformable) {
         f_load[i] = Vec<D>::Zero();
@@ -310,8 +322,10 @@ class TLSolid final : public SolidStepper<D> {
     auto v = ps_.template get<Vec<D>>(geosph::field::velocity);
     auto fixed = exec::View<const Index>(ps_.template get<Index>(field::fixed));
     auto t0 = std::chrono::steady_clock::now();
-    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
-      if (s.kinematic[i] != deformable) return;  // tools and ghosts: velocity from outside
+    // Owned particles only: a ghost's x and v are its owner's, refreshed before every pass that
+    // reads them (the stress pass; the pore water refreshes its own fluxes).
+    exec::for_each(Space{}, owned_count(), [=] GEOSPH_HD(Index i) {
+      if (s.kinematic[i] != deformable) return;  // tools: velocity from outside
       v[i] += dt * a[i];
       for (int k = 0; k < D; ++k)
         if (fixed[i] >> k & 1) v[i][k] = 0;
@@ -328,7 +342,7 @@ class TLSolid final : public SolidStepper<D> {
     auto v = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::velocity));
     auto x = ps_.template get<Vec<D>>(geosph::field::position);
     auto t0 = std::chrono::steady_clock::now();
-    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { x[i] += dt * v[i]; });
+    exec::for_each(Space{}, owned_count(), [=] GEOSPH_HD(Index i) { x[i] += dt * v[i]; });
     lap(times_.integrate, t0);
   }
 
