@@ -1144,7 +1144,6 @@ void refuse_water_on_ranks(const CaseSpec& spec, const RunOptions& opt) {
   const auto& w = spec.water;
   const std::string where = opt.case_file.string() + ": on MPI ranks ";
   const std::string one = " is not built yet (docs/parallel.md \"Wet cases on ranks\"): run the case on one rank";
-  if (!spec.in<D>().excavation.empty()) throw Failure(exit_bad_input, where + "[[excavation]]" + one);
   if (w.projection == "exact") throw Failure(exit_bad_input, where + "water.projection = \"exact\"" + one);
   if (w.cavitation) throw Failure(exit_bad_input, where + "water.cavitation_pressure" + one);
   if (!spec.in<D>().sealed.empty()) throw Failure(exit_bad_input, where + "[[water.impermeable_faces]]" + one);
@@ -1267,7 +1266,9 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     if (!opt.resume) try {
       Index removed = 0;
       if (ranks) {
-        r->ranked->run_geostatic_stage(Real(dt));  // (then the initial velocities; no excavation on ranks)
+        r->ranked->run_geostatic_stage(Real(dt));  // (the stage, the excavation, then the initial velocities)
+        removed = r->ranked->water_case().removed;
+        r->particles = r->ranked->particles();
       } else {
         removed = geostatic_and_excavate<D>(spec, r->own, Real(dt));
         // The stage ends at rest; the run starts from the case's initial velocities (a case with

@@ -1,4 +1,6 @@
 #include "geosph/scene/water_case.hpp"
+
+#include <functional>
 #include "geosph/scene/ranks.hpp"
 #include "geosph/fluid/ppe.hpp"
 #include "geosph/parallel/communicator.hpp"
@@ -301,26 +303,42 @@ void set_probe_particles(WaterCase<D>& c, const std::string& list, Index particl
 }
 
 template <int D>
+std::vector<Index> excavation_keep(const CaseSpec& spec, const ParticleSet<D>& h, Index n) {
+  const auto& regions = spec.in<D>().excavation;
+  const auto x = h.template get<Vec<D>>(geosph::field::position);
+  std::vector<Index> keep;
+  for (Index i = 0; i < n; ++i) {
+    bool in = false;
+    for (const auto& r : regions) in = in || shapes::contains(r.region, x[i]);
+    if (!in) keep.push_back(i);
+  }
+  return keep;
+}
+
+template <int D>
 Index excavate(const CaseSpec& spec, WaterCase<D>& c) {
   const auto& regions = spec.in<D>().excavation;
   if (regions.empty()) return 0;
-  if (c.halo)  // (the removal renumbers the particles and re-plans nothing: one rank's for now)
-    throw std::invalid_argument("[[excavation]] on MPI ranks is not built yet (docs/parallel.md): run the case on one rank");
+  if (c.halo)  // (the removal renumbers the particles over the ranks: RankedWaterScene::excavate)
+    throw std::logic_error("excavate: on MPI ranks the cut is RankedWaterScene's");
   const auto t0 = std::chrono::steady_clock::now();
   ParticleSet<D> h = c.solid.stepper->host_copy();
-  const auto x = h.template get<Vec<D>>(geosph::field::position);
-  std::vector<Index> keep, new_index(std::size_t(h.size()), -1);
-  for (Index i = 0; i < h.size(); ++i) {
-    bool in = false;
-    for (const auto& r : regions) in = in || shapes::contains(r.region, x[i]);
-    if (!in) {
-      new_index[std::size_t(i)] = Index(keep.size());
-      keep.push_back(i);
-    }
-  }
+  const std::vector<Index> keep = excavation_keep<D>(spec, h, h.size());
+  std::vector<Index> new_index(std::size_t(h.size()), -1);
+  for (std::size_t k = 0; k < keep.size(); ++k) new_index[std::size_t(keep[k])] = Index(k);
   const Index removed = h.size() - Index(keep.size());
   if (removed == 0) return 0;
   ParticleSet<D> kept = select_particles<D>(h, keep);
+  re_reference_after_excavation<D>(kept);
+  rebuild_water_case<D>(spec, c, kept);
+  for (auto& p : c.probe_index) p = p >= 0 ? new_index[std::size_t(p)] : -1;  // -1: excavated
+  c.removed += removed;
+  c.excavation_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return removed;
+}
+
+template <int D>
+void re_reference_after_excavation(ParticleSet<D>& kept) {
   // Re-reference the kept particles at their current configuration (X = x, F = I, V0 = J V0,
   // n0 = n): the rebuilt TL list and its kernel corrections then describe no deformation, so the
   // particles next to the new surface keep their stress (with the old X, their corrected F would
@@ -343,15 +361,22 @@ Index excavate(const CaseSpec& spec, WaterCase<D>& c) {
       F[i] = Mat<D>::Identity();
     }
   }
-  rebuild_water_case<D>(spec, c, kept);
-  for (auto& p : c.probe_index) p = p >= 0 ? new_index[std::size_t(p)] : -1;  // -1: excavated
-  c.removed += removed;
-  c.excavation_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return removed;
+  // On ranks: the T rows were recorded complete against the old reference (solid's tl_count);
+  // the rows built from the new one are recorded afresh (X = x: the halo planned by the current
+  // positions holds them).
+  if (kept.has(solid::field::tl_row_count)) {
+    auto count = kept.template get<Index>(solid::field::tl_row_count);
+    for (Index i = 0; i < kept.size(); ++i) count[i] = -1;
+  }
 }
 
 template <int D>
 Index geostatic_and_excavate(const CaseSpec& spec, WaterCase<D>& c, Real dt) {
+  return geostatic_and_excavate<D>(spec, c, dt, [&] { return excavate<D>(spec, c); });
+}
+
+template <int D>
+Index geostatic_and_excavate(const CaseSpec& spec, WaterCase<D>& c, Real dt, const std::function<Index()>& cut) {
   const auto t0 = std::chrono::steady_clock::now();
   const int it = int(spec.water.geostatic_iterations);
   if (it > 0) {
@@ -372,7 +397,7 @@ Index geostatic_and_excavate(const CaseSpec& spec, WaterCase<D>& c, Real dt) {
     build_water<D>(c);  // the materials' own k and the zones from here on (fields are kept)
   }
   c.geostatic_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const Index removed = excavate<D>(spec, c);
+  const Index removed = cut();
   const int relax = int(spec.water.excavation_relaxation_iterations);
   if (removed > 0 && relax > 0) {
     // A quasi-static excavation: damped steps at the materials' own k (undrained, as a fast cut
@@ -407,5 +432,11 @@ template Index excavate(const CaseSpec&, WaterCase<2>&);
 template Index excavate(const CaseSpec&, WaterCase<3>&);
 template Index geostatic_and_excavate(const CaseSpec&, WaterCase<2>&, Real);
 template Index geostatic_and_excavate(const CaseSpec&, WaterCase<3>&, Real);
+template Index geostatic_and_excavate(const CaseSpec&, WaterCase<2>&, Real, const std::function<Index()>&);
+template Index geostatic_and_excavate(const CaseSpec&, WaterCase<3>&, Real, const std::function<Index()>&);
+template std::vector<Index> excavation_keep(const CaseSpec&, const ParticleSet<2>&, Index);
+template std::vector<Index> excavation_keep(const CaseSpec&, const ParticleSet<3>&, Index);
+template void re_reference_after_excavation(ParticleSet<2>&);
+template void re_reference_after_excavation(ParticleSet<3>&);
 
 }  // namespace geosph::scene

@@ -1,7 +1,13 @@
 // RankedWaterScene (water_ranks.hpp): a coupled soil-water case on MPI ranks.
 #include "geosph/scene/water_ranks.hpp"
 
+#include "geosph/core/particles/select.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
 #include <stdexcept>
+#include <vector>
 
 namespace geosph::scene {
 
@@ -11,6 +17,7 @@ RankedWaterScene<D>::RankedWaterScene(const par::Communicator& comm, const CaseS
     : comm_(comm), spec_(spec), reach_(reach), backend_(backend) {
   kernel_radius_ = halo_kernel_radius<D>(spec, reach);
   RankedSolidScene<D>::check_share(comm_, spec_, share);
+  particles_ = Index(comm_.sum(std::int64_t(share.size())));
   build(share, true);
 }
 
@@ -53,12 +60,65 @@ void RankedWaterScene<D>::rebalance() {
 template <int D>
 bool RankedWaterScene<D>::run_geostatic_stage(Real dt) {
   if (rebalances_ > 0 || c_.coupled->steps() > 0) throw std::logic_error("ranks: the geostatic stage runs before the first step");
-  if (spec_.water.geostatic_iterations <= 0) return false;
-  geostatic_and_excavate<D>(spec_, c_, dt);  // (an excavation is refused on ranks)
-  restore_initial_velocities<D>(initial_velocities_, *c_.solid.stepper);
+  if (spec_.water.geostatic_iterations <= 0 && spec_.in<D>().excavation.empty()) return false;
+  const Index removed = geostatic_and_excavate<D>(spec_, c_, dt, [&] { return excavate(); });
+  // (a case with an excavation has no initial velocities: case_file.cpp refuses them, and the
+  // snapshot's local indices are the first build's)
+  if (removed == 0 && spec_.water.geostatic_iterations > 0) restore_initial_velocities<D>(initial_velocities_, *c_.solid.stepper);
   // The stage's last rebuild kept the halo planned by the unsettled positions: plan it again.
   rebalance();
   return true;
+}
+
+template <int D>
+Index RankedWaterScene<D>::excavate() {
+  if (spec_.in<D>().excavation.empty()) return 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  ParticleSet<D> mine = owned_fields<D>(c_.solid.stepper->particles(), halo_->owned(), {});
+  const std::vector<Index> keep = excavation_keep<D>(spec_, mine, mine.size());
+  // The removed global ids of every rank, on every rank (a cut is a small share of the set): a
+  // kept particle's new id is its old one less the removed ids below it, the order one rank keeps.
+  const auto gid = mine.template get<Index>(global_id_field);
+  std::vector<Index> gone;
+  for (Index i = 0, k = 0; i < mine.size(); ++i) {
+    if (k < Index(keep.size()) && keep[std::size_t(k)] == i) {
+      ++k;
+      continue;
+    }
+    gone.push_back(gid[i]);
+  }
+  std::vector<char> bytes(gone.size() * sizeof(Index));
+  if (!gone.empty()) std::memcpy(bytes.data(), gone.data(), bytes.size());
+  const auto got = comm_.all_to_all(std::vector<std::vector<char>>(std::size_t(comm_.size()), bytes));
+  std::vector<Index> removed_ids;
+  for (const auto& b : got) {
+    const std::size_t n = b.size() / sizeof(Index);
+    const std::size_t at = removed_ids.size();
+    removed_ids.resize(at + n);
+    if (n > 0) std::memcpy(removed_ids.data() + at, b.data(), n * sizeof(Index));
+  }
+  std::sort(removed_ids.begin(), removed_ids.end());
+  const Index removed = Index(removed_ids.size());
+  if (removed == 0) return 0;
+  auto renumber = [&](Index g) -> Index {
+    const auto it = std::lower_bound(removed_ids.begin(), removed_ids.end(), g);
+    if (it != removed_ids.end() && *it == g) return -1;
+    return g - Index(it - removed_ids.begin());
+  };
+  ParticleSet<D> kept = select_particles<D>(mine, keep);
+  {
+    auto g = kept.template get<Index>(global_id_field);
+    for (Index i = 0; i < kept.size(); ++i) g[i] = renumber(g[i]);
+  }
+  re_reference_after_excavation<D>(kept);
+  for (auto& p : c_.probe_index) p = p >= 0 ? renumber(p) : -1;  // (global ids on ranks; -1: excavated)
+  particles_ -= removed;
+  const auto probes = c_.probe_index;
+  build(kept, false);
+  c_.probe_index = probes;
+  c_.removed += removed;
+  c_.excavation_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return removed;
 }
 
 template <int D>

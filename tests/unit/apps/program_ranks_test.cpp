@@ -454,6 +454,35 @@ TEST_F(ProgramRanksTest, TheGeostaticStageOnTwoRanksEqualsOneRank) {
     EXPECT_NEAR(p.rows[row][col], 1000 * 9.81 * 6.0, 0.1 * 1000 * 9.81 * 6.0) << "p_max at t = " << p.rows[row][0] << ": about rho_w g H";
 }
 
+// An excavation on ranks (the twenty-third session; refused before): the saturated column of the
+// test above with its stage, then its upper left corner cut away (0.5 m x 1 m: 8 particles) and
+// 200 damped relaxation steps, then 300 steps. Each rank removes its owned particles in the region
+// and the kept ones are numbered in the order one rank keeps them, so the gathered checkpoint is
+// one rank's particle by particle: within the wet mark (above) on the same floors, the probe at
+// the cut's foot too (it follows the same particle: renumbered, not searched again).
+TEST_F(ProgramRanksTest, AnExcavationOnTwoRanksEqualsOneRank) {
+  std::ifstream in(fs::path(GEOSPH_SOURCE_DIR) / "tests" / "data" / "saturated-column-2d.toml");
+  std::stringstream text;
+  text << in.rdbuf() << "\n[[excavation]]\nregion = { type = \"box\", min = [-1.0, 5.0], max = [0.5, 7.0] }\n"
+       << "[[probes]]\nname = \"foot\"\npoint = [0.375, 4.875]\n";
+  const fs::path cut = dir / "cut.toml";
+  std::ofstream(cut) << text.str();
+  const std::string c = "run " + cut.string() + " --set time.steps=300 --set water.ppe.solver=petsc --set water.ppe.rtol=1e-11" +
+                        " --set water.excavation_relaxation_iterations=200 --set output.probe_every=20" + wet_args;
+  const auto one = run_on(1, c + out("one"));
+  ASSERT_EQ(one.code, 0) << one.output;
+  const auto two = run_on(2, c + out("two"));
+  ASSERT_EQ(two.code, 0) << two.output;
+  const auto a = run_json(dir / "one"), b = run_json(dir / "two");
+  EXPECT_EQ(a["water"]["excavated_particles"], 8);
+  EXPECT_EQ(b["water"]["excavated_particles"], 8);
+  EXPECT_EQ(a["run"]["particles"], b["run"]["particles"]);
+  EXPECT_EQ(b["water"]["geostatic_steps"], 1700) << "the stage and the relaxation after the cut";
+  const auto floor = speed_floor(9.81 * 4.57e-4, 4.57e-4, 6000, 0.25);
+  expect_probes_equal(dir / "one", dir / "two", "saturated column cut on 2 ranks", wet_mark, floor, 1);
+  expect_checkpoints_equal(dir / "one", dir / "two", "saturated column cut on 2 ranks", wet_mark, floor);
+}
+
 // A wet checkpoint of ranks is one rank's too: Terzaghi's column stopped at step 500 on 2 ranks
 // resumes on 1 rank, and one rank's on 4, each ending as the uninterrupted run (its point probe
 // follows the same particle: the checkpoint names it by its index in the gathered set).
@@ -506,9 +535,6 @@ TEST_F(ProgramRanksTest, AnUnstableWetRunStopsEveryRank) {
 
 // What the pore water does not do on ranks is refused before any output, naming it.
 TEST_F(ProgramRanksTest, WhatTheWaterCannotDoOnRanksIsRefused) {
-  const fs::path cut = fs::path(GEOSPH_SOURCE_DIR) / "cases" / "selborne" / "selborne-2d-drained.toml";
-  const auto r = run_on(2, "run " + cut.string() + " --quiet" + out("cut"));
-  expect_refused_once(r, 2, "on MPI ranks [[excavation]] is not built yet", dir / "cut");
   // the exact projection that `auto` chooses at large b (k = 1e-5: b = dt n0 g / k = 21), refused by
   // the builder on every rank alike: said once
   const auto a = run_on(2, "run " + terzaghi_case.string() + " --quiet --set water.projection=auto --set water.permeability=1e-5" + out("auto"));

@@ -2,6 +2,7 @@
 // A coupled soil-water case as the run driver sees it (docs/case-file.md "Pore water"): the
 // solid case, the built-in u-w-p pore water on its particles, the coupled stepper, the geostatic
 // stage and the excavation after it, and the PPE cost counters.
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -90,6 +91,9 @@ void rebuild_water_case(const CaseSpec& spec, WaterCase<D>& c, const ParticleSet
 /// field of the kept particles survives). Returns the number removed.
 template <int D>
 Index geostatic_and_excavate(const CaseSpec& spec, WaterCase<D>& c, Real dt);
+/// The same with the cut given (on ranks RankedWaterScene's, which renumbers over the ranks).
+template <int D>
+Index geostatic_and_excavate(const CaseSpec& spec, WaterCase<D>& c, Real dt, const std::function<Index()>& cut);
 
 /// The particles the point probes follow, "i,j,..." (-1: excavated), for a checkpoint's metadata;
 /// a resumed run follows the same particles (nearest-point search on moved or re-indexed
@@ -103,7 +107,19 @@ template <int D>
 void set_probe_particles(WaterCase<D>& c, const std::string& list, Index particles = -1);
 
 /// Removes the particles inside the regions now (what geostatic_and_excavate does after the stage).
+/// One rank's (on ranks RankedWaterScene::excavate).
 template <int D>
 Index excavate(const CaseSpec& spec, WaterCase<D>& c);
+
+/// The indices among the first n particles of `h` that lie outside every [[excavation]] region (by
+/// current position), in order.
+template <int D>
+std::vector<Index> excavation_keep(const CaseSpec& spec, const ParticleSet<D>& h, Index n);
+
+/// The kept particles of an excavation re-referenced at their current configuration (X = x,
+/// F = I, V0 = J V0, n0 = n; a collapsed particle keeps its reference), their T rows to be
+/// recorded afresh on ranks.
+template <int D>
+void re_reference_after_excavation(ParticleSet<D>& kept);
 
 }  // namespace geosph::scene

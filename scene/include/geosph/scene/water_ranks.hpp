@@ -7,8 +7,10 @@
 // planned again and the solid and the water rebuilt from the particles' full state (pore
 // pressure, water velocity, porosity among it; the clock and the PPE counters kept). The geostatic
 // stage runs on the ranks and is followed by a rebalance (the settled positions are the ones the
-// run's halo is planned by). Not on ranks: [[excavation]], the exact projection, cavitation,
-// impermeable faces (refused on every rank alike, std::invalid_argument).
+// run's halo is planned by); so does the excavation after it: each rank removes its owned
+// particles in the regions, the kept ones are re-referenced and renumbered over the ranks (the
+// order one rank keeps), then rebuilt and rebalanced. Not on ranks: the exact projection,
+// cavitation, impermeable faces (refused on every rank alike).
 #include <memory>
 
 #include "geosph/parallel/communicator.hpp"
@@ -35,9 +37,19 @@ class RankedWaterScene {
   void step(Real dt);
   /// Bisect by the current positions, migrate, plan the halo, rebuild. Collective.
   void rebalance();
-  /// The case's geostatic stage (water.geostatic_iterations at dt) on the ranks, then the case's
-  /// initial velocities again, then a rebalance. Collective. False when the case has none.
+  /// The case's geostatic stage (water.geostatic_iterations at dt) on the ranks and its
+  /// [[excavation]] with the relaxation after it, then the case's initial velocities again (none
+  /// after a cut: the case file refuses them), then a rebalance. Collective. False when the case
+  /// has neither stage nor excavation.
   bool run_geostatic_stage(Real dt);
+  /// The [[excavation]] now (what the stage runs after its iterations): every rank's owned
+  /// particles in the regions removed, the kept ones re-referenced (re_reference_after_excavation)
+  /// and numbered 0..n-1 in the order of their old global ids (as one rank's cut keeps them), the
+  /// probes' particles renumbered (-1: excavated), the solid and the water rebuilt on a new
+  /// bisection. Returns the number removed over the ranks. Collective.
+  Index excavate();
+  /// The particles over the ranks (after an excavation, fewer than the case made).
+  Index particles() const { return particles_; }
 
   WaterCase<D>& water_case() { return c_; }
   const WaterCase<D>& water_case() const { return c_; }
@@ -64,6 +76,7 @@ class RankedWaterScene {
   ParticleSet<D> initial_velocities_;  // the first build's local v and kinds (the stage's restore)
   int rebalances_ = 0;
   long steps_since_check_ = 0;
+  Index particles_ = 0;
 };
 
 extern template class RankedWaterScene<2>;
