@@ -635,8 +635,11 @@ class UwpWater final : public PoreWater<D> {
                                     "matrix-free operator are one rank's; docs/parallel.md)");
       if (p_.cavitation)
         throw CollectiveRefusal("water: cavitation_pressure on ranks is not built yet (docs/parallel.md)");
-      if (halo->max(sealed_any_ ? 1.0 : 0.0) > 0)
-        throw CollectiveRefusal("water: impermeable faces (sealed particles) on ranks are not built yet (docs/parallel.md)");
+      // Impermeable faces: the face rows' terms are each row's own (its truncation, source and
+      // exchange) or read the neighbours' p (the fixed-point passes; p is refreshed after every
+      // solve), so they run on ranks as on one; but every rank takes the same number of solves a
+      // step (face_passes where any rank has a face), so whether faces exist is agreed.
+      sealed_any_ = halo->max(sealed_any_ ? 1.0 : 0.0) > 0;
       const int ranks = int(halo->sum(1.0));
       if (ranks > 1 && !solver_->distributed())
         throw CollectiveRefusal("water: the PPE solver '" + backend_ + "' does not run on ranks (" + std::to_string(ranks) +

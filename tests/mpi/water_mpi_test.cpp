@@ -128,11 +128,22 @@ Differences differences(const ParticleSet<2>& h, Index count, const ParticleSet<
   return d;
 }
 
+/// The column with its loaded top row sealed: impermeable faces instead of the drained surface
+/// row, so the column is undrained (p stays near the load instead of following the series).
+ParticleSet<2> sealed_top_column() {
+  ParticleSet<2> ps = column();
+  auto sealed = ps.get<Index>(fluid::field::sealed);
+  const auto X = ps.get<Vec2>(geosph::field::ref_position);
+  for (Index i = 0; i < ps.size(); ++i) sealed[i] = X[i][1] > spec().H - spec().d ? 1 : 0;
+  return ps;
+}
+
 /// The ranks' PPE by `backend` with `options`, its AMG hierarchy rebuilt every `setup_interval`
-/// matrices (where there is one).
-void column_on_ranks_equals_one_rank(const std::string& backend, const std::string& options, int setup_interval = 1) {
+/// matrices (where there is one); with `sealed`, the sealed-top column (no series to compare).
+void column_on_ranks_equals_one_rank(const std::string& backend, const std::string& options, int setup_interval = 1,
+                                     bool sealed = false) {
   const auto comm = par::Communicator::world();
-  const ParticleSet<2> all = column();
+  const ParticleSet<2> all = sealed ? sealed_top_column() : column();
   const double Hd = drainage_length();
   const double t_end = 0.1 * Hd * Hd / cv();  // T = 0.1
 
@@ -190,10 +201,22 @@ void column_on_ranks_equals_one_rank(const std::string& backend, const std::stri
                 rev.p / p0, rev.u / u_max, l2, l2_ref);
   EXPECT_TRUE(converged);
   EXPECT_EQ(part.halo->sum(double(owned)), double(all.size()));
-  EXPECT_GT(u_max, 1e-4) << "the column should settle";
   EXPECT_LE(dif.p, 10 * rev.p + 1e-14 * p0);
   EXPECT_LE(dif.u, 10 * rev.u + 1e-14 * u_max);
-  EXPECT_LT(l2, 0.05) << "V7's mark";
+  if (sealed) {
+    // undrained: the top row carries the load's pore pressure (drained it holds p = 0)
+    const auto p = H.get<Real>(fluid::field::pressure);
+    const auto X = H.get<Vec2>(geosph::field::ref_position);
+    double top_min = 1e300;
+    for (Index i = 0; i < owned; ++i)
+      if (X[i][1] > spec().H - spec().d) top_min = std::min(top_min, double(p[i]));
+    top_min = comm.min(top_min);
+    if (comm.rank() == 0) std::printf("[ measured ] sealed top row: least p %.4g p0\n", top_min / p0);
+    EXPECT_GT(top_min, 0.5 * p0);
+  } else {
+    EXPECT_GT(u_max, 1e-4) << "the column should settle";
+    EXPECT_LT(l2, 0.05) << "V7's mark";
+  }
 }
 
 }  // namespace
@@ -319,22 +342,14 @@ TEST(WaterOnRanks, WhatIsNotBuiltOnRanksIsRefused) {
   if (comm.size() > 1) {
     EXPECT_TRUE(refused("eigen-cg", nullptr, "eigen-cg"));
   }
-  // Impermeable faces: the top row sealed (the rank holding it decides; the refusal is agreed).
-  if (linalg::poisson_solver_available("petsc")) {
-    ParticleSet<2> sealed_column = column();
-    auto sealed = sealed_column.get<Index>(fluid::field::sealed);
-    const auto X = sealed_column.get<Vec2>(geosph::field::ref_position);
-    for (Index i = 0; i < sealed_column.size(); ++i) sealed[i] = X[i][1] > spec().H - spec().d ? 1 : 0;
-    par::RankPart<2> sp = par::split_over_ranks(comm, par::strided_share(comm, sealed_column), radius + Real(0.5 * spec().d));
-    Coupled run = make_run(sp.local, "petsc");
-    bool refused_faces = false;
-    try {
-      run.cs->set_halo(sp.halo.get());
-    } catch (const std::invalid_argument& e) {
-      refused_faces = std::string(e.what()).find("impermeable faces") != std::string::npos;
-    }
-    EXPECT_TRUE(refused_faces);
-  }
+}
+
+// Impermeable faces on ranks: the sealed top row lies on the ranks that hold the top, but every
+// rank takes the face passes' solves (agreed in set_halo); p and u equal one rank's as the drained
+// column's do.
+TEST(WaterOnRanks, SealedTopColumnEqualsOneRank) {
+  if (!linalg::poisson_solver_available("petsc")) GTEST_SKIP() << "no petsc backend in this build";
+  column_on_ranks_equals_one_rank("petsc", "", 1, true);
 }
 
 // A halo of the kernel's radius alone leaves the U list no room for motion: once a particle has

@@ -483,6 +483,44 @@ TEST_F(ProgramRanksTest, AnExcavationOnTwoRanksEqualsOneRank) {
   expect_checkpoints_equal(dir / "one", dir / "two", "saturated column cut on 2 ranks", wet_mark, floor);
 }
 
+// Impermeable faces on ranks (the twenty-third session; refused before): Terzaghi's column with its
+// loaded top sealed (the surface rows become impermeable faces that move with the skeleton
+// instead of drained rows at p = 0: the column is then undrained), 300 steps, on 2 and 4 ranks
+// equals one rank within the wet mark. The top probe shows the faces act: sealed, the top row carries the
+// load's pore pressure (measured 1.8e4 Pa at t = 0.021 s, the step load's dynamic overshoot);
+// drained, as in the case file, it holds p = 0 (measured: 0, 4 Dirichlet rows).
+TEST_F(ProgramRanksTest, ImpermeableFacesOnTwoAndFourRanksEqualOneRank) {
+  std::ifstream in(terzaghi_case);
+  std::stringstream text;
+  text << in.rdbuf() << "\n[[water.impermeable_faces]]\nregion = { type = \"box\", min = [-1.0, 0.98], max = [1.0, 2.0] }\n"
+       << "[[probes]]\nname = \"top\"\npoint = [0.03, 0.99]\n";
+  const fs::path sealed = dir / "sealed.toml";
+  std::ofstream(sealed) << text.str();
+  const std::string c = "run " + sealed.string() + " --set time.steps=300" + wet_args;
+  const auto one = run_on(1, c + out("one"));
+  ASSERT_EQ(one.code, 0) << one.output;
+  const auto two = run_on(2, c + out("two"));
+  ASSERT_EQ(two.code, 0) << two.output;
+  const auto four = run_on(4, c + out("four"));
+  ASSERT_EQ(four.code, 0) << four.output;
+  // Undrained, the skeleton carries almost none of the load (mid-column effective stress about
+  // 24-57 Pa of the 1e4): the effective stresses are compared on the load they carry drained, p0,
+  // as the collision stress where the base touches the support (a few Pa).
+  auto floor = column_floor;
+  for (const char* k : {"tau_c", "mid_sxx_eff", "mid_syy_eff", "top_sxx_eff", "top_syy_eff"}) floor[k] = 1e4;
+  expect_probes_equal(dir / "one", dir / "two", "sealed Terzaghi column on 2 ranks", wet_mark, floor);
+  expect_checkpoints_equal(dir / "one", dir / "two", "sealed Terzaghi column on 2 ranks", wet_mark, floor);
+  expect_probes_equal(dir / "one", dir / "four", "sealed Terzaghi column on 4 ranks", wet_mark, floor);
+  expect_checkpoints_equal(dir / "one", dir / "four", "sealed Terzaghi column on 4 ranks", wet_mark, floor);
+  expect_solves_converged(dir / "two", 1e-11, "sealed on 2 ranks");
+  const Probes p = read_probes(dir / "two" / "probes.csv");
+  const auto col = std::size_t(std::find(p.columns.begin(), p.columns.end(), "top_p") - p.columns.begin());
+  ASSERT_LT(col, p.columns.size());
+  std::printf("[ measured ] sealed Terzaghi column: top p %.4g Pa at t = %.4g s (load 1e4 Pa)\n", p.rows.back()[col], p.rows.back()[0]);
+  EXPECT_GT(p.rows.back()[col], 0.5e4) << "the sealed top carries the load's pore pressure (a drained row holds 0)";
+  EXPECT_EQ(run_json(dir / "two")["run"]["status"], "completed");
+}
+
 // A wet checkpoint of ranks is one rank's too: Terzaghi's column stopped at step 500 on 2 ranks
 // resumes on 1 rank, and one rank's on 4, each ending as the uninterrupted run (its point probe
 // follows the same particle: the checkpoint names it by its index in the gathered set).

@@ -10,7 +10,7 @@
 // run's halo is planned by); so does the excavation after it: each rank removes its owned
 // particles in the regions, the kept ones are re-referenced and renumbered over the ranks (the
 // order one rank keeps), then rebuilt and rebalanced. Not on ranks: the exact projection,
-// cavitation, impermeable faces (refused on every rank alike).
+// cavitation (refused on every rank alike).
 #include <memory>
 
 #include "geosph/parallel/communicator.hpp"
