@@ -1145,7 +1145,6 @@ void refuse_water_on_ranks(const CaseSpec& spec, const RunOptions& opt) {
   const std::string where = opt.case_file.string() + ": on MPI ranks ";
   const std::string one = " is not built yet (docs/parallel.md \"Wet cases on ranks\"): run the case on one rank";
   if (w.projection == "exact") throw Failure(exit_bad_input, where + "water.projection = \"exact\"" + one);
-  if (w.cavitation) throw Failure(exit_bad_input, where + "water.cavitation_pressure" + one);
   fluid::PpeOptions ppe;
   ppe.solver = w.ppe_solver;
   std::string solver;

@@ -633,8 +633,6 @@ class UwpWater final : public PoreWater<D> {
       if (p_.projection == Projection::exact)
         throw CollectiveRefusal("water: projection = \"exact\" on ranks is not built yet (its flexible CG's dot products and "
                                     "matrix-free operator are one rank's; docs/parallel.md)");
-      if (p_.cavitation)
-        throw CollectiveRefusal("water: cavitation_pressure on ranks is not built yet (docs/parallel.md)");
       // Impermeable faces: the face rows' terms are each row's own (its truncation, source and
       // exchange) or read the neighbours' p (the fixed-point passes; p is refreshed after every
       // solve), so they run on ranks as on one; but every rank takes the same number of solves a
@@ -704,7 +702,9 @@ class UwpWater final : public PoreWater<D> {
     const Real pc = p_.cavitation_pressure;
     for (int pass = 0; pass < p_.cavitation_passes; ++pass) {
       exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { fl[i] = kind[i] == 0 && p[i] < pc ? 1 : 0; });
-      const Index nc = Index(exec::count_nonzero(Space{}, exec::View<const Index>(fl)));
+      // (on ranks the count over the ranks' owned rows, so that every rank takes the same passes;
+      // a ghost decides as its owner does: its p is the owner's, refreshed after every solve)
+      const Index nc = count_owned(fl);
       if (nc == 0) break;
       exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
         if (!fl[i]) return;

@@ -337,7 +337,6 @@ TEST(WaterOnRanks, WhatIsNotBuiltOnRanksIsRefused) {
   };
   if (linalg::poisson_solver_available("petsc")) {
     EXPECT_TRUE(refused("petsc", [](fluid::WaterParams<2>& w) { w.projection = fluid::Projection::exact; }, "exact"));
-    EXPECT_TRUE(refused("petsc", [](fluid::WaterParams<2>& w) { w.cavitation = true; }, "cavitation"));
   }
   if (comm.size() > 1) {
     EXPECT_TRUE(refused("eigen-cg", nullptr, "eigen-cg"));

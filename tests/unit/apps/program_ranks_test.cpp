@@ -521,6 +521,46 @@ TEST_F(ProgramRanksTest, ImpermeableFacesOnTwoAndFourRanksEqualOneRank) {
   EXPECT_EQ(run_json(dir / "two")["run"]["status"], "completed");
 }
 
+// Cavitation on ranks (the twenty-third session; refused before): Terzaghi's column pulled at its
+// top (the surcharge reversed: -1e4 Pa) with water.cavitation_pressure = -5e3 Pa, so that the rows
+// whose suction passes the limit are held at it and the PPE solved again, 300 steps, on 2 and 4
+// ranks equals one rank within the wet mark. The pass count is agreed over the ranks (a rank whose
+// rows all stay above the limit still takes every re-solve). The least p shows the limit acts.
+TEST_F(ProgramRanksTest, CavitationOnTwoAndFourRanksEqualsOneRank) {
+  std::ifstream in(terzaghi_case);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string t = text.str();
+  const auto load = t.find("pressure = 1e4");
+  ASSERT_NE(load, std::string::npos);
+  t.replace(load, 14, "pressure = -1e4");
+  const auto water = t.find("projection = \"approximate\"");
+  ASSERT_NE(water, std::string::npos);
+  t.insert(water, "cavitation_pressure = -5e3\n");
+  const fs::path pulled = dir / "pulled.toml";
+  std::ofstream(pulled) << t;
+  const std::string c = "run " + pulled.string() + " --set time.steps=300" + wet_args;
+  const auto one = run_on(1, c + out("one"));
+  ASSERT_EQ(one.code, 0) << one.output;
+  for (int ranks : {2, 4}) {
+    const std::string name = "ranks" + std::to_string(ranks);
+    const auto r = run_on(ranks, c + out(name));
+    ASSERT_EQ(r.code, 0) << r.output;
+    expect_probes_equal(dir / "one", dir / name, "pulled Terzaghi column with cavitation on " + std::to_string(ranks) + " ranks",
+                        wet_mark, column_floor);
+    expect_checkpoints_equal(dir / "one", dir / name, "pulled Terzaghi column with cavitation on " + std::to_string(ranks) + " ranks",
+                             wet_mark, column_floor);
+  }
+  const auto ck = geosph::io::read_checkpoint(dir / "ranks2" / "checkpoint.h5");
+  double p_min = 0;
+  for (const auto& f : ck.fields)
+    if (f.name == "p")
+      for (double v : f.real) p_min = std::min(p_min, v);
+  std::printf("[ measured ] pulled column with cavitation at -5e3 Pa: least p %.6g Pa\n", p_min);
+  EXPECT_GE(p_min, -5e3 * (1 + 1e-9)) << "no row below the limit";
+  EXPECT_LT(p_min, -4.9e3) << "rows held at the limit: the pull's suction reaches it";
+}
+
 // A wet checkpoint of ranks is one rank's too: Terzaghi's column stopped at step 500 on 2 ranks
 // resumes on 1 rank, and one rank's on 4, each ending as the uninterrupted run (its point probe
 // follows the same particle: the checkpoint names it by its index in the gathered set).
