@@ -1136,15 +1136,12 @@ void report_load_areas(SolidCase<D>& c) {
   }
 }
 
-/// What a wet case cannot do on MPI ranks yet, refused before anything is built (exit code 2,
-/// naming the key; the same on every rank). The exact projection that water.projection = "auto"
-/// may choose is refused by the builder, which knows the step.
+/// What a wet case cannot do on MPI ranks, refused before anything is built (exit code 2, naming
+/// the key; the same on every rank): a PPE solver of one process.
 template <int D>
 void refuse_water_on_ranks(const CaseSpec& spec, const RunOptions& opt) {
   const auto& w = spec.water;
   const std::string where = opt.case_file.string() + ": on MPI ranks ";
-  const std::string one = " is not built yet (docs/parallel.md \"Wet cases on ranks\"): run the case on one rank";
-  if (w.projection == "exact") throw Failure(exit_bad_input, where + "water.projection = \"exact\"" + one);
   fluid::PpeOptions ppe;
   ppe.solver = w.ppe_solver;
   std::string solver;

@@ -630,9 +630,6 @@ class UwpWater final : public PoreWater<D> {
       if (halo->max(halo->reach() < w_.radius() ? 1.0 : 0.0) > 0)
         throw CollectiveRefusal("water: a halo reaching " + std::to_string(halo->reach()) + " m beyond the box, less than the kernel's " +
                                     std::to_string(w_.radius()) + " m");
-      if (p_.projection == Projection::exact)
-        throw CollectiveRefusal("water: projection = \"exact\" on ranks is not built yet (its flexible CG's dot products and "
-                                    "matrix-free operator are one rank's; docs/parallel.md)");
       // Impermeable faces: the face rows' terms are each row's own (its truncation, source and
       // exchange) or read the neighbours' p (the fixed-point passes; p is refreshed after every
       // solve), so they run on ranks as on one; but every rank takes the same number of solves a
@@ -834,6 +831,8 @@ class UwpWater final : public PoreWater<D> {
       const WetRow<D> r{nb.data(), offs[i], offs[i + 1], x, V, active};
       wv[i] = V[i] * (s * q[i] - K[i] * wet_scalar_gradient<D>(i, r, d, L[i], w));
     });
+    // On ranks: G^T w reads w of the neighbours; a ghost's own is over a cut neighbourhood.
+    if (halo_) halo_->refresh(exw_.data(), sizeof(Vec<D>));
   }
 
   /// y = sign G^T exw_ + beta A_L d on the unknown rows, 0 elsewhere (beta = 0: no A_L term).
@@ -866,17 +865,34 @@ class UwpWater final : public PoreWater<D> {
     });
   }
 
-  /// y = (A + beta A_L) d.
+  /// y = (A + beta A_L) d. On ranks the flexible CG's vectors hold their owners' values on the
+  /// owned rows only: d's ghosts are refreshed (in a copy) before the operator reads them.
   void exact_apply(exec::View<const Real> d, exec::View<Real> y) {
-    exact_flux(d, 0);
-    exact_adjoint(-1, d, p_.projection_stabilisation, y);
+    exec::View<const Real> dl = d;
+    if (halo_) {
+      std::copy(d.data(), d.data() + ps_.size(), exdd_.data());
+      halo_->refresh(exdd_.data(), sizeof(Real));
+      dl = exec::View<const Real>(exdd_.view());
+    }
+    exact_flux(dl, 0);
+    exact_adjoint(-1, dl, p_.projection_stabilisation, y);
   }
 
   /// z = (approximately) A_L^-1 r: the inner AMG-PCG from z = 0 to projection_inner_rtol.
   void exact_precondition(PpeReport& rep) {
     auto z = fcg_.z.view();
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { z[i] = 0; });
-    const linalg::SolveReport ir = inner_->solve(fcg_.r, fcg_.z);
+    linalg::SolveReport ir;
+    if (!halo_) {
+      ir = inner_->solve(fcg_.r, fcg_.z);
+    } else {
+      // On ranks: the distributed solve of the owned rows (the matrix set in solve_exact_projection)
+      const Index owned = halo_->owned();
+      std::copy(fcg_.r.data(), fcg_.r.data() + owned, ibo_.data());
+      std::fill(ipo_.data(), ipo_.data() + owned, Real(0));
+      ir = inner_->solve(ibo_, ipo_);
+      std::copy(ipo_.data(), ipo_.data() + owned, fcg_.z.data());
+    }
     rep.iterations += ir.iterations;
     rep.setup_done = rep.setup_done || ir.setup_done;
     rep.setup_seconds += ir.setup_seconds;
@@ -898,6 +914,11 @@ class UwpWater final : public PoreWater<D> {
       exw_ = exec::Array<Vec<D>>(mem, np, "exact projection flux");
       exd_ = exec::Array<Real>(mem, np, "exact projection Dirichlet values");
     }
+    if (halo_ && exdd_.size() != np) exdd_ = exec::Array<Real>(mem, np, "exact projection direction with its ghosts");
+    if (halo_ && ibo_.size() != halo_->owned()) {
+      ibo_ = exec::Array<Real>(exec::MemorySpace::host, halo_->owned(), "exact projection inner rhs (owned rows)");
+      ipo_ = exec::Array<Real>(exec::MemorySpace::host, halo_->owned(), "exact projection inner solution (owned rows)");
+    }
     fcg_.resize(mem, np);
     assemble_laplacian();
     auto kind = exec::View<const Index>(ps_.template get<Index>(field::ppe_kind));
@@ -915,6 +936,8 @@ class UwpWater final : public PoreWater<D> {
       const WetRow<D> r{nb.data(), offs[i], offs[i + 1], x, V, active};
       Lw[i] = active[i] ? wet_correction<D>(i, r, w) : Mat<D>::Identity();
     });
+    // On ranks: G^T reads L of the neighbours (their owners', over complete neighbourhoods).
+    if (halo_) halo_->refresh(exL_.data(), sizeof(Mat<D>));
     auto d = exd_.view();
     auto bv = b_.view();
     const Real beta = p_.projection_stabilisation;
@@ -928,19 +951,28 @@ class UwpWater final : public PoreWater<D> {
     exact_adjoint(1, pc, beta, bv);
     exec::fence(Space{});
     const auto t1 = clock::now();
-    inner_->set_matrix(sys_.A);
+    if (!halo_) inner_->set_matrix(sys_.A);
+    else inner_->set_matrix(linalg::owned_rows(sys_.A, halo_->owned(), global_cols_, part_));
     // (A + beta A_L) p_u = b by flexible CG (linalg/flexible_cg.hpp), preconditioned by the inner
-    // AMG-PCG on A_L; the rows that are not unknowns (kind != 0) are fixed.
+    // AMG-PCG on A_L; the rows that are not unknowns (kind != 0) are fixed. On ranks its dot
+    // products run over the owned rows and then over the ranks.
     const int max_it = p_.ppe.max_iterations;
+    linalg::FcgDots dots;
+    if (halo_) {
+      dots.rows = halo_->owned();
+      dots.context = halo_;
+      dots.sum = [](double v, void* h) { return static_cast<HaloExchange*>(h)->sum(v); };
+    }
     const linalg::FcgReport fr = linalg::flexible_cg(
         Space{}, np, kind, exec::View<const Real>(bv), p,
         [&](exec::View<const Real> dir, exec::View<Real> y) { exact_apply(dir, y); },
-        [&](exec::View<const Real>, exec::View<Real>) { exact_precondition(rep); }, p_.ppe.rtol, p_.ppe.atol, max_it, fcg_);
+        [&](exec::View<const Real>, exec::View<Real>) { exact_precondition(rep); }, p_.ppe.rtol, p_.ppe.atol, max_it, fcg_, dots);
     const int it = fr.iterations;
     const double bnorm = fr.b_norm, rnorm = fr.residual;
     exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
       if (kind[i] != 0) p[i] = kind[i] == 1 ? val[i] : Real(0);
     });
+    refresh_ghosts({field::pressure});  // (on ranks: the corrector reads the neighbours' p)
     const auto t2 = clock::now();
     rep.outer_iterations = it;
     rep.relative_residual = bnorm > 0 ? rnorm / bnorm : rnorm;
@@ -949,11 +981,16 @@ class UwpWater final : public PoreWater<D> {
     rep.solve_seconds = std::chrono::duration<double>(t2 - t1).count() - rep.setup_seconds;
     // As the approximate path's PoissonSolver does (linalg::SolveError): no step on a PPE that
     // was not solved.
-    if (!std::isfinite(rnorm)) throw std::runtime_error("water: exact projection: the residual is not finite");
+    // (on ranks the residual is the ranks' norm: every rank stops alike, a CollectiveError)
+    auto fail = [&](const std::string& m) {
+      if (halo_) throw CollectiveError(m);
+      throw std::runtime_error(m);
+    };
+    if (!std::isfinite(rnorm)) fail("water: exact projection: the residual is not finite");
     if (!rep.converged)
-      throw std::runtime_error("water: exact projection: FCG stopped after " + std::to_string(it) + " iterations at |r|/|b| = " +
-                               std::to_string(rep.relative_residual) + " (water.ppe.rtol " + std::to_string(p_.ppe.rtol) +
-                               ", max_iterations " + std::to_string(max_it) + ")");
+      fail("water: exact projection: FCG stopped after " + std::to_string(it) + " iterations at |r|/|b| = " +
+           std::to_string(rep.relative_residual) + " (water.ppe.rtol " + std::to_string(p_.ppe.rtol) + ", max_iterations " +
+           std::to_string(max_it) + ")");
     return rep;
   }
 
@@ -1005,6 +1042,7 @@ class UwpWater final : public PoreWater<D> {
   std::string backend_;
   std::unique_ptr<linalg::PoissonSolver> solver_;
   std::unique_ptr<linalg::PoissonSolver> inner_;  // exact projection: the preconditioner's solve
+  exec::Array<Real> exdd_, ibo_, ipo_;             // exact projection on ranks: d with ghosts, inner owned rows
   exec::Array<Mat<D>> exL_;
   exec::Array<Vec<D>> exw_;
   exec::Array<Real> exd_;      // exact projection: the Dirichlet values p_D of the source

@@ -230,10 +230,6 @@ WaterCase<D> make_water_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
   if (par::Communicator::world().size() == 1) fluid::check_ppe_solver(c.params.ppe, backend == exec::Backend::cuda);
   c.projection = choose_projection(spec, spec.solid.dt_given ? spec.time.dt : double(c.solid.stable_dt));
   c.params.projection = c.projection.projection;
-  if (halo && c.projection.projection == fluid::Projection::exact)
-    throw CollectiveRefusal("water.projection: the exact projection (" + c.projection.reason +
-                                ") does not run on ranks yet (its flexible CG is one rank's; docs/parallel.md): "
-                                "water.projection = \"approximate\", or one rank");
   c.halo = halo;
   build_water<D>(c);
   // The point probes: the particle nearest each point (the first in the set's order among equals;

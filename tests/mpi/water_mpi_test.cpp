@@ -141,14 +141,14 @@ ParticleSet<2> sealed_top_column() {
 /// The ranks' PPE by `backend` with `options`, its AMG hierarchy rebuilt every `setup_interval`
 /// matrices (where there is one); with `sealed`, the sealed-top column (no series to compare).
 void column_on_ranks_equals_one_rank(const std::string& backend, const std::string& options, int setup_interval = 1,
-                                     bool sealed = false) {
+                                     bool sealed = false, void (*adjust)(fluid::WaterParams<2>&) = nullptr) {
   const auto comm = par::Communicator::world();
   const ParticleSet<2> all = sealed ? sealed_top_column() : column();
   const double Hd = drainage_length();
   const double t_end = 0.1 * Hd * Hd / cv();  // T = 0.1
 
   // The reference: the whole column on this process alone (eigen-cg: one rank's solver).
-  Coupled ref = make_run(all, "eigen-cg");
+  Coupled ref = make_run(all, "eigen-cg", "", adjust);
   const Real dt = ref.solid->stable_dt(Real(0.3));
   const int steps = int(std::ceil(t_end / double(dt) - 0.5));
   for (int n = 0; n < steps; ++n) ref.cs->step(dt);
@@ -161,7 +161,7 @@ void column_on_ranks_equals_one_rank(const std::string& backend, const std::stri
   // The round-off scale: the column in reverse order on one rank.
   Differences rev;
   {
-    Coupled q = make_run(ranks_test::reversed_order(all), "eigen-cg");
+    Coupled q = make_run(ranks_test::reversed_order(all), "eigen-cg", "", adjust);
     for (int n = 0; n < steps; ++n) q.cs->step(dt);
     const ParticleSet<2> Q = q.solid->host_copy();
     rev = differences(Q, Q.size(), R);
@@ -171,7 +171,7 @@ void column_on_ranks_equals_one_rank(const std::string& backend, const std::stri
   // the support plus twice the motion since the halo was planned; the column settles < 1 mm).
   const Real radius = CubicSpline<2>::from_spacing(Real(spec().d)).radius();
   par::RankPart<2> part = par::split_over_ranks(comm, par::strided_share(comm, all), radius + Real(0.5 * spec().d));
-  Coupled run = make_run(part.local, backend, options, nullptr, spec(), k_w, setup_interval);
+  Coupled run = make_run(part.local, backend, options, adjust, spec(), k_w, setup_interval);
   run.cs->set_halo(part.halo.get());
   EXPECT_EQ(run.solid->stable_dt(Real(0.3)), dt) << "stable_dt over the ranks";
   int unknowns = 0, iterations = 0;
@@ -336,7 +336,6 @@ TEST(WaterOnRanks, WhatIsNotBuiltOnRanksIsRefused) {
     return false;
   };
   if (linalg::poisson_solver_available("petsc")) {
-    EXPECT_TRUE(refused("petsc", [](fluid::WaterParams<2>& w) { w.projection = fluid::Projection::exact; }, "exact"));
   }
   if (comm.size() > 1) {
     EXPECT_TRUE(refused("eigen-cg", nullptr, "eigen-cg"));
@@ -349,6 +348,14 @@ TEST(WaterOnRanks, WhatIsNotBuiltOnRanksIsRefused) {
 TEST(WaterOnRanks, SealedTopColumnEqualsOneRank) {
   if (!linalg::poisson_solver_available("petsc")) GTEST_SKIP() << "no petsc backend in this build";
   column_on_ranks_equals_one_rank("petsc", "", 1, true);
+}
+
+// The exact projection on ranks: the flexible CG's dots over the owned rows and the ranks, the
+// operator's ghosts refreshed, the preconditioner the distributed AMG-PCG; p and u equal one
+// rank's as the approximate path's do.
+TEST(WaterOnRanks, ExactProjectionColumnEqualsOneRank) {
+  if (!linalg::poisson_solver_available("petsc")) GTEST_SKIP() << "no petsc backend in this build";
+  column_on_ranks_equals_one_rank("petsc", "", 1, false, [](fluid::WaterParams<2>& w) { w.projection = fluid::Projection::exact; });
 }
 
 // A halo of the kernel's radius alone leaves the U list no room for motion: once a particle has

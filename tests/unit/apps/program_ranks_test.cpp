@@ -611,15 +611,34 @@ TEST_F(ProgramRanksTest, AnUnstableWetRunStopsEveryRank) {
               run_json(dir / "one")["run"]["status"].get<std::string>().c_str(), s2.c_str());
 }
 
-// What the pore water does not do on ranks is refused before any output, naming it.
+// What the pore water does not do on ranks is refused before any output, naming it: a PPE solver
+// of one process.
 TEST_F(ProgramRanksTest, WhatTheWaterCannotDoOnRanksIsRefused) {
-  // the exact projection that `auto` chooses at large b (k = 1e-5: b = dt n0 g / k = 21), refused by
-  // the builder on every rank alike: said once
-  const auto a = run_on(2, "run " + terzaghi_case.string() + " --quiet --set water.projection=auto --set water.permeability=1e-5" + out("auto"));
-  expect_refused_once(a, 2, "the exact projection (auto: largest b", dir / "auto");
-  for (const std::string& set : {std::string("water.ppe.solver=eigen-cg"), std::string("water.projection=exact")}) {
-    expect_refused_once(run_on(2, "run " + terzaghi_case.string() + " --quiet --set " + set + out("x")), 2,
-                        set.substr(0, set.find('=')), dir / "x");
+  expect_refused_once(run_on(2, "run " + terzaghi_case.string() + " --quiet --set water.ppe.solver=eigen-cg" + out("x")), 2,
+                      "water.ppe.solver", dir / "x");
+}
+
+// The exact projection on ranks (the twenty-third session; refused before): its flexible CG's dot
+// products over the owned rows and the ranks, the matrix-free operator's direction, fluxes and
+// corrections refreshed on the ghosts, the preconditioner's AMG-PCG the distributed one. Terzaghi's
+// column with `auto` at k = 1e-5 (b = dt n0 g / k = 21: auto takes the exact projection), 300
+// steps, on 2 and 4 ranks equals one rank within the wet mark.
+TEST_F(ProgramRanksTest, TheExactProjectionOnTwoAndFourRanksEqualsOneRank) {
+  const std::string c = "run " + terzaghi_case.string() + " --set water.projection=auto --set water.permeability=1e-5" +
+                        " --set time.steps=300" + wet_args;
+  const auto one = run_on(1, c + out("one"));
+  ASSERT_EQ(one.code, 0) << one.output;
+  EXPECT_EQ(run_json(dir / "one")["water"]["projection"], "exact");
+  for (int ranks : {2, 4}) {
+    const std::string name = "ranks" + std::to_string(ranks);
+    const auto r = run_on(ranks, c + out(name));
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_EQ(run_json(dir / name)["water"]["projection"], "exact");
+    expect_probes_equal(dir / "one", dir / name, "Terzaghi column, exact projection, on " + std::to_string(ranks) + " ranks", wet_mark,
+                        column_floor);
+    expect_checkpoints_equal(dir / "one", dir / name, "Terzaghi column, exact projection, on " + std::to_string(ranks) + " ranks",
+                             wet_mark, column_floor);
+    expect_solves_converged(dir / name, 1e-11, name);
   }
 }
 

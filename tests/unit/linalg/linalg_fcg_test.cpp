@@ -228,3 +228,53 @@ TEST(LinalgFcg, OpenMPGivesTheSerialIterates) {
   // the dot products are summed in another order: round-off, not bitwise
   for (Index i = 0; i < n; ++i) EXPECT_NEAR(double(a.x.view()[i]), double(b.x.view()[i]), 1e-9) << i;
 }
+
+// FcgDots (the exact projection on MPI ranks): dot products over the first rows only, combined
+// by a sum hook. The problem carried with 7 rows beyond its n (as a rank's ghost rows) that the
+// operator, the right side and the preconditioner fill with 1e30, and a hook that doubles every
+// sum (two identical ranks): alpha and beta are ratios of sums, so the iterates must be the plain
+// solve's exactly (doubling is exact in floating point), and the rows beyond must not reach them.
+TEST(LinalgFcg, DotsOverTheFirstRowsWithASumHookGiveThePlainIterates) {
+  Problem plain;
+  linalg::FcgWork w0;
+  const auto ref = solve<exec::Serial>(plain, 0, 0, w0);
+  ASSERT_TRUE(ref.converged);
+
+  constexpr Index extra = 7, m = n + extra;
+  Problem pb;
+  exec::Array<Index> fixed(exec::MemorySpace::host, m, "fixed");
+  exec::Array<Real> b(exec::MemorySpace::host, m, "b"), x(exec::MemorySpace::host, m, "x");
+  for (Index i = 0; i < m; ++i) {
+    fixed.view()[i] = i < n ? pb.fixed.view()[i] : 0;  // the rows beyond are not fixed: only the dots skip them
+    b.view()[i] = i < n ? pb.b.view()[i] : Real(1e30);
+    x.view()[i] = i < n ? pb.x.view()[i] : Real(1e30);
+  }
+  const exec::View<const Index> f(fixed.view());
+  int sums = 0;
+  linalg::FcgDots dots;
+  dots.rows = n;
+  dots.context = &sums;
+  dots.sum = [](double v, void* c) {
+    ++*static_cast<int*>(c);
+    return 2 * v;
+  };
+  linalg::FcgWork w;
+  const auto rep = linalg::flexible_cg(
+      exec::Serial{}, m, f, exec::View<const Real>(b.view()), x.view(),
+      [&](exec::View<const Real> d, exec::View<Real> y) {
+        apply_laplacian(exec::Serial{}, exec::View<const Index>{f.data(), n}, exec::View<const Real>{d.data(), n},
+                        exec::View<Real>{y.data(), n});
+        for (Index i = n; i < m; ++i) y[i] = Real(1e30);
+      },
+      [&](exec::View<const Real> r, exec::View<Real> z) {
+        for (Index i = 0; i < m; ++i) z[i] = i < n ? (f[i] ? Real(0) : r[i]) : Real(1e30);
+      },
+      1e-12, 0.0, 10 * int(n), w, dots);
+  EXPECT_TRUE(rep.converged);
+  EXPECT_EQ(rep.iterations, ref.iterations);
+  EXPECT_GT(sums, 2 * rep.iterations) << "the hook combines every dot product";
+  EXPECT_NEAR(rep.b_norm, std::sqrt(2.0) * ref.b_norm, 1e-12 * ref.b_norm);
+  double diff = 0;
+  for (Index i = 0; i < n; ++i) diff = std::max(diff, std::abs(double(x.view()[i] - plain.x.view()[i])));
+  EXPECT_EQ(diff, 0.0);
+}

@@ -82,29 +82,49 @@ void fcg_direction(Space s, Index n, Real beta, exec::View<const Real> z, exec::
 }
 }  // namespace detail
 
+/// The dot products' reach: the first `rows` rows of the vectors, their sums combined by `sum`
+/// (on MPI ranks the owned rows and the sum over the ranks; the ghost rows the vectors carry are
+/// then the apply's to refresh where it reads them). One process: every row, the sum as it is.
+struct FcgDots {
+  Index rows = -1;                        // -1: all n
+  double (*sum)(double, void*) = nullptr;  // nullptr: the local sum
+  void* context = nullptr;
+};
+namespace detail {
+template <class Space>
+Real fcg_dot(Space s, const FcgDots& g, Index n, exec::View<const Real> a, exec::View<const Real> b, exec::View<Real> t) {
+  if (g.rows < 0 && !g.sum) return fcg_dot(s, n, a, b, t);
+  const Index m = g.rows < 0 ? n : g.rows;
+  // (the product vector cut to the first m rows: reduce_sum runs over the whole view it is given)
+  const double local = m > 0 ? double(fcg_dot(s, m, a, b, exec::View<Real>{t.data(), m})) : 0.0;
+  return Real(g.sum ? g.sum(local, g.context) : local);
+}
+}  // namespace detail
+
 /// Solves A x = b on the rows with fixed[i] == 0, from the x given (the warm start), to
 /// ||b - A x|| <= max(rtol ||b||, atol) or max_iterations. Never throws: the report says how it ended.
+/// `dots`: where the dot products run (FcgDots; one process by default).
 template <class Space, class Apply, class Precondition>
 FcgReport flexible_cg(Space s, Index n, exec::View<const Index> fixed, exec::View<const Real> b, exec::View<Real> x,
                       Apply&& apply, Precondition&& precondition, double rtol, double atol, int max_iterations,
-                      FcgWork& w) {
+                      FcgWork& w, const FcgDots& dots = {}) {
   w.resize(Space::memory, n);
   auto r = w.r.view(), r0 = w.r_old.view(), z = w.z.view(), d = w.d.view(), q = w.q.view(), t = w.t.view();
   const exec::View<const Real> rc(r), r0c(r0), zc(z), dc(d), qc(q), xc(x);
   FcgReport rep;
-  rep.b_norm = std::sqrt(double(detail::fcg_dot(s, n, b, b, t)));
+  rep.b_norm = std::sqrt(double(detail::fcg_dot(s, dots, n, b, b, t)));
   apply(xc, q);  // r = b - A x
   detail::fcg_residual(s, n, fixed, b, qc, r);
   const double tol = std::max(rtol * rep.b_norm, atol);
-  rep.residual = std::sqrt(double(detail::fcg_dot(s, n, rc, rc, t)));
+  rep.residual = std::sqrt(double(detail::fcg_dot(s, dots, n, rc, rc, t)));
   if (rep.residual > tol && max_iterations > 0) {
     precondition(rc, z);
     detail::fcg_copy(s, n, zc, d);
-    Real zr = detail::fcg_dot(s, n, zc, rc, t);
+    Real zr = detail::fcg_dot(s, dots, n, zc, rc, t);
     rep.breakdown = !(zr > 0);
     while (!rep.breakdown && rep.residual > tol && rep.iterations < max_iterations) {
       apply(dc, q);
-      const Real dq = detail::fcg_dot(s, n, dc, qc, t);
+      const Real dq = detail::fcg_dot(s, dots, n, dc, qc, t);
       if (!(dq > 0)) {  // not positive on this direction: report, do not divide
         rep.breakdown = true;
         break;
@@ -112,12 +132,12 @@ FcgReport flexible_cg(Space s, Index n, exec::View<const Index> fixed, exec::Vie
       const Real alpha = zr / dq;
       detail::fcg_update(s, n, fixed, alpha, dc, qc, x, r, r0);
       ++rep.iterations;
-      rep.residual = std::sqrt(double(detail::fcg_dot(s, n, rc, rc, t)));
+      rep.residual = std::sqrt(double(detail::fcg_dot(s, dots, n, rc, rc, t)));
       if (!(rep.residual > tol)) break;
       precondition(rc, z);
       // Flexible CG: beta_k = z_{k+1} . (r_{k+1} - r_k) / (z_k . r_k)
-      const Real zr_new = detail::fcg_dot(s, n, zc, rc, t);
-      const Real beta = (zr_new - detail::fcg_dot(s, n, zc, r0c, t)) / zr;
+      const Real zr_new = detail::fcg_dot(s, dots, n, zc, rc, t);
+      const Real beta = (zr_new - detail::fcg_dot(s, dots, n, zc, r0c, t)) / zr;
       detail::fcg_direction(s, n, beta, zc, d);
       zr = zr_new;
       rep.breakdown = !(zr > 0);

@@ -75,8 +75,7 @@ void prepare_water_host(const CaseSpec& spec, ParticleSet<D>& host);
 /// owned particles and ghosts, with field gid; the whole-set checks are left to the ranks
 /// (RankedSolidScene::check_share), the stable dt is the bound over the ranks, the point probes
 /// follow the particle nearest each point over the ranks (by global id), and what the water does
-/// not do on ranks is refused on every rank alike (std::invalid_argument: the exact projection,
-/// also where "auto" chose it, a one-rank PPE solver). Collective.
+/// not do on ranks is refused on every rank alike (a one-rank PPE solver). Collective.
 template <int D>
 WaterCase<D> make_water_case(const CaseSpec& spec, ParticleSet<D>& host, exec::Backend backend, HaloExchange* halo = nullptr);
 

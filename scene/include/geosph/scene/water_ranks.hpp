@@ -9,8 +9,8 @@
 // stage runs on the ranks and is followed by a rebalance (the settled positions are the ones the
 // run's halo is planned by); so does the excavation after it: each rank removes its owned
 // particles in the regions, the kept ones are re-referenced and renumbered over the ranks (the
-// order one rank keeps), then rebuilt and rebalanced. Not on ranks: the exact projection
-// (refused on every rank alike).
+// order one rank keeps), then rebuilt and rebalanced. Every projection and option of the water
+// runs on ranks; a PPE solver of one process is refused on every rank alike.
 #include <memory>
 
 #include "geosph/parallel/communicator.hpp"
