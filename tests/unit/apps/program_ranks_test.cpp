@@ -616,6 +616,16 @@ TEST_F(ProgramRanksTest, AnUnstableWetRunStopsEveryRank) {
 TEST_F(ProgramRanksTest, WhatTheWaterCannotDoOnRanksIsRefused) {
   expect_refused_once(run_on(2, "run " + terzaghi_case.string() + " --quiet --set water.ppe.solver=eigen-cg" + out("x")), 2,
                       "water.ppe.solver", dir / "x");
+  // the exact projection with impermeable faces: the water's builder refuses the pair where it
+  // finds sealed particles, which on ranks only some ranks hold (the others would wait for them);
+  // the case reader refuses it first, from the file, on every rank alike: said once
+  std::ifstream in(terzaghi_case);
+  std::stringstream text;
+  text << in.rdbuf() << "\n[[water.impermeable_faces]]\nregion = { type = \"box\", min = [-1.0, 0.98], max = [1.0, 2.0] }\n";
+  const fs::path sealed = dir / "sealed.toml";
+  std::ofstream(sealed) << text.str();
+  expect_refused_once(run_on(2, "run " + sealed.string() + " --quiet --set water.projection=exact" + out("y")), 2,
+                      "impermeable faces work with projection = \"approximate\" only", dir / "y");
 }
 
 // The exact projection on ranks (the twenty-third session; refused before): its flexible CG's dot
