@@ -70,13 +70,31 @@ void check_body_placement(const ParticleSet<D>& ps, const std::vector<std::strin
   auto name = [&](Index b) { return b >= 0 && std::size_t(b) < names.size() ? names[std::size_t(b)] : std::to_string(b); };
 
   // Overlap: particles of two bodies closer than d/2 (0.499 d: shapes that merely touch can put
-  // particles exactly d/2 apart, which rounding must not turn into a refusal). Cells of d/2,
-  // sorted by their integer coordinates; each particle looks at the 3^D cells around its own.
-  // One lattice puts at most one particle of a body in a cell, so this is O(n log n).
+  // particles exactly d/2 apart, which rounding must not turn into a refusal). Only a particle
+  // within d/2 of another body's box can have such a partner (the partner lies in that box), so
+  // the check runs over those candidates alone: in most scenes the bodies' boxes lie apart or meet
+  // along a face, and the whole set was 0.5 s of a 512,000-particle set-up on one core
+  // (blocks-contact-3d at d = 12.5 mm, twenty-third session). Cells of d/2 over the candidates,
+  // sorted by their integer coordinates; each candidate looks at the 3^D cells around its own. One
+  // lattice puts at most one particle of a body in a cell, so this is O(m log m) in the candidates.
   const double h = 0.5 * double(spacing), h2 = (0.998 * h) * (0.998 * h);
+  const std::vector<Box<D>> boxes = body_boxes<D>(x, body, n, names.size());
+  std::vector<Index> candidates;
+  for (Index i = 0; i < n; ++i) {
+    const Index b = body[i];
+    bool near = b < 0 || std::size_t(b) >= boxes.size();  // (a body without a name: always checked)
+    for (std::size_t o = 0; !near && o < boxes.size(); ++o) {
+      if (Index(o) == b || boxes[o].empty()) continue;
+      bool inside = true;
+      for (int k = 0; inside && k < D; ++k)
+        inside = double(x[i][k]) >= boxes[o].lo[k] - h && double(x[i][k]) <= boxes[o].hi[k] + h;
+      near = inside;
+    }
+    if (near) candidates.push_back(i);
+  }
   std::array<double, D> lo;
   lo.fill(std::numeric_limits<double>::infinity());
-  for (Index i = 0; i < n; ++i)
+  for (const Index i : candidates)
     for (int k = 0; k < D; ++k) lo[k] = std::min(lo[k], double(x[i][k]));
   using Cell = std::array<std::int64_t, D>;
   auto cell_of = [&](Index i) {
@@ -84,10 +102,10 @@ void check_body_placement(const ParticleSet<D>& ps, const std::vector<std::strin
     for (int k = 0; k < D; ++k) c[k] = std::int64_t(std::floor((double(x[i][k]) - lo[k]) / h));
     return c;
   };
-  std::vector<std::pair<Cell, Index>> cells(static_cast<std::size_t>(n));
-  for (Index i = 0; i < n; ++i) cells[std::size_t(i)] = {cell_of(i), i};
+  std::vector<std::pair<Cell, Index>> cells(candidates.size());
+  for (std::size_t m = 0; m < candidates.size(); ++m) cells[m] = {cell_of(candidates[m]), candidates[m]};
   std::sort(cells.begin(), cells.end());
-  for (Index i = 0; i < n; ++i) {
+  for (const Index i : candidates) {
     const Cell c = cell_of(i);
     const int span = D == 2 ? 9 : 27;
     for (int s = 0; s < span; ++s) {
@@ -113,7 +131,6 @@ void check_body_placement(const ParticleSet<D>& ps, const std::vector<std::strin
 
   // Distance: each body's box against the nearest other body's.
   if (distant_factor <= 0) return;
-  std::vector<Box<D>> boxes = body_boxes<D>(x, body, n, names.size());
   for (std::size_t a = 0; a < boxes.size(); ++a) {
     if (boxes[a].empty()) continue;
     double nearest = std::numeric_limits<double>::infinity(), allowed = 0;
