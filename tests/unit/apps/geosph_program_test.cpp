@@ -797,6 +797,34 @@ steps = 200
 [output]
 probe_every = 20
 )";
+/// The header's columns and the last row of a probes.csv.
+struct LastProbeRow {
+  std::string header;
+  std::vector<std::string> columns;
+  std::vector<double> values;
+};
+LastProbeRow last_probe_row(const fs::path& csv) {
+  LastProbeRow r;
+  std::ifstream probes(csv);
+  std::string line, last;
+  std::getline(probes, r.header);
+  while (std::getline(probes, line)) last = line;
+  std::stringstream hs(r.header);
+  for (std::string cell; std::getline(hs, cell, ',');) r.columns.push_back(cell);
+  std::stringstream ls(last);
+  for (std::string cell; std::getline(ls, cell, ',');) r.values.push_back(std::stod(cell));
+  return r;
+}
+
+/// x and X of a checkpoint's fields (nullptr where absent).
+std::pair<const geosph::io::OwnedField*, const geosph::io::OwnedField*> positions_of(const geosph::io::Checkpoint& ck) {
+  const geosph::io::OwnedField *x = nullptr, *X = nullptr;
+  for (const auto& f : ck.fields) {
+    if (f.name == "x") x = &f;
+    if (f.name == "X") X = &f;
+  }
+  return {x, X};
+}
 }  // namespace
 
 // Solid cases have point probes (issue 22; [[probes]] was read and ignored): the particle nearest
@@ -808,28 +836,17 @@ TEST_F(ProgramTest, SolidCaseProbesFollowTheirParticle) {
                             "[[probes]]\nname = \"top\"\npoint = [0.01, 0.019]\n[[probes]]\nname = \"mid\"\npoint = [0.01, 0.01]\n");
   const auto r = run("run " + c.string() + " --out " + (dir / "s").string() + " --quiet");
   ASSERT_EQ(r.code, 0) << r.output;
-  std::ifstream probes(dir / "s" / "probes.csv");
-  std::string header, line, last;
-  std::getline(probes, header);
-  while (std::getline(probes, line)) last = line;
-  std::vector<std::string> cols;
-  std::stringstream hs(header);
-  for (std::string cell; std::getline(hs, cell, ',');) cols.push_back(cell);
-  std::vector<double> v;
-  std::stringstream ls(last);
-  for (std::string cell; std::getline(ls, cell, ',');) v.push_back(std::stod(cell));
+  const LastProbeRow row = last_probe_row(dir / "s" / "probes.csv");
+  const auto& cols = row.columns;
+  const auto& v = row.values;
   auto col = [&](const std::string& n) {
     for (std::size_t k = 0; k < cols.size(); ++k)
       if (cols[k] == n) return v.at(k);
-    ADD_FAILURE() << "no column " << n << " in " << header;
+    ADD_FAILURE() << "no column " << n << " in " << row.header;
     return 0.0;
   };
   const auto ck = geosph::io::read_checkpoint(dir / "s" / "checkpoint.h5");
-  const geosph::io::OwnedField *x = nullptr, *X = nullptr;
-  for (const auto& f : ck.fields) {
-    if (f.name == "x") x = &f;
-    if (f.name == "X") X = &f;
-  }
+  const auto [x, X] = positions_of(ck);
   ASSERT_TRUE(x && X);
   for (const auto& [name, px, py] : {std::tuple<std::string, double, double>{"top", 0.01, 0.019}, {"mid", 0.01, 0.01}}) {
     std::size_t best = 0;
@@ -904,16 +921,10 @@ point = [0.375, 2.875, 0.625]
 )");
   const auto r = run("run " + c.string() + " --out " + (dir / "w3").string() + " --quiet");
   ASSERT_EQ(r.code, 0) << r.output;
-  std::ifstream probes(dir / "w3" / "probes.csv");
-  std::string header, line, last;
-  std::getline(probes, header);
-  while (std::getline(probes, line)) last = line;
-  std::vector<std::string> cols;
-  std::stringstream hs(header);
-  for (std::string cell; std::getline(hs, cell, ',');) cols.push_back(cell);
-  std::vector<double> v;
-  std::stringstream ls(last);
-  for (std::string cell; std::getline(ls, cell, ',');) v.push_back(std::stod(cell));
+  const LastProbeRow row = last_probe_row(dir / "w3" / "probes.csv");
+  const auto& cols = row.columns;
+  const auto& v = row.values;
+  const auto& header = row.header;
   ASSERT_EQ(cols.size(), v.size()) << header;
   std::size_t first = 0;
   while (first < cols.size() && cols[first] != "top_p") ++first;
@@ -921,11 +932,7 @@ point = [0.375, 2.875, 0.625]
   ASSERT_LE(first + expected.size(), cols.size()) << header;
   for (std::size_t k = 0; k < expected.size(); ++k) EXPECT_EQ(cols[first + k], expected[k]) << header;
   const auto ck = geosph::io::read_checkpoint(dir / "w3" / "checkpoint.h5");
-  const geosph::io::OwnedField *x = nullptr, *X = nullptr;
-  for (const auto& f : ck.fields) {
-    if (f.name == "x") x = &f;
-    if (f.name == "X") X = &f;
-  }
+  const auto [x, X] = positions_of(ck);
   ASSERT_TRUE(x && X);
   std::size_t best = 0;
   double d2 = 1e30;
