@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstring>
 #include <stdexcept>
 #include <vector>
 
@@ -79,7 +78,7 @@ Index RankedWaterScene<D>::excavate() {
   // The removed global ids of every rank, on every rank (a cut is a small share of the set): a
   // kept particle's new id is its old one less the removed ids below it, the order one rank keeps.
   const auto gid = mine.template get<Index>(global_id_field);
-  std::vector<Index> gone;
+  std::vector<std::int64_t> gone;
   for (Index i = 0, k = 0; i < mine.size(); ++i) {
     if (k < Index(keep.size()) && keep[std::size_t(k)] == i) {
       ++k;
@@ -87,21 +86,12 @@ Index RankedWaterScene<D>::excavate() {
     }
     gone.push_back(gid[i]);
   }
-  std::vector<char> bytes(gone.size() * sizeof(Index));
-  if (!gone.empty()) std::memcpy(bytes.data(), gone.data(), bytes.size());
-  const auto got = comm_.all_to_all(std::vector<std::vector<char>>(std::size_t(comm_.size()), bytes));
-  std::vector<Index> removed_ids;
-  for (const auto& b : got) {
-    const std::size_t n = b.size() / sizeof(Index);
-    const std::size_t at = removed_ids.size();
-    removed_ids.resize(at + n);
-    if (n > 0) std::memcpy(removed_ids.data() + at, b.data(), n * sizeof(Index));
-  }
+  std::vector<std::int64_t> removed_ids = par::all_gather_values(comm_, gone);
   std::sort(removed_ids.begin(), removed_ids.end());
   const Index removed = Index(removed_ids.size());
   if (removed == 0) return 0;
   auto renumber = [&](Index g) -> Index {
-    const auto it = std::lower_bound(removed_ids.begin(), removed_ids.end(), g);
+    const auto it = std::lower_bound(removed_ids.begin(), removed_ids.end(), std::int64_t(g));
     if (it != removed_ids.end() && *it == g) return -1;
     return g - Index(it - removed_ids.begin());
   };

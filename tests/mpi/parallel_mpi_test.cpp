@@ -73,16 +73,8 @@ std::vector<Vec<D>> positions(const ParticleSet<D>& ps) {
 template <int D>
 std::vector<Index> all_gids(const par::Communicator& comm, const ParticleSet<D>& ps) {
   const auto g = ps.template get<Index>(gid_field);
-  std::vector<char> bytes(sizeof(Index) * std::size_t(ps.size()));
-  if (!bytes.empty()) std::memcpy(bytes.data(), g.data(), bytes.size());
-  const auto got = comm.all_to_all(std::vector<std::vector<char>>(std::size_t(comm.size()), bytes));
-  std::vector<Index> out;
-  for (const auto& b : got) {
-    const std::size_t n = b.size() / sizeof(Index);
-    const std::size_t at = out.size();
-    out.resize(at + n);
-    if (n) std::memcpy(out.data() + at, b.data(), b.size());
-  }
+  const std::vector<std::int64_t> all = par::all_gather_values(comm, std::vector<std::int64_t>(g.data(), g.data() + ps.size()));
+  std::vector<Index> out(all.begin(), all.end());
   std::sort(out.begin(), out.end());
   return out;
 }

@@ -6,6 +6,7 @@
 // and every collective is the identity. No MPI type appears here: modules above talk to this
 // class only, so one rank needs no MPI at run time and the headers need no mpi.h.
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 namespace geosph::par {
@@ -61,5 +62,20 @@ class MpiSession {
 
 /// True when this build links MPI (GEOSPH_HAVE_MPI).
 bool built_with_mpi();
+
+/// Every rank's values, concatenated in rank order, on every rank (one all_to_all of the same
+/// bytes to each rank: for short lists, such as the particles an excavation removes). Collective.
+inline std::vector<std::int64_t> all_gather_values(const Communicator& comm, const std::vector<std::int64_t>& v) {
+  std::vector<char> bytes(v.size() * sizeof(std::int64_t));
+  if (!v.empty()) std::memcpy(bytes.data(), v.data(), bytes.size());
+  const auto got = comm.all_to_all(std::vector<std::vector<char>>(std::size_t(comm.size()), bytes));
+  std::vector<std::int64_t> out;
+  for (const auto& b : got) {
+    const std::size_t n = b.size() / sizeof(std::int64_t), at = out.size();
+    out.resize(at + n);
+    if (n > 0) std::memcpy(out.data() + at, b.data(), n * sizeof(std::int64_t));
+  }
+  return out;
+}
 
 }  // namespace geosph::par
