@@ -1020,7 +1020,8 @@ class UwpWater final : public PoreWater<D> {
     out.push_back({"PPE", "rows: counts, kinds, flags, labels, rhs",
                    exec::bytes_of(count_) + exec::bytes_of(lkind_) + exec::bytes_of(flag_) + exec::bytes_of(lab_) + exec::bytes_of(lab2_) +
                        exec::bytes_of(b_)});
-    const std::size_t exact = exec::bytes_of(exL_) + exec::bytes_of(exw_) + exec::bytes_of(exd_) + fcg_.bytes();
+    const std::size_t exact = exec::bytes_of(exL_) + exec::bytes_of(exw_) + exec::bytes_of(exd_) + fcg_.bytes() +
+                              exec::bytes_of(exdd_) + exec::bytes_of(ibo_) + exec::bytes_of(ipo_);
     if (exact > 0) out.push_back({"PPE", "exact projection: L, fluxes, FCG vectors", exact});
     return out;
   }
