@@ -219,8 +219,8 @@ WaterCase<D> make_water_case(const CaseSpec& spec, ParticleSet<D>& host, exec::B
     // same fields in the same order before the water adds its own (migration and the gather on
     // rank 0 need one layout; a min over the stable dt alone left the contact fields after the
     // water's on such a rank). The stable bound is then the ranks', so that every rank chooses
-    // the same projection and steps the same dt. (build_water's set_halo repeats the stress pass:
-    // one pass at set-up.)
+    // the same projection and steps the same dt. (build_water's set_halo then finds
+    // the solid's halo already set and leaves it: no second stress pass.)
     c.solid.stepper->set_halo(halo);
     c.solid.stable_dt = c.solid.stepper->stable_dt(Real(spec.solid.cfl));
   }

@@ -333,7 +333,7 @@ class TLSolid final : public SolidStepper<D> {
     if (has_membranes_) {
       // On ranks a membrane particle may follow a ghost sample particle: its owner's velocity.
       refresh_ghosts({geosph::field::velocity});
-      exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) { follow_sample<D>(i, s, v); });
+      exec::for_each(Space{}, owned_count(), [=] GEOSPH_HD(Index i) { follow_sample<D>(i, s, v); });
     }
     lap(times_.integrate, t0);
   }

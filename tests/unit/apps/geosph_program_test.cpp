@@ -863,8 +863,9 @@ TEST_F(ProgramTest, SolidCaseProbesFollowTheirParticle) {
   EXPECT_LT(col("top_syy"), 0);             // compression
 }
 
-// A 3D water case's probes give every axis (until 0.1.0 they gave the first and the last, named
-// _ux/_uy and _sxx_eff/_syy_eff, so a 3D slope with y vertical read u_z as its settlement: the
+// A 3D water case's probes give every axis (before the twenty-third session they gave the first
+// and the last, named _ux/_uy and _sxx_eff/_syy_eff, so a 3D slope with y vertical read u_z as its
+// settlement: the
 // twenty-third session's 3D Selborne run on the GPU showed a crest that never settled). The column
 // stands on a fixed base with gravity along -y and x, z held: it settles in y only, so the y and z
 // columns must differ (u_y < 0, u_z = 0 to round-off) and equal the checkpoint's x - X of the

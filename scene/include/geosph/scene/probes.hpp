@@ -124,9 +124,10 @@ struct PointProbeFields {
 /// single-element copies, wherever the set lives). Dry: NAME_ux, _uy(, _uz) (u = x - X) and NAME_sxx,
 /// _syy(, _szz) (Cauchy sigma = tau / J). With pore water: NAME_p, then NAME_sxx_eff, _syy_eff(,
 /// _szz_eff) (the effective Cauchy stress: the skeleton's tau / J), then NAME_ux, _uy(, _uz): every
-/// axis, as dry (until 0.1.0 a 3D water case wrote the first and the last axis under the names
-/// _sxx/_syy and _ux/_uy, so its _uy was u_z: wrong for a 3D slope with y vertical). The stress reads NaN at a particle with J <= 0. Then each probe's extra `fields`. A probe whose particle is gone (index < 0:
-/// excavated) reads NaN.
+/// axis, as dry (before the twenty-third session a 3D water case wrote the first and the last
+/// axis under the names _sxx/_syy and _ux/_uy, so its _uy was u_z: wrong for a 3D slope with y
+/// vertical). The stress reads NaN at a particle with J <= 0. Then each probe's extra `fields`.
+/// A probe whose particle is gone (index < 0: excavated) reads NaN.
 template <int D>
 struct PointProbes {
   std::vector<std::string> names;

@@ -37,6 +37,24 @@ TEST(Placement, TouchingBodiesPassOverlappingOnesAreRefused) {
   EXPECT_NE(offset.find("overlap"), std::string::npos) << offset;
 }
 
+// The overlap check looks only at the particles within d/2 of another body's box (twenty-third
+// session: the whole set cost 0.45 s of a 512,000-particle set-up): a body wholly inside another's
+// box, overlapping it far from that box's faces, must still be found, and a third body beside
+// them, whose box touches neither, changes nothing.
+TEST(Placement, AnOverlapInsideAnotherBodysBoxIsFound) {
+  const auto ps = generate_bodies<2>({{Box<2>{Vec2(0, 0), Vec2(0.1, 0.1)}, 1000.0, 0, "a"},
+                                      {Box<2>{Vec2(0.0435, 0.0435), Vec2(0.0635, 0.0635)}, 1000.0, 1, "b"},
+                                      {Box<2>{Vec2(0.2, 0), Vec2(0.3, 0.1)}, 1000.0, 2, "c"}},
+                                     0.01);
+  std::string what;
+  try {
+    check_body_placement<2>(ps, {"a", "b", "c"}, 0.01, 10.0);
+  } catch (const std::invalid_argument& e) {
+    what = e.what();
+  }
+  EXPECT_NE(what.find("bodies 'a' and 'b' overlap at the start"), std::string::npos) << what;
+}
+
 TEST(Placement, ABodyFarFromTheOthersIsRefusedUnlessAllowed) {
   // 0.1 m boxes (their particles span 0.09 m): 0.51 m apart passes (under 10 sizes), 0.91 m
   // apart does not, nor 100 m (the unit slip of a coordinate).
