@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <limits>
 #include <map>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <omp.h>
@@ -17,6 +18,7 @@
 
 #include "build_info.hpp"
 #include "exit_codes.hpp"
+#include "overlapped_output.hpp"
 #include "probe_watchdog.hpp"
 #include "geosph/core/io/checkpoint.hpp"
 #include "geosph/core/io/probe_csv.hpp"
@@ -157,29 +159,16 @@ struct Runnable {
   }
 };
 
-/// Calls fn with a host-memory set that holds the named fields of the run's state (all of them
-/// when `names` is empty): the stepper's own set where it lives in host memory (no copy), else a
-/// copy of those fields alone. A full host copy of a 1e7-particle 3D set is about 5 GB: made for
-/// every snapshot and checkpoint it set the peak memory of a host run at 1.8 times what its
-/// steppers hold (docs/speed-accuracy.md, "Bytes per particle").
-template <int D, class Fn>
-void with_host_fields(const Runnable<D>& r, const std::vector<std::string>& names, Fn&& fn) {
+/// The named fields of the run's state (all of them when `names` is empty) as a host-memory set
+/// of their own: the copy a snapshot of a state in device memory needs, and the copy an
+/// overlapped write (output.overlap) needs of any state, since the write outlives its step.
+template <int D>
+ParticleSet<D> owned_host_fields(const Runnable<D>& r, const std::vector<std::string>& names) {
   const ParticleSet<D>* ps = r.state_set();
-  if (!ps) {
-    fn(r.host_fields(names));
-    return;
-  }
-  if (ps->space() == exec::MemorySpace::host) {
-    fn(*ps);
-    return;
-  }
-  if (names.empty()) {
-    fn(ps->to_host());
-    return;
-  }
+  if (!ps) return r.host_fields(names);
   ParticleSet<D> out(exec::MemorySpace::host, ps->size());
   for (const auto& info : ps->fields()) {
-    if (std::find(names.begin(), names.end(), info.name) == names.end()) continue;
+    if (!names.empty() && std::find(names.begin(), names.end(), info.name) == names.end()) continue;
     out.add_raw(info);
     auto& dst = out.raw(info.name);
     const auto& src = ps->raw(info.name);
@@ -188,7 +177,22 @@ void with_host_fields(const Runnable<D>& r, const std::vector<std::string>& name
     else
       exec::deep_copy(dst.indices, src.indices);
   }
-  fn(out);
+  return out;
+}
+
+/// Calls fn with a host-memory set that holds the named fields of the run's state (all of them
+/// when `names` is empty): the stepper's own set where it lives in host memory (no copy), else a
+/// copy of those fields alone. A full host copy of a 1e7-particle 3D set is about 5 GB: made for
+/// every snapshot and checkpoint it set the peak memory of a host run at 1.8 times what its
+/// steppers hold (docs/speed-accuracy.md, "Bytes per particle").
+template <int D, class Fn>
+void with_host_fields(const Runnable<D>& r, const std::vector<std::string>& names, Fn&& fn) {
+  const ParticleSet<D>* ps = r.state_set();
+  if (ps && ps->space() == exec::MemorySpace::host) {
+    fn(*ps);
+    return;
+  }
+  fn(owned_host_fields(r, names));
 }
 
 /// The energy watchdog of a dry solid scene (issue 23; docs/speed-accuracy.md, "The extremes"). A
@@ -1474,16 +1478,42 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     if (comm.max(error.empty() ? 0.0 : 1.0) > 0) throw OutputError(error.empty() ? "rank 0 could not write the output" : error);
   };
   double t_output = 0;
+  // output.overlap (issue 20): snapshots copied out at their step and written by a background
+  // thread while the next steps run; "auto" where the state lives in device memory (there the
+  // copy is needed anyway and the host cores are idle). A failed write is found at the next
+  // output point (the run stops there, run.json names the snapshot's file).
+  const bool overlap = spec.output.overlap == "on" || (spec.output.overlap == "auto" && opt.backend == exec::Backend::cuda);
+  double t_output_behind = 0;  // the writer thread's seconds (read only after a wait)
+  std::optional<OverlappedWriter> writer;  // (after `snapshots`: joined before the series goes)
+  if (overlap && root) writer.emplace();
+  // Waits for the snapshot in flight; its error is every rank's (an OutputError).
+  auto finish_writes = [&] {
+    const auto t0 = clock_type::now();
+    std::string error;
+    if (writer) error = writer->wait();
+    agree_output(error);
+    t_output += since(t0);
+  };
   auto write_snapshot = [&](bool failed = false) {
     const auto t0 = clock_type::now();
     std::string error;
-    with_host_fields<D>(*stepper, fields, [&](const ParticleSet<D>& h) {  // (on ranks: gathered on rank 0)
-      if (root) try {
-          snapshots->write(time, step, field_refs(h, fields), failed);
-        } catch (const std::runtime_error& e) {
-          error = e.what();
-        }
-    });
+    if (overlap) {
+      auto h = std::make_shared<const ParticleSet<D>>(owned_host_fields<D>(*stepper, fields));  // (on ranks: rank 0's)
+      if (root)
+        error = writer->submit([&snapshots, &t_output_behind, &fields, h, t = time, s = step, failed] {
+          const auto t1 = clock_type::now();
+          snapshots->write(t, s, field_refs(*h, fields), failed);
+          t_output_behind += since(t1);
+        });
+    } else {
+      with_host_fields<D>(*stepper, fields, [&](const ParticleSet<D>& h) {  // (on ranks: gathered on rank 0)
+        if (root) try {
+            snapshots->write(time, step, field_refs(h, fields), failed);
+          } catch (const std::runtime_error& e) {
+            error = e.what();
+          }
+      });
+    }
     agree_output(error);
     t_output += since(t0);
   };
@@ -1506,6 +1536,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     return bad;
   };
   auto write_checkpoint = [&] {
+    finish_writes();  // (HDF5 is one thread's at a time; and a failed snapshot stops the run first)
     const auto t0 = clock_type::now();
     std::string error;
     with_host_fields<D>(*stepper, {}, [&](const ParticleSet<D>& h) {  // (on ranks: gathered on rank 0)
@@ -1666,6 +1697,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     // A stopped run keeps its last periodic checkpoint: the state after a failed step is partly
     // advanced (the step threw or went non-finite midway) and is no point to resume from.
     if (code == exit_ok) write_checkpoint();
+    finish_writes();  // (a stopped run's failed-state snapshot)
     std::string error;
     if (root) try {
         probes->close();
@@ -1682,6 +1714,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     }
   }
 
+  if (writer) (void)writer->wait();  // (after an output error elsewhere: no write still in flight)
   const double wall = since(t_start), loop = since(t_loop);
   const std::int64_t steps_run = step - first_step;
   info.set("run.steps", steps_run);
@@ -1693,6 +1726,8 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   info.set("performance.mips_time_loop", steps_run > 0 ? n * double(steps_run) / loop / 1e6 : 0.0);
   info.set("performance.phases.setup", setup);
   info.set("performance.phases.output", t_output);
+  info.set("run.output_overlap", overlap);
+  if (overlap) info.set("performance.phases.output_behind_steps", t_output_behind);
   // Per step (the step alone: probes, watchdog and output not included). On a GPU each pass is a
   // kernel launch and each host result a wait for the device: at small sizes these, not the
   // arithmetic, set the step's time (docs/performance.md). Library kernels (hypre) not counted.

@@ -689,6 +689,7 @@ CaseSpec read_case(const config::Document& doc) {
     c.output.fields = out->get_or<std::vector<std::string>>("fields", {});
     c.output.probe_every = out->get_or<std::int64_t>("probe_every", 1, Bound<std::int64_t>::at_least(1));
     c.output.checkpoint_every = out->get_or<std::int64_t>("checkpoint_every", 0, Bound<std::int64_t>::at_least(0));
+    c.output.overlap = out->get_choice_or("overlap", "auto", {"auto", "on", "off"});
   }
 
   if (c.dimension == 2)

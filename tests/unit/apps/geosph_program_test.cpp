@@ -574,6 +574,83 @@ TEST_F(ProgramTest, AnOutputThatCannotBeWrittenEndsTheRunWithCode3) {
   EXPECT_FALSE(fs::exists(dir / "o" / "probes.csv.partial"));
 }
 
+// Every dataset of an HDF5 file (a snapshot) as doubles, by path: what two runs' snapshots are
+// compared by (the files' bytes differ by HDF5's object times).
+std::map<std::string, std::vector<double>> h5_datasets(const fs::path& p) {
+  std::map<std::string, std::vector<double>> out;
+  const hid_t f = H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) return out;
+  H5Ovisit(
+      f, H5_INDEX_NAME, H5_ITER_NATIVE,
+      [](hid_t loc, const char* name, const H5O_info_t* info, void* data) -> herr_t {
+        if (info->type != H5O_TYPE_DATASET) return 0;
+        const hid_t d = H5Dopen2(loc, name, H5P_DEFAULT);
+        const hid_t sp = H5Dget_space(d);
+        std::vector<double> v(std::size_t(H5Sget_simple_extent_npoints(sp)));
+        H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+        H5Sclose(sp);
+        H5Dclose(d);
+        (*static_cast<std::map<std::string, std::vector<double>>*>(data))[name] = std::move(v);
+        return 0;
+      },
+      &out);
+  H5Fclose(f);
+  return out;
+}
+
+// output.overlap (issue 20): snapshots written by a background thread while the next steps run
+// hold what the direct writes hold, every dataset of every snapshot equal (the copy is taken at
+// the snapshot's step; a copy taken later, or a state shared with the stepping, would differ: the
+// tube turns and moves every step), with the same series file and checkpoint; run.json says
+// which way the run wrote.
+TEST_F(ProgramTest, OverlappedSnapshotsEqualTheDirectOnes) {
+  const auto c = write_case(small_case);
+  for (const char* mode : {"on", "off"}) {
+    const auto r = run("run " + c.string() + " --out " + (dir / mode).string() + " --quiet --device serial --set output.overlap=\"" +
+                       mode + "\"");
+    ASSERT_EQ(r.code, 0) << r.output;
+    const auto j = nlohmann::json::parse(file_text(dir / mode / "run.json"));
+    EXPECT_EQ(j["run"]["output_overlap"].get<bool>(), std::string(mode) == "on");
+    EXPECT_EQ(j["performance"]["phases"].contains("output_behind_steps"), std::string(mode) == "on");
+  }
+  for (int k = 0; k <= 4; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "particles_%06d.h5", k);
+    const auto a = h5_datasets(dir / "on" / name), b = h5_datasets(dir / "off" / name);
+    ASSERT_FALSE(a.empty()) << name;
+    EXPECT_EQ(a, b) << name;
+  }
+  EXPECT_EQ(file_text(dir / "on" / "particles.xdmf"), file_text(dir / "off" / "particles.xdmf"));
+  EXPECT_FALSE(fs::exists(dir / "on" / "particles_000005.h5"));
+  EXPECT_EQ(h5_datasets(dir / "on" / "checkpoint.h5"), h5_datasets(dir / "off" / "checkpoint.h5"));
+  // A mode that does not exist is refused, naming the key and the choices.
+  const auto bad = run("run " + c.string() + " --out " + (dir / "bad").string() + " --quiet --set output.overlap=\"yes\"");
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("overlap"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "bad" / "run.json"));
+}
+
+// An overlapped snapshot that cannot be written is found at the next output point: the run
+// stops there with exit code 3, run.json names the snapshot's file, and the files written
+// before stay complete (as AnOutputThatCannotBeWrittenEndsTheRunWithCode3 for direct writes).
+TEST_F(ProgramTest, AnOverlappedSnapshotThatCannotBeWrittenEndsTheRunAtTheNextOutput) {
+  const auto c = write_case(small_case);
+  fs::create_directories(dir / "o" / "particles_000001.h5" / "blocker");
+  const auto r = run("run " + c.string() + " --out " + (dir / "o").string() + " --quiet --device serial --set output.overlap=\"on\"");
+  EXPECT_EQ(r.code, 3) << r.output;
+  const auto json = nlohmann::json::parse(file_text(dir / "o" / "run.json"));
+  const std::string status = json["run"]["status"];
+  EXPECT_EQ(status.rfind("failed: cannot write the output", 0), 0u) << status;
+  EXPECT_NE(status.find("particles_000001.h5"), std::string::npos) << status;
+  // Step 10's snapshot failed in the background; step 20 (the next snapshot and checkpoint) found it.
+  EXPECT_EQ(json["run"]["final_step"].get<int>(), 20);
+  EXPECT_TRUE(fs::exists(dir / "o" / "particles_000000.h5"));
+  EXPECT_FALSE(fs::exists(dir / "o" / "particles_000002.h5"));  // nothing written after the failure was known
+  EXPECT_FALSE(fs::exists(dir / "o" / "checkpoint.h5"));
+  EXPECT_TRUE(fs::exists(dir / "o" / "probes.csv"));
+  EXPECT_FALSE(fs::exists(dir / "o" / "probes.csv.partial"));
+}
+
 // A checkpoint records what it holds (issue 26): the fields, the particle count and a hash of
 // its configuration text. A file whose datasets or record were edited is refused on --resume,
 // naming what is wrong, exit 2, nothing written; so is one that lacks a field the run keeps.

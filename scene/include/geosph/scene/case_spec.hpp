@@ -21,6 +21,9 @@ struct OutputSpec {
   std::vector<std::string> fields;    // particle fields written besides x
   std::int64_t probe_every = 1;       // steps between probe rows
   std::int64_t checkpoint_every = 0;  // steps between checkpoints (0: last only)
+  /// Snapshots written by a background thread while the next steps run: "auto" (on where the
+  /// state lives in device memory), "on", "off" (apps/src/overlapped_output.hpp).
+  std::string overlap = "auto";
 };
 
 /// A material ([material], or each of [[materials]]) and the solid's numerical parameters.
