@@ -1,7 +1,7 @@
 # Dependencies from a prefix made by scripts/device-pack (used on the GPU machine, which has no
 # package registry). Provides the same target names as the Debian packages' CMake configs.
 set(_p ${GEOSPH_DEPS_PREFIX})
-foreach(_h eigen3/Eigen/Core toml++/toml.h CLI/CLI.hpp fmt/format.h nlohmann/json.hpp hdf5.h)
+foreach(_h eigen3/Eigen/Core toml++/toml.h CLI/CLI.hpp fmt/format.h nlohmann/json.hpp hdf5.h xxhash.h)
   if(NOT EXISTS ${_p}/include/${_h})
     message(FATAL_ERROR "GEOSPH_DEPS_PREFIX=${_p} lacks include/${_h}: rerun scripts/device-pack")
   endif()
@@ -24,6 +24,7 @@ add_library(hdf5::hdf5 STATIC IMPORTED)
 set_target_properties(hdf5::hdf5 PROPERTIES IMPORTED_LOCATION ${_hdf5}
   INTERFACE_INCLUDE_DIRECTORIES ${_p}/include INTERFACE_LINK_LIBRARIES "dl;m")
 set(HDF5_FOUND ON)
+set(GEOSPH_XXHASH_INCLUDE_DIR ${_p}/include)
 if(GEOSPH_TESTS)
   set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
   set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)

@@ -16,3 +16,4 @@ target_link_libraries(geosph_core
   PUBLIC geosph_options Eigen3::Eigen fmt::fmt OpenMP::OpenMP_CXX
   PRIVATE $<BUILD_INTERFACE:geosph_thrust>  # header-only, not part of the installed package
           tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json hdf5::hdf5)
+target_include_directories(geosph_core PRIVATE $<BUILD_INTERFACE:${GEOSPH_XXHASH_INCLUDE_DIR}>)  # header-only xxHash

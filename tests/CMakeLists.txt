@@ -19,6 +19,7 @@ foreach(src ${GEOSPH_HOST_TESTS_LIST})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE geosph::app geosph_test_support GTest::gtest_main
                                          hdf5::hdf5 nlohmann_json::nlohmann_json)
+  target_include_directories(${name} PRIVATE ${GEOSPH_XXHASH_INCLUDE_DIR})  # (io_hdf5_test checks the seal's XXH3)
   # validation.md section E: the cheap extremes also carry the label `extremes` (ctest -L extremes)
   if(name MATCHES "extremes")
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;extremes" ENVIRONMENT "${GEOSPH_TEST_ENVIRONMENT}")

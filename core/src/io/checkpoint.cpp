@@ -3,11 +3,15 @@
 #include <algorithm>
 #include <cstdio>
 #include <limits>
+#include <new>
 #include <string>
 #include <vector>
 #include <stdexcept>
 
 #include <fmt/format.h>
+// xxHash (Debian's libxxhash-dev), header-only: XXH3, a checksum at memory speed.
+#define XXH_INLINE_ALL
+#include <xxhash.h>
 
 #include "geosph/core/io/atomic_file.hpp"
 #include "h5.hpp"
@@ -23,33 +27,49 @@ constexpr int format_version = 1;
 
 // The seal (docs/output-format.md): HDF5 leaves the first `seal_bytes` of the file to us (its
 // user block); after the file is complete they receive a text header with the length and a
-// 64-bit FNV-1a hash of everything after them. The reader checks it before HDF5 parses a byte:
+// 64-bit hash of everything after them: XXH3-64 (xxHash), which reads the file back at memory
+// speed; checkpoints sealed before it carry FNV-1a (byte by byte, about 0.8 GB/s: 0.65 s of a
+// 1e6-particle 3D checkpoint's 508 MB), still checked as such. The reader checks it before HDF5 parses a byte:
 // HDF5 is not hardened against damaged files (a flipped byte in a link table made it free a wild
 // pointer; fuzzing, issue 26), so a damaged checkpoint is refused here, cleanly.
 constexpr std::size_t seal_bytes = 512;
 constexpr const char* seal_magic = "geosph-checkpoint-seal 1\n";
 constexpr unsigned char hdf5_signature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
 
+enum class SealHash { xxh3_64, fnv1a64 };
+
 struct Tail {
-  std::uint64_t bytes = 0, hash = 1469598103934665603ull;
+  std::uint64_t bytes = 0, hash = 0;
   bool read_error = false;
 };
 
-// Length and FNV-1a of the file from `from` to its end; the file must be open for reading.
-Tail hash_tail(std::FILE* f, std::size_t from) {
+// Length and hash of the file from `from` to its end; the file must be open for reading.
+Tail hash_tail(std::FILE* f, std::size_t from, SealHash kind) {
   Tail t;
   if (std::fseek(f, long(from), SEEK_SET) != 0) {
     t.read_error = true;
     return t;
   }
-  std::vector<unsigned char> buf(1 << 20);
+  std::vector<unsigned char> buf(1 << 22);
+  XXH3_state_t* state = nullptr;
+  std::uint64_t fnv = 1469598103934665603ull;
+  if (kind == SealHash::xxh3_64) {
+    state = XXH3_createState();
+    if (!state || XXH3_64bits_reset(state) == XXH_ERROR) throw std::bad_alloc();
+  }
   for (std::size_t got; (got = std::fread(buf.data(), 1, buf.size(), f)) > 0;) {
-    for (std::size_t i = 0; i < got; ++i) {
-      t.hash ^= buf[i];
-      t.hash *= 1099511628211ull;
+    if (state) {
+      XXH3_64bits_update(state, buf.data(), got);
+    } else {
+      for (std::size_t i = 0; i < got; ++i) {
+        fnv ^= buf[i];
+        fnv *= 1099511628211ull;
+      }
     }
     t.bytes += got;
   }
+  t.hash = state ? XXH3_64bits_digest(state) : fnv;
+  if (state) XXH3_freeState(state);
   t.read_error = std::ferror(f) != 0;
   return t;
 }
@@ -57,12 +77,12 @@ Tail hash_tail(std::FILE* f, std::size_t from) {
 void seal(const fs::path& partial) {
   std::FILE* f = std::fopen(partial.c_str(), "r+b");
   if (!f) throw std::runtime_error(fmt::format("cannot reopen '{}' to seal it", partial.string()));
-  const Tail t = hash_tail(f, seal_bytes);
+  const Tail t = hash_tail(f, seal_bytes, SealHash::xxh3_64);
   if (t.read_error) {
     std::fclose(f);
     throw std::runtime_error(fmt::format("cannot read '{}' back to seal it", partial.string()));
   }
-  std::string header = fmt::format("{}bytes {}\nfnv1a64 {:016x}\n", seal_magic, t.bytes, t.hash);
+  std::string header = fmt::format("{}bytes {}\nxxh3_64 {:016x}\n", seal_magic, t.bytes, t.hash);
   header.resize(seal_bytes, '\n');
   const bool ok = std::fseek(f, 0, SEEK_SET) == 0 && std::fwrite(header.data(), 1, header.size(), f) == header.size();
   if (std::fclose(f) != 0 || !ok) throw std::runtime_error(fmt::format("cannot seal '{}'", partial.string()));
@@ -81,13 +101,15 @@ void check_seal(const fs::path& path) {
   }
   unsigned long long bytes = 0, hash = 0;
   const std::size_t magic = std::char_traits<char>::length(seal_magic);
+  char name[16] = {};
   const bool sealed = head.size() == seal_bytes && head.compare(0, magic, seal_magic) == 0 &&
-                      std::sscanf(head.c_str() + magic, "bytes %llu\nfnv1a64 %llx", &bytes, &hash) == 2;
+                      std::sscanf(head.c_str() + magic, "bytes %llu\n%15s %llx", &bytes, name, &hash) == 3 &&
+                      (std::string(name) == "xxh3_64" || std::string(name) == "fnv1a64");
   if (!sealed) {
     std::fclose(f);
     throw std::runtime_error("not a geosph checkpoint, or its header is damaged (no seal, no HDF5 signature)");
   }
-  const Tail t = hash_tail(f, seal_bytes);
+  const Tail t = hash_tail(f, seal_bytes, std::string(name) == "fnv1a64" ? SealHash::fnv1a64 : SealHash::xxh3_64);
   std::fclose(f);
   if (t.read_error) throw std::runtime_error("a read error while checking its seal");
   if (t.bytes != bytes || t.hash != hash)

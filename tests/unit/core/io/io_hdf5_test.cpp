@@ -1,5 +1,7 @@
 // Snapshots (HDF5 + XDMF) and checkpoints, read back independently through the HDF5 C API.
 #include <hdf5.h>
+#define XXH_INLINE_ALL
+#include <xxhash.h>
 #include <signal.h>
 #include <sys/resource.h>
 
@@ -856,6 +858,54 @@ TEST(IoCheckpoint, DamagedOrForeignFilesAreErrorsNamingTheFile) {
   const fs::path foreign = tmp.path() / "foreign.h5";
   H5Fclose(H5Fcreate(foreign.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
   expect_error(foreign, "not a geosph checkpoint");
+}
+
+// The seal's hash (docs/output-format.md): a new checkpoint carries `xxh3_64`, the XXH3 of the
+// bytes after the 512-byte header computed here independently (one-shot XXH3 over the whole tail
+// against the writer's streamed one); a file sealed as before, with `fnv1a64` (the byte-wise
+// FNV-1a, written out here), still reads, and a flipped bit in it is still found.
+TEST(IoCheckpoint, SealIsXxh3AndTheEarlierFnvSealStillReads) {
+  TempDir tmp;
+  const Index n = 3000;
+  const auto v = random_reals(3 * n, 7);
+  const fs::path good = tmp.path() / "good.h5";
+  write_checkpoint(good, 2.0, 3, 3, {real_field("v", v.data(), n, 3)});
+  const std::string bytes = slurp(good);
+  ASSERT_GT(bytes.size(), 512u);
+  const std::string tail = bytes.substr(512);
+  const std::string header = bytes.substr(0, 512);
+  char expect[128];
+  std::snprintf(expect, sizeof expect, "bytes %zu\nxxh3_64 %016llx\n", tail.size(),
+                static_cast<unsigned long long>(XXH3_64bits(tail.data(), tail.size())));
+  EXPECT_NE(header.find(expect), std::string::npos) << header.substr(0, 80);
+
+  // The same file sealed the earlier way.
+  std::uint64_t fnv = 1469598103934665603ull;
+  for (unsigned char c : tail) {
+    fnv ^= c;
+    fnv *= 1099511628211ull;
+  }
+  std::string old_header(512, '\n');
+  const int w = std::snprintf(old_header.data(), 512, "geosph-checkpoint-seal 1\nbytes %zu\nfnv1a64 %016llx\n", tail.size(),
+                              static_cast<unsigned long long>(fnv));
+  old_header[std::size_t(w)] = '\n';  // (snprintf's terminating zero)
+  const fs::path old = tmp.path() / "old.h5";
+  std::ofstream(old, std::ios::binary) << old_header << tail;
+  const auto c = read_checkpoint(old);
+  ASSERT_EQ(c.fields.size(), 1u);
+  EXPECT_EQ(c.step, 3);
+  ASSERT_EQ(c.fields[0].real.size(), v.size());  // (bit for bit: random_reals includes NaNs and infinities)
+  EXPECT_EQ(std::memcmp(c.fields[0].real.data(), v.data(), v.size() * sizeof(Real)), 0);
+  std::string damaged = old_header + tail;
+  damaged[damaged.size() / 2] ^= 0x01;
+  const fs::path old_flipped = tmp.path() / "old_flipped.h5";
+  std::ofstream(old_flipped, std::ios::binary) << damaged;
+  try {
+    read_checkpoint(old_flipped);
+    ADD_FAILURE() << "a flipped bit under an fnv1a64 seal was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("their checksum differs"), std::string::npos) << e.what();
+  }
 }
 
 TEST(IoCheckpoint, RejectsBadArgumentsWithoutWritingAnything) {
