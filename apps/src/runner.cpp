@@ -1176,13 +1176,24 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
   agreed(comm, false, [&] { refuse_earlier_run(opt); });
   if (!opt.resume) agreed(comm, false, [&] { refuse_too_large<D>(spec, opt, opt.backend); });
+  // The set-up's parts (run.json performance.setup_phases; issue 20's set-up target): the checks
+  // above (on cuda they create the device context: the memory check asks the GPU), the particles
+  // (generated and placed, or read from a checkpoint), the scene's build (upload, neighbour
+  // lists, the first stress pass; the water and its geostatic stage where there is water).
+  const double setup_checks = since(t_start);
+  double setup_particles = 0, setup_build = 0;
 
   double time = 0;
   std::int64_t step = 0;
   std::map<std::string, std::string> resumed_metadata;
   std::vector<std::string> resumed_fields;
   ParticleSet<D> host0;
-  agreed(comm, false, [&] { host0 = initial_particles<D>(spec, opt, time, step, resumed_metadata, resumed_fields); });
+  {
+    const auto t0 = clock_type::now();
+    agreed(comm, false, [&] { host0 = initial_particles<D>(spec, opt, time, step, resumed_metadata, resumed_fields); });
+    setup_particles = since(t0);
+  }
+  const auto t_build = clock_type::now();
   std::unique_ptr<Runnable<D>> stepper;
   double dt = spec.time.dt;
   double geostatic_wall = 0, stage_wall = 0;
@@ -1565,6 +1576,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   };
 
   const double setup = since(t_start);
+  setup_build = since(t_build);  // (to here: the scene, its probes, stages and the output files' start)
   const std::int64_t first_step = step;
   auto t_loop = clock_type::now();
   std::string status = "completed";
@@ -1725,6 +1737,9 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   info.set("performance.mips", steps_run > 0 ? n * double(steps_run) / wall / 1e6 : 0.0);
   info.set("performance.mips_time_loop", steps_run > 0 ? n * double(steps_run) / loop / 1e6 : 0.0);
   info.set("performance.phases.setup", setup);
+  info.set("performance.setup_phases.checks", setup_checks);
+  info.set("performance.setup_phases.particles", setup_particles);
+  info.set("performance.setup_phases.build", setup_build);
   info.set("performance.phases.output", t_output);
   info.set("run.output_overlap", overlap);
   if (overlap) info.set("performance.phases.output_behind_steps", t_output_behind);
