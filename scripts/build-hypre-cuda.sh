@@ -146,5 +146,6 @@ build() {
 case ${1:-} in
   fetch) shift; fetch "$@" ;;
   build) shift; build "$@" ;;
+  compat-header) shift; compat_header "${1:?file}" ;;  # (scripts/build-petsc-cuda.sh forces it into PETSc's CUDA compiles too)
   *) usage ;;
 esac
