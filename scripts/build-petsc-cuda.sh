@@ -27,7 +27,10 @@
 #   4. cudaDeviceProp lost clockRate and memoryClockRate in CUDA 13: the three lines of the device
 #      view (-device_view) that print them are dropped (src/sys/objects/device/impls/cupm/cupmdevice.cxx);
 #   5. cuFFT 12 (CUDA 13) dropped CUFFT_INCOMPLETE_PARAMETER_LIST, CUFFT_PARSE_ERROR and
-#      CUFFT_LICENSE_ERROR: their cases leave PetscCUFFTGetErrorName (src/sys/error/err.c).
+#      CUFFT_LICENSE_ERROR: their cases leave PetscCUFFTGetErrorName (src/sys/error/err.c);
+#   6. CCCL 3 removed thrust/async: aijcusparse.cu includes <thrust/async/for_each.h> (which then
+#      resolves to Debian's thrust 1.x and breaks the compile) and uses nothing of it: the include
+#      and its unused PETSC_HAVE_THRUST_ASYNC define go.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 version=3.22.5
@@ -61,6 +64,21 @@ patch_sources() {
     sed -i "/^  case $e:\$/{N;d}" "$src/src/sys/error/err.c"
   done
   ! grep -q "CUFFT_PARSE_ERROR" "$src/src/sys/error/err.c" || { echo "build-petsc-cuda: err.c not patched" >&2; exit 1; }
+  local cus=$src/src/mat/impls/aij/seq/seqcusparse/aijcusparse.cu
+  python3 - "$cus" <<'PY'
+import sys
+p = sys.argv[1]
+s = open(p).read()
+old = """#if PETSC_CPP_VERSION >= 14
+  #define PETSC_HAVE_THRUST_ASYNC 1
+  // thrust::for_each(thrust::cuda::par.on()) requires C++14
+  #include <thrust/async/for_each.h>
+#endif
+"""
+s = s.replace(old, "// (thrust/async is gone in CCCL 3, CUDA 13; nothing here used it: scripts/build-petsc-cuda.sh)\n", 1)
+open(p, "w").write(s)
+PY
+  ! grep -q "include <thrust/async" "$cus" || { echo "build-petsc-cuda: $cus not patched" >&2; exit 1; }
   ! grep -q nvToolsExt.a "$py" || { echo "build-petsc-cuda: libnvToolsExt still in $py" >&2; exit 1; }
   ! grep -q ClockRate "$src/src/sys/objects/device/impls/cupm/cupmdevice.cxx" || { echo "build-petsc-cuda: cupmdevice.cxx not patched" >&2; exit 1; }
   grep -q '<nvtx3/nvToolsExt.h>' "$nvtx" || { echo "build-petsc-cuda: $nvtx not patched" >&2; exit 1; }
