@@ -1509,6 +1509,10 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     const auto t0 = clock_type::now();
     std::string error;
     if (overlap) {
+      // The write before first (its error stops the run here), then the copy: one snapshot's
+      // copy at a time beside the state.
+      if (root) error = writer->wait();
+      agree_output(error);
       auto h = std::make_shared<const ParticleSet<D>>(owned_host_fields<D>(*stepper, fields));  // (on ranks: rank 0's)
       if (root)
         error = writer->submit([&snapshots, &t_output_behind, &fields, h, t = time, s = step, failed] {
