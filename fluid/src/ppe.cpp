@@ -38,7 +38,10 @@ std::string ppe_backend(const PpeOptions& o, bool on_device) {
 }
 
 std::string ppe_memory(const std::string& backend, bool on_device) {
-  return backend == "hypre" && on_device && linalg::hypre_has_device() ? "device" : "host";
+  if (!on_device) return "host";
+  if (backend == "hypre") return linalg::hypre_has_device() ? "device" : "host";
+  if (backend == "petsc") return linalg::petsc_has_device() ? "device" : "host";  // (a CUDA PETSc)
+  return "host";
 }
 
 linalg::SolverOptions ppe_solver_options(const PpeOptions& o, const std::string& backend) {

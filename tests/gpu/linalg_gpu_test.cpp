@@ -145,3 +145,58 @@ TEST_F(LinalgGpu, HypreDeviceSolveMatchesEigenCG) {
   exec::deep_copy(b, hb);
   EXPECT_THROW(s->solve(b, x), linalg::SolveError);
 }
+
+// The petsc backend in device memory (a CUDA-built PETSc: scripts/build-petsc-cuda.sh,
+// -DGEOSPH_PETSC_CUDA_ROOT): MATAIJCUSPARSE filled from the device CSR, VECCUDA vectors, PCHYPRE's
+// BoomerAMG in device memory. The same system as above: the solution equals eigen-cg's to the
+// bound the solver tolerance gives; a second matrix of the same pattern refills the values only
+// (MatSetValuesCOO), and a changed matrix changes the solution as it must.
+TEST_F(LinalgGpu, PetscDeviceSolveMatchesEigenCG) {
+  if (!linalg::poisson_solver_available("petsc") || !linalg::petsc_has_device())
+    GTEST_SKIP() << "no CUDA-built PETSc in this build (GEOSPH_PETSC_CUDA_ROOT)";
+  const auto P = make_problem<3>(24, 0.15, false);
+  DeviceProblem<3> Q;
+  auto sys = assemble<3, exec::Cuda>(P, F::morris_lattice_normalised, Q);
+  exec::Array<Real> b(exec::MemorySpace::device, P.n, "b"), x(exec::MemorySpace::device, P.n, "x");
+  linalg::build_rhs(exec::Cuda{}, sys, exec::View<const Real>(Q.f.view()), b.view());
+
+  linalg::SolverOptions o;
+  o.rtol = 1e-11;
+  o.memory = linalg::SolverMemory::device;
+  auto dev = linalg::make_poisson_solver("petsc", o);
+  dev->set_matrix(sys.A);
+  const auto r = dev->solve(b, x);
+  std::printf("%s\n", r.summary().c_str());
+  EXPECT_TRUE(r.converged);
+  EXPECT_LT(r.iterations, 60);
+
+  linalg::SolverOptions ro;
+  ro.rtol = 1e-13;
+  ro.max_iterations = 20000;
+  auto ref = linalg::make_poisson_solver("eigen-cg", ro);
+  ref->set_matrix(sys.A);
+  exec::Array<Real> xr(exec::MemorySpace::device, P.n, "xr");
+  ASSERT_TRUE(ref->solve(b, xr).converged);
+  auto hx = exec::to_host(x), hr = exec::to_host(xr);
+  double d = 0, nr = 0;
+  for (Index i = 0; i < P.n; ++i) {
+    d += std::pow(hx.host(i) - hr.host(i), 2);
+    nr += std::pow(hr.host(i), 2);
+  }
+  // As for hypre above: cond ~ 1e4 at 24^3, residual 1e-11 of |b|.
+  EXPECT_LT(std::sqrt(d / nr), 1e-6);
+
+  // The same pattern, values doubled: the solution halves (the values were refilled on the device).
+  auto h = linalg::copy_to(sys.A, exec::MemorySpace::host);
+  for (std::int64_t k = 0; k < h.nnz; ++k) h.values.data()[k] *= 2;
+  auto twice = linalg::copy_to(h, exec::MemorySpace::device);
+  twice.structure_revision = sys.A.structure_revision;
+  dev->set_matrix(twice);
+  dev->invalidate_setup();
+  exec::Array<Real> x2(exec::MemorySpace::device, P.n, "x2");
+  ASSERT_TRUE(dev->solve(b, x2).converged);
+  auto h2 = exec::to_host(x2);
+  double e = 0;
+  for (Index i = 0; i < P.n; ++i) e += std::pow(2 * h2.host(i) - hr.host(i), 2);
+  EXPECT_LT(std::sqrt(e / nr), 1e-6);
+}

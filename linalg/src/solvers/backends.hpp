@@ -9,4 +9,5 @@ namespace geosph::linalg::detail {
 std::unique_ptr<PoissonSolver> make_petsc_solver(const SolverOptions& o);
 std::unique_ptr<PoissonSolver> make_hypre_solver(const SolverOptions& o);
 bool hypre_device_build();
+bool petsc_device_built();
 }  // namespace geosph::linalg::detail

@@ -1,4 +1,8 @@
 // petsc backend: Mat (AIJ from our CSR), Vec, KSP CG + PCHYPRE BoomerAMG, options database.
+// With a CUDA-built PETSc (scripts/build-petsc-cuda.sh, -DGEOSPH_PETSC_CUDA_ROOT) a matrix in
+// device memory stays there: MATAIJCUSPARSE filled by MatSetValuesCOO from the device CSR values
+// (the pattern's COO indices made on the host once per pattern), VECCUDA vectors copied device to
+// device, PCHYPRE's BoomerAMG in device memory with the hypre backend's device settings.
 //
 // PETSc is initialised once per process (PetscRuntime, on first use; it initialises MPI unless the
 // program already did) and finalised at exit, after the last solver is gone. Each solver has a
@@ -26,7 +30,19 @@
 #define GEOSPH_PETSC_CLEARS_HYPRE 1
 #endif
 
+#if defined(PETSC_HAVE_CUDA)
+#define GEOSPH_PETSC_DEVICE 1
+#endif
+
 namespace geosph::linalg::detail {
+
+bool petsc_device_built() {
+#ifdef GEOSPH_PETSC_DEVICE
+  return true;
+#else
+  return false;
+#endif
+}
 
 static_assert(std::is_same_v<PetscInt, Index> && std::is_same_v<PetscInt, GlobalIndex>,
               "geosph passes its 32-bit CSR arrays to PETSc directly: PETSc must use 32-bit indices");
@@ -91,7 +107,7 @@ std::string boomeramg_name(const char* what, int code, std::initializer_list<std
                               " has no PCHYPRE name here; use petsc_options (-pc_hypre_boomeramg_...)");
 }
 
-std::string hypre_defaults(const SolverOptions& o) {
+std::string hypre_defaults(const SolverOptions& o, bool device) {
   // The hypre backend's host BoomerAMG settings, option for option (docs/linalg.md), so that both
   // backends apply the same preconditioner for the same SolverOptions (review 2026-12-20 item 9;
   // test LinalgSolver.HypreAndPetscReuseTheSameHierarchy). PCHYPRE's own default smoother is
@@ -99,14 +115,15 @@ std::string hypre_defaults(const SolverOptions& o) {
   // backend keeps, is lexicographic order (hence -no_CF); both leave Gaussian elimination on the
   // coarsest level. With CF relaxation the two backends' residual histories parted by 1e-3 after
   // one iteration of the test's reused hierarchy, without it they agree to round-off.
+  // In device memory the hypre backend's device settings (SolverOptions: PMIS, l1-Jacobi).
   auto pick = [](int v, int dflt) { return v >= 0 ? v : dflt; };
   std::string s = "-ksp_type cg -pc_type hypre -pc_hypre_type boomeramg -ksp_norm_type unpreconditioned";
   s += " -pc_hypre_boomeramg_coarsen_type " +
-       boomeramg_name("coarsen type", pick(o.amg_coarsen_type, 10), {{6, "Falgout"}, {8, "PMIS"}, {10, "HMIS"}});
+       boomeramg_name("coarsen type", pick(o.amg_coarsen_type, device ? 8 : 10), {{6, "Falgout"}, {8, "PMIS"}, {10, "HMIS"}});
   s += " -pc_hypre_boomeramg_interp_type " +
        boomeramg_name("interp type", pick(o.amg_interp_type, 6), {{0, "classical"}, {6, "ext+i"}});
   s += " -pc_hypre_boomeramg_relax_type_all " +
-       boomeramg_name("relax type", pick(o.amg_relax_type, 8),
+       boomeramg_name("relax type", pick(o.amg_relax_type, device ? 18 : 8),
                       {{0, "Jacobi"}, {3, "SOR/Jacobi"}, {6, "symmetric-SOR/Jacobi"}, {8, "l1scaled-SOR/Jacobi"},
                        {18, "l1scaled-Jacobi"}});
   s += " -pc_hypre_boomeramg_no_CF";
@@ -119,10 +136,17 @@ std::string hypre_defaults(const SolverOptions& o) {
 class PetscSolver final : public PoissonSolver {
  public:
   explicit PetscSolver(const SolverOptions& o) : PoissonSolver(o), rt_(PetscRuntime::get()) {
+    if (o.memory == SolverMemory::device && !petsc_device_built())
+      throw std::invalid_argument("petsc backend: device memory asked for, but this PETSc is not CUDA-built "
+                                  "(scripts/build-petsc-cuda.sh, -DGEOSPH_PETSC_CUDA_ROOT)");
+    // Device memory when asked for (the PPE of a GPU run asks: fluid::ppe_memory); `automatic`
+    // stays on the host here, since the options below are fixed before the first matrix says
+    // where it lives. A device solver takes host matrices too (MatSetValuesCOO copies them).
+    device_ = petsc_device_built() && o.memory == SolverMemory::device;
     GEOSPH_PETSC(PetscOptionsCreate(&db_));
     const std::string pre = o.petsc_prefix;
     GEOSPH_PETSC(PetscOptionsPrefixPush(db_, pre.c_str()));
-    GEOSPH_PETSC(PetscOptionsInsertString(db_, hypre_defaults(o).c_str()));
+    GEOSPH_PETSC(PetscOptionsInsertString(db_, hypre_defaults(o, device_).c_str()));
     GEOSPH_PETSC(PetscOptionsPrefixPop(db_));
     char* global = nullptr;
     GEOSPH_PETSC(PetscOptionsGetAll(nullptr, &global));
@@ -155,6 +179,12 @@ class PetscSolver final : public PoissonSolver {
 
  protected:
   void do_set_matrix(const CsrMatrix& A0) override {
+#ifdef GEOSPH_PETSC_DEVICE
+    if (device_) {
+      set_device_matrix(A0);
+      return;
+    }
+#endif
     const CsrMatrix hcopy = A0.space() == exec::MemorySpace::host ? CsrMatrix{} : copy_to(A0, exec::MemorySpace::host);
     const CsrMatrix& A = A0.space() == exec::MemorySpace::host ? A0 : hcopy;
     const PetscInt m = A.rows.local, M = A.rows.global;
@@ -234,17 +264,72 @@ class PetscSolver final : public PoissonSolver {
   }
 
  private:
+#ifdef GEOSPH_PETSC_DEVICE
+  // The device path (one process: a CUDA PETSc here is MPIUNI). The pattern's COO indices are
+  // made on the host once per pattern (row of each entry, its column); each matrix's values are
+  // read by PETSc where they are (MatSetValuesCOO takes device pointers), no host copy.
+  void set_device_matrix(const CsrMatrix& A0) {
+    if (A0.rows.ranks > 1) throw std::invalid_argument("petsc backend: a device matrix on MPI ranks is not built (issue 25)");
+    const PetscInt m = A0.rows.local, M = A0.rows.global;
+    if (!A_ || A0.structure_revision != structure_ || m != m_) {
+      const CsrMatrix h = A0.space() == exec::MemorySpace::host ? CsrMatrix{} : copy_to(A0, exec::MemorySpace::host);
+      const CsrMatrix& H = A0.space() == exec::MemorySpace::host ? A0 : h;
+      const PetscCount nnz = PetscCount(H.nnz);
+      std::vector<PetscInt> ci(static_cast<std::size_t>(nnz)), cj(static_cast<std::size_t>(nnz));
+      for (PetscInt r = 0; r < m; ++r)
+        for (Index k = H.offsets.data()[r]; k < H.offsets.data()[r + 1]; ++k) {
+          ci[std::size_t(k)] = r;
+          cj[std::size_t(k)] = PetscInt(H.cols.data()[k]);
+        }
+      if (A_) GEOSPH_PETSC(MatDestroy(&A_));
+      GEOSPH_PETSC(MatCreate(PETSC_COMM_SELF, &A_));
+      GEOSPH_PETSC(MatSetSizes(A_, m, m, M, M));
+      GEOSPH_PETSC(MatSetType(A_, MATAIJCUSPARSE));
+      GEOSPH_PETSC(MatSetPreallocationCOO(A_, nnz, ci.data(), cj.data()));
+      if (b_) VecDestroy(&b_);
+      if (x_) VecDestroy(&x_);
+      GEOSPH_PETSC(MatCreateVecs(A_, &x_, &b_));  // VECCUDA, as the matrix
+      structure_ = A0.structure_revision;
+      m_ = m;
+    }
+    GEOSPH_PETSC(MatSetValuesCOO(A_, A0.values.data(), INSERT_VALUES));  // (host or device values)
+    GEOSPH_PETSC(KSPSetOperators(ksp_, A_, A_));
+    if (!configured_) {
+      clear_hypre_errors();
+      const PetscErrorCode e = KSPSetFromOptions(ksp_);
+      if (e) petsc_fail(e, ("KSPSetFromOptions with '" + opts_.petsc_options + "'").c_str());
+      configured_ = true;
+    }
+  }
+#endif
+  // Vectors are copied where they live to where PETSc keeps them (host, or the GPU for VECCUDA).
   void put(::Vec v, const exec::Array<Real>& a) {
     PetscScalar* p = nullptr;
+#ifdef GEOSPH_PETSC_DEVICE
+    PetscMemType mt;
+    GEOSPH_PETSC(VecGetArrayWriteAndMemType(v, &p, &mt));
+    exec::copy_bytes(PetscMemTypeHost(mt) ? exec::MemorySpace::host : exec::MemorySpace::device, p, a.space(), a.data(),
+                     sizeof(Real) * std::size_t(a.size()));
+    GEOSPH_PETSC(VecRestoreArrayWriteAndMemType(v, &p));
+#else
     GEOSPH_PETSC(VecGetArray(v, &p));
     exec::copy_bytes(exec::MemorySpace::host, p, a.space(), a.data(), sizeof(Real) * std::size_t(a.size()));
     GEOSPH_PETSC(VecRestoreArray(v, &p));
+#endif
   }
   void get(::Vec v, exec::Array<Real>& a) {
     const PetscScalar* p = nullptr;
+#ifdef GEOSPH_PETSC_DEVICE
+    PetscMemType mt;
+    GEOSPH_PETSC(VecGetArrayReadAndMemType(v, &p, &mt));
+    exec::copy_bytes(a.space(), a.data(), PetscMemTypeHost(mt) ? exec::MemorySpace::host : exec::MemorySpace::device, p,
+                     sizeof(Real) * std::size_t(a.size()));
+    GEOSPH_PETSC(VecRestoreArrayReadAndMemType(v, &p));
+#else
     GEOSPH_PETSC(VecGetArrayRead(v, &p));
     exec::copy_bytes(a.space(), a.data(), exec::MemorySpace::host, p, sizeof(Real) * std::size_t(a.size()));
     GEOSPH_PETSC(VecRestoreArrayRead(v, &p));
+#endif
   }
 
   std::shared_ptr<PetscRuntime> rt_;
@@ -255,6 +340,7 @@ class PetscSolver final : public PoissonSolver {
   PetscInt m_ = -1;
   std::uint64_t structure_ = 0;
   bool configured_ = false;
+  bool device_ = false;  // matrix, vectors and AMG in device memory (a CUDA PETSc)
 };
 
 }  // namespace

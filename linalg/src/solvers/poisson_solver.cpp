@@ -197,6 +197,14 @@ bool hypre_has_device() {
 #endif
 }
 
+bool petsc_has_device() {
+#if defined(GEOSPH_LINALG_PETSC)
+  return detail::petsc_device_built();
+#else
+  return false;
+#endif
+}
+
 std::unique_ptr<PoissonSolver> make_poisson_solver(const std::string& name, const SolverOptions& o) {
   if (!(o.rtol >= 0) || !(o.atol >= 0) || o.max_iterations < 0 || o.setup_interval < 1)
     throw std::invalid_argument("geosph linalg: solver options need rtol >= 0, atol >= 0, max_iterations >= 0 and "

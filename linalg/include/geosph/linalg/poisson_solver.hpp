@@ -133,5 +133,9 @@ std::vector<std::string> available_poisson_solvers();
 bool poisson_solver_available(const std::string& name);
 /// hypre in this build can run in device memory (a CUDA-built hypre).
 bool hypre_has_device();
+/// The petsc backend is a CUDA-built PETSc (scripts/build-petsc-cuda.sh): with
+/// SolverOptions::memory = device it assembles MATAIJCUSPARSE from device CSR arrays and runs
+/// PCHYPRE in device memory.
+bool petsc_has_device();
 
 }  // namespace geosph::linalg
