@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <memory>
+#include <string>
 
 #include "../unit/linalg/linalg_problems.hpp"
 #include "geosph/core/exec/spaces.hpp"
@@ -71,6 +73,62 @@ void check_device_assembly(int n, F form) {
   for (Index i = 0; i < P.n; ++i) EXPECT_NEAR(lift.host(i), host.lift.host(i), 1e-12 * std::abs(host.lift.host(i)) + 1e-300);
 }
 
+// The 24^3 jittered system both device solver tests solve: matrix and right-hand side on the GPU.
+struct DeviceSystem {
+  ParticleProblem<3> P = make_problem<3>(24, 0.15, false);
+  DeviceProblem<3> Q;
+  linalg::PoissonSystem sys;
+  exec::Array<Real> b;
+  DeviceSystem() {
+    sys = assemble<3, exec::Cuda>(P, F::morris_lattice_normalised, Q);
+    b = exec::Array<Real>(exec::MemorySpace::device, P.n, "b");
+    linalg::build_rhs(exec::Cuda{}, sys, exec::View<const Real>(Q.f.view()), b.view());
+  }
+  /// eigen-cg's solution to 1e-13 (the reference), in device memory.
+  exec::Array<Real> reference() const {
+    linalg::SolverOptions ro;
+    ro.rtol = 1e-13;
+    ro.max_iterations = 20000;
+    auto ref = linalg::make_poisson_solver("eigen-cg", ro);
+    ref->set_matrix(sys.A);  // a device matrix: eigen-cg copies it to the host
+    exec::Array<Real> xr(exec::MemorySpace::device, P.n, "xr");
+    EXPECT_TRUE(ref->solve(b, xr).converged);
+    return xr;
+  }
+};
+
+/// The options of both device tests: rtol 1e-11, device memory.
+linalg::SolverOptions device_options() {
+  linalg::SolverOptions o;
+  o.rtol = 1e-11;
+  o.memory = linalg::SolverMemory::device;
+  return o;
+}
+
+/// Solves S with solver `name` in device memory into x (converged, fewer than 60 iterations);
+/// returns the solver for what the test does next.
+std::unique_ptr<linalg::PoissonSolver> solve_on_device(const std::string& name, DeviceSystem& S, exec::Array<Real>& x) {
+  auto s = linalg::make_poisson_solver(name, device_options());
+  s->set_matrix(S.sys.A);
+  const auto r = s->solve(S.b, x);
+  std::printf("%s\n", r.summary().c_str());
+  EXPECT_TRUE(r.converged);
+  EXPECT_LT(r.iterations, 60);
+  EXPECT_EQ(int(r.history.size()), r.iterations + 1);
+  return s;
+}
+
+/// |x - y| / |y| of two device vectors, scaled by `factor` on x.
+double relative_difference(exec::Array<Real>& x, exec::Array<Real>& y, double factor = 1) {
+  auto hx = exec::to_host(x), hy = exec::to_host(y);
+  double d = 0, n = 0;
+  for (Index i = 0; i < hx.size(); ++i) {
+    d += std::pow(factor * hx.host(i) - hy.host(i), 2);
+    n += std::pow(hy.host(i), 2);
+  }
+  return std::sqrt(d / n);
+}
+
 }  // namespace
 
 TEST_F(LinalgGpu, DeviceAssemblyEqualsHostAssembly) {
@@ -83,30 +141,14 @@ TEST_F(LinalgGpu, DeviceAssemblyEqualsHostAssembly) {
 TEST_F(LinalgGpu, HypreDeviceSolveMatchesEigenCG) {
   if (!linalg::poisson_solver_available("hypre") || !linalg::hypre_has_device())
     GTEST_SKIP() << "no CUDA-built hypre in this build (GEOSPH_HYPRE_CUDA_ROOT)";
-  const auto P = make_problem<3>(24, 0.15, false);
-  DeviceProblem<3> Q;
-  auto sys = assemble<3, exec::Cuda>(P, F::morris_lattice_normalised, Q);
-  exec::Array<Real> b(exec::MemorySpace::device, P.n, "b"), x(exec::MemorySpace::device, P.n, "x");
-  linalg::build_rhs(exec::Cuda{}, sys, exec::View<const Real>(Q.f.view()), b.view());
-
-  linalg::SolverOptions o;
-  o.rtol = 1e-11;
-  o.memory = linalg::SolverMemory::device;
-  auto dev = linalg::make_poisson_solver("hypre", o);
-  dev->set_matrix(sys.A);
-  const auto r = dev->solve(b, x);
-  std::printf("%s\n", r.summary().c_str());
-  EXPECT_TRUE(r.converged);
-  EXPECT_LT(r.iterations, 60);
-  EXPECT_EQ(int(r.history.size()), r.iterations + 1);
-
-  linalg::SolverOptions ro;
-  ro.rtol = 1e-13;
-  ro.max_iterations = 20000;
-  auto ref = linalg::make_poisson_solver("eigen-cg", ro);
-  ref->set_matrix(sys.A);  // a device matrix: eigen-cg copies it to the host
-  exec::Array<Real> xr(exec::MemorySpace::device, P.n, "xr");
-  ASSERT_TRUE(ref->solve(b, xr).converged);
+  DeviceSystem S;
+  const auto& P = S.P;
+  const auto& sys = S.sys;
+  auto& b = S.b;
+  const linalg::SolverOptions o = device_options();
+  exec::Array<Real> x(exec::MemorySpace::device, P.n, "x");
+  solve_on_device("hypre", S, x);
+  exec::Array<Real> xr = S.reference();
 
   linalg::SolverOptions ho = o;
   ho.memory = linalg::SolverMemory::host;
@@ -117,16 +159,9 @@ TEST_F(LinalgGpu, HypreDeviceSolveMatchesEigenCG) {
   std::printf("%s\n", rh.summary().c_str());
   EXPECT_TRUE(rh.converged);
 
-  auto hx = exec::to_host(x), hr = exec::to_host(xr), hh = exec::to_host(xh);
-  double d = 0, dh = 0, nr = 0;
-  for (Index i = 0; i < P.n; ++i) {
-    d += std::pow(hx.host(i) - hr.host(i), 2);
-    dh += std::pow(hh.host(i) - hr.host(i), 2);
-    nr += std::pow(hr.host(i), 2);
-  }
   // |x - x*| / |x*| <= cond(A) |r| / |b|; cond ~ 1e4 at 24^3, residuals 1e-11: <= 1e-7.
-  EXPECT_LT(std::sqrt(d / nr), 1e-6);
-  EXPECT_LT(std::sqrt(dh / nr), 1e-6);
+  EXPECT_LT(relative_difference(x, xr), 1e-6);
+  EXPECT_LT(relative_difference(xh, xr), 1e-6);
 
   // Warm start and hierarchy reuse on the device: a second matrix, no new setup.
   linalg::SolverOptions reuse = o;
@@ -154,49 +189,21 @@ TEST_F(LinalgGpu, HypreDeviceSolveMatchesEigenCG) {
 TEST_F(LinalgGpu, PetscDeviceSolveMatchesEigenCG) {
   if (!linalg::poisson_solver_available("petsc") || !linalg::petsc_has_device())
     GTEST_SKIP() << "no CUDA-built PETSc in this build (GEOSPH_PETSC_CUDA_ROOT)";
-  const auto P = make_problem<3>(24, 0.15, false);
-  DeviceProblem<3> Q;
-  auto sys = assemble<3, exec::Cuda>(P, F::morris_lattice_normalised, Q);
-  exec::Array<Real> b(exec::MemorySpace::device, P.n, "b"), x(exec::MemorySpace::device, P.n, "x");
-  linalg::build_rhs(exec::Cuda{}, sys, exec::View<const Real>(Q.f.view()), b.view());
-
-  linalg::SolverOptions o;
-  o.rtol = 1e-11;
-  o.memory = linalg::SolverMemory::device;
-  auto dev = linalg::make_poisson_solver("petsc", o);
-  dev->set_matrix(sys.A);
-  const auto r = dev->solve(b, x);
-  std::printf("%s\n", r.summary().c_str());
-  EXPECT_TRUE(r.converged);
-  EXPECT_LT(r.iterations, 60);
-
-  linalg::SolverOptions ro;
-  ro.rtol = 1e-13;
-  ro.max_iterations = 20000;
-  auto ref = linalg::make_poisson_solver("eigen-cg", ro);
-  ref->set_matrix(sys.A);
-  exec::Array<Real> xr(exec::MemorySpace::device, P.n, "xr");
-  ASSERT_TRUE(ref->solve(b, xr).converged);
-  auto hx = exec::to_host(x), hr = exec::to_host(xr);
-  double d = 0, nr = 0;
-  for (Index i = 0; i < P.n; ++i) {
-    d += std::pow(hx.host(i) - hr.host(i), 2);
-    nr += std::pow(hr.host(i), 2);
-  }
+  DeviceSystem S;
+  exec::Array<Real> x(exec::MemorySpace::device, S.P.n, "x");
+  auto dev = solve_on_device("petsc", S, x);
+  exec::Array<Real> xr = S.reference();
   // As for hypre above: cond ~ 1e4 at 24^3, residual 1e-11 of |b|.
-  EXPECT_LT(std::sqrt(d / nr), 1e-6);
+  EXPECT_LT(relative_difference(x, xr), 1e-6);
 
   // The same pattern, values doubled: the solution halves (the values were refilled on the device).
-  auto h = linalg::copy_to(sys.A, exec::MemorySpace::host);
+  auto h = linalg::copy_to(S.sys.A, exec::MemorySpace::host);
   for (std::int64_t k = 0; k < h.nnz; ++k) h.values.data()[k] *= 2;
   auto twice = linalg::copy_to(h, exec::MemorySpace::device);
-  twice.structure_revision = sys.A.structure_revision;
+  twice.structure_revision = S.sys.A.structure_revision;
   dev->set_matrix(twice);
   dev->invalidate_setup();
-  exec::Array<Real> x2(exec::MemorySpace::device, P.n, "x2");
-  ASSERT_TRUE(dev->solve(b, x2).converged);
-  auto h2 = exec::to_host(x2);
-  double e = 0;
-  for (Index i = 0; i < P.n; ++i) e += std::pow(2 * h2.host(i) - hr.host(i), 2);
-  EXPECT_LT(std::sqrt(e / nr), 1e-6);
+  exec::Array<Real> x2(exec::MemorySpace::device, S.P.n, "x2");
+  ASSERT_TRUE(dev->solve(S.b, x2).converged);
+  EXPECT_LT(relative_difference(x2, xr, 2), 1e-6);
 }

@@ -204,13 +204,7 @@ class PetscSolver final : public PoissonSolver {
       structure_ = A.structure_revision;
       m_ = m;
     }
-    GEOSPH_PETSC(KSPSetOperators(ksp_, A_, A_));
-    if (!configured_) {
-      clear_hypre_errors();
-      const PetscErrorCode e = KSPSetFromOptions(ksp_);
-      if (e) petsc_fail(e, ("KSPSetFromOptions with '" + opts_.petsc_options + "'").c_str());
-      configured_ = true;
-    }
+    use_matrix();
   }
 
   void do_setup() override {
@@ -264,6 +258,16 @@ class PetscSolver final : public PoissonSolver {
   }
 
  private:
+  // The KSP takes A_; the options database is read once, with the first matrix.
+  void use_matrix() {
+    GEOSPH_PETSC(KSPSetOperators(ksp_, A_, A_));
+    if (!configured_) {
+      clear_hypre_errors();
+      const PetscErrorCode e = KSPSetFromOptions(ksp_);
+      if (e) petsc_fail(e, ("KSPSetFromOptions with '" + opts_.petsc_options + "'").c_str());
+      configured_ = true;
+    }
+  }
 #ifdef GEOSPH_PETSC_DEVICE
   // The device path (one process: a CUDA PETSc here is MPIUNI). The pattern's COO indices are
   // made on the host once per pattern (row of each entry, its column); each matrix's values are
@@ -293,13 +297,7 @@ class PetscSolver final : public PoissonSolver {
       m_ = m;
     }
     GEOSPH_PETSC(MatSetValuesCOO(A_, A0.values.data(), INSERT_VALUES));  // (host or device values)
-    GEOSPH_PETSC(KSPSetOperators(ksp_, A_, A_));
-    if (!configured_) {
-      clear_hypre_errors();
-      const PetscErrorCode e = KSPSetFromOptions(ksp_);
-      if (e) petsc_fail(e, ("KSPSetFromOptions with '" + opts_.petsc_options + "'").c_str());
-      configured_ = true;
-    }
+    use_matrix();
   }
 #endif
   // Vectors are copied where they live to where PETSc keeps them (host, or the GPU for VECCUDA).
