@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <limits>
-#include <new>
+#include <memory>
 #include <string>
 #include <vector>
 #include <stdexcept>
@@ -51,15 +51,18 @@ Tail hash_tail(std::FILE* f, std::size_t from, SealHash kind) {
     return t;
   }
   std::vector<unsigned char> buf(1 << 22);
-  XXH3_state_t* state = nullptr;
+  std::unique_ptr<XXH3_state_t, XXH_errorcode (*)(XXH3_state_t*)> state(nullptr, XXH3_freeState);
   std::uint64_t fnv = 1469598103934665603ull;
   if (kind == SealHash::xxh3_64) {
-    state = XXH3_createState();
-    if (!state || XXH3_64bits_reset(state) == XXH_ERROR) throw std::bad_alloc();
+    state.reset(XXH3_createState());
+    if (!state || XXH3_64bits_reset(state.get()) == XXH_ERROR) {  // (no memory: the caller says it could not read)
+      t.read_error = true;
+      return t;
+    }
   }
   for (std::size_t got; (got = std::fread(buf.data(), 1, buf.size(), f)) > 0;) {
     if (state) {
-      XXH3_64bits_update(state, buf.data(), got);
+      XXH3_64bits_update(state.get(), buf.data(), got);
     } else {
       for (std::size_t i = 0; i < got; ++i) {
         fnv ^= buf[i];
@@ -68,8 +71,7 @@ Tail hash_tail(std::FILE* f, std::size_t from, SealHash kind) {
     }
     t.bytes += got;
   }
-  t.hash = state ? XXH3_64bits_digest(state) : fnv;
-  if (state) XXH3_freeState(state);
+  t.hash = state ? XXH3_64bits_digest(state.get()) : fnv;
   t.read_error = std::ferror(f) != 0;
   return t;
 }
