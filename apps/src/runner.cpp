@@ -1181,7 +1181,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   // (generated and placed, or read from a checkpoint), the scene's build (upload, neighbour
   // lists, the first stress pass; the water and its geostatic stage where there is water).
   const double setup_checks = since(t_start);
-  double setup_particles = 0, setup_build = 0;
+  double setup_particles = 0;
 
   double time = 0;
   std::int64_t step = 0;
@@ -1580,7 +1580,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   };
 
   const double setup = since(t_start);
-  setup_build = since(t_build);  // (to here: the scene, its probes, stages and the output files' start)
+  const double setup_build = since(t_build);  // (to here: the scene, its probes, stages and the output files' start)
   const std::int64_t first_step = step;
   auto t_loop = clock_type::now();
   std::string status = "completed";

@@ -28,8 +28,8 @@ constexpr int format_version = 1;
 // The seal (docs/output-format.md): HDF5 leaves the first `seal_bytes` of the file to us (its
 // user block); after the file is complete they receive a text header with the length and a
 // 64-bit hash of everything after them: XXH3-64 (xxHash), which reads the file back at memory
-// speed; checkpoints sealed before it carry FNV-1a (byte by byte, about 0.8 GB/s: 0.65 s of a
-// 1e6-particle 3D checkpoint's 508 MB), still checked as such. The reader checks it before HDF5 parses a byte:
+// speed; checkpoints sealed before it carry FNV-1a (byte by byte, about 0.75 GB/s: 0.68 s of a
+// 1e6-particle 3D checkpoint's 508 MB, against XXH3's 0.058 s), still checked as such. The reader checks it before HDF5 parses a byte:
 // HDF5 is not hardened against damaged files (a flipped byte in a link table made it free a wild
 // pointer; fuzzing, issue 26), so a damaged checkpoint is refused here, cleanly.
 constexpr std::size_t seal_bytes = 512;

@@ -276,15 +276,14 @@ class PetscSolver final : public PoissonSolver {
     if (A0.rows.ranks > 1) throw std::invalid_argument("petsc backend: a device matrix on MPI ranks is not built (issue 25)");
     const PetscInt m = A0.rows.local, M = A0.rows.global;
     if (!A_ || A0.structure_revision != structure_ || m != m_) {
-      const CsrMatrix h = A0.space() == exec::MemorySpace::host ? CsrMatrix{} : copy_to(A0, exec::MemorySpace::host);
-      const CsrMatrix& H = A0.space() == exec::MemorySpace::host ? A0 : h;
-      const PetscCount nnz = PetscCount(H.nnz);
+      // (the pattern only: offsets and columns to the host, not the values)
+      const PetscCount nnz = PetscCount(A0.nnz);
+      std::vector<Index> offs(std::size_t(m) + 1);
       std::vector<PetscInt> ci(static_cast<std::size_t>(nnz)), cj(static_cast<std::size_t>(nnz));
+      exec::copy_bytes(exec::MemorySpace::host, offs.data(), A0.space(), A0.offsets.data(), sizeof(Index) * offs.size());
+      exec::copy_bytes(exec::MemorySpace::host, cj.data(), A0.space(), A0.cols.data(), sizeof(PetscInt) * cj.size());
       for (PetscInt r = 0; r < m; ++r)
-        for (Index k = H.offsets.data()[r]; k < H.offsets.data()[r + 1]; ++k) {
-          ci[std::size_t(k)] = r;
-          cj[std::size_t(k)] = PetscInt(H.cols.data()[k]);
-        }
+        for (Index k = offs[std::size_t(r)]; k < offs[std::size_t(r) + 1]; ++k) ci[std::size_t(k)] = r;
       if (A_) GEOSPH_PETSC(MatDestroy(&A_));
       GEOSPH_PETSC(MatCreate(PETSC_COMM_SELF, &A_));
       GEOSPH_PETSC(MatSetSizes(A_, m, m, M, M));
@@ -300,34 +299,24 @@ class PetscSolver final : public PoissonSolver {
     use_matrix();
   }
 #endif
-  // Vectors are copied where they live to where PETSc keeps them (host, or the GPU for VECCUDA).
+  // Vectors are copied from where they live to where PETSc keeps them (the host, or the GPU for
+  // VECCUDA): one path, PETSc says which memory its array is in.
+  static exec::MemorySpace space_of(PetscMemType mt) {
+    return PetscMemTypeHost(mt) ? exec::MemorySpace::host : exec::MemorySpace::device;
+  }
   void put(::Vec v, const exec::Array<Real>& a) {
     PetscScalar* p = nullptr;
-#ifdef GEOSPH_PETSC_DEVICE
     PetscMemType mt;
     GEOSPH_PETSC(VecGetArrayWriteAndMemType(v, &p, &mt));
-    exec::copy_bytes(PetscMemTypeHost(mt) ? exec::MemorySpace::host : exec::MemorySpace::device, p, a.space(), a.data(),
-                     sizeof(Real) * std::size_t(a.size()));
+    exec::copy_bytes(space_of(mt), p, a.space(), a.data(), sizeof(Real) * std::size_t(a.size()));
     GEOSPH_PETSC(VecRestoreArrayWriteAndMemType(v, &p));
-#else
-    GEOSPH_PETSC(VecGetArray(v, &p));
-    exec::copy_bytes(exec::MemorySpace::host, p, a.space(), a.data(), sizeof(Real) * std::size_t(a.size()));
-    GEOSPH_PETSC(VecRestoreArray(v, &p));
-#endif
   }
   void get(::Vec v, exec::Array<Real>& a) {
     const PetscScalar* p = nullptr;
-#ifdef GEOSPH_PETSC_DEVICE
     PetscMemType mt;
     GEOSPH_PETSC(VecGetArrayReadAndMemType(v, &p, &mt));
-    exec::copy_bytes(a.space(), a.data(), PetscMemTypeHost(mt) ? exec::MemorySpace::host : exec::MemorySpace::device, p,
-                     sizeof(Real) * std::size_t(a.size()));
+    exec::copy_bytes(a.space(), a.data(), space_of(mt), p, sizeof(Real) * std::size_t(a.size()));
     GEOSPH_PETSC(VecRestoreArrayReadAndMemType(v, &p));
-#else
-    GEOSPH_PETSC(VecGetArrayRead(v, &p));
-    exec::copy_bytes(a.space(), a.data(), exec::MemorySpace::host, p, sizeof(Real) * std::size_t(a.size()));
-    GEOSPH_PETSC(VecRestoreArrayRead(v, &p));
-#endif
   }
 
   std::shared_ptr<PetscRuntime> rt_;

@@ -622,7 +622,9 @@ TEST_F(ProgramTest, OverlappedSnapshotsEqualTheDirectOnes) {
   }
   EXPECT_EQ(file_text(dir / "on" / "particles.xdmf"), file_text(dir / "off" / "particles.xdmf"));
   EXPECT_FALSE(fs::exists(dir / "on" / "particles_000005.h5"));
-  EXPECT_EQ(h5_datasets(dir / "on" / "checkpoint.h5"), h5_datasets(dir / "off" / "checkpoint.h5"));
+  const auto ck_on = h5_datasets(dir / "on" / "checkpoint.h5");
+  ASSERT_FALSE(ck_on.empty());  // (two unreadable files would compare equal)
+  EXPECT_EQ(ck_on, h5_datasets(dir / "off" / "checkpoint.h5"));
   // A mode that does not exist is refused, naming the key and the choices.
   const auto bad = run("run " + c.string() + " --out " + (dir / "bad").string() + " --quiet --set output.overlap=\"yes\"");
   EXPECT_EQ(bad.code, 2) << bad.output;

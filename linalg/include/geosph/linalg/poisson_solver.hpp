@@ -6,7 +6,8 @@
 //   SolveReport r = s->solve(b, p);                // p in/out: the previous p is the warm start
 //
 // Vectors and the matrix may live in host or device memory; a backend copies what it needs to
-// where it works (petsc, eigen-cg: host; hypre: host or device memory, SolverOptions::memory).
+// where it works (eigen-cg: host; hypre: host or device memory, SolverOptions::memory; petsc:
+// host, or device memory with a CUDA-built PETSc and SolverOptions::memory = device).
 // A failed solve (no convergence, indefinite operator, NaN/Inf in b, x or the residual) raises
 // SolveError carrying the SolveReport (iterations, residual history), unless
 // options.throw_on_failure is false: then the report says converged = false and why.
@@ -34,7 +35,7 @@ struct SolverOptions {
   int verbosity = 0;          // 0 quiet, 1 one line per solve, 2 every iteration (backend monitor)
   bool record_history = true; // keep ||r_k|| per iteration in the report (cheap)
   bool throw_on_failure = true;
-  SolverMemory memory = SolverMemory::automatic;  // hypre: where matrix, vectors and AMG live
+  SolverMemory memory = SolverMemory::automatic;  // hypre, petsc: where matrix, vectors and AMG live (petsc: automatic = host)
 
   // petsc: options database string (e.g. "-ksp_rtol 1e-10 -ksp_monitor
   // -pc_hypre_boomeramg_strong_threshold 0.5"), inserted under `petsc_prefix` before
