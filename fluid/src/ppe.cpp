@@ -44,8 +44,9 @@ std::string ppe_memory(const std::string& backend, bool on_device) {
   return "host";
 }
 
-linalg::SolverOptions ppe_solver_options(const PpeOptions& o, const std::string& backend) {
+linalg::SolverOptions ppe_solver_options(const PpeOptions& o, const std::string& backend, bool on_device) {
   linalg::SolverOptions s;
+  s.memory = ppe_memory(backend, on_device) == "device" ? linalg::SolverMemory::device : linalg::SolverMemory::host;
   s.rtol = o.rtol;
   s.atol = o.atol;
   s.max_iterations = o.max_iterations;
@@ -87,8 +88,7 @@ linalg::SolverOptions ppe_solver_options(const PpeOptions& o, const std::string&
 
 void check_ppe_solver(const PpeOptions& o, bool on_device) {
   const std::string backend = ppe_backend(o, on_device);
-  linalg::SolverOptions opts = ppe_solver_options(o, backend);
-  if (ppe_memory(backend, on_device) == "device") opts.memory = linalg::SolverMemory::device;
+  const linalg::SolverOptions opts = ppe_solver_options(o, backend, on_device);
   const Index n = 4;
   linalg::CsrMatrix A;
   A.rows = linalg::RowPartition::serial(n);

@@ -113,8 +113,10 @@ class UwpWater final : public PoreWater<D> {
     eta2_ = (p.eta_factor * w_.h) * (p.eta_factor * w_.h);
     // The source's normalisation is the operator's: linalg's lattice moment (morris_lattice_normalised).
     norm_ = 1 / linalg::lattice_second_moment<D>(w_, p.spacing, p.eta_factor);
-    backend_ = ppe_backend(p.ppe, Space::memory != exec::MemorySpace::host);
-    solver_ = linalg::make_poisson_solver(backend_, ppe_solver_options(p.ppe, backend_));
+    const bool on_device = Space::memory != exec::MemorySpace::host;
+    backend_ = ppe_backend(p.ppe, on_device);
+    // (the memory of fluid::ppe_memory: a petsc solver left at `automatic` would solve on the host)
+    solver_ = linalg::make_poisson_solver(backend_, ppe_solver_options(p.ppe, backend_, on_device));
     if (p.projection == Projection::exact) {
       if (p.cavitation) throw std::invalid_argument("water: cavitation_pressure works with projection = \"approximate\" only");
       if (p.explicit_drag) throw std::invalid_argument("water: explicit_drag works with projection = \"approximate\" only");
@@ -125,7 +127,7 @@ class UwpWater final : public PoreWater<D> {
         throw std::invalid_argument("water: projection_inner_rtol must be in (0, 1)");
       // The preconditioner of the outer FCG: a loose AMG-PCG solve on the compact L (its own
       // hierarchy, rebuilt with the same interval as the approximate path's).
-      linalg::SolverOptions o = ppe_solver_options(p.ppe, backend_);
+      linalg::SolverOptions o = ppe_solver_options(p.ppe, backend_, on_device);
       o.rtol = p.projection_inner_rtol;
       o.atol = 0;
       o.max_iterations = 50;

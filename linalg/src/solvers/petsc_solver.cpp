@@ -34,6 +34,18 @@
 #define GEOSPH_PETSC_DEVICE 1
 #endif
 
+// A PETSc built with a CUDA hypre (PETSC_HAVE_HYPRE_DEVICE) hands PCHYPRE whatever hypre's
+// process-wide memory location says, and that is the device unless someone says otherwise: a host
+// solver's AIJ matrix then became a device MATHYPRE and its host vectors were refused ("HYPRE_MEMORY_
+// DEVICE expects a device vector", on the H100 in the twenty-fifth session: `--device cpu` runs of
+// a build with the CUDA PETSc, and GPU runs whose PPE solver was left at `automatic`, which is the
+// host here). So each solver sets hypre's memory location and execution policy for itself
+// before every call that reaches hypre, as the hypre backend does (one process may hold both kinds).
+#if defined(PETSC_HAVE_HYPRE_DEVICE)
+#include <HYPRE_utilities.h>
+#define GEOSPH_PETSC_SELECTS_HYPRE_MEMORY 1
+#endif
+
 namespace geosph::linalg::detail {
 
 bool petsc_device_built() {
@@ -208,6 +220,7 @@ class PetscSolver final : public PoissonSolver {
   }
 
   void do_setup() override {
+    select_hypre_memory();
     GEOSPH_PETSC(KSPSetReusePreconditioner(ksp_, PETSC_FALSE));
     clear_hypre_errors();
     GEOSPH_PETSC(KSPSetUp(ksp_));
@@ -227,6 +240,7 @@ class PetscSolver final : public PoissonSolver {
     PetscInt maxit = 0;
     GEOSPH_PETSC(KSPGetTolerances(ksp_, nullptr, nullptr, nullptr, &maxit));
     GEOSPH_PETSC(KSPSetResidualHistory(ksp_, nullptr, maxit + 1, PETSC_TRUE));
+    select_hypre_memory();
     clear_hypre_errors();
     const PetscErrorCode e = KSPSolve(ksp_, b_, x_);
     if (e) petsc_fail(e, "KSPSolve");
@@ -258,10 +272,18 @@ class PetscSolver final : public PoissonSolver {
   }
 
  private:
+  /// hypre's memory location and execution policy for this solver (GEOSPH_PETSC_SELECTS_HYPRE_MEMORY).
+  void select_hypre_memory() const {
+#ifdef GEOSPH_PETSC_SELECTS_HYPRE_MEMORY
+    HYPRE_SetMemoryLocation(device_ ? HYPRE_MEMORY_DEVICE : HYPRE_MEMORY_HOST);
+    HYPRE_SetExecutionPolicy(device_ ? HYPRE_EXEC_DEVICE : HYPRE_EXEC_HOST);
+#endif
+  }
   // The KSP takes A_; the options database is read once, with the first matrix.
   void use_matrix() {
     GEOSPH_PETSC(KSPSetOperators(ksp_, A_, A_));
     if (!configured_) {
+      select_hypre_memory();
       clear_hypre_errors();
       const PetscErrorCode e = KSPSetFromOptions(ksp_);
       if (e) petsc_fail(e, ("KSPSetFromOptions with '" + opts_.petsc_options + "'").c_str());

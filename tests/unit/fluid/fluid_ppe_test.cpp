@@ -120,6 +120,22 @@ TEST(FluidPpe, DeviceDefaultWithoutCudaHypreIsRefusedNotAHostSolve) {
   EXPECT_EQ(fluid::ppe_memory(fluid::default_ppe_solver(false), false), "host");
 }
 
+// The solver options a run builds its PPE solver from carry the memory ppe_memory names: a petsc
+// solver left at `automatic` solves on the host, so a GPU run with a CUDA PETSc must ask for device
+// memory (twenty-fifth session: such a run handed host vectors to the device hypre and stopped at
+// its first step), and a host run must ask for the host, whatever the build holds.
+TEST(FluidPpe, SolverOptionsCarryTheMemoryTheRunUses) {
+  fluid::PpeOptions o;
+  for (const char* b : {"petsc", "hypre", "eigen-cg"}) {
+    EXPECT_EQ(fluid::ppe_solver_options(o, b, false).memory, linalg::SolverMemory::host) << b;
+    const bool dev = fluid::ppe_memory(b, true) == "device";
+    EXPECT_EQ(fluid::ppe_solver_options(o, b, true).memory, dev ? linalg::SolverMemory::device : linalg::SolverMemory::host)
+        << b;
+  }
+  EXPECT_EQ(fluid::ppe_memory("petsc", true), linalg::petsc_has_device() ? "device" : "host");
+  EXPECT_EQ(fluid::ppe_memory("hypre", true), linalg::hypre_has_device() ? "device" : "host");
+}
+
 TEST(FluidPpe, HierarchyReuseAndColdStartChangeIterationsNotTheAnswer) {
   const std::string b = fluid::default_ppe_solver(false);
   if (b == "eigen-cg") GTEST_SKIP() << "no AMG backend in this build";

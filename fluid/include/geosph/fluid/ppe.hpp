@@ -17,14 +17,17 @@ namespace geosph::fluid {
 std::string ppe_backend(const PpeOptions& o, bool on_device);
 
 /// Where `backend` keeps the PPE's matrix, vectors and AMG hierarchy in a run on the device
-/// (on_device) or the host: "device" for hypre with a CUDA-built hypre on the device, else "host"
-/// (petsc and eigen-cg always solve in host memory; the device arrays are copied).
+/// (on_device) or the host: "device" on the device for hypre with a CUDA-built hypre and for petsc
+/// with a CUDA-built PETSc, else "host" (eigen-cg always solves in host memory; the device arrays
+/// are copied).
 std::string ppe_memory(const std::string& backend, bool on_device);
 
-/// linalg options for `backend`: tolerances, setup interval, and the options string (petsc:
-/// options database; hypre: -amg_* keys; eigen-cg: none). Throws std::invalid_argument with the
-/// offending token for a malformed hypre string or a string given to eigen-cg.
-linalg::SolverOptions ppe_solver_options(const PpeOptions& o, const std::string& backend);
+/// linalg options for `backend`: tolerances, setup interval, the options string (petsc:
+/// options database; hypre: -amg_* keys; eigen-cg: none) and the memory ppe_memory names for a run
+/// on the device (on_device) or the host (a petsc solver left at `automatic` solves on the host,
+/// so a GPU run must say device). Throws std::invalid_argument with the offending token for a
+/// malformed hypre string or a string given to eigen-cg.
+linalg::SolverOptions ppe_solver_options(const PpeOptions& o, const std::string& backend, bool on_device = false);
 
 /// Builds the PPE's solver as a run would and solves a four-row test system with it (a 1D
 /// Dirichlet Laplacian, in the memory the run would use), so that a configuration the backend
