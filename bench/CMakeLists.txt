@@ -20,3 +20,6 @@ if(GEOSPH_HAVE_MPI)
   add_executable(geosph_bench_solid_ranks parallel/solid_ranks.cpp)
   target_link_libraries(geosph_bench_solid_ranks PRIVATE geosph::parallel geosph::solid CLI11::CLI11 OpenMP::OpenMP_CXX)
 endif()
+# The plastic strain a cut alone leaves, per projection and variant (issue 27 item 7, docs/fluid.md).
+add_executable(geosph_bench_cut_yield consolidation/cut_yield.cpp)
+target_link_libraries(geosph_bench_cut_yield PRIVATE geosph::app CLI11::CLI11 fmt::fmt)
