@@ -509,7 +509,7 @@ void read_water(const Node& root, CaseSpec& c) {
   w.free_surface = wt->get_or<bool>("free_surface", true);
   w.surface_shift = wt->get_or<double>("surface_shift", 0.1, Bound<double>::in_open(0.0, 1.0));
   w.dirichlet_gradient = wt->get_choice_or("dirichlet_gradient", "pair_hydrostatic", {"pair_hydrostatic", "corrected", "pair"});
-  w.projection = wt->get_choice_or("projection", "approximate", {"approximate", "exact", "auto"});
+  w.projection = wt->get_choice_or("projection", "auto", {"approximate", "exact", "auto"});
   w.projection_stabilisation = wt->get_or<double>("projection_stabilisation", 0.2, Bound<double>::in(0.0, 1.0));
   w.projection_inner_rtol = wt->get_or<double>("projection_inner_rtol", 0.1, Bound<double>::in_open(0.0, 1.0));
   if (wt->has("cavitation_pressure")) {
@@ -523,6 +523,8 @@ void read_water(const Node& root, CaseSpec& c) {
       wt->get_or<std::int64_t>("excavation_relaxation_iterations", 0, Bound<std::int64_t>::at_least(0));
   if (wt->has("geostatic_permeability"))
     w.geostatic_permeability = wt->get<double>("geostatic_permeability", Bound<double>::positive());
+  if (wt->has("excavation_relaxation_permeability"))
+    w.excavation_relaxation_permeability = wt->get<double>("excavation_relaxation_permeability", Bound<double>::positive());
   w.material_porosity.assign(c.solid.materials.size(), w.porosity);
   w.material_permeability.assign(c.solid.materials.size(), w.permeability);
   w.body_porosity.assign(bodies.size(), -1.0);

@@ -825,18 +825,27 @@ TEST_F(ProgramTest, CheckOfAWaterCaseGivesTheRunsBoundAndWarnsAtLargeB) {
   EXPECT_NE(chk.output.find("material 'unweathered': n0 = 0.5, k = 1e-08 m/s, b = dt n g / k = 4.91e+05"), std::string::npos)
       << chk.output;
   EXPECT_EQ(chk.output.find("material 'support': n0"), std::string::npos) << "the support body is dry\n" << chk.output;
-  EXPECT_NE(chk.output.find("water.projection: approximate (as set; largest b = dt n0 g / k 4.91e+05)"), std::string::npos)
+  // The default `auto` keeps the approximate projection for this case: its cut relaxes undrained
+  // (docs/fluid.md, "Which projection a case runs").
+  EXPECT_NE(chk.output.find("water.projection: approximate (auto: largest b = dt n0 g / k 4.91e+05 > 1, but the "
+                            "[[excavation]] relaxes undrained"),
+            std::string::npos)
       << chk.output;
   EXPECT_NE(chk.output.find("consolidation is not resolved"), std::string::npos) << chk.output;
   const std::string selborne = std::string(GEOSPH_SOURCE_DIR) + "/cases/selborne/";
-  const auto au = run("check " + selborne + "selborne-2d.toml --set 'water.projection=\"auto\"'");
+  // Relaxed drained (k 0.1: b = 1e-3 * 0.5 * 9.81 / 0.1 = 0.049), auto takes the exact projection.
+  const auto au = run("check " + selborne + "selborne-2d.toml --set water.excavation_relaxation_permeability=0.1");
   ASSERT_EQ(au.code, 0) << au.output;
   EXPECT_NE(au.output.find("water.projection: exact (auto: largest b = dt n0 g / k 4.91e+05 > 1)"), std::string::npos)
       << au.output;
   EXPECT_NE(au.output.find("b >> 1 with the exact projection"), std::string::npos) << au.output;
   EXPECT_EQ(au.output.find("consolidation is not resolved"), std::string::npos) << au.output;
+  const auto ex = run("check " + selborne + "selborne-2d.toml --set 'water.projection=\"exact\"'");
+  ASSERT_EQ(ex.code, 0) << ex.output;
+  EXPECT_NE(ex.output.find("water.projection: exact (as set; largest b = dt n0 g / k 4.91e+05)"), std::string::npos)
+      << ex.output;
   // k = 1e-2: b = 1e-3 * 0.5 * 9.81 / 1e-2 = 0.49.
-  const auto dr = run("check " + selborne + "selborne-2d-drained.toml --set 'water.projection=\"auto\"'");
+  const auto dr = run("check " + selborne + "selborne-2d-drained.toml");
   ASSERT_EQ(dr.code, 0) << dr.output;
   EXPECT_NE(dr.output.find("water.projection: approximate (auto: largest b = dt n0 g / k 0.491 <= 1"), std::string::npos)
       << dr.output;

@@ -58,6 +58,9 @@ fix = ["x"]
 [water]
 porosity = 0.5
 permeability = 1e-8
+# the Dirichlet-row gradients compared are the approximate projection's (the exact one uses the
+# corrected gradient at every row: docs/fluid.md, "Exact projection")
+projection = "approximate"
 geostatic_iterations = 2000
 geostatic_permeability = 0.1
 [[water.bodies]]

@@ -92,7 +92,7 @@ std::string default_ppe_solver(bool on_device);
 enum class DirichletGradient { pair_hydrostatic, pair, corrected };
 
 /// How the PPE makes the mixture flux divergence-free (docs/fluid.md, "Exact projection").
-/// `approximate` (default): the compact Morris Laplacian L as the matrix and the corrected gradient G in the corrector; L != D K G, and at b >> 1 the residual spreads pressure by a numerical
+/// `approximate` (WaterParams' default; a case file's default `auto` picks per case, scene::choose_projection): the compact Morris Laplacian L as the matrix and the corrected gradient G in the corrector; L != D K G, and at b >> 1 the residual spreads pressure by a numerical
 /// hyper-diffusion that does not depend on k. `exact`: the operator is G^T V K G itself (matrix-free,
 /// G the corrected gradient at every wet particle, D = -V^-1 G^T V its adjoint in the source), so
 /// D q^{n+1} = 0 to the solver tolerance, stabilised by beta L applied to the step's pressure

@@ -207,7 +207,7 @@ struct WaterSpec {
   bool free_surface = true;
   double surface_shift = 0.1;
   std::string dirichlet_gradient = "pair_hydrostatic";  // pressure force at Dirichlet particles (fluid::DirichletGradient)
-  std::string projection = "approximate";   // "approximate", "exact" or "auto" (choose_projection)
+  std::string projection = "auto";          // "approximate", "exact" or "auto" (choose_projection)
   double projection_stabilisation = 0.2;     // exact: beta of beta L (p - p_old)
   double projection_inner_rtol = 0.1;        // exact: the preconditioner's AMG-PCG tolerance
   bool cavitation = false;                   // water.cavitation_pressure given
@@ -215,6 +215,7 @@ struct WaterSpec {
   std::int64_t geostatic_iterations = 0;     // I_init
   double geostatic_damping = 0.02;
   double geostatic_permeability = -1;        // k of every material during the stage (-1: their own)
+  double excavation_relaxation_permeability = -1;  // k of every material while a cut relaxes (-1: their own)
   std::int64_t excavation_relaxation_iterations = 0;  // damped steps after the excavation (own k, no zones)
   std::string ppe_solver;                    // empty: the build's default
   std::string ppe_options;
