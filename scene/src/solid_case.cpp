@@ -179,6 +179,7 @@ std::unique_ptr<solid::SolidStepper<D>> make_solid_stepper(const CaseSpec& spec,
   p.detachment_keeps_stress = spec.solid.detachment_keeps_stress;
   p.detach_fragments = spec.solid.detach_fragments;
   p.damage_before_forces = spec.solid.damage_before_forces;
+  p.pairs_once = spec.solid.pairs_once;
   p.contact_friction = Real(spec.solid.contact_friction);
   p.contact_friction_pairs = spec.solid.friction_pairs;
   p.viscosity_alpha = Real(spec.solid.viscosity_alpha);

@@ -273,30 +273,74 @@ class TLSolid final : public SolidStepper<D> {
     auto t0 = std::chrono::steady_clock::now();
     const ArtificialViscosity av{params_.viscosity_alpha, params_.viscosity_beta, params_.spacing};
     const Index n_pass = owned_count();  // a ghost has no force of its own: it does not kick (below)
-    if (av.on())
-      exec::for_each(
-          Space{}, n_pass,
-          [=] GEOSPH_HD(Index i) {
-            Vec<D> f = internal_force<D, true>(i, s, alpha, av);
-            if (has_ext) f += f_ext[i];
-            a[i] = f / s.m[i] + g;
-          },
-          exec::MinBlocksPerSM<GEOSPH_MIN_BLOCKS_FORCE>{});
-    else
-      exec::for_each(
-          Space{}, n_pass,
-          [=] GEOSPH_HD(Index i) {
-            Vec<D> f = internal_force<D>(i, s, alpha);
-            if (has_ext) f += f_ext[i];
-            a[i] = f / s.m[i] + g;
-          },
-          exec::MinBlocksPerSM<GEOSPH_MIN_BLOCKS_FORCE>{});
+    constexpr bool host = Space::memory == exec::MemorySpace::host;
+    if constexpr (host) {
+      if (params_.pairs_once && !halo_) {
+        if (av.on())
+          pairs_once_forces<true>(s, a, alpha, av, g, has_ext, f_ext);
+        else
+          pairs_once_forces<false>(s, a, alpha, av, g, has_ext, f_ext);
+      }
+    }
+    if (!host || !params_.pairs_once || halo_) {
+      if (av.on())
+        exec::for_each(
+            Space{}, n_pass,
+            [=] GEOSPH_HD(Index i) {
+              Vec<D> f = internal_force<D, true>(i, s, alpha, av);
+              if (has_ext) f += f_ext[i];
+              a[i] = f / s.m[i] + g;
+            },
+            exec::MinBlocksPerSM<GEOSPH_MIN_BLOCKS_FORCE>{});
+      else
+        exec::for_each(
+            Space{}, n_pass,
+            [=] GEOSPH_HD(Index i) {
+              Vec<D> f = internal_force<D>(i, s, alpha);
+              if (has_ext) f += f_ext[i];
+              a[i] = f / s.m[i] + g;
+            },
+            exec::MinBlocksPerSM<GEOSPH_MIN_BLOCKS_FORCE>{});
+    }
     if (loads_ > 0) add_surface_loads(s, a);
     t0 = lap(times_.forces, t0);
     if (!params_.damage_before_forces) {
       damage_pass(s);
       lap(times_.stress, t0);
     }
+  }
+
+  /// The host's force pass with each T pair computed once (params_.pairs_once, one rank): the
+  /// particles are cut into one contiguous block a thread (exec::for_each_block); a pair inside a
+  /// block is computed from its lower index and written to both particles (tl_pair_force is
+  /// antisymmetric), a pair across blocks by each side for itself, so no two threads write one
+  /// particle. The T lists are symmetric (one radius, reference positions), so every pair is
+  /// summed once into each of its particles, as the gather (internal_force) sums it; particles
+  /// kept in cell order put most pairs inside a block. a holds the force until the last loop.
+  template <bool Viscous>
+  void pairs_once_forces(const TLState<D>& s, exec::View<Vec<D>> a, Real alpha, const ArtificialViscosity& av,
+                         const Vec<D>& g, bool has_ext, exec::View<const Vec<D>> f_ext) {
+    exec::for_each_block(Space{}, ps_.size(), [=](Index begin, Index end) {
+      for (Index i = begin; i < end; ++i) a[i] = Vec<D>::Zero();
+      for (Index i = begin; i < end; ++i) {
+        const TLPairSide<D> side(i, s);
+        Vec<D> f = Vec<D>::Zero();
+        for (Index k = s.offsets[i]; k < s.offsets[i + 1]; ++k) {
+          const Index j = s.neighbours[k];
+          const bool inside = j >= begin && j < end;
+          if (inside && j <= i) continue;  // computed from j's row (j < i), or i itself
+          const Vec<D> f_ij = tl_pair_force<D, Viscous>(side, j, s, alpha, av);
+          f += f_ij;
+          if (inside) a[j] -= f_ij;
+        }
+        a[i] += f;
+      }
+      for (Index i = begin; i < end; ++i) {
+        Vec<D> f = a[i] + contact_force<D>(i, s);
+        if (has_ext) f += f_ext[i];
+        a[i] = f / s.m[i] + g;
+      }
+    });
   }
 
   /// The surface loads' forces (surface_pressure_force) into f_load and the acceleration.

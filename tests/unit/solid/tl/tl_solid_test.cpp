@@ -9,6 +9,8 @@
 #include <numeric>
 #include <random>
 
+#include <omp.h>
+
 #include "geosph/core/exec/counters.hpp"
 #include "geosph/core/kernel/cubic_spline.hpp"
 #include "geosph/core/operators/corrected_gradient.hpp"
@@ -130,6 +132,51 @@ void check_momentum_conservation() {
   EXPECT_GT(s1, 0.0);
 }
 
+/// The host's pairs-once force pass (SolidParams::pairs_once, tl_solid_impl.hpp) against the
+/// gather every other path runs: the accelerations of one state, deformed (random x), moving
+/// (random v, with the artificial viscosity on), with hourglass control and a few fully damaged
+/// particles (joined pairs cut, contact pairs in their place), on the serial space (one block)
+/// and on OpenMP threads (pairs across blocks). The two sum the same pair forces in another
+/// order, so they agree to round-off of the sums: 1e-12 of the largest acceleration (double), where
+/// a pair missed or counted twice changes a particle's by a pair's share, ~1e-2 of it.
+template <int D, class Space>
+void check_pairs_once_equals_the_gather(int threads) {
+  auto ps = block<D>(9, 7, D == 3 ? 5 : 0, 0.01, 2000);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  auto x = ps.template get<Vec<D>>(geosph::field::position);
+  auto v = ps.template get<Vec<D>>(geosph::field::velocity);
+  for (Index i = 0; i < ps.size(); ++i)
+    for (int k = 0; k < D; ++k) {
+      x[i][k] += Real(1e-4 * u(rng));
+      v[i][k] = Real(u(rng));
+    }
+  SolidParams p{Real(0.01)};
+  p.hourglass = Real(0.3);
+  p.viscosity_alpha = Real(0.5);
+  p.viscosity_beta = Real(0.5);
+  p.eps_limit = Real(0.5);  // damage on: the cut pairs are skipped, contact pairs form
+  const int keep_threads = omp_get_max_threads();
+  omp_set_num_threads(threads);
+  auto accelerations = [&](bool pairs_once) {
+    p.pairs_once = pairs_once;
+    auto solid = make_tl_solid<D, Space>(ps, ElasticOnly{Elastic::from_E_nu(Real(1e7), Real(0.3))}, p);
+    auto& s = solid->particles();
+    auto damage = s.template get<Real>(solid::field::damage);
+    for (Index i = 3; i < s.size(); i += 17) damage[i] = 1;
+    solid->compute_acceleration(Real(1e-7));
+    const auto a = s.template get<Vec<D>>(solid::field::acceleration);
+    return std::vector<Vec<D>>(a.data(), a.data() + s.size());
+  };
+  const auto once = accelerations(true), gathered = accelerations(false);
+  omp_set_num_threads(keep_threads);
+  double scale = 0;
+  for (const auto& a : gathered) scale = std::max(scale, double(a.norm()));
+  ASSERT_GT(scale, 0.0);
+  for (std::size_t i = 0; i < once.size(); ++i)
+    EXPECT_LT((once[i] - gathered[i]).norm(), 1e-12 * scale) << "particle " << i << " of " << once.size();
+}
+
 /// First longitudinal mode of a free-free bar, nu = 0 so there is no lateral coupling:
 /// c = sqrt(E / rho), T = 2 L / c. Returns the measured period over the analytic one.
 double bar_period_ratio(int particles_along, double hourglass) {
@@ -183,6 +230,14 @@ TEST(TLSolid, HomogeneousStretchIsExactEverywhere2D) { check_homogeneous_stretch
 TEST(TLSolid, HomogeneousStretchIsExactEverywhere3D) { check_homogeneous_stretch<3>(); }
 TEST(TLSolid, PairwiseForcesConserveMomentum2D) { check_momentum_conservation<2>(); }
 TEST(TLSolid, PairwiseForcesConserveMomentum3D) { check_momentum_conservation<3>(); }
+TEST(TLSolid, PairsOnceForcesEqualTheGather2D) {
+  check_pairs_once_equals_the_gather<2, exec::Serial>(1);
+  check_pairs_once_equals_the_gather<2, exec::OpenMP>(3);
+}
+TEST(TLSolid, PairsOnceForcesEqualTheGather3D) {
+  check_pairs_once_equals_the_gather<3, exec::Serial>(1);
+  check_pairs_once_equals_the_gather<3, exec::OpenMP>(4);
+}
 
 TEST(TLSolid, FreeBarPeriodWithinThreePercent) {
   // validation.md V5 at CI resolution (40 particles along the bar); the convergence table in

@@ -11,6 +11,9 @@
 #if defined(__CUDACC__)
 #include "geosph/core/exec/cuda_check.hpp"
 #endif
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
 
 namespace geosph::exec {
 
@@ -32,6 +35,30 @@ void for_each(OpenMP, Index n, const F& f) {
   count_pass();
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) f(i);
+}
+
+/// for_each_block(space, n, f): call f(begin, end) on contiguous blocks that cover [0, n), each
+/// block on one host thread (Serial: one block; OpenMP: one a thread, as schedule(static) splits
+/// it). A pass that computes a pair inside a block once and writes both of its particles needs
+/// no atomics (the solid's pairs-once force pass). Host spaces only.
+template <class F>
+void for_each_block(Serial, Index n, const F& f) {
+  count_pass();
+  f(Index(0), n);
+}
+
+template <class F>
+void for_each_block(OpenMP, Index n, const F& f) {
+  count_pass();
+#if defined(_OPENMP)
+#pragma omp parallel
+  {
+    const Index t = omp_get_thread_num(), threads = omp_get_num_threads();
+    f(n * t / threads, n * (t + 1) / threads);
+  }
+#else
+  f(Index(0), n);
+#endif
 }
 
 template <class Space, int MinBlocks, class F>

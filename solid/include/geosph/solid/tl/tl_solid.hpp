@@ -51,6 +51,11 @@ struct SolidParams {
   // Monaghan's artificial viscosity on the joined T pairs (tl/detail/passes.hpp viscous_pair_force):
   // linear (alpha) and quadratic (beta) coefficients; both 0 (the default): none.
   Real viscosity_alpha = 0, viscosity_beta = 0;
+  // Host spaces, one rank: each T pair's force computed once and written to both particles
+  // within a thread's block of particles (tl_solid_impl.hpp, the pairs-once pass); false, or on
+  // the GPU or on ranks: every particle gathers its row's pairs itself. The two differ by the
+  // order of the sums only.
+  bool pairs_once = true;
 };
 
 /// Fields the solid adds to a particle set (besides x, X, v, m, V0, body).

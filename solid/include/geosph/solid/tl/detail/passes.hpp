@@ -376,52 +376,68 @@ GEOSPH_HD Vec<D> viscous_pair_force(Index i, Index j, const TLState<D>& s, const
   return -s.m[i] * s.m[j] * Pi * s.w.gradient(x_ij);
 }
 
-/// Force on particle i: TL internal force with hourglass control of strength `hourglass`
-/// (Ganzenmüller, CMAME 286, 2015, eq. 23; E the Young's modulus), the artificial viscosity when
-/// `Viscous` (a kernel of its own, so scenes without it run the pass as it was), and the UL
-/// contact force.
+/// What the TL pair force reads of particle i, loaded once for its whole row (tl_pair_force).
+template <int D>
+struct TLPairSide {
+  Index i;
+  Vec<D> X, x;
+  Mat<D> PL, F;
+  bool current;
+  Real E, V0;
+  GEOSPH_HD TLPairSide(Index i_, const TLState<D>& s)
+      : i(i_), X(s.X[i_]), x(s.x[i_]), PL(s.PL[i_]), F(s.F[i_]), current(s.corrected[i_] == 1),
+        E(s.mats.E[s.material[i_]]), V0(s.V0[i_]) {}
+};
+
+/// The force on particle i from its joined T pair with j: the TL internal force
+/// V0_i V0_j (P_i L_i + P_j L_j) gradW0_ij, the hourglass force of strength `hourglass`
+/// (Ganzenmüller, CMAME 286, 2015, eq. 23; E the Young's modulus) and, when `Viscous`, the
+/// artificial viscosity. Every term is antisymmetric in (i, j): the force on j from the same
+/// pair is its negative, to the last bit (what the host's pairs-once pass relies on). Zero for a
+/// pair no longer joined.
 template <int D, bool Viscous = false>
-GEOSPH_HD Vec<D> internal_force(Index i, const TLState<D>& s, Real hourglass, const ArtificialViscosity& av = {}) {
-  Vec<D> f = Vec<D>::Zero();
-  const Intact intact{s.damage};
-  const Vec<D> Xi = s.X[i], xi = s.x[i];
-  const Mat<D> PLi = s.PL[i];
-  const Mat<D> Fi = s.F[i];
-  const bool current_i = s.corrected[i] == 1;
-  const Real E_i = s.mats.E[s.material[i]];
-  for (Index k = s.offsets[i]; k < s.offsets[i + 1]; ++k) {
-    const Index j = s.neighbours[k];
-    if (!intact(i, j)) continue;
-    const Vec<D> X_ij = s.X[j] - Xi;  // reference separation, from i to j
-    const Real R2 = X_ij.squaredNorm();
-    if (R2 <= 0) continue;
-    // One square root and one division per pair serve both terms: gradW0 = W'(R) (X_i - X_j) / R.
-    const Real R = std::sqrt(R2), inv_R = 1 / R;
-    const Vec<D> gradW = (-s.w.derivative(R) * inv_R) * X_ij;  // d W(|X_i - X_j|) / d X_i
-    const Real VV = s.V0[i] * s.V0[j];
-    f += VV * (PLi + s.PL[j]) * gradW;
-    if constexpr (Viscous) f += viscous_pair_force<D>(i, j, s, av);
-    if (hourglass > 0) {
-      // Error of the separation the two deformation gradients predict against the actual one,
-      // projected on the pair: a zero-energy mode shows as a nonzero error. Only a current F
-      // predicts: a particle whose correction failed keeps its last F (constitutive_update),
-      // which would pull the pair towards an old configuration, so the pair then uses the other
-      // side's F for both, and no term when neither is current (the same from either side: the
-      // pair force stays equal and opposite).
-      const bool current_j = s.corrected[j] == 1;
-      const Vec<D> x_ij = s.x[j] - xi;
-      const Real r2 = x_ij.squaredNorm();
-      if (r2 > 0 && (current_i || current_j)) {
-        const Vec<D> e = x_ij * (1 / std::sqrt(r2));
-        const Mat<D> F_pair = current_i && current_j ? Mat<D>(Fi + s.F[j]) : Mat<D>(2 * (current_i ? Fi : s.F[j]));
-        const Real delta = (F_pair * X_ij - 2 * x_ij).dot(e);
-        const Real E = Real(0.5) * (E_i + s.mats.E[s.material[j]]);  // pairs across strata: the mean
-        f -= Real(0.5) * hourglass * VV * s.w.value(R) * E * inv_R * inv_R * delta * e;
-      }
+GEOSPH_HD Vec<D> tl_pair_force(const TLPairSide<D>& a, Index j, const TLState<D>& s, Real hourglass,
+                               const ArtificialViscosity& av = {}) {
+  const Index i = a.i;
+  if (!Intact{s.damage}(i, j)) return Vec<D>::Zero();
+  const Vec<D> X_ij = s.X[j] - a.X;  // reference separation, from i to j
+  const Real R2 = X_ij.squaredNorm();
+  if (R2 <= 0) return Vec<D>::Zero();
+  // One square root and one division per pair serve both terms: gradW0 = W'(R) (X_i - X_j) / R.
+  const Real R = std::sqrt(R2), inv_R = 1 / R;
+  const Vec<D> gradW = (-s.w.derivative(R) * inv_R) * X_ij;  // d W(|X_i - X_j|) / d X_i
+  const Real VV = a.V0 * s.V0[j];
+  Vec<D> f = VV * (a.PL + s.PL[j]) * gradW;
+  if constexpr (Viscous) f += viscous_pair_force<D>(i, j, s, av);
+  if (hourglass > 0) {
+    // Error of the separation the two deformation gradients predict against the actual one,
+    // projected on the pair: a zero-energy mode shows as a nonzero error. Only a current F
+    // predicts: a particle whose correction failed keeps its last F (constitutive_update),
+    // which would pull the pair towards an old configuration, so the pair then uses the other
+    // side's F for both, and no term when neither is current (the same from either side: the
+    // pair force stays equal and opposite).
+    const bool current_j = s.corrected[j] == 1;
+    const Vec<D> x_ij = s.x[j] - a.x;
+    const Real r2 = x_ij.squaredNorm();
+    if (r2 > 0 && (a.current || current_j)) {
+      const Vec<D> e = x_ij * (1 / std::sqrt(r2));
+      const Mat<D> F_pair = a.current && current_j ? Mat<D>(a.F + s.F[j]) : Mat<D>(2 * (a.current ? a.F : s.F[j]));
+      const Real delta = (F_pair * X_ij - 2 * x_ij).dot(e);
+      const Real E = Real(0.5) * (a.E + s.mats.E[s.material[j]]);  // pairs across strata: the mean
+      f -= Real(0.5) * hourglass * VV * s.w.value(R) * E * inv_R * inv_R * delta * e;
     }
   }
+  return f;
+}
+
+/// The UL contact force on particle i, sum_j V0_i V0_j (A_i + A_j) gradW_ij over its contact
+/// pairs (zero without contact).
+template <int D>
+GEOSPH_HD Vec<D> contact_force(Index i, const TLState<D>& s) {
+  Vec<D> f = Vec<D>::Zero();
   if (!s.contact) return f;
   const ContactPair<D> cp = contact_pairs(s);
+  const Vec<D> xi = s.x[i];
   // Detached particles of a material with an ambient pressure carry their contact stress
   // relative to it, A = (tau_c + p_a I) Lc, as intact ones carry P relative to it: the medium's
   // pressure then presses debris at the outside back onto the sample (triaxial C4), and two
@@ -438,6 +454,18 @@ GEOSPH_HD Vec<D> internal_force(Index i, const TLState<D>& s, Real hourglass, co
     f += s.V0[i] * s.V0[j] * (Ti + contact_stress_relative(j, s) * s.Lc[j]) * s.w.gradient(xi - s.x[j]);
   }
   return f;
+}
+
+/// Force on particle i: its T row's pair forces (tl_pair_force) and its contact force, gathered
+/// from i's side (every pair computed from both of its sides: no two threads write one particle;
+/// the GPU's pass, and the host's on ranks). The host's pairs-once pass sums the same pair forces.
+template <int D, bool Viscous = false>
+GEOSPH_HD Vec<D> internal_force(Index i, const TLState<D>& s, Real hourglass, const ArtificialViscosity& av = {}) {
+  Vec<D> f = Vec<D>::Zero();
+  const TLPairSide<D> side(i, s);
+  for (Index k = s.offsets[i]; k < s.offsets[i + 1]; ++k)
+    f += tl_pair_force<D, Viscous>(side, s.neighbours[k], s, hourglass, av);
+  return f + contact_force<D>(i, s);
 }
 
 /// Elastic energy stored in particle i, V0_i psi(B_e) (hencky_energy; probes). Deformable
