@@ -13,8 +13,9 @@ Checks:
       is taken by the pore pressure and sigma' below the new surface stays; the 1.125 m row is
       the new surface row, p = 0 there, and carries almost nothing: not checked) keep that state
       at 3.125 and 5.125 m (|v| small against g t) and the PPE reports a converged solve;
-  (3) the projection is reported (approximate as set; water.projection="auto" gives the exact
-      one at this b = dt n0 g / k = 2e5);
+  (3) the projection is reported: the default `auto` keeps the approximate one for this case (it
+      has a cut) and says why; set, it says "as set"; the column without the cut takes the exact
+      one at this b = dt n0 g / k = 2e5;
   (4) bad use raises: a dry case (ValueError), an unknown field (KeyError).
 Exits 1 on any failed check.
 """
@@ -62,9 +63,14 @@ with tempfile.TemporaryDirectory() as tmp:
     check(ppe["iterations"] > 0 and ppe["relative_residual"] <= 1e-8, "the last PPE solve converged",
           (ppe["iterations"], ppe["relative_residual"]), "<= 1e-8 (rtol 1e-10)")
     check(abs(c.time - 200 * c.dt) < 1e-12, "the clock: 200 dt", c.time, 200 * c.dt)
-    check(c.projection.startswith("approximate (as set"), "projection as set", c.projection, "approximate (as set ...)")
-    auto = geosph.WaterCase(str(case), ['water.projection="auto"'], space="serial", stage=False)
-    check(auto.projection.startswith("exact (auto"), "water.projection = auto at b = 2e5", auto.projection, "exact (auto ...)")
+    check(c.projection.startswith("approximate (auto") and "[[excavation]]" in c.projection,
+          "the default auto with a cut", c.projection, "approximate (auto ... [[excavation]] ...)")
+    given = geosph.WaterCase(str(case), ['water.projection="approximate"'], space="serial", stage=False)
+    check(given.projection.startswith("approximate (as set"), "projection as set", given.projection, "approximate (as set ...)")
+    uncut = pathlib.Path(tmp) / "uncut.toml"
+    uncut.write_text(COLUMN[:COLUMN.index("\n[[excavation]]")])
+    auto = geosph.WaterCase(str(uncut), space="serial", stage=False)
+    check(auto.projection.startswith("exact (auto"), "auto at b = 2e5 without the cut", auto.projection, "exact (auto ...)")
     check(raises(KeyError, lambda: c.field("no_such_field")), "an unknown field (KeyError)", "raised", "raised")
     check(raises(ValueError, lambda: geosph.WaterCase(str(ROOT / "cases/brazilian/ring-2d-ci.toml"))),
           "a dry case is refused (ValueError)", "raised", "raised")

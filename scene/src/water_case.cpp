@@ -178,35 +178,20 @@ ProjectionChoice choose_projection(const CaseSpec& spec, double dt) {
     c.reason = "as set; " + b;
     return c;
   }
-  // An excavation whose relaxation (or, without one, whose first steps) runs at b > 1 is an undrained
-  // cut: there the exact projection's odd-even pressure mode grows and yields the cut's surface rows
-  // (docs/fluid.md, "Which projection a case runs"), so auto keeps the approximate one unless the
-  // cut relaxes drained (excavation_relaxation_permeability).
+  // A cut slope at b > 1 keeps the approximate projection: after an [[excavation]] the exact one
+  // yields the slope's surface rows, relaxed undrained (its odd-even pressure mode) and relaxed
+  // drained too (once k drops to the materials' own the surface rows ring and yield the plateau:
+  // docs/fluid.md, "Which projection a case runs", measured on the Selborne case).
   const bool cut = spec.dimension == 2 ? !spec.in<2>().excavation.empty() : !spec.in<3>().excavation.empty();
-  double b_relax = c.b_max;
-  if (cut && w.excavation_relaxation_iterations > 0 && w.excavation_relaxation_permeability > 0) {
-    // each wet material's b at the relaxation's k: b k / k_relax (b = dt n g_ref / k)
-    const std::vector<double> bm = water_b(spec, dt);
-    b_relax = 0;
-    for (std::size_t m = 0; m < bm.size(); ++m) {
-      if (bm[m] < 0) continue;  // no wet body uses it
-      const double k = w.material_permeability[m];
-      const double n_g = k > 0 ? bm[m] * k / dt : w.material_porosity[m] * w.g_ref;
-      b_relax = std::max(b_relax, dt * n_g / w.excavation_relaxation_permeability);
-    }
-  }
-  const bool undrained_cut = cut && b_relax > fluid::exact_projection_above_b;
-  c.projection = fluid::auto_projection(c.b_max, w.cavitation || sealed || !w.ppe_warm_start || undrained_cut);
+  c.projection = fluid::auto_projection(c.b_max, w.cavitation || sealed || !w.ppe_warm_start || cut);
   const std::string limit = fmt::format("{:g}", fluid::exact_projection_above_b);
   if (c.b_max <= fluid::exact_projection_above_b)
     c.reason = "auto: " + b + " <= " + limit + ", where the approximate projection agrees with the exact one";
   else if (c.projection == fluid::Projection::exact)
     c.reason = "auto: " + b + " > " + limit;
-  else if (undrained_cut && !w.cavitation && !sealed && w.ppe_warm_start)
-    c.reason = "auto: " + b + " > " + limit + ", but the [[excavation]] relaxes undrained (b " +
-               fmt::format("{:.3g}", b_relax) + " > " + limit +
-               "), where the exact projection yields the cut's surface (docs/fluid.md, \"Which projection a case "
-               "runs\"; water.excavation_relaxation_permeability relaxes it drained): the approximate projection, "
+  else if (cut && !w.cavitation && !sealed && w.ppe_warm_start)
+    c.reason = "auto: " + b + " > " + limit + ", but the case has an [[excavation]]: after a cut the exact projection yields "
+               "the slope's surface rows (docs/fluid.md, \"Which projection a case runs\"): the approximate projection, "
                "whose pressure changes spread by the step and d, not k";
   else
     c.reason = "auto: " + b + " > " + limit + ", but " +

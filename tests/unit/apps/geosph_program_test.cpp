@@ -825,16 +825,16 @@ TEST_F(ProgramTest, CheckOfAWaterCaseGivesTheRunsBoundAndWarnsAtLargeB) {
   EXPECT_NE(chk.output.find("material 'unweathered': n0 = 0.5, k = 1e-08 m/s, b = dt n g / k = 4.91e+05"), std::string::npos)
       << chk.output;
   EXPECT_EQ(chk.output.find("material 'support': n0"), std::string::npos) << "the support body is dry\n" << chk.output;
-  // The default `auto` keeps the approximate projection for this case: its cut relaxes undrained
+  // The default `auto` keeps the approximate projection for this case, as for every cut slope
   // (docs/fluid.md, "Which projection a case runs").
   EXPECT_NE(chk.output.find("water.projection: approximate (auto: largest b = dt n0 g / k 4.91e+05 > 1, but the "
-                            "[[excavation]] relaxes undrained"),
+                            "case has an [[excavation]]"),
             std::string::npos)
       << chk.output;
   EXPECT_NE(chk.output.find("consolidation is not resolved"), std::string::npos) << chk.output;
   const std::string selborne = std::string(GEOSPH_SOURCE_DIR) + "/cases/selborne/";
-  // Relaxed drained (k 0.1: b = 1e-3 * 0.5 * 9.81 / 0.1 = 0.049), auto takes the exact projection.
-  const auto au = run("check " + selborne + "selborne-2d.toml --set water.excavation_relaxation_permeability=0.1");
+  // Without the cut (and its relaxation) auto takes the exact projection at this b.
+  const auto au = run("check " + selborne + "selborne-2d.toml --set 'excavation=[]' --set water.excavation_relaxation_iterations=0");
   ASSERT_EQ(au.code, 0) << au.output;
   EXPECT_NE(au.output.find("water.projection: exact (auto: largest b = dt n0 g / k 4.91e+05 > 1)"), std::string::npos)
       << au.output;

@@ -143,23 +143,21 @@ TEST(CouplingCase, AutoProjectionFollowsBAndWhatTheCaseUses) {
   const auto face = choice(base + "\n[[water.impermeable_faces]]\nregion = { type = \"box\", min = [-1.0, 5.5], max = [2.0, 7.0] }\n");
   EXPECT_EQ(face.projection, fluid::Projection::approximate);
   EXPECT_NE(face.reason.find("impermeable_faces needs the approximate projection"), std::string::npos) << face.reason;
-  // an [[excavation]] that relaxes undrained (its relaxation at the materials' k: b >> 1) keeps the
-  // approximate projection (the exact one yields the cut's surface: docs/fluid.md, "Which projection
-  // a case runs"); relaxed drained (excavation_relaxation_permeability, b 0.49 here) it takes the exact one
+  // an [[excavation]] at b > 1 keeps the approximate projection, relaxed undrained or drained (the
+  // exact one yields the cut slope's surface rows either way: docs/fluid.md, "Which projection a
+  // case runs"), and says why; at b <= 1 the cut changes nothing
   const std::string cut = "\n[[excavation]]\nregion = { type = \"box\", min = [-1.0, 5.0], max = [0.6, 7.0] }\n";
   const std::string relax = "permeability = 1e-8\nexcavation_relaxation_iterations = 100";
   const auto undrained = choice(replace(base, "permeability = 1e-8", relax) + cut);
   EXPECT_EQ(undrained.projection, fluid::Projection::approximate) << undrained.reason;
-  EXPECT_NE(undrained.reason.find("relaxes undrained"), std::string::npos) << undrained.reason;
-  EXPECT_NE(undrained.reason.find("excavation_relaxation_permeability"), std::string::npos) << undrained.reason;
-  const auto unrelaxed = choice(base + cut);  // no relaxation: the run's first steps are the cut's, undrained
+  EXPECT_NE(undrained.reason.find("the case has an [[excavation]]"), std::string::npos) << undrained.reason;
+  const auto unrelaxed = choice(base + cut);
   EXPECT_EQ(unrelaxed.projection, fluid::Projection::approximate) << unrelaxed.reason;
   const auto drained = choice(replace(base, "permeability = 1e-8", relax + "\nexcavation_relaxation_permeability = 1e-3") + cut);
-  EXPECT_EQ(drained.projection, fluid::Projection::exact) << drained.reason;
-  // (just above the limit at the relaxation's k: b = 1.0001 there)
-  const auto wet_relax = choice(replace(base, "permeability = 1e-8", relax + "\nexcavation_relaxation_permeability = " +
-                                                                     full(4.905e-4 / 1.0001)) + cut);
-  EXPECT_EQ(wet_relax.projection, fluid::Projection::approximate) << wet_relax.reason;
+  EXPECT_EQ(drained.projection, fluid::Projection::approximate) << drained.reason;
+  const auto low_b = choice(replace(base, "permeability = 1e-8", "permeability = 1e-3") + cut);
+  EXPECT_EQ(low_b.projection, fluid::Projection::approximate) << low_b.reason;
+  EXPECT_NE(low_b.reason.find("<= 1"), std::string::npos) << low_b.reason;
   // a given projection is kept whatever b is
   const auto given = choice(replace(base, "projection = \"auto\"", "projection = \"approximate\""));
   EXPECT_EQ(given.projection, fluid::Projection::approximate);
