@@ -202,6 +202,53 @@ TEST(CouplingCase, ImpermeableFacesSealTheParticlesOfTheirRegion) {
 // top 1 m: the effective stress at three depths is the buoyant weight (S1's 5%: the surface row
 // holds p = 0 at d/2 below the top, which moves p by rho_w g d/2 = 1.2 kPa against 10-60 kPa here;
 // measured within 2%), and the kept particles' fields are bitwise unchanged by the rebuild.
+// water.excavation_relaxation_permeability: the damped steps after a cut run at that k. The column
+// with its top metre cut (4 rows of 4), 1500 relaxation steps: at k = 0.1 (c_v = k M / gamma_w =
+// 274 m^2/s; T = c_v t / H^2 = 274 * 1500 dt / 25 > 1) the unloading's pore pressure drains and p
+// below the new surface is hydrostatic from the new surface row (p = 0 there, d/2 below the new top:
+// rho_w g (depth - 1.125) at a depth below the original top); at the clay's own k = 1e-8 (undrained,
+// 1D, Skempton's B = 1 with incompressible grains and water) the cut's total stress, gamma_sat x 1 m
+// = 14.7 kPa, comes off the stage's p, rho_w g (depth - 0.125), instead: 4.9 kPa below the drained
+// value. Measured: drained within 0.04% of hydrostatic, undrained within 2.3% of its value. Marks:
+// 3% and 5% (the stage's own mark is 5%, CouplingCase.GeostaticStageAndExcavationKeepStressesExactly;
+// the two answers are 25% apart at 3.125 m, 12% at 5.125 m).
+TEST(CouplingCase, ARelaxationAtItsOwnPermeabilityDrainsTheCut) {
+  const std::string cut = "\n[[excavation]]\nregion = { type = \"box\", min = [-1.0, 5.0], max = [2.0, 7.0] }\n";
+  auto p_after = [&](const std::string& relax) {
+    const auto spec = scene::read_case(config::Document::parse(
+        replace(kColumn, "geostatic_permeability = 0.1", "geostatic_permeability = 0.1\nexcavation_relaxation_iterations = 1500" + relax) +
+            cut,
+        "column.toml"));
+    auto host = generate_bodies<2>(spec.in<2>().bodies, Real(spec.demo.spacing));
+    auto c = scene::make_water_case<2>(spec, host, exec::Backend::serial);
+    EXPECT_EQ(scene::geostatic_and_excavate<2>(spec, c, c.solid.stable_dt), 16);
+    const auto h = c.solid.stepper->host_copy();
+    const auto x = h.get<Vec2>(field::position);
+    const auto p = h.get<Real>(fluid::field::pressure);
+    const auto wet = h.get<Index>(fluid::field::wet);
+    std::vector<double> out;
+    for (double depth : {3.125, 5.125}) {
+      double sum = 0;
+      int n = 0;
+      for (Index i = 0; i < h.size(); ++i)
+        if (wet[i] && std::abs(double(x[i][1]) - (6 - depth)) < 0.13) sum += p[i], ++n;
+      EXPECT_GT(n, 0);
+      out.push_back(n ? sum / n : 0);
+    }
+    return out;
+  };
+  const auto drained = p_after("\nexcavation_relaxation_permeability = 0.1"), undrained = p_after("");
+  const double depths[] = {3.125, 5.125};
+  for (int k = 0; k < 2; ++k) {
+    const double hydrostatic = 1000 * 9.81 * (depths[k] - 1.125);
+    std::printf("[ measured ] depth %.3f m below the original top: p drained %.0f Pa, undrained %.0f Pa, hydrostatic from the new "
+                "surface %.0f Pa\n", depths[k], drained[k], undrained[k], hydrostatic);
+    const double undrained_ref = 1000 * 9.81 * (depths[k] - 0.125) - (0.5 * 1000 + 0.5 * 2000) * 9.81 * 1.0;
+    EXPECT_NEAR(drained[k] / hydrostatic, 1.0, 0.03) << depths[k];
+    EXPECT_NEAR(undrained[k] / undrained_ref, 1.0, 0.05) << depths[k];
+  }
+}
+
 TEST(CouplingCase, GeostaticStageAndExcavationKeepStressesExactly) {
   const auto spec = scene::read_case(parse("\n[[excavation]]\nregion = { type = \"box\", min = [-1.0, 5.0], max = [2.0, 7.0] }\n"));
   auto host = generate_bodies<2>(spec.in<2>().bodies, Real(spec.demo.spacing));
