@@ -366,7 +366,18 @@ std::map<std::string, double> speed_floor(double v_ref, double dt, double mass, 
   f["momentum"] = mass * v_ref;
   return f;
 }
-const std::map<std::string, double> column_floor = speed_floor(1e4 / (1855 * 85.19), 7.043e-5, 1855 * 0.08, 0.02);
+/// The column's floors: the speeds above, and the mid-depth effective stresses on p0's scale. Those
+/// are the small difference of the total stress and p (both about p0 = 10 kPa; at most 110 and
+/// 256 Pa themselves), so they carry the solve's stop on p0's scale: measured with the exact
+/// projection, one rank against four, 1.1e-7 and 2.6e-7 Pa (1.0e-9 of their own largest values,
+/// 1e-11 of p0), and one rank's gather force pass against its pairs-once pass 4.4e-10 of their
+/// own values (the same sums in another order, solved to the same rtol).
+std::map<std::string, double> column_floors() {
+  auto f = speed_floor(1e4 / (1855 * 85.19), 7.043e-5, 1855 * 0.08, 0.02);
+  f["mid_sxx_eff"] = f["mid_syy_eff"] = 1e4;
+  return f;
+}
+const std::map<std::string, double> column_floor = column_floors();
 
 /// The L2 error of the checkpoint's pore pressure against Terzaghi's series, over the wet
 /// particles: p0 = 10 kPa, c_v = k M / (rho_w g), drained at the surface row (Hd = H - d / 2).
