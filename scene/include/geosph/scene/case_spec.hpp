@@ -217,7 +217,7 @@ struct WaterSpec {
   double geostatic_damping = 0.02;
   double geostatic_permeability = -1;        // k of every material during the stage (-1: their own)
   double excavation_relaxation_permeability = -1;  // k of every material while a cut relaxes (-1: their own)
-  std::int64_t excavation_relaxation_iterations = 0;  // damped steps after the excavation (own k, no zones)
+  std::int64_t excavation_relaxation_iterations = 0;  // damped steps after the excavation (own k or the one above, no zones)
   std::string ppe_solver;                    // empty: the build's default
   std::string ppe_options;
   double ppe_rtol = 0;  // read_water: [water.ppe] rtol, else fluid::PpeOptions{}.rtol (1e-5 in a float build)
