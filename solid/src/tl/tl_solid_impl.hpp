@@ -273,16 +273,18 @@ class TLSolid final : public SolidStepper<D> {
     auto t0 = std::chrono::steady_clock::now();
     const ArtificialViscosity av{params_.viscosity_alpha, params_.viscosity_beta, params_.spacing};
     const Index n_pass = owned_count();  // a ghost has no force of its own: it does not kick (below)
-    constexpr bool host = Space::memory == exec::MemorySpace::host;
-    if constexpr (host) {
-      if (params_.pairs_once && !halo_) {
+    // Each pair once on the host with one rank (pairs_once_forces); the gather on the GPU, on ranks
+    // (a pair with a ghost would owe the ghost's owner its share) or when asked.
+    const bool pairs_once = Space::memory == exec::MemorySpace::host && params_.pairs_once && !halo_;
+    if constexpr (Space::memory == exec::MemorySpace::host) {
+      if (pairs_once) {
         if (av.on())
-          pairs_once_forces<true>(s, a, alpha, av, g, has_ext, f_ext);
+          pairs_once_forces<true>(s, n_pass, a, alpha, av, g, has_ext, f_ext);
         else
-          pairs_once_forces<false>(s, a, alpha, av, g, has_ext, f_ext);
+          pairs_once_forces<false>(s, n_pass, a, alpha, av, g, has_ext, f_ext);
       }
     }
-    if (!host || !params_.pairs_once || halo_) {
+    if (!pairs_once) {
       if (av.on())
         exec::for_each(
             Space{}, n_pass,
@@ -318,9 +320,9 @@ class TLSolid final : public SolidStepper<D> {
   /// summed once into each of its particles, as the gather (internal_force) sums it; particles
   /// kept in cell order put most pairs inside a block. a holds the force until the last loop.
   template <bool Viscous>
-  void pairs_once_forces(const TLState<D>& s, exec::View<Vec<D>> a, Real alpha, const ArtificialViscosity& av,
+  void pairs_once_forces(const TLState<D>& s, Index n, exec::View<Vec<D>> a, Real alpha, const ArtificialViscosity& av,
                          const Vec<D>& g, bool has_ext, exec::View<const Vec<D>> f_ext) {
-    exec::for_each_block(Space{}, ps_.size(), [=](Index begin, Index end) {
+    exec::for_each_block(Space{}, n, [=](Index begin, Index end) {
       for (Index i = begin; i < end; ++i) a[i] = Vec<D>::Zero();
       for (Index i = begin; i < end; ++i) {
         const TLPairSide<D> side(i, s);

@@ -38,8 +38,8 @@ void for_each(OpenMP, Index n, const F& f) {
 }
 
 /// for_each_block(space, n, f): call f(begin, end) on contiguous blocks that cover [0, n), each
-/// block on one host thread (Serial: one block; OpenMP: one a thread, as schedule(static) splits
-/// it). A pass that computes a pair inside a block once and writes both of its particles needs
+/// block on one host thread (Serial: one block; OpenMP: one a thread of the team, [n t / T,
+/// n (t + 1) / T), possibly empty). A pass that computes a pair inside a block once and writes both of its particles needs
 /// no atomics (the solid's pairs-once force pass). Host spaces only.
 template <class F>
 void for_each_block(Serial, Index n, const F& f) {
