@@ -602,13 +602,25 @@ MemoryEstimate estimate_memory(const CaseSpec& spec) {
   const double R = sizeof(Real), I = sizeof(Index), V = D * R, M = D * D * R;
   const auto ball = [](double r) { return D == 3 ? 4.18879 * r * r * r : 3.14159 * r * r; };
   const auto list = [&](double r) { return I * (1 + 1.1 * ball(r)); };
+  // The neighbours of an interior particle of the lattice the shapes are filled with (8 in 2D
+  // and 26 in 3D at 1.99 d, against ball's 12.4 and 33.0).
+  const auto lattice_neighbours = [](double r) {
+    const int m = int(std::ceil(r));
+    double count = -1;  // (not the particle itself)
+    for (int a = -m; a <= m; ++a)
+      for (int b = -m; b <= m; ++b)
+        for (int c = (D == 3 ? -m : 0); c <= (D == 3 ? m : 0); ++c) count += (a * a + b * b + c * c < r * r) ? 1 : 0;
+    return count;
+  };
   const double rf = spec.demo.radius_factor, skin = spec.demo.skin_factor;
   // The particles: x, X, v; m, V0; body, kinematic, material, fixed.
   double per = 3 * V + 2 * R + 4 * I;
   if (spec.solid.enabled) {
     // F, Be, tau, P, L (Be_zz, tau_zz in 2D), eps_p, damage, corrected, a; the kept T moments,
-    // F^{n+1} and P L, joined counts; the T list.
-    per += 5 * M + (D == 2 ? 2 * R : 0) + 2 * R + I + V + 3 * M + I + list(rf);
+    // F^{n+1} and P L, joined counts, correction flags; the T list (and its pair weights, 2 reals
+    // an entry).
+    per += 5 * M + (D == 2 ? 2 * R : 0) + 2 * R + I + V + 3 * M + 2 * I + list(rf);
+    if (spec.solid.keep_pair_weights) per += 2 * R * lattice_neighbours(rf);  // (arrays of the list's own length)
     // Contact (several bodies, or damage): Bc, tau_c, Lc (Bc_zz); the U list with its cell list
     // (keys, order, sorted x) and the positions at its last build.
     if (spec.in<D>().bodies.size() > 1 || spec.solid.any_damage())

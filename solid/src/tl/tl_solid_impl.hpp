@@ -331,7 +331,7 @@ class TLSolid final : public SolidStepper<D> {
           const Index j = s.neighbours[k];
           const bool inside = j >= begin && j < end;
           if (inside && j <= i) continue;  // computed from j's row (j < i), or i itself
-          const Vec<D> f_ij = tl_pair_force<D, Viscous>(side, j, s, alpha, av);
+          const Vec<D> f_ij = tl_pair_force<D, Viscous>(side, k, j, s, alpha, av);
           f += f_ij;
           if (inside) a[j] -= f_ij;
         }
@@ -623,8 +623,11 @@ class TLSolid final : public SolidStepper<D> {
       out.push_back({physics, info.name, exec::bytes_of(f.reals) + exec::bytes_of(f.indices)});
     }
     out.push_back({"solid", "T list", tl_.bytes()});
-    out.push_back({"solid", "T moments, F^{n+1}, P L, joined counts",
-                   exec::bytes_of(M_T_) + exec::bytes_of(F_next_) + exec::bytes_of(PL_) + exec::bytes_of(joined_)});
+    out.push_back({"solid", "T moments, F^{n+1}, P L, joined counts and correction flags",
+                   exec::bytes_of(M_T_) + exec::bytes_of(F_next_) + exec::bytes_of(PL_) + exec::bytes_of(joined_) +
+                       exec::bytes_of(correction_ok_)});
+    if (exec::bytes_of(T_gradient_factor_) > 0)
+      out.push_back({"solid", "T pair weights", exec::bytes_of(T_gradient_factor_) + exec::bytes_of(T_hourglass_weight_)});
     if (contact_) out.push_back({"contact", "U list (Verlet, with its cell list)", ul_.bytes()});
     if (exec::bytes_of(f_load_) > 0) out.push_back({"loads", "surface load force", exec::bytes_of(f_load_)});
     if (exec::bytes_of(x_halo_) > 0) out.push_back({"ranks", "x at set_halo", exec::bytes_of(x_halo_)});
@@ -637,10 +640,32 @@ class TLSolid final : public SolidStepper<D> {
     const Index n = ps_.size();
     M_T_ = exec::Array<Mat<D>>(Space::memory, n, "T moments");
     joined_ = exec::Array<Index>(Space::memory, n, "joined T pairs");
+    correction_ok_ = exec::Array<Index>(Space::memory, n, "T correction usable");
     F_next_ = exec::Array<Mat<D>>(Space::memory, n, "F^{n+1}");
     PL_ = exec::Array<Mat<D>>(Space::memory, n, "P L");
     auto joined = joined_.view();
     exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { joined[i] = -1; });  // none computed yet
+    if (params_.keep_pair_weights) keep_pair_weights();
+  }
+
+  /// The T pairs' reference weights (pair_weights), one per T-list entry: the reference
+  /// positions, the T lists and the materials are fixed, so they are computed once here and
+  /// read by both passes instead of the kernel (SolidParams::keep_pair_weights).
+  void keep_pair_weights() {
+    const Index entries = Index(tl_.entries);
+    T_gradient_factor_ = exec::Array<Real>(Space::memory, entries, "T pair gradient factors");
+    T_hourglass_weight_ = exec::Array<Real>(Space::memory, entries, "T pair hourglass weights");
+    TLState<D> s = state();
+    s.T_gradient_factor = {};  // (evaluated, not read, while they are filled)
+    auto c = T_gradient_factor_.view();
+    auto h = T_hourglass_weight_.view();
+    exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
+      for (Index k = s.offsets[i]; k < s.offsets[i + 1]; ++k) {
+        const PairWeights pw = entry_weights<D>(k, i, s.neighbours[k], s);
+        c[k] = pw.gradient_factor;
+        h[k] = pw.hourglass_weight;
+      }
+    });
   }
 
   void add_fields() {
@@ -710,8 +735,11 @@ class TLSolid final : public SolidStepper<D> {
     s.corrected = ps_.template get<Index>(field::corrected);
     s.M_T = M_T_.view();
     s.joined = joined_.view();
+    s.correction_ok = correction_ok_.view();
     s.F_next = F_next_.view();
     s.PL = PL_.view();
+    s.T_gradient_factor = T_gradient_factor_.view();
+    s.T_hourglass_weight = T_hourglass_weight_.view();
     s.v = ps_.template get<Vec<D>>(geosph::field::velocity);
     s.body = ps_.template get<Index>(geosph::field::body);
     s.kinematic = ps_.template get<Index>(field::kinematic);
@@ -749,7 +777,8 @@ class TLSolid final : public SolidStepper<D> {
   bool has_membranes_ = false;
   exec::Array<Real> work_;
   exec::Array<Mat<D>> M_T_, F_next_, PL_;
-  exec::Array<Index> joined_;
+  exec::Array<Index> joined_, correction_ok_;
+  exec::Array<Real> T_gradient_factor_, T_hourglass_weight_;  // empty unless keep_pair_weights
   ContactFriction friction_;       // Coulomb friction of contact (off: the seed's rough contact)
   Index loads_ = 0;                // surface loads (field surface_load)
   SurfacePressures pressures_;     // their pressures now

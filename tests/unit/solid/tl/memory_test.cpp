@@ -68,13 +68,14 @@ void dry_elastic_block_holds_its_minimum() {
   const std::size_t fields = 3 * V + 2 * R + 4 * I     // x, X, v; m, V0; body, kinematic, material, fixed
                              + 5 * M + (D == 2 ? 2 * R : 0)  // F, Be, tau, P, L; Be_zz, tau_zz
                              + 2 * R + I + V;                // eps_p, damage; corrected; a
-  const std::size_t kept = 3 * M + I;                        // M_T, F^{n+1}, P L; joined counts
+  const std::size_t kept = 3 * M + 2 * I;                    // M_T, F^{n+1}, P L; joined counts, correction flags
   const std::size_t entries = std::size_t(s->tl_entries());
+  const std::size_t weights = 2 * R * entries;               // the T pairs' kept weights (keep_pair_weights)
   // The T list: n + 1 offsets and its entries, with the headroom build_neighbour_list gives a
   // new list (entries / 10 + 16).
   const std::size_t list_min = I * (std::size_t(n) + 1 + entries), list_max = list_min + I * (entries / 10 + 16);
-  const std::size_t budget_min = std::size_t(n) * (fields + kept) + list_min;
-  const std::size_t budget_max = std::size_t(n) * (fields + kept) + list_max;
+  const std::size_t budget_min = std::size_t(n) * (fields + kept) + list_min + weights;
+  const std::size_t budget_max = std::size_t(n) * (fields + kept) + list_max + weights;
   EXPECT_GE(held, budget_min);
   EXPECT_LE(held, budget_max) << "the dry elastic block holds " << double(held) / n << " bytes a particle, its budget is "
                               << double(budget_max) / n;

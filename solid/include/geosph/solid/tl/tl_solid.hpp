@@ -56,6 +56,11 @@ struct SolidParams {
   // the GPU or on ranks: every particle gathers its row's pairs itself. The two differ by the
   // order of the sums only.
   bool pairs_once = true;
+  // Each T pair's reference weights (the kernel gradient's factor and the hourglass weight,
+  // tl/detail/passes.hpp pair_weights) kept per T-list entry, 2 reals an entry (416 bytes a
+  // particle in a 3D lattice at 1.99 d), instead of evaluated by each pass. Case key
+  // solid.pair_weights ("kept" or "evaluated").
+  bool keep_pair_weights = true;
 };
 
 /// Fields the solid adds to a particle set (besides x, X, v, m, V0, body).

@@ -55,8 +55,12 @@ struct TLState {
   // Kept by the solid between passes, not particle fields (rebuilt at construction):
   exec::View<Mat<D>> M_T;      // T moments of the joined set (tl_gather)
   exec::View<Index> joined;    // size of that set; < 0: not computed yet
+  exec::View<Index> correction_ok;  // 1: L = M_T^-1 passed its tests for that set (tl_gather)
   exec::View<Mat<D>> F_next;   // F^{n+1} from tl_gather, for constitutive_update
   exec::View<Mat<D>> PL;       // P_i L_i, read by every neighbour's force (internal_force)
+  // The T pairs' reference weights, one per T-list entry (reference_pair_weights), when the
+  // solid keeps them (SolidParams::keep_pair_weights); empty: each pass evaluates the kernel.
+  exec::View<const Real> T_gradient_factor, T_hourglass_weight;
   bool damage_on = false;                         // some material has eps_limit > 0
   // Contact (U set): a Verlet list over current positions; pairs are filtered by ContactPair.
   bool contact = false;
@@ -138,9 +142,66 @@ GEOSPH_HD Index joined_count(Index i, const Row<D>& row, const Intact& intact) {
   return joined;
 }
 
-/// Stress pass, part 1 of 3 (the gather over the T row): the T moments M_T (recomputed only when
-/// the joined set changed, see joined_count; `joined` < 0 forces it), the correction L_i = M_T^-1
-/// with its tests, and the trial deformation gradient F^{n+1} = <grad0 x>_i into F_next. Split
+/// The reference weights of one T pair at reference distance R = |X_j - X_i| (R^2 given) and
+/// mean Young's modulus E_ij: the gradient factor c = -W'(R) / R, so that
+/// gradW0_ij = d W(|X_i - X_j|) / d X_i = c X_ij with X_ij = X_j - X_i, and the hourglass weight
+/// h = W(R) E_ij / R^2 (tl_pair_force). Both depend on R^2 and E_i + E_j alone, so they are the
+/// same from either side of a pair to the last bit; zero for coincident particles. TL pairs keep
+/// their reference distance for the run, so the solid can keep them per T-list entry and spare
+/// each pass the kernel (a square root, a division and the spline's branches a pair).
+struct PairWeights {
+  Real gradient_factor = 0, hourglass_weight = 0;
+};
+template <int D>
+GEOSPH_HD PairWeights pair_weights(Real R2, Real E_ij, const CubicSpline<D>& w) {
+  if (!(R2 > 0)) return {};
+  const Real R = std::sqrt(R2), inv_R = 1 / R;
+  return {-w.derivative(R) * inv_R, w.value(R) * E_ij * inv_R * inv_R};
+}
+
+/// The mean Young's modulus of a pair (pairs across strata; the hourglass force's stiffness).
+template <int D>
+GEOSPH_HD Real pair_modulus(Index i, Index j, const TLState<D>& s) {
+  return Real(0.5) * (s.mats.E[s.material[i]] + s.mats.E[s.material[j]]);
+}
+
+/// The weights of T-list entry k (row i, neighbour j): kept (s.T_gradient_factor non-empty) or
+/// evaluated now.
+template <int D>
+GEOSPH_HD PairWeights entry_weights(Index k, Index i, Index j, const TLState<D>& s) {
+  if (s.T_gradient_factor.size() > 0) return {s.T_gradient_factor[k], s.T_hourglass_weight[k]};
+  return pair_weights<D>((s.X[j] - s.X[i]).squaredNorm(), pair_modulus<D>(i, j, s), s.w);
+}
+
+/// F^{n+1} = (sum_j V0_j (x_j - x_i) (x) gradW0_ij) L^T over the accepted T pairs of row i, with
+/// gradW0_ij = c_ij X_ij (entry_weights): vector_gradient of core/operators with the reference
+/// kernel gradient from the pair's weights.
+template <int D, class Accept = EveryNeighbour>
+GEOSPH_HD Mat<D> tl_deformation_gradient(Index i, const TLState<D>& s, const Mat<D>& L, const Accept& accept = {}) {
+  // The sum in scalars: Eigen's outer product of two temporaries went through the stack and
+  // stalled each pair on a store-to-load forward (perf annotate: 80% of the loop on two
+  // multiplies after the reload).
+  Real G[D][D] = {};
+  const Vec<D> Xi = s.X[i], xi = s.x[i];
+  for (Index k = s.offsets[i]; k < s.offsets[i + 1]; ++k) {
+    const Index j = s.neighbours[k];
+    if (!accept(i, j)) continue;
+    const Vec<D> X_ij = s.X[j] - Xi;
+    const Real c = s.V0[j] * entry_weights<D>(k, i, j, s).gradient_factor;
+    const Vec<D> dx = s.x[j] - xi;
+    for (int a = 0; a < D; ++a)
+      for (int b = 0; b < D; ++b) G[a][b] += c * dx(a) * X_ij(b);
+  }
+  Mat<D> M;
+  for (int a = 0; a < D; ++a)
+    for (int b = 0; b < D; ++b) M(a, b) = G[a][b];
+  return M * L.transpose();
+}
+
+/// Stress pass, part 1 of 3 (the gather over the T row): the T moments M_T and the correction
+/// L_i = M_T^-1 with its tests (both recomputed only when the joined set changed, see
+/// joined_count; `joined` < 0 forces it: they depend on the set and the reference configuration
+/// alone), and the trial deformation gradient F^{n+1} = <grad0 x>_i into F_next. Split
 /// from the constitutive update so that the neighbour walk runs with few registers (many
 /// threads in flight to hide the gathers) and the eigen-decomposition without neighbour loads
 /// (docs/performance.md, "The solid step on the GPU").
@@ -152,18 +213,21 @@ GEOSPH_HD void tl_gather(Index i, const TLState<D>& s) {
   if (joined < 0 || s.damage_on) {
     const Index now = joined_count<D>(i, row, intact);
     if (now != joined) {
-      s.M_T[i] = moment_matrix<D>(i, row, s.w, intact);
+      const Mat<D> M = moment_matrix<D>(i, row, s.w, intact);
+      Mat<D> L;
+      const bool ok = correction_from_moment<D>(M, L) && correction_is_bounded<D>(L, Real(4)) &&
+                      !(s.detach_fragments && is_fragment<D>(now));
+      s.M_T[i] = M;
+      s.L[i] = L;
+      s.correction_ok[i] = ok ? 1 : 0;
       s.joined[i] = joined = now;
     }
   }
-  Mat<D> L;
-  const bool corrected = correction_from_moment<D>(s.M_T[i], L) && correction_is_bounded<D>(L, Real(4)) &&
-                         !(s.detach_fragments && is_fragment<D>(joined));
-  s.L[i] = L;
-  s.corrected[i] = corrected ? 1 : 0;  // constitutive_update settles the final value
+  const Mat<D> L = s.L[i];
+  s.corrected[i] = s.correction_ok[i];  // constitutive_update settles the final value
   // A row with every pair joined (all of an undamaged body) needs no damage loads.
-  s.F_next[i] = joined == row.end - row.begin ? vector_gradient<D>(i, row, s.x, L, s.w)
-                                              : vector_gradient<D>(i, row, s.x, L, s.w, intact);
+  s.F_next[i] = joined == row.end - row.begin ? tl_deformation_gradient<D>(i, s, L)
+                                              : tl_deformation_gradient<D>(i, s, L, intact);
 }
 
 /// Stress pass, part 2 of 3 (pointwise): dF = F^{n+1} (F^n)^-1, B_e^trial = dF B_e dF^T, the
@@ -207,10 +271,10 @@ GEOSPH_HD void constitutive_update(Index i, const TLState<D>& s, const MaterialT
     // (isolated, or its neighbours all detached) or one whose F collapsed (J <= 0). It carries no
     // internal stress; F and B_e keep their last values (output, and a later recovery of J).
     // A rigid tool's F is the gradient of its motion (a rotation and translation; it carries no
-    // stress): kept so that its T moment can be pushed forward in contact_update.
+    // stress): kept so that its T moment can be pushed forward in contact_update. L stays the T
+    // set's correction (tl_gather keeps it with the set; I where the moments failed).
     if (s.kinematic[i] == tool && s.corrected[i] == 1 && J > 0) s.F[i] = F_new;
     s.corrected[i] = (s.damage[i] >= 1 || s.kinematic[i]) ? -1 : 0;
-    s.L[i] = Mat<D>::Identity();
     s.tau[i] = Mat<D>::Zero();
     s.P[i] = Mat<D>::Zero();
     s.PL[i] = Mat<D>::Zero();
@@ -376,6 +440,20 @@ GEOSPH_HD Vec<D> viscous_pair_force(Index i, Index j, const TLState<D>& s, const
   return -s.m[i] * s.m[j] * Pi * s.w.gradient(x_ij);
 }
 
+/// (A + B) v, in scalars: in the pair loop Eigen formed A + B (and the scaled matrix) through
+/// the stack, and the reloads stalled on store-to-load forwards (perf annotate). The sum is
+/// symmetric in A and B to the last bit, as the pair force needs.
+template <int D>
+GEOSPH_HD Vec<D> sum_times(const Mat<D>& A, const Mat<D>& B, const Vec<D>& v) {
+  Vec<D> r;
+  for (int a = 0; a < D; ++a) {
+    Real t = 0;
+    for (int b = 0; b < D; ++b) t += (A(a, b) + B(a, b)) * v(b);
+    r(a) = t;
+  }
+  return r;
+}
+
 /// What the TL pair force reads of particle i, loaded once for its whole row (tl_pair_force).
 template <int D>
 struct TLPairSide {
@@ -383,31 +461,27 @@ struct TLPairSide {
   Vec<D> X, x;
   Mat<D> PL, F;
   bool current;
-  Real E, V0;
+  Real V0;
   GEOSPH_HD TLPairSide(Index i_, const TLState<D>& s)
-      : i(i_), X(s.X[i_]), x(s.x[i_]), PL(s.PL[i_]), F(s.F[i_]), current(s.corrected[i_] == 1),
-        E(s.mats.E[s.material[i_]]), V0(s.V0[i_]) {}
+      : i(i_), X(s.X[i_]), x(s.x[i_]), PL(s.PL[i_]), F(s.F[i_]), current(s.corrected[i_] == 1), V0(s.V0[i_]) {}
 };
 
 /// The force on particle i from its joined T pair with j: the TL internal force
 /// V0_i V0_j (P_i L_i + P_j L_j) gradW0_ij, the hourglass force of strength `hourglass`
 /// (Ganzenmüller, CMAME 286, 2015, eq. 23; E the Young's modulus) and, when `Viscous`, the
 /// artificial viscosity. Every term is antisymmetric in (i, j): the force on j from the same
-/// pair is its negative, to the last bit (what the host's pairs-once pass relies on). Zero for a
-/// pair no longer joined.
+/// pair is its negative, to the last bit (what the host's pairs-once pass relies on; the pair's
+/// weights are, entry_weights). Zero for a pair no longer joined. k: the pair's entry in i's T row.
 template <int D, bool Viscous = false>
-GEOSPH_HD Vec<D> tl_pair_force(const TLPairSide<D>& a, Index j, const TLState<D>& s, Real hourglass,
+GEOSPH_HD Vec<D> tl_pair_force(const TLPairSide<D>& a, Index k, Index j, const TLState<D>& s, Real hourglass,
                                const ArtificialViscosity& av = {}) {
   const Index i = a.i;
   if (!Intact{s.damage}(i, j)) return Vec<D>::Zero();
   const Vec<D> X_ij = s.X[j] - a.X;  // reference separation, from i to j
-  const Real R2 = X_ij.squaredNorm();
-  if (R2 <= 0) return Vec<D>::Zero();
-  // One square root and one division per pair serve both terms: gradW0 = W'(R) (X_i - X_j) / R.
-  const Real R = std::sqrt(R2), inv_R = 1 / R;
-  const Vec<D> gradW = (-s.w.derivative(R) * inv_R) * X_ij;  // d W(|X_i - X_j|) / d X_i
+  const PairWeights pw = entry_weights<D>(k, i, j, s);
+  const Vec<D> gradW = pw.gradient_factor * X_ij;  // d W(|X_i - X_j|) / d X_i (zero if X_i = X_j)
   const Real VV = a.V0 * s.V0[j];
-  Vec<D> f = VV * (a.PL + s.PL[j]) * gradW;
+  Vec<D> f = sum_times<D>(a.PL, s.PL[j], VV * gradW);
   if constexpr (Viscous) f += viscous_pair_force<D>(i, j, s, av);
   if (hourglass > 0) {
     // Error of the separation the two deformation gradients predict against the actual one,
@@ -421,10 +495,12 @@ GEOSPH_HD Vec<D> tl_pair_force(const TLPairSide<D>& a, Index j, const TLState<D>
     const Real r2 = x_ij.squaredNorm();
     if (r2 > 0 && (a.current || current_j)) {
       const Vec<D> e = x_ij * (1 / std::sqrt(r2));
-      const Mat<D> F_pair = a.current && current_j ? Mat<D>(a.F + s.F[j]) : Mat<D>(2 * (a.current ? a.F : s.F[j]));
-      const Real delta = (F_pair * X_ij - 2 * x_ij).dot(e);
-      const Real E = Real(0.5) * (a.E + s.mats.E[s.material[j]]);  // pairs across strata: the mean
-      f -= Real(0.5) * hourglass * VV * s.w.value(R) * E * inv_R * inv_R * delta * e;
+      // F_pair = F_i + F_j, or twice the current one's.
+      const Mat<D>& F_a = a.current ? a.F : s.F[j];
+      const Mat<D>& F_b = current_j ? s.F[j] : a.F;
+      const Real delta = (sum_times<D>(F_a, F_b, X_ij) - 2 * x_ij).dot(e);
+      // h = W(R) E_ij / R^2, E_ij the pair's mean modulus (pairs across strata).
+      f -= (Real(0.5) * hourglass * VV * pw.hourglass_weight * delta) * e;
     }
   }
   return f;
@@ -464,7 +540,7 @@ GEOSPH_HD Vec<D> internal_force(Index i, const TLState<D>& s, Real hourglass, co
   Vec<D> f = Vec<D>::Zero();
   const TLPairSide<D> side(i, s);
   for (Index k = s.offsets[i]; k < s.offsets[i + 1]; ++k)
-    f += tl_pair_force<D, Viscous>(side, s.neighbours[k], s, hourglass, av);
+    f += tl_pair_force<D, Viscous>(side, k, s.neighbours[k], s, hourglass, av);
   return f + contact_force<D>(i, s);
 }
 
