@@ -139,8 +139,12 @@ void check_momentum_conservation() {
 /// and on OpenMP threads (pairs across blocks). The two sum the same pair forces in another
 /// order, so they agree to round-off of the sums: 1e-12 of the largest acceleration (double), where
 /// a pair missed or counted twice changes a particle's by a pair's share, ~1e-2 of it.
+/// With `weights`, the same for the T pairs' reference weights kept per T-list entry
+/// (SolidParams::keep_pair_weights) against evaluated by each pass, in both force passes: the
+/// stress pass's F and the pair forces from the table must be those of the kernel, entry by
+/// entry (a weight read from another entry moves a force by a pair's share).
 template <int D, class Space>
-void check_pairs_once_equals_the_gather(int threads) {
+void check_pairs_once_equals_the_gather(int threads, bool weights = false) {
   auto ps = block<D>(9, 7, D == 3 ? 5 : 0, 0.01, 2000);
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -158,8 +162,9 @@ void check_pairs_once_equals_the_gather(int threads) {
   p.eps_limit = Real(0.5);  // damage on: the cut pairs are skipped, contact pairs form
   const int keep_threads = omp_get_max_threads();
   omp_set_num_threads(threads);
-  auto accelerations = [&](bool pairs_once) {
+  auto accelerations = [&](bool pairs_once, bool keep_weights = true) {
     p.pairs_once = pairs_once;
+    p.keep_pair_weights = keep_weights;
     auto solid = make_tl_solid<D, Space>(ps, ElasticOnly{Elastic::from_E_nu(Real(1e7), Real(0.3))}, p);
     auto& s = solid->particles();
     auto damage = s.template get<Real>(solid::field::damage);
@@ -168,13 +173,19 @@ void check_pairs_once_equals_the_gather(int threads) {
     const auto a = s.template get<Vec<D>>(solid::field::acceleration);
     return std::vector<Vec<D>>(a.data(), a.data() + s.size());
   };
-  const auto once = accelerations(true), gathered = accelerations(false);
+  // (weights: kept against evaluated, in the pairs-once pass and in the gather)
+  const auto once = accelerations(true), gathered = weights ? accelerations(true, false) : accelerations(false);
+  const auto gathered_kept = weights ? accelerations(false) : once;
+  const auto gathered_evaluated = weights ? accelerations(false, false) : once;
   omp_set_num_threads(keep_threads);
   double scale = 0;
   for (const auto& a : gathered) scale = std::max(scale, double(a.norm()));
   ASSERT_GT(scale, 0.0);
   for (std::size_t i = 0; i < once.size(); ++i)
     EXPECT_LT((once[i] - gathered[i]).norm(), 1e-12 * scale) << "particle " << i << " of " << once.size();
+  if (weights)
+    for (std::size_t i = 0; i < once.size(); ++i)
+      EXPECT_LT((gathered_kept[i] - gathered_evaluated[i]).norm(), 1e-12 * scale) << "gather, particle " << i;
 }
 
 /// First longitudinal mode of a free-free bar, nu = 0 so there is no lateral coupling:
@@ -238,6 +249,8 @@ TEST(TLSolid, PairsOnceForcesEqualTheGather3D) {
   check_pairs_once_equals_the_gather<3, exec::Serial>(1);
   check_pairs_once_equals_the_gather<3, exec::OpenMP>(4);
 }
+TEST(TLSolid, KeptPairWeightsEqualEvaluatedOnes2D) { check_pairs_once_equals_the_gather<2, exec::OpenMP>(3, true); }
+TEST(TLSolid, KeptPairWeightsEqualEvaluatedOnes3D) { check_pairs_once_equals_the_gather<3, exec::OpenMP>(4, true); }
 
 TEST(TLSolid, FreeBarPeriodWithinThreePercent) {
   // validation.md V5 at CI resolution (40 particles along the bar); the convergence table in
