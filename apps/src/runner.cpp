@@ -592,7 +592,7 @@ struct MemoryEstimate {
 };
 
 template <int D>
-MemoryEstimate estimate_memory(const CaseSpec& spec) {
+MemoryEstimate estimate_memory(const CaseSpec& spec, exec::Backend backend) {
   MemoryEstimate e;
   const double d = spec.demo.spacing;
   for (const auto& b : spec.in<D>().bodies) e.particles += shapes::volume<D>(b.shape) / std::pow(d, D);
@@ -620,7 +620,8 @@ MemoryEstimate estimate_memory(const CaseSpec& spec) {
     // F^{n+1} and P L, joined counts, correction flags; the T list (and its pair weights, 2 reals
     // an entry).
     per += 5 * M + (D == 2 ? 2 * R : 0) + 2 * R + I + V + 3 * M + 2 * I + list(rf);
-    if (spec.solid.keep_pair_weights) per += 2 * R * lattice_neighbours(rf);  // (arrays of the list's own length)
+    if (solid::keeps_pair_weights(spec.solid.pair_weights, backend != exec::Backend::cuda))
+      per += 2 * R * lattice_neighbours(rf);  // (arrays of the list's own length)
     // Contact (several bodies, or damage): Bc, tau_c, Lc (Bc_zz); the U list with its cell list
     // (keys, order, sorted x) and the positions at its last build.
     if (spec.in<D>().bodies.size() > 1 || spec.solid.any_damage())
@@ -664,7 +665,7 @@ constexpr double set_up_peak_factor = 1.3;
 /// set_up_peak_factor), before generating a particle.
 template <int D>
 void refuse_too_large(const CaseSpec& spec, const RunOptions& opt, exec::Backend backend) {
-  const auto e = estimate_memory<D>(spec);
+  const auto e = estimate_memory<D>(spec, backend);
   const double avail = memory_available(backend);
   if (avail > 0 && set_up_peak_factor * e.bytes > avail)
     throw Failure(exit_bad_input, fmt::format("{}: the case needs about {:.3g} GiB while it is set up ({:.3g} particles at spacing "
@@ -1787,7 +1788,7 @@ template <int D>
 int check_dim(const CaseSpec& spec, const RunOptions& opt) {
   bool refused = false;  // a validation `run` would fail
   // The memory first, from the shapes alone: a case too large is refused before a particle is made.
-  const auto mem = estimate_memory<D>(spec);
+  const auto mem = estimate_memory<D>(spec, opt.backend);
   const double avail = memory_available(opt.backend);
   fmt::print("case '{}' ({}D) from {}\n", spec.name, D, opt.case_file.string());
   for (const auto& b : spec.in<D>().bodies) fmt::print("  body '{}': density {:g} kg/m^3\n", b.name, double(b.density));

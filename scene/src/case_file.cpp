@@ -662,7 +662,12 @@ CaseSpec read_case(const config::Document& doc) {
     c.solid.damage_before_forces =
         sol && sol->get_choice_or("damage_update", "end_of_step", {"end_of_step", "before_forces"}) == "before_forces";
     c.solid.pairs_once = !sol || sol->get_choice_or("force_pass", "pairs_once", {"pairs_once", "gather"}) == "pairs_once";
-    c.solid.keep_pair_weights = !sol || sol->get_choice_or("pair_weights", "kept", {"kept", "evaluated"}) == "kept";
+    if (sol) {
+      const std::string w = sol->get_choice_or("pair_weights", "automatic", {"automatic", "kept", "evaluated"});
+      c.solid.pair_weights = w == "kept"        ? solid::PairWeightStorage::kept
+                             : w == "evaluated" ? solid::PairWeightStorage::evaluated
+                                                : solid::PairWeightStorage::automatic;
+    }
     c.solid.gravity = sol ? sol->get_or<std::vector<double>>("gravity", std::vector<double>(std::size_t(c.dimension), 0.0))
                           : std::vector<double>(std::size_t(c.dimension), 0.0);
     if (c.solid.gravity.size() != std::size_t(c.dimension)) sol->fail("gravity", "expected " + std::to_string(c.dimension) + " numbers");

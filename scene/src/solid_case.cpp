@@ -180,7 +180,7 @@ std::unique_ptr<solid::SolidStepper<D>> make_solid_stepper(const CaseSpec& spec,
   p.detach_fragments = spec.solid.detach_fragments;
   p.damage_before_forces = spec.solid.damage_before_forces;
   p.pairs_once = spec.solid.pairs_once;
-  p.keep_pair_weights = spec.solid.keep_pair_weights;
+  p.pair_weights = spec.solid.pair_weights;
   p.contact_friction = Real(spec.solid.contact_friction);
   p.contact_friction_pairs = spec.solid.friction_pairs;
   p.viscosity_alpha = Real(spec.solid.viscosity_alpha);

@@ -335,6 +335,8 @@ class HypreSolver final : public PoissonSolver {
 
 }  // namespace
 
+void ensure_hypre_runtime() { HypreRuntime::ensure(); }
+
 std::unique_ptr<PoissonSolver> make_hypre_solver(const SolverOptions& o) { return std::make_unique<HypreSolver>(o); }
 
 }  // namespace geosph::linalg::detail

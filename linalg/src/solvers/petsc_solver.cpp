@@ -24,8 +24,11 @@
 // hypre call returns it: one failed BoomerAMG setup or solve (a diverging run, say) would make
 // every later PCHYPRE in the process fail at HYPRE_BoomerAMGCreate. PETSc's PCHYPRE does not clear
 // it, so this backend does, before each call into hypre and after a failure. Only where PETSc's
-// hypre is the hypre this library links (the host build: Debian's libHYPRE for both).
-#if defined(PETSC_HAVE_HYPRE) && defined(GEOSPH_LINALG_HYPRE) && !defined(GEOSPH_LINALG_HYPRE_CUDA)
+// hypre is the hypre this library links: the host build (Debian's libHYPRE for both) and a CUDA
+// PETSc built against this build's CUDA hypre (PETSC_HAVE_HYPRE_DEVICE); not the cuda preset with
+// Debian's host PETSc beside the CUDA hypre.
+#if defined(PETSC_HAVE_HYPRE) && defined(GEOSPH_LINALG_HYPRE) && \
+    (!defined(GEOSPH_LINALG_HYPRE_CUDA) || defined(PETSC_HAVE_HYPRE_DEVICE))
 #include <HYPRE_utilities.h>
 #define GEOSPH_PETSC_CLEARS_HYPRE 1
 #endif
@@ -145,9 +148,19 @@ std::string hypre_defaults(const SolverOptions& o, bool device) {
   return s;
 }
 
+/// PETSc for the process, after hypre where PETSc's hypre is this library's CUDA hypre: hypre is
+/// then initialised before PETSc and finalised after it (static objects end in the reverse order),
+/// as when a hypre solver ran first (the order the GPU tests ran in).
+std::shared_ptr<PetscRuntime> petsc_runtime() {
+#if defined(GEOSPH_PETSC_SELECTS_HYPRE_MEMORY) && defined(GEOSPH_LINALG_HYPRE)
+  ensure_hypre_runtime();
+#endif
+  return PetscRuntime::get();
+}
+
 class PetscSolver final : public PoissonSolver {
  public:
-  explicit PetscSolver(const SolverOptions& o) : PoissonSolver(o), rt_(PetscRuntime::get()) {
+  explicit PetscSolver(const SolverOptions& o) : PoissonSolver(o), rt_(petsc_runtime()) {
     if (o.memory == SolverMemory::device && !petsc_device_built())
       throw std::invalid_argument("petsc backend: device memory asked for, but this PETSc is not CUDA-built "
                                   "(scripts/build-petsc-cuda.sh, -DGEOSPH_PETSC_CUDA_ROOT)");
@@ -275,6 +288,15 @@ class PetscSolver final : public PoissonSolver {
   /// hypre's memory location and execution policy for this solver (GEOSPH_PETSC_SELECTS_HYPRE_MEMORY).
   void select_hypre_memory() const {
 #ifdef GEOSPH_PETSC_SELECTS_HYPRE_MEMORY
+    // hypre first: a hypre call before HYPRE_Initialize initialises it but sets hypre's sticky
+    // error flag ("_hypre_handle is not initialized"), and PCHYPRE's HYPRE_BoomerAMGCreate then
+    // returned it (error code 1: every petsc PPE of a CUDA PETSc failed on the H100 in the
+    // twenty-sixth session, when no hypre solver had run before it in the process).
+#ifdef GEOSPH_LINALG_HYPRE
+    ensure_hypre_runtime();
+#else
+    if (!HYPRE_Initialized()) HYPRE_Initialize();
+#endif
     HYPRE_SetMemoryLocation(device_ ? HYPRE_MEMORY_DEVICE : HYPRE_MEMORY_HOST);
     HYPRE_SetExecutionPolicy(device_ ? HYPRE_EXEC_DEVICE : HYPRE_EXEC_HOST);
 #endif

@@ -645,12 +645,12 @@ class TLSolid final : public SolidStepper<D> {
     PL_ = exec::Array<Mat<D>>(Space::memory, n, "P L");
     auto joined = joined_.view();
     exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { joined[i] = -1; });  // none computed yet
-    if (params_.keep_pair_weights) keep_pair_weights();
+    if (keeps_pair_weights(params_.pair_weights, Space::memory == exec::MemorySpace::host)) keep_pair_weights();
   }
 
   /// The T pairs' reference weights (pair_weights), one per T-list entry: the reference
   /// positions, the T lists and the materials are fixed, so they are computed once here and
-  /// read by both passes instead of the kernel (SolidParams::keep_pair_weights).
+  /// read by both passes instead of the kernel (SolidParams::pair_weights).
   void keep_pair_weights() {
     const Index entries = Index(tl_.entries);
     T_gradient_factor_ = exec::Array<Real>(Space::memory, entries, "T pair gradient factors");
@@ -778,7 +778,7 @@ class TLSolid final : public SolidStepper<D> {
   exec::Array<Real> work_;
   exec::Array<Mat<D>> M_T_, F_next_, PL_;
   exec::Array<Index> joined_, correction_ok_;
-  exec::Array<Real> T_gradient_factor_, T_hourglass_weight_;  // empty unless keep_pair_weights
+  exec::Array<Real> T_gradient_factor_, T_hourglass_weight_;  // empty unless the weights are kept
   ContactFriction friction_;       // Coulomb friction of contact (off: the seed's rough contact)
   Index loads_ = 0;                // surface loads (field surface_load)
   SurfacePressures pressures_;     // their pressures now

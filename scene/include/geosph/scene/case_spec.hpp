@@ -8,6 +8,7 @@
 #include "geosph/core/config/document.hpp"
 #include "geosph/core/particles/generate.hpp"
 #include "geosph/solid/contact/friction.hpp"
+#include "geosph/solid/tl/pair_weight_storage.hpp"
 
 namespace geosph::scene {
 
@@ -55,7 +56,7 @@ struct SolidSpec {
   bool detach_fragments = false;         // a particle left with <= D joined T neighbours detaches
   bool damage_before_forces = false;     // solid.damage_update = "before_forces" (the order before review item 6)
   bool pairs_once = true;                // solid.force_pass = "pairs_once" (host, one rank) or "gather"
-  bool keep_pair_weights = true;         // solid.pair_weights = "kept" (per T-list entry) or "evaluated"
+  solid::PairWeightStorage pair_weights = solid::PairWeightStorage::automatic;  // solid.pair_weights
   double contact_friction = -1;          // Coulomb coefficient of contact; < 0: none (rough)
   std::vector<solid::ContactFrictionPair> friction_pairs;  // [[solid.friction_pairs]]
   double viscosity_alpha = 0, viscosity_beta = 0;  // Monaghan's artificial viscosity (none by default)

@@ -70,7 +70,7 @@ void dry_elastic_block_holds_its_minimum() {
                              + 2 * R + I + V;                // eps_p, damage; corrected; a
   const std::size_t kept = 3 * M + 2 * I;                    // M_T, F^{n+1}, P L; joined counts, correction flags
   const std::size_t entries = std::size_t(s->tl_entries());
-  const std::size_t weights = 2 * R * entries;               // the T pairs' kept weights (keep_pair_weights)
+  const std::size_t weights = 2 * R * entries;               // the T pairs' kept weights (automatic: kept on the host)
   // The T list: n + 1 offsets and its entries, with the headroom build_neighbour_list gives a
   // new list (entries / 10 + 16).
   const std::size_t list_min = I * (std::size_t(n) + 1 + entries), list_max = list_min + I * (entries / 10 + 16);

@@ -140,7 +140,7 @@ void check_momentum_conservation() {
 /// order, so they agree to round-off of the sums: 1e-12 of the largest acceleration (double), where
 /// a pair missed or counted twice changes a particle's by a pair's share, ~1e-2 of it.
 /// With `weights`, the same for the T pairs' reference weights kept per T-list entry
-/// (SolidParams::keep_pair_weights) against evaluated by each pass, in both force passes: the
+/// (SolidParams::pair_weights) against evaluated by each pass, in both force passes: the
 /// stress pass's F and the pair forces from the table must be those of the kernel, entry by
 /// entry (a weight read from another entry moves a force by a pair's share).
 template <int D, class Space>
@@ -164,7 +164,7 @@ void check_pairs_once_equals_the_gather(int threads, bool weights = false) {
   omp_set_num_threads(threads);
   auto accelerations = [&](bool pairs_once, bool keep_weights = true) {
     p.pairs_once = pairs_once;
-    p.keep_pair_weights = keep_weights;
+    p.pair_weights = keep_weights ? solid::PairWeightStorage::kept : solid::PairWeightStorage::evaluated;
     auto solid = make_tl_solid<D, Space>(ps, ElasticOnly{Elastic::from_E_nu(Real(1e7), Real(0.3))}, p);
     auto& s = solid->particles();
     auto damage = s.template get<Real>(solid::field::damage);

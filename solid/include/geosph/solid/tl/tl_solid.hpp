@@ -8,6 +8,7 @@
 // (prescribed velocity), membrane ghost (prescribed collision stress, follows the sample).
 // Deformable particles may have velocity components held at zero (field `fixed`, bit k for
 // component k): supports and rollers of a body that still carry its stress.
+#include "geosph/solid/tl/pair_weight_storage.hpp"
 #include <stdexcept>
 
 #include "geosph/core/particles/halo.hpp"
@@ -58,9 +59,9 @@ struct SolidParams {
   bool pairs_once = true;
   // Each T pair's reference weights (the kernel gradient's factor and the hourglass weight,
   // tl/detail/passes.hpp pair_weights) kept per T-list entry, 2 reals an entry (416 bytes a
-  // particle in a 3D lattice at 1.99 d), instead of evaluated by each pass. Case key
-  // solid.pair_weights ("kept" or "evaluated").
-  bool keep_pair_weights = true;
+  // particle in a 3D lattice at 1.99 d), or evaluated by each pass (pair_weight_storage.hpp says
+  // which automatic takes). Case key solid.pair_weights.
+  PairWeightStorage pair_weights = PairWeightStorage::automatic;
 };
 
 /// Fields the solid adds to a particle set (besides x, X, v, m, V0, body).

@@ -59,7 +59,7 @@ struct TLState {
   exec::View<Mat<D>> F_next;   // F^{n+1} from tl_gather, for constitutive_update
   exec::View<Mat<D>> PL;       // P_i L_i, read by every neighbour's force (internal_force)
   // The T pairs' reference weights, one per T-list entry (reference_pair_weights), when the
-  // solid keeps them (SolidParams::keep_pair_weights); empty: each pass evaluates the kernel.
+  // solid keeps them (SolidParams::pair_weights); empty: each pass evaluates the kernel.
   exec::View<const Real> T_gradient_factor, T_hourglass_weight;
   bool damage_on = false;                         // some material has eps_limit > 0
   // Contact (U set): a Verlet list over current positions; pairs are filtered by ContactPair.
@@ -218,7 +218,10 @@ GEOSPH_HD void tl_gather(Index i, const TLState<D>& s) {
       const bool ok = correction_from_moment<D>(M, L) && correction_is_bounded<D>(L, Real(4)) &&
                       !(s.detach_fragments && is_fragment<D>(now));
       s.M_T[i] = M;
-      s.L[i] = L;
+      // A correction that failed its tests is I: its F is not used (no stress), and the inverse
+      // of a nearly singular M is round-off (the GPU's and the host's differed by 10 times the
+      // largest usable L in TLSolidGpu.SceneFeaturesMatchHost3D).
+      s.L[i] = ok ? L : Mat<D>::Identity();
       s.correction_ok[i] = ok ? 1 : 0;
       s.joined[i] = joined = now;
     }
