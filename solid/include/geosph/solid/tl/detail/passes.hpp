@@ -158,6 +158,13 @@ GEOSPH_HD PairWeights pair_weights(Real R2, Real E_ij, const CubicSpline<D>& w) 
   const Real R = std::sqrt(R2), inv_R = 1 / R;
   return {-w.derivative(R) * inv_R, w.value(R) * E_ij * inv_R * inv_R};
 }
+/// The gradient factor alone (the stress pass's F needs no hourglass weight), the same number.
+template <int D>
+GEOSPH_HD Real pair_gradient_factor(Real R2, const CubicSpline<D>& w) {
+  if (!(R2 > 0)) return 0;
+  const Real R = std::sqrt(R2), inv_R = 1 / R;
+  return -w.derivative(R) * inv_R;
+}
 
 /// The mean Young's modulus of a pair (pairs across strata; the hourglass force's stiffness).
 template <int D>
@@ -187,7 +194,7 @@ GEOSPH_HD Mat<D> tl_deformation_gradient(Index i, const TLState<D>& s, const Mat
     const Index j = s.neighbours[k];
     if (!accept(i, j)) continue;
     const Vec<D> X_ij = s.X[j] - Xi;
-    const Real c = s.V0[j] * entry_weights<D>(k, i, j, s).gradient_factor;
+    const Real c = s.V0[j] * (s.T_gradient_factor.size() > 0 ? s.T_gradient_factor[k] : pair_gradient_factor<D>(X_ij.squaredNorm(), s.w));
     const Vec<D> dx = s.x[j] - xi;
     for (int a = 0; a < D; ++a)
       for (int b = 0; b < D; ++b) G[a][b] += c * dx(a) * X_ij(b);
