@@ -148,19 +148,35 @@ std::string hypre_defaults(const SolverOptions& o, bool device) {
   return s;
 }
 
-/// PETSc for the process, after hypre where PETSc's hypre is this library's CUDA hypre: hypre is
-/// then initialised before PETSc and finalised after it (static objects end in the reverse order),
-/// as when a hypre solver ran first (the order the GPU tests ran in).
-std::shared_ptr<PetscRuntime> petsc_runtime() {
-#if defined(GEOSPH_PETSC_SELECTS_HYPRE_MEMORY) && defined(GEOSPH_LINALG_HYPRE)
-  ensure_hypre_runtime();
+/// Where PETSc's hypre is a CUDA hypre, hypre initialised before any hypre call (select_hypre_memory):
+/// a hypre call before HYPRE_Initialize initialises it but sets hypre's sticky error flag
+/// ("_hypre_handle is not initialized"), and PCHYPRE's HYPRE_BoomerAMGCreate then returned it
+/// (error code 1: every petsc PPE of the CUDA PETSc failed on the H100 in the twenty-sixth session
+/// when no hypre solver had run before it in the process). A device solver takes the library's
+/// hypre runtime (initialised before PETSc, finalised after it, the order of the GPU tests); a
+/// host solver initialises hypre without finalising it at exit: PETSc, which then owns the CUDA
+/// device, releases it first, and hypre's finalisation after that printed "CUDA ERROR (driver
+/// shutting down)" at the end of a host run.
+void ensure_hypre_for_petsc(bool device) {
+#ifdef GEOSPH_PETSC_SELECTS_HYPRE_MEMORY
+#ifdef GEOSPH_LINALG_HYPRE
+  if (device) ensure_hypre_runtime();
 #endif
+  if (!HYPRE_Initialized()) HYPRE_Initialize();
+#else
+  (void)device;
+#endif
+}
+
+std::shared_ptr<PetscRuntime> petsc_runtime(bool device) {
+  ensure_hypre_for_petsc(device);
   return PetscRuntime::get();
 }
 
 class PetscSolver final : public PoissonSolver {
  public:
-  explicit PetscSolver(const SolverOptions& o) : PoissonSolver(o), rt_(petsc_runtime()) {
+  explicit PetscSolver(const SolverOptions& o)
+      : PoissonSolver(o), rt_(petsc_runtime(petsc_device_built() && o.memory == SolverMemory::device)) {
     if (o.memory == SolverMemory::device && !petsc_device_built())
       throw std::invalid_argument("petsc backend: device memory asked for, but this PETSc is not CUDA-built "
                                   "(scripts/build-petsc-cuda.sh, -DGEOSPH_PETSC_CUDA_ROOT)");
@@ -288,15 +304,7 @@ class PetscSolver final : public PoissonSolver {
   /// hypre's memory location and execution policy for this solver (GEOSPH_PETSC_SELECTS_HYPRE_MEMORY).
   void select_hypre_memory() const {
 #ifdef GEOSPH_PETSC_SELECTS_HYPRE_MEMORY
-    // hypre first: a hypre call before HYPRE_Initialize initialises it but sets hypre's sticky
-    // error flag ("_hypre_handle is not initialized"), and PCHYPRE's HYPRE_BoomerAMGCreate then
-    // returned it (error code 1: every petsc PPE of a CUDA PETSc failed on the H100 in the
-    // twenty-sixth session, when no hypre solver had run before it in the process).
-#ifdef GEOSPH_LINALG_HYPRE
-    ensure_hypre_runtime();
-#else
-    if (!HYPRE_Initialized()) HYPRE_Initialize();
-#endif
+    ensure_hypre_for_petsc(device_);  // (before any hypre call: see there)
     HYPRE_SetMemoryLocation(device_ ? HYPRE_MEMORY_DEVICE : HYPRE_MEMORY_HOST);
     HYPRE_SetExecutionPolicy(device_ ? HYPRE_EXEC_DEVICE : HYPRE_EXEC_HOST);
 #endif

@@ -17,13 +17,14 @@
 // Register hints per pass for the CUDA build (exec::MinBlocksPerSM; 0: none). Set at configure
 // time (-DGEOSPH_MIN_BLOCKS_FORCE=3 ...) to compare variants on the GPU machine
 // (scripts/device-profile VARIANTS); the defaults are what docs/performance.md measured best on
-// the H200: the gather at 3 blocks (80 registers, 294 us against 347 us at its own 94), the force
-// pass without a hint (3 blocks: 80 registers and spills, 1.50 ms against 1.17 ms).
+// the H200: the gather at 3 blocks (80 registers, 294 us against 347 us at its own 94); the force
+// pass at 2 (3 blocks: 80 registers and spills, 1.50 ms against 1.17 ms; 2 blocks keep it at 128
+// registers without spills, where the pair body now takes 130 unbounded: one block per SM).
 #ifndef GEOSPH_MIN_BLOCKS_GATHER
 #define GEOSPH_MIN_BLOCKS_GATHER 3
 #endif
 #ifndef GEOSPH_MIN_BLOCKS_FORCE
-#define GEOSPH_MIN_BLOCKS_FORCE 0
+#define GEOSPH_MIN_BLOCKS_FORCE 2
 #endif
 
 namespace geosph::solid {
@@ -660,8 +661,10 @@ class TLSolid final : public SolidStepper<D> {
     auto c = T_gradient_factor_.view();
     auto h = T_hourglass_weight_.view();
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
+      const Real E_i = s.mats.E[s.material[i]];
       for (Index k = s.offsets[i]; k < s.offsets[i + 1]; ++k) {
-        const PairWeights pw = entry_weights<D>(k, i, s.neighbours[k], s);
+        const Index j = s.neighbours[k];
+        const PairWeights pw = entry_weights<D>(k, j, Vec<D>(s.X[j] - s.X[i]), E_i, s);
         c[k] = pw.gradient_factor;
         h[k] = pw.hourglass_weight;
       }

@@ -58,7 +58,7 @@ struct TLState {
   exec::View<Index> correction_ok;  // 1: L = M_T^-1 passed its tests for that set (tl_gather)
   exec::View<Mat<D>> F_next;   // F^{n+1} from tl_gather, for constitutive_update
   exec::View<Mat<D>> PL;       // P_i L_i, read by every neighbour's force (internal_force)
-  // The T pairs' reference weights, one per T-list entry (reference_pair_weights), when the
+  // The T pairs' reference weights, one per T-list entry (pair_weights), when the
   // solid keeps them (SolidParams::pair_weights); empty: each pass evaluates the kernel.
   exec::View<const Real> T_gradient_factor, T_hourglass_weight;
   bool damage_on = false;                         // some material has eps_limit > 0
@@ -166,23 +166,18 @@ GEOSPH_HD Real pair_gradient_factor(Real R2, const CubicSpline<D>& w) {
   return -w.derivative(R) * inv_R;
 }
 
-/// The mean Young's modulus of a pair (pairs across strata; the hourglass force's stiffness).
+/// The weights of T-list entry k (neighbour j, X_ij = X_j - X_i, E_i the row particle's Young's
+/// modulus): kept (s.T_gradient_factor non-empty) or evaluated now, with the pair's mean modulus
+/// (pairs across strata; the hourglass force's stiffness).
 template <int D>
-GEOSPH_HD Real pair_modulus(Index i, Index j, const TLState<D>& s) {
-  return Real(0.5) * (s.mats.E[s.material[i]] + s.mats.E[s.material[j]]);
-}
-
-/// The weights of T-list entry k (row i, neighbour j): kept (s.T_gradient_factor non-empty) or
-/// evaluated now.
-template <int D>
-GEOSPH_HD PairWeights entry_weights(Index k, Index i, Index j, const TLState<D>& s) {
+GEOSPH_HD PairWeights entry_weights(Index k, Index j, const Vec<D>& X_ij, Real E_i, const TLState<D>& s) {
   if (s.T_gradient_factor.size() > 0) return {s.T_gradient_factor[k], s.T_hourglass_weight[k]};
-  return pair_weights<D>((s.X[j] - s.X[i]).squaredNorm(), pair_modulus<D>(i, j, s), s.w);
+  return pair_weights<D>(X_ij.squaredNorm(), Real(0.5) * (E_i + s.mats.E[s.material[j]]), s.w);
 }
 
 /// F^{n+1} = (sum_j V0_j (x_j - x_i) (x) gradW0_ij) L^T over the accepted T pairs of row i, with
-/// gradW0_ij = c_ij X_ij (entry_weights): vector_gradient of core/operators with the reference
-/// kernel gradient from the pair's weights.
+/// gradW0_ij = c_ij X_ij (c kept per entry, or pair_gradient_factor): vector_gradient of
+/// core/operators with the reference kernel gradient from the pair's weights.
 template <int D, class Accept = EveryNeighbour>
 GEOSPH_HD Mat<D> tl_deformation_gradient(Index i, const TLState<D>& s, const Mat<D>& L, const Accept& accept = {}) {
   // The sum in scalars: Eigen's outer product of two temporaries went through the stack and
@@ -471,9 +466,10 @@ struct TLPairSide {
   Vec<D> X, x;
   Mat<D> PL, F;
   bool current;
-  Real V0;
+  Real E, V0;
   GEOSPH_HD TLPairSide(Index i_, const TLState<D>& s)
-      : i(i_), X(s.X[i_]), x(s.x[i_]), PL(s.PL[i_]), F(s.F[i_]), current(s.corrected[i_] == 1), V0(s.V0[i_]) {}
+      : i(i_), X(s.X[i_]), x(s.x[i_]), PL(s.PL[i_]), F(s.F[i_]), current(s.corrected[i_] == 1),
+        E(s.mats.E[s.material[i_]]), V0(s.V0[i_]) {}
 };
 
 /// The force on particle i from its joined T pair with j: the TL internal force
@@ -488,7 +484,7 @@ GEOSPH_HD Vec<D> tl_pair_force(const TLPairSide<D>& a, Index k, Index j, const T
   const Index i = a.i;
   if (!Intact{s.damage}(i, j)) return Vec<D>::Zero();
   const Vec<D> X_ij = s.X[j] - a.X;  // reference separation, from i to j
-  const PairWeights pw = entry_weights<D>(k, i, j, s);
+  const PairWeights pw = entry_weights<D>(k, j, X_ij, a.E, s);
   const Vec<D> gradW = pw.gradient_factor * X_ij;  // d W(|X_i - X_j|) / d X_i (zero if X_i = X_j)
   const Real VV = a.V0 * s.V0[j];
   Vec<D> f = sum_times<D>(a.PL, s.PL[j], VV * gradW);
@@ -505,10 +501,14 @@ GEOSPH_HD Vec<D> tl_pair_force(const TLPairSide<D>& a, Index k, Index j, const T
     const Real r2 = x_ij.squaredNorm();
     if (r2 > 0 && (a.current || current_j)) {
       const Vec<D> e = x_ij * (1 / std::sqrt(r2));
-      // F_pair = F_i + F_j, or twice the current one's.
-      const Mat<D>& F_a = a.current ? a.F : s.F[j];
-      const Mat<D>& F_b = current_j ? s.F[j] : a.F;
-      const Real delta = (sum_times<D>(F_a, F_b, X_ij) - 2 * x_ij).dot(e);
+      // F_pair X_ij with F_pair = F_i + F_j, or twice the current one's. (Values, not a reference
+      // chosen between a.F and s.F[j]: on the GPU that put the row's TLPairSide in local memory,
+      // a 416-byte stack frame, and the force pass took 1.15 ms against 0.98.)
+      const Mat<D> F_j = s.F[j];
+      const Vec<D> FX = a.current && current_j ? sum_times<D>(a.F, F_j, X_ij)
+                        : a.current            ? sum_times<D>(a.F, a.F, X_ij)
+                                               : sum_times<D>(F_j, F_j, X_ij);
+      const Real delta = (FX - 2 * x_ij).dot(e);
       // h = W(R) E_ij / R^2, E_ij the pair's mean modulus (pairs across strata).
       f -= (Real(0.5) * hourglass * VV * pw.hourglass_weight * delta) * e;
     }
