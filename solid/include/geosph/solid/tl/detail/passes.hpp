@@ -464,12 +464,12 @@ template <int D>
 struct TLPairSide {
   Index i;
   Vec<D> X, x;
-  Mat<D> PL, F;
+  Mat<D> PL;
   bool current;
   Real E, V0;
   GEOSPH_HD TLPairSide(Index i_, const TLState<D>& s)
-      : i(i_), X(s.X[i_]), x(s.x[i_]), PL(s.PL[i_]), F(s.F[i_]), current(s.corrected[i_] == 1),
-        E(s.mats.E[s.material[i_]]), V0(s.V0[i_]) {}
+      : i(i_), X(s.X[i_]), x(s.x[i_]), PL(s.PL[i_]), current(s.corrected[i_] == 1), E(s.mats.E[s.material[i_]]),
+        V0(s.V0[i_]) {}
 };
 
 /// The force on particle i from its joined T pair with j: the TL internal force
@@ -501,14 +501,13 @@ GEOSPH_HD Vec<D> tl_pair_force(const TLPairSide<D>& a, Index k, Index j, const T
     const Real r2 = x_ij.squaredNorm();
     if (r2 > 0 && (a.current || current_j)) {
       const Vec<D> e = x_ij * (1 / std::sqrt(r2));
-      // F_pair X_ij with F_pair = F_i + F_j, or twice the current one's. (Values, not a reference
-      // chosen between a.F and s.F[j]: on the GPU that put the row's TLPairSide in local memory,
-      // a 416-byte stack frame, and the force pass took 1.15 ms against 0.98.)
-      const Mat<D> F_j = s.F[j];
-      const Vec<D> FX = a.current && current_j ? sum_times<D>(a.F, F_j, X_ij)
-                        : a.current            ? sum_times<D>(a.F, a.F, X_ij)
-                                               : sum_times<D>(F_j, F_j, X_ij);
-      const Real delta = (FX - 2 * x_ij).dot(e);
+      // F_pair X_ij with F_pair = F_i + F_j, or twice the current one's. Both references name
+      // the particles' memory: one that chose between the row's copy a.F and s.F[j] put that
+      // copy in local memory on the GPU (a 416-byte stack frame; the force pass took 1.15 ms
+      // against 0.98), and copying F_j made the host's pass 1.5 times as long.
+      const Mat<D>& F_a = a.current ? s.F[i] : s.F[j];
+      const Mat<D>& F_b = current_j ? s.F[j] : s.F[i];
+      const Real delta = (sum_times<D>(F_a, F_b, X_ij) - 2 * x_ij).dot(e);
       // h = W(R) E_ij / R^2, E_ij the pair's mean modulus (pairs across strata).
       f -= (Real(0.5) * hourglass * VV * pw.hourglass_weight * delta) * e;
     }
