@@ -504,7 +504,8 @@ GEOSPH_HD Vec<D> tl_pair_force(const TLPairSide<D>& a, Index k, Index j, const T
       // F_pair X_ij with F_pair = F_i + F_j, or twice the current one's. Both references name
       // the particles' memory: one that chose between the row's copy a.F and s.F[j] put that
       // copy in local memory on the GPU (a 416-byte stack frame; the force pass took 1.15 ms
-      // against 0.98), and copying F_j made the host's pass 1.5 times as long.
+      // against 0.98), and copying F_j made the host's pass 1.5 times as long (5.2 s against 3.5
+      // over 200 steps of the LAMMPS block) for a GPU force pass of 0.96 ms against 1.035 now.
       const Mat<D>& F_a = a.current ? s.F[i] : s.F[j];
       const Mat<D>& F_b = current_j ? s.F[j] : s.F[i];
       const Real delta = (sum_times<D>(F_a, F_b, X_ij) - 2 * x_ij).dot(e);
