@@ -656,15 +656,15 @@ class TLSolid final : public SolidStepper<D> {
     const Index entries = Index(tl_.entries);
     T_gradient_factor_ = exec::Array<Real>(Space::memory, entries, "T pair gradient factors");
     T_hourglass_weight_ = exec::Array<Real>(Space::memory, entries, "T pair hourglass weights");
-    TLState<D> s = state();
-    s.T_gradient_factor = {};  // (evaluated, not read, while they are filled)
+    const TLState<D> s = state();
     auto c = T_gradient_factor_.view();
     auto h = T_hourglass_weight_.view();
     exec::for_each(Space{}, ps_.size(), [=] GEOSPH_HD(Index i) {
       const Real E_i = s.mats.E[s.material[i]];
       for (Index k = s.offsets[i]; k < s.offsets[i + 1]; ++k) {
         const Index j = s.neighbours[k];
-        const PairWeights pw = entry_weights<D>(k, j, Vec<D>(s.X[j] - s.X[i]), E_i, s);
+        // (the evaluated path's numbers: entry_weights without a table)
+        const PairWeights pw = pair_weights<D>((s.X[j] - s.X[i]).squaredNorm(), Real(0.5) * (E_i + s.mats.E[s.material[j]]), s.w);
         c[k] = pw.gradient_factor;
         h[k] = pw.hourglass_weight;
       }

@@ -8,7 +8,6 @@
 // (prescribed velocity), membrane ghost (prescribed collision stress, follows the sample).
 // Deformable particles may have velocity components held at zero (field `fixed`, bit k for
 // component k): supports and rollers of a body that still carry its stress.
-#include "geosph/solid/tl/pair_weight_storage.hpp"
 #include <stdexcept>
 
 #include "geosph/core/particles/halo.hpp"
@@ -20,6 +19,7 @@
 #include "geosph/core/particles/shared_fields.hpp"
 #include "geosph/solid/contact/friction.hpp"
 #include "geosph/solid/tl/materials.hpp"
+#include "geosph/solid/tl/pair_weight_storage.hpp"
 
 namespace geosph::solid {
 

@@ -174,10 +174,15 @@ GEOSPH_HD PairWeights entry_weights(Index k, Index j, const Vec<D>& X_ij, Real E
   if (s.T_gradient_factor.size() > 0) return {s.T_gradient_factor[k], s.T_hourglass_weight[k]};
   return pair_weights<D>(X_ij.squaredNorm(), Real(0.5) * (E_i + s.mats.E[s.material[j]]), s.w);
 }
+/// The gradient factor of entry k alone (the stress pass's F needs no hourglass weight).
+template <int D>
+GEOSPH_HD Real entry_gradient_factor(Index k, const Vec<D>& X_ij, const TLState<D>& s) {
+  return s.T_gradient_factor.size() > 0 ? s.T_gradient_factor[k] : pair_gradient_factor<D>(X_ij.squaredNorm(), s.w);
+}
 
 /// F^{n+1} = (sum_j V0_j (x_j - x_i) (x) gradW0_ij) L^T over the accepted T pairs of row i, with
-/// gradW0_ij = c_ij X_ij (c kept per entry, or pair_gradient_factor): vector_gradient of
-/// core/operators with the reference kernel gradient from the pair's weights.
+/// gradW0_ij = c_ij X_ij (entry_gradient_factor): vector_gradient of core/operators with the
+/// reference kernel gradient from the pair's weights.
 template <int D, class Accept = EveryNeighbour>
 GEOSPH_HD Mat<D> tl_deformation_gradient(Index i, const TLState<D>& s, const Mat<D>& L, const Accept& accept = {}) {
   // The sum in scalars: Eigen's outer product of two temporaries went through the stack and
@@ -189,7 +194,7 @@ GEOSPH_HD Mat<D> tl_deformation_gradient(Index i, const TLState<D>& s, const Mat
     const Index j = s.neighbours[k];
     if (!accept(i, j)) continue;
     const Vec<D> X_ij = s.X[j] - Xi;
-    const Real c = s.V0[j] * (s.T_gradient_factor.size() > 0 ? s.T_gradient_factor[k] : pair_gradient_factor<D>(X_ij.squaredNorm(), s.w));
+    const Real c = s.V0[j] * entry_gradient_factor<D>(k, X_ij, s);
     const Vec<D> dx = s.x[j] - xi;
     for (int a = 0; a < D; ++a)
       for (int b = 0; b < D; ++b) G[a][b] += c * dx(a) * X_ij(b);
