@@ -8,6 +8,7 @@
 
 #include "geosph/core/exec/algorithms.hpp"
 #include "geosph/core/math/tensor.hpp"
+#include "geosph/core/exec/atomic.hpp"
 #include "geosph/core/exec/for_each.hpp"
 #include "geosph/core/neighbours/neighbour_list.hpp"
 #include "geosph/solid/constitutive/constitutive.hpp"
@@ -51,6 +52,7 @@ class TLSolid final : public SolidStepper<D> {
     nbr::CellList<D> cells;
     nbr::build_cell_list<D>(Space{}, X, w_.radius(), cells);
     nbr::build_neighbour_list<D>(Space{}, X, w_.radius(), nbr::SameBody{body}, cells, tl_);
+    if (atomic_pairs_once()) partition_rows_by_index();  // (before anything kept per entry)
     // The solid's own per-particle arrays (not particle fields: rebuilt here, so a checkpoint or
     // a new stepper never carries stale moments).
     allocate_kept_arrays();
@@ -274,18 +276,26 @@ class TLSolid final : public SolidStepper<D> {
     auto t0 = std::chrono::steady_clock::now();
     const ArtificialViscosity av{params_.viscosity_alpha, params_.viscosity_beta, params_.spacing};
     const Index n_pass = owned_count();  // a ghost has no force of its own: it does not kick (below)
-    // Each pair once on the host with one rank (pairs_once_forces); the gather on the GPU, on ranks
-    // (a pair with a ghost would owe the ghost's owner its share) or when asked.
-    const bool pairs_once = Space::memory == exec::MemorySpace::host && params_.pairs_once && !halo_;
+    // Each pair once: on the GPU by atomic adds (atomic_pairs_once_forces), on the host with one
+    // rank within a thread's block (pairs_once_forces); the gather on ranks (a pair with a ghost
+    // would owe the ghost's owner its share) or when asked.
+    const bool atomic = atomic_pairs_once();
+    const bool blocks = !atomic && Space::memory == exec::MemorySpace::host && params_.pairs_once && !halo_;
+    if (atomic) {
+      if (av.on())
+        atomic_pairs_once_forces<true>(s, n_pass, a, alpha, av, g, has_ext, f_ext);
+      else
+        atomic_pairs_once_forces<false>(s, n_pass, a, alpha, av, g, has_ext, f_ext);
+    }
     if constexpr (Space::memory == exec::MemorySpace::host) {
-      if (pairs_once) {
+      if (blocks) {
         if (av.on())
           pairs_once_forces<true>(s, n_pass, a, alpha, av, g, has_ext, f_ext);
         else
           pairs_once_forces<false>(s, n_pass, a, alpha, av, g, has_ext, f_ext);
       }
     }
-    if (!pairs_once) {
+    if (!atomic && !blocks) {
       if (av.on())
         exec::for_each(
             Space{}, n_pass,
@@ -344,6 +354,68 @@ class TLSolid final : public SolidStepper<D> {
         a[i] = f / s.m[i] + g;
       }
     });
+  }
+
+  /// The pairs-once pass by atomic adds (the GPU's; SolidParams::pairs_once_atomic_on_host runs it
+  /// on the host for tests): each particle walks the part of its T row above its own index
+  /// (upper_, partition_rows_by_index), computes those pairs and adds each pair's force to
+  /// itself and its negative to the neighbour. The T lists are symmetric, so every pair of owned
+  /// particles is computed once, from its lower index, and summed into both, as the gather sums it
+  /// (a neighbour past the owned ones, a ghost, takes no share: its owner computes its own). Half
+  /// the gather's pair work, for 2 D atomic adds a pair; a holds the force until the last loop.
+  template <bool Viscous>
+  void atomic_pairs_once_forces(const TLState<D>& s, Index n, exec::View<Vec<D>> a, Real alpha, const ArtificialViscosity& av,
+                                const Vec<D>& g, bool has_ext, exec::View<const Vec<D>> f_ext) {
+    const auto upper = exec::View<const Index>(upper_.view());
+    exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { a[i] = Vec<D>::Zero(); });
+    exec::for_each(
+        Space{}, n,
+        [=] GEOSPH_HD(Index i) {
+          const TLPairSide<D> side(i, s);
+          Vec<D> f = Vec<D>::Zero();
+          for (Index k = upper[i]; k < s.offsets[i + 1]; ++k) {
+            const Index j = s.neighbours[k];
+            const Vec<D> f_ij = tl_pair_force<D, Viscous>(side, k, j, s, alpha, av);
+            f += f_ij;
+            if (j < n) exec::atomic_add<D>(a[j], Vec<D>(-f_ij));
+          }
+          exec::atomic_add<D>(a[i], f);
+        },
+        exec::MinBlocksPerSM<GEOSPH_MIN_BLOCKS_FORCE>{});
+    exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) {
+      Vec<D> f = a[i] + contact_force<D>(i, s);
+      if (has_ext) f += f_ext[i];
+      a[i] = f / s.m[i] + g;
+    });
+  }
+
+  /// Whether the pairs-once pass is the atomic one (the GPU's, or the host's when a test asks).
+  bool atomic_pairs_once() const {
+    return params_.pairs_once && (Space::memory != exec::MemorySpace::host || params_.pairs_once_atomic_on_host);
+  }
+
+  /// For the atomic pairs-once pass: each T row's neighbours below the particle's index first,
+  /// then those above it from upper_[i], each part in the order the list had. A warp's lanes then
+  /// walk only their upper parts (about half of each row) instead of skipping the lower entries
+  /// one by one, which would keep the warp in the pair body wherever any lane had a pair.
+  void partition_rows_by_index() {
+    const Index n = tl_.n;
+    const Index entries = Index(tl_.entries);
+    upper_ = exec::Array<Index>(Space::memory, n, "T rows' first higher neighbour");
+    exec::Array<Index> parted(Space::memory, entries, "T list partitioned");
+    const auto off = tl_.offsets_view();
+    const auto nb = tl_.indices_view();
+    auto out = parted.view();
+    auto upper = upper_.view();
+    exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) {
+      Index w = off[i];
+      for (Index k = off[i]; k < off[i + 1]; ++k)
+        if (nb[k] < i) out[w++] = nb[k];
+      upper[i] = w;
+      for (Index k = off[i]; k < off[i + 1]; ++k)
+        if (nb[k] > i) out[w++] = nb[k];  // (a particle is not its own neighbour)
+    });
+    exec::copy_bytes(Space::memory, tl_.indices.data(), Space::memory, parted.data(), sizeof(Index) * std::size_t(entries));
   }
 
   /// The surface loads' forces (surface_pressure_force) into f_load and the acceleration.
@@ -623,7 +695,7 @@ class TLSolid final : public SolidStepper<D> {
       const auto& f = ps_.raw(info.name);
       out.push_back({physics, info.name, exec::bytes_of(f.reals) + exec::bytes_of(f.indices)});
     }
-    out.push_back({"solid", "T list", tl_.bytes()});
+    out.push_back({"solid", "T list", tl_.bytes() + exec::bytes_of(upper_)});
     out.push_back({"solid", "T moments, F^{n+1}, P L, joined counts and correction flags",
                    exec::bytes_of(M_T_) + exec::bytes_of(F_next_) + exec::bytes_of(PL_) + exec::bytes_of(joined_) +
                        exec::bytes_of(correction_ok_)});
@@ -781,6 +853,7 @@ class TLSolid final : public SolidStepper<D> {
   exec::Array<Real> work_;
   exec::Array<Mat<D>> M_T_, F_next_, PL_;
   exec::Array<Index> joined_, correction_ok_;
+  exec::Array<Index> upper_;  // the atomic pairs-once pass: each T row's first higher neighbour
   exec::Array<Real> T_gradient_factor_, T_hourglass_weight_;  // empty unless the weights are kept
   ContactFriction friction_;       // Coulomb friction of contact (off: the seed's rough contact)
   Index loads_ = 0;                // surface loads (field surface_load)

@@ -143,8 +143,11 @@ void check_momentum_conservation() {
 /// (SolidParams::pair_weights) against evaluated by each pass, in both force passes: the
 /// stress pass's F and the pair forces from the table must be those of the kernel, entry by
 /// entry (a weight read from another entry moves a force by a pair's share).
+/// With `atomic`, the pairs-once pass is the GPU's (atomic adds over each row's higher
+/// neighbours, its rows partitioned by index: SolidParams::pairs_once_atomic_on_host), against
+/// the gather in the same way; on threads the adds land in another order on every run.
 template <int D, class Space>
-void check_pairs_once_equals_the_gather(int threads, bool weights = false) {
+void check_pairs_once_equals_the_gather(int threads, bool weights = false, bool atomic = false) {
   auto ps = block<D>(9, 7, D == 3 ? 5 : 0, 0.01, 2000);
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -164,6 +167,7 @@ void check_pairs_once_equals_the_gather(int threads, bool weights = false) {
   omp_set_num_threads(threads);
   auto accelerations = [&](bool pairs_once, bool keep_weights = true) {
     p.pairs_once = pairs_once;
+    p.pairs_once_atomic_on_host = atomic;
     p.pair_weights = keep_weights ? solid::PairWeightStorage::kept : solid::PairWeightStorage::evaluated;
     auto solid = make_tl_solid<D, Space>(ps, ElasticOnly{Elastic::from_E_nu(Real(1e7), Real(0.3))}, p);
     auto& s = solid->particles();
@@ -249,6 +253,14 @@ TEST(TLSolid, PairsOnceForcesEqualTheGather3D) {
   check_pairs_once_equals_the_gather<3, exec::Serial>(1);
   check_pairs_once_equals_the_gather<3, exec::OpenMP>(4);
 }
+TEST(TLSolid, AtomicPairsOnceForcesEqualTheGather2D) {
+  check_pairs_once_equals_the_gather<2, exec::Serial>(1, false, true);
+  check_pairs_once_equals_the_gather<2, exec::OpenMP>(3, false, true);
+}
+TEST(TLSolid, AtomicPairsOnceForcesEqualTheGather3D) {
+  check_pairs_once_equals_the_gather<3, exec::Serial>(1, false, true);
+  check_pairs_once_equals_the_gather<3, exec::OpenMP>(4, false, true);
+}
 TEST(TLSolid, KeptPairWeightsEqualEvaluatedOnes2D) { check_pairs_once_equals_the_gather<2, exec::OpenMP>(3, true); }
 TEST(TLSolid, KeptPairWeightsEqualEvaluatedOnes3D) { check_pairs_once_equals_the_gather<3, exec::OpenMP>(4, true); }
 
@@ -327,6 +339,17 @@ TEST(TLSolid, AStepOfOneUndamagedBodyMakesNoHostRoundTrip) {
   EXPECT_EQ(d.host_results, 0);
   EXPECT_EQ(d.copies, 0);
   EXPECT_EQ(d.passes, 10 * 5);
+  // The GPU's force pass (atomic pairs once) is three kernels: the forces zeroed, the pairs, then
+  // contact, external forces and the division by the mass once every pair has landed.
+  SolidParams atomic{Real(0.01)};
+  atomic.pairs_once_atomic_on_host = true;
+  auto gpu_like = make_tl_solid<3, exec::Serial>(block<3>(6, 5, 4, 0.01, 2000), ElasticOnly{steel}, atomic);
+  const exec::CounterValues before_atomic = exec::counter_values();
+  for (int k = 0; k < 10; ++k) gpu_like->step(dt);
+  const exec::CounterValues da = exec::counter_values() - before_atomic;
+  EXPECT_EQ(da.host_results, 0);
+  EXPECT_EQ(da.copies, 0);
+  EXPECT_EQ(da.passes, 10 * 7);
 }
 
 TEST(TLSolid, HourglassIgnoresTheStaleFOfAFailedCorrection) {

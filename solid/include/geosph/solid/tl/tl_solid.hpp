@@ -52,11 +52,14 @@ struct SolidParams {
   // Monaghan's artificial viscosity on the joined T pairs (tl/detail/passes.hpp viscous_pair_force):
   // linear (alpha) and quadratic (beta) coefficients; both 0 (the default): none.
   Real viscosity_alpha = 0, viscosity_beta = 0;
-  // Host spaces, one rank: each T pair's force computed once and written to both particles
-  // within a thread's block of particles (tl_solid_impl.hpp, the pairs-once pass); false, or on
-  // the GPU or on ranks: every particle gathers its row's pairs itself. The two differ by the
-  // order of the sums only.
+  // Each T pair's force computed once and written to both particles (tl_solid_impl.hpp, the
+  // pairs-once pass): on the host with one rank within a thread's block of particles, on the GPU
+  // by atomic adds over each row's pairs with a higher index; false, or on ranks: every particle
+  // gathers its row's pairs itself. They differ by the order of the sums only (the atomic adds'
+  // order changes from run to run; the gather's and the blocks' do not).
   bool pairs_once = true;
+  // Tests: the GPU's pairs-once pass (atomic adds) on a host space, so that CI runs its code.
+  bool pairs_once_atomic_on_host = false;
   // Each T pair's reference weights (the kernel gradient's factor and the hourglass weight,
   // tl/detail/passes.hpp pair_weights) kept per T-list entry, 2 reals an entry (416 bytes a
   // particle in a 3D lattice at 1.99 d), or evaluated by each pass (pair_weight_storage.hpp says
