@@ -1,9 +1,10 @@
 // geosph: run, check and describe SPH geomechanics cases.
 //   geosph run CASE.toml [--out DIR] [--set k=v ...] [--device cpu|serial|cuda] [--threads N]
-//                        [--resume CKPT] [--quiet] [--overwrite]
+//                        [--resume CKPT] [--wall-limit SECONDS] [--quiet] [--overwrite]
 //   geosph check CASE.toml [--set k=v ...]
 //   geosph info
-// Exit codes: apps/src/exit_codes.hpp (0 ok, 1 run failed, 2 bad input, 3 I/O, 4 no device).
+// Exit codes: apps/src/exit_codes.hpp (0 ok, 1 run failed, 2 bad input, 3 I/O, 4 no device,
+// 5 stopped at the wall limit).
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -52,6 +53,10 @@ int main(int argc, char** argv) {
   run->add_option("--device", device, "cpu (OpenMP), serial or cuda")->check(CLI::IsMember({"cpu", "openmp", "serial", "cuda", "gpu"}));
   run->add_option("--threads", opt.threads, "OpenMP threads, 0 to 1024 (default 0: all cores)")->check(CLI::Range(0, 1024));
   run->add_option("--resume", resume, "restart from a checkpoint written by an earlier run");
+  run->add_option("--wall-limit", opt.wall_limit,
+                  "stop after the step that passes this many wall seconds from the start, with a checkpoint and run.json "
+                  "to go on from (--resume); exit code 5 (a batch job's or a lease's time)")
+      ->check(CLI::PositiveNumber);
   run->add_flag("--quiet", opt.quiet, "no progress line");
   run->add_flag("--overwrite", opt.overwrite, "reuse an output directory that holds an earlier run");
   check->add_option("--sample-steps", opt.sample_steps,

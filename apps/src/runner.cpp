@@ -1716,6 +1716,21 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
       }
       if ((spec.output.snapshot_every > 0 && step % spec.output.snapshot_every == 0) || last) write_snapshot();
       if (spec.output.checkpoint_every > 0 && step % spec.output.checkpoint_every == 0 && !last) write_checkpoint();
+      // The wall limit (--wall-limit): the run stops cleanly after the step that passes it, with
+      // its probe row, a snapshot and a checkpoint of that step and run.json with the performance
+      // so far, so that a job's or a lease's time ends in a state to go on from. (On ranks rank
+      // 0's clock decides, at the probe steps: one agreement, not one a step.)
+      if (opt.wall_limit > 0 && !last && (!ranks || step % spec.output.probe_every == 0)) {
+        const bool over = since(t_start) >= opt.wall_limit;
+        if (ranks ? comm.max(root && over ? 1.0 : 0.0) > 0 : over) {
+          status = fmt::format("stopped at the wall limit ({:g} s) after step {} of {} (t = {:g} s): go on with --resume {}",
+                               opt.wall_limit, step, spec.time.steps, time, (opt.out_dir / "checkpoint.h5").string());
+          code = exit_wall_limit;
+          if (step % spec.output.probe_every != 0) write_probe();
+          if (!(spec.output.snapshot_every > 0 && step % spec.output.snapshot_every == 0)) write_snapshot();
+          break;
+        }
+      }
       if (!opt.quiet && root && (since(last_print) > (tty ? 1.0 : 10.0) || last)) {
         last_print = clock_type::now();
         const double wall = since(t_loop), done = double(step - first_step);
@@ -1727,7 +1742,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     }
     // A stopped run keeps its last periodic checkpoint: the state after a failed step is partly
     // advanced (the step threw or went non-finite midway) and is no point to resume from.
-    if (code == exit_ok) write_checkpoint();
+    if (code == exit_ok || code == exit_wall_limit) write_checkpoint();
     finish_writes();  // (a stopped run's failed-state snapshot)
     std::string error;
     if (root) try {

@@ -23,6 +23,8 @@ struct RunOptions {
   std::vector<std::string> overrides;
   std::string effective_config;  // the case after overrides, recorded in run.json
   int sample_steps = 5;          // check: steps timed for the cost estimate (0: none)
+  double wall_limit = 0;         // run: stop after the step that passes this many wall seconds,
+                                 // with a checkpoint to resume from (0: none)
 };
 
 /// Runs the case; returns an ExitCode. Errors are printed to stderr.

@@ -175,6 +175,45 @@ TEST_F(ProgramTest, ResumedRunMatchesUninterruptedRun) {
   }
 }
 
+// --wall-limit: a run stopped on time (here after its first step: the limit is passed before it)
+// exits 5 with that step's checkpoint, a snapshot, its probe row and run.json saying where it
+// stopped and how long it ran; resumed in place from that checkpoint, it ends bit-identical to
+// the uninterrupted run (the kinematic demo: as ResumedRunMatchesUninterruptedRun).
+TEST_F(ProgramTest, WallLimitStopsWithACheckpointToGoOnFrom) {
+  const auto c = write_case(small_case);
+  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "full").string() + " --quiet --device serial").code, 0);
+  const auto w = dir / "w";
+  const auto r = run("run " + c.string() + " --out " + w.string() + " --quiet --device serial --wall-limit 1e-6");
+  ASSERT_EQ(r.code, 5) << r.output;
+  const auto stopped = geosph::io::read_checkpoint(w / "checkpoint.h5");
+  EXPECT_EQ(stopped.step, 1);
+  {
+    const auto j = nlohmann::json::parse(std::ifstream(w / "run.json"));
+    EXPECT_NE(j["run"]["status"].get<std::string>().find("stopped at the wall limit"), std::string::npos) << j["run"]["status"];
+    EXPECT_EQ(j["run"]["steps"].get<int>(), 1);
+    EXPECT_GT(j["performance"]["wall_seconds"].get<double>(), 0.0);
+    std::ifstream probes(w / "probes.csv");
+    std::string line, last;
+    while (std::getline(probes, line))
+      if (!line.empty()) last = line;
+    const auto after_time = last.substr(last.find(',') + 1);  // (columns: t, step, ...)
+    EXPECT_EQ(after_time.substr(0, after_time.find(',')), "1") << "the probe row of the step it stopped at: " << last;
+    EXPECT_TRUE(fs::exists(w / "particles_000001.h5"));
+  }
+  const auto rest = run("run " + c.string() + " --out " + w.string() + " --quiet --device serial --resume " +
+                        (w / "checkpoint.h5").string());
+  ASSERT_EQ(rest.code, 0) << rest.output;
+  const auto a = geosph::io::read_checkpoint(dir / "full" / "checkpoint.h5");
+  const auto b = geosph::io::read_checkpoint(w / "checkpoint.h5");
+  EXPECT_EQ(b.step, 40);
+  EXPECT_DOUBLE_EQ(a.time, b.time);
+  ASSERT_EQ(a.fields.size(), b.fields.size());
+  for (std::size_t k = 0; k < a.fields.size(); ++k) {
+    EXPECT_EQ(a.fields[k].real, b.fields[k].real) << a.fields[k].name;  // bit-identical
+    EXPECT_EQ(a.fields[k].index, b.fields[k].index) << a.fields[k].name;
+  }
+}
+
 // A solid case the resume tests share: a Mohr-Coulomb sample with an initial stress, a supported
 // base and a plate moving onto it.
 const char* const solid_resume_case = R"([case]
