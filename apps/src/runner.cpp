@@ -589,6 +589,12 @@ struct WaterRun final : Runnable<D> {
 struct MemoryEstimate {
   double particles = 0;  // sum over the bodies of volume / d^D
   double bytes = 0;
+  // What the contact (U) list may add during the run: it starts with the pairs that can be
+  // contact pairs (across bodies' faces) and takes in every pair in reach of a particle once it
+  // detaches (solid ContactCandidate), up to the list of every pair.
+  double contact_growth = 0;
+  /// The most the run may hold: the set-up's peak or the steps' with a full contact list.
+  double peak() const;
 };
 
 template <int D>
@@ -626,8 +632,12 @@ MemoryEstimate estimate_memory(const CaseSpec& spec, exec::Backend backend) {
     if (backend == exec::Backend::cuda && spec.solid.pairs_once) per += I;
     // Contact (several bodies, or damage): Bc, tau_c, Lc (Bc_zz); the U list with its cell list
     // (keys, order, sorted x) and the positions at its last build.
-    if (spec.in<D>().bodies.size() > 1 || spec.solid.any_damage())
-      per += 3 * M + (D == 2 ? R : 0) + list(rf + skin) + 8 + I + 2 * V;
+    // The list starts with its offsets and the pairs across faces (left out of the estimate: a
+    // surface's share); the pairs inside bodies come with detachment (contact_growth).
+    if (spec.in<D>().bodies.size() > 1 || spec.solid.any_damage()) {
+      per += 3 * M + (D == 2 ? R : 0) + I + 8 + I + 2 * V;
+      e.contact_growth = e.particles * (list(rf + skin) - I);
+    }
   } else {
     per += list(rf + skin) + 8 + I + 2 * V;  // the kinematic demo's list
   }
@@ -663,17 +673,20 @@ double memory_available(exec::Backend backend) {
 /// checkpoint); 1.74-1.78 before output and check stopped copying the whole set.
 constexpr double set_up_peak_factor = 1.3;
 
-/// Refuses a case whose set-up would exceed the memory available (the estimate times
-/// set_up_peak_factor), before generating a particle.
+double MemoryEstimate::peak() const { return std::max(set_up_peak_factor * bytes, bytes + contact_growth); }
+
+/// Refuses a case whose set-up or steps would exceed the memory available (the estimate times
+/// set_up_peak_factor, or with the contact list at every pair in reach), before generating a
+/// particle.
 template <int D>
 void refuse_too_large(const CaseSpec& spec, const RunOptions& opt, exec::Backend backend) {
   const auto e = estimate_memory<D>(spec, backend);
   const double avail = memory_available(backend);
-  if (avail > 0 && set_up_peak_factor * e.bytes > avail)
-    throw Failure(exit_bad_input, fmt::format("{}: the case needs about {:.3g} GiB while it is set up ({:.3g} particles at spacing "
+  if (avail > 0 && e.peak() > avail)
+    throw Failure(exit_bad_input, fmt::format("{}: the case needs about {:.3g} GiB at its peak ({:.3g} particles at spacing "
                                               "{:g} m, {:.3g} GiB held by the run), more than the {:.3g} GiB available{}; use a "
                                               "larger spacing or a larger machine",
-                                              opt.case_file.string(), set_up_peak_factor * e.bytes / double(1 << 30), e.particles,
+                                              opt.case_file.string(), e.peak() / double(1 << 30), e.particles,
                                               spec.demo.spacing, e.bytes / double(1 << 30),
                                               avail / double(1 << 30), backend == exec::Backend::cuda ? " (host and GPU)" : ""));
 }
@@ -1809,9 +1822,9 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
   const double avail = memory_available(opt.backend);
   fmt::print("case '{}' ({}D) from {}\n", spec.name, D, opt.case_file.string());
   for (const auto& b : spec.in<D>().bodies) fmt::print("  body '{}': density {:g} kg/m^3\n", b.name, double(b.density));
-  fmt::print("memory estimate: {:.1f} MiB for {:.4g} particles, {:.1f} MiB while it is set up ({:.1f} MiB available here)\n",
-             mem.bytes / (1 << 20), mem.particles, set_up_peak_factor * mem.bytes / (1 << 20),
-             avail / (1 << 20));
+  fmt::print("memory estimate: {:.1f} MiB for {:.4g} particles, {:.1f} MiB at the peak (set-up, or every pair in the "
+             "contact list) ({:.1f} MiB available here)\n",
+             mem.bytes / (1 << 20), mem.particles, mem.peak() / (1 << 20), avail / (1 << 20));
   refuse_too_large<D>(spec, opt, opt.backend);
   auto host = generate_particles<D>(spec);  // the set-up below adds fields
   fmt::print("particles: {}\n", host.size());

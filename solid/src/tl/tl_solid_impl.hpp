@@ -11,6 +11,8 @@
 #include "geosph/core/exec/atomic.hpp"
 #include "geosph/core/exec/for_each.hpp"
 #include "geosph/core/neighbours/neighbour_list.hpp"
+// (the U list's builder for the solid's own pair predicate, ContactCandidate)
+#include "geosph/core/neighbours/detail/neighbour_list_impl.hpp"
 #include "geosph/solid/constitutive/constitutive.hpp"
 #include "geosph/solid/tl/detail/passes.hpp"
 #include "geosph/solid/tl/tl_solid.hpp"
@@ -72,7 +74,7 @@ class TLSolid final : public SolidStepper<D> {
     refresh_ghosts({geosph::field::position, geosph::field::velocity});
     if (contact_ && halo_) check_halo_covers_contact();
     if (contact_) {
-      ul_.update(Space{}, exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position)), nbr::AllPairs{});
+      update_contact_list();
       t0 = lap(times_.neighbours, t0);
     }
     const TLState<D> s = state();
@@ -98,8 +100,36 @@ class TLSolid final : public SolidStepper<D> {
     if (s.contact)
       refresh_ghosts({field::contact_correction, field::collision_stress, field::contact_left_cauchy_green,
                       field::contact_left_cauchy_green_zz});
-    if (params_.damage_before_forces) damage_pass(s);
+    if (params_.damage_before_forces) {
+      damage_pass(s);
+      if (contact_) update_contact_list();  // (the force pass's contact rows: this step's detachments)
+    }
     lap(times_.stress, t0);
+  }
+
+  /// The U list of contact candidates (ContactCandidate), rebuilt when the particles have moved
+  /// half its skin since its last build or when more particles are fully damaged than then (a
+  /// detachment makes the particle's own-body pairs contact pairs). One reduction a step more
+  /// than the skin's check; the list of a scene with intact bodies holds only the pairs across
+  /// their faces (measured on the contact block, docs/performance.md).
+  void update_contact_list() {
+    const auto x = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position));
+    if (params_.contact_list_all_pairs) {
+      ul_.update(Space{}, x, nbr::AllPairs{});
+      return;
+    }
+    const Index n = ps_.size();
+    if (work_.size() != n) work_ = exec::Array<Real>(Space::memory, n, "solid reductions");
+    auto w = work_.view();
+    const auto damage = exec::View<const Real>(ps_.template get<Real>(field::damage));
+    exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { w[i] = damage[i] >= 1 ? Real(1) : Real(0); });
+    const double detached = n > 0 ? double(exec::reduce_sum(Space{}, exec::View<const Real>{w.data(), n})) : 0.0;
+    const Real h = w_.radius();
+    const ContactCandidate<D> candidates{exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::ref_position)),
+                                         exec::View<const Index>(ps_.template get<Index>(geosph::field::body)),
+                                         exec::View<const Index>(ps_.template get<Index>(field::kinematic)), damage,
+                                         4 * h * h};
+    if (ul_.update(Space{}, x, candidates, detached != detached_at_build_)) detached_at_build_ = detached;
   }
 
   /// Damage from this step's plastic strain (update_damage). At the end of the step by default, so
@@ -854,6 +884,7 @@ class TLSolid final : public SolidStepper<D> {
   exec::Array<Mat<D>> M_T_, F_next_, PL_;
   exec::Array<Index> joined_, correction_ok_;
   exec::Array<Index> upper_;  // the atomic pairs-once pass: each T row's first higher neighbour
+  double detached_at_build_ = -1;  // fully damaged particles when the U list was built
   exec::Array<Real> T_gradient_factor_, T_hourglass_weight_;  // empty unless the weights are kept
   ContactFriction friction_;       // Coulomb friction of contact (off: the seed's rough contact)
   Index loads_ = 0;                // surface loads (field surface_load)

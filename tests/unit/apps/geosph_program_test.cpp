@@ -819,8 +819,9 @@ TEST_F(ProgramTest, CheckPrintsTheRunsCostFromTimedSampleSteps) {
 // hold, by physics, against the estimate a case is admitted with. The estimate counts shape volume
 // / d^D particles and an interior particle's neighbours (a body's surface particles have fewer), so
 // it cannot be exact; measured 1-8% from what is held on these cases (estimate / held, bytes a
-// particle, with the T pair weights the host keeps: cantilever 583 / 550, 2D ring 799 / 809,
-// drained Selborne 1467 / 1355; before them 451 / 428, 668 / 682, 1335 / 1229). The bound, 15%, fails an estimate that leaves out or
+// particle, with the T pair weights the host keeps and the contact list of candidates alone:
+// cantilever 583 / 550, 2D ring 730 / 726, drained Selborne 1398 / 1273; with every pair in the
+// contact list 799 / 809 and 1467 / 1355; before the weights 451 / 428, 668 / 682, 1335 / 1229). The bound, 15%, fails an estimate that leaves out or
 // double counts a physics' fields (contact is about 250 bytes of 680 in 2D). And contact's share
 // appears exactly where the scene has contact.
 TEST_F(ProgramTest, CheckReportsBytesPerParticleByPhysicsNearTheEstimate) {

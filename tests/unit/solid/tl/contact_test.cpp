@@ -241,6 +241,52 @@ void check_tiny_systems_stay_finite(int n) {
 }
 }  // namespace
 
+/// The U list holds the contact candidates alone (tl/detail/passes.hpp ContactCandidate), not
+/// every pair in reach: the contact passes then sum the same pairs in the same order, so the state
+/// is the same to the last bit (SolidParams::contact_list_all_pairs gives the list of every pair).
+/// Two elastic blocks colliding (the list rebuilt as they move: the same steps in both), then
+/// particles fully damaged by hand inside one block, whose own-body pairs become contact pairs:
+/// the list must be rebuilt for them (checked to fail when the detachment does not force the
+/// rebuild: their contact forces are missing).
+template <int D>
+void check_candidate_list_changes_nothing() {
+  const double d = 0.01, v0 = 2.0;
+  auto ps = generate_bodies<D>({{box<D>(0.0, 0.1, 0.06), Real(1000), 0, "left"},
+                                {box<D>(0.12, 0.22, 0.06), Real(1000), 1, "right"}},
+                               Real(d));
+  auto v = ps.template get<Vec<D>>(geosph::field::velocity);
+  auto body = ps.template get<Index>(geosph::field::body);
+  for (Index i = 0; i < ps.size(); ++i) v[i][0] = Real(body[i] == 0 ? v0 : -v0);
+  auto run = [&](bool all_pairs) {
+    SolidParams p{Real(d)};
+    p.contact_list_all_pairs = all_pairs;
+    auto s = make_tl_solid<D, exec::Serial>(ps, ElasticOnly{rubberish}, p);
+    const Real dt = s->stable_dt(Real(0.3));
+    for (int k = 0; k < 300; ++k) s->step(dt);
+    auto damage = s->particles().template get<Real>(solid::field::damage);
+    for (Index i = 5; i < s->particles().size(); i += 23) damage[i] = 1;
+    s->compute_acceleration(dt);
+    std::vector<double> out;
+    auto& q = s->particles();
+    for (const char* f : {geosph::field::position, solid::field::acceleration})
+      for (const auto& a : std::vector<Vec<D>>(q.template get<Vec<D>>(f).data(), q.template get<Vec<D>>(f).data() + q.size()))
+        for (int k = 0; k < D; ++k) out.push_back(double(a[k]));
+    for (const char* f : {solid::field::collision_stress, solid::field::contact_correction})
+      for (Index i = 0; i < q.size(); ++i) {
+        const Mat<D> m = q.template get<Mat<D>>(f)[i];
+        for (int k = 0; k < D * D; ++k) out.push_back(double(m(k)));
+      }
+    return out;
+  };
+  const auto all = run(true), candidates = run(false);
+  ASSERT_EQ(all.size(), candidates.size());
+  std::size_t differ = 0;
+  for (std::size_t k = 0; k < all.size(); ++k) differ += all[k] != candidates[k];
+  EXPECT_EQ(differ, 0u) << "of " << all.size() << " values";
+}
+
+TEST(Contact, CandidateListChangesNothing2D) { check_candidate_list_changes_nothing<2>(); }
+TEST(Contact, CandidateListChangesNothing3D) { check_candidate_list_changes_nothing<3>(); }
 TEST(Contact, TwoBlocksCollideAndSeparate2D) { check_two_blocks_collide_and_separate<2>(); }
 TEST(Contact, TwoBlocksCollideAndSeparate3D) { check_two_blocks_collide_and_separate<3>(); }
 TEST(Contact, FullyDamagedBlockNeverPulls2D) { check_fully_damaged_block_pushes_never_pulls<2>(); }

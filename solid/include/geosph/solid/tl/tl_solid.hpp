@@ -60,6 +60,9 @@ struct SolidParams {
   bool pairs_once = true;
   // Tests: the GPU's pairs-once pass (atomic adds) on a host space, so that CI runs its code.
   bool pairs_once_atomic_on_host = false;
+  // Tests: the U (contact) list with every pair in reach, as before the twenty-seventh session,
+  // instead of the contact candidates alone (tl/detail/passes.hpp ContactCandidate).
+  bool contact_list_all_pairs = false;
   // Each T pair's reference weights (the kernel gradient's factor and the hourglass weight,
   // tl/detail/passes.hpp pair_weights) kept per T-list entry, 2 reals an entry (416 bytes a
   // particle in a 3D lattice at 1.99 d), or evaluated by each pass (pair_weight_storage.hpp says

@@ -97,6 +97,26 @@ struct ContactPair {
   }
 };
 
+/// The pairs the U (Verlet) list keeps: those that can be contact pairs (ContactPair) before the
+/// list is next built, wherever the particles move meanwhile: of different bodies, far apart in
+/// the reference configuration, with a fully damaged particle, or with a membrane ghost
+/// (follow_sample looks among a ghost's U neighbours for the closest sample particle). Bodies,
+/// kinds and reference positions are fixed and full damage is for good, so only a new detachment
+/// adds pairs: the solid rebuilds the list then (TLSolid::update_contact_list). An intact body's
+/// own pairs, never contact pairs, stay out: the contact rows of its inside are empty, and the
+/// contact passes sum the same pairs in the same order as over every pair in reach.
+template <int D>
+struct ContactCandidate {
+  exec::View<const Vec<D>> X;
+  exec::View<const Index> body, kinematic;
+  exec::View<const Real> damage;
+  Real far2;  // as ContactPair's: (2 h)^2
+  GEOSPH_HD bool operator()(Index i, Index j) const {
+    return body[i] != body[j] || kinematic[i] == membrane || kinematic[j] == membrane || damage[i] >= 1 ||
+           damage[j] >= 1 || (X[i] - X[j]).squaredNorm() > far2;
+  }
+};
+
 /// U pairs that strain a particle's contact: every contact pair but those with a membrane ghost.
 template <int D>
 struct SampleContactPair {
