@@ -68,12 +68,17 @@ linalg::SolverOptions ppe_solver_options(const PpeOptions& o, const std::string&
         else if (key == "-amg_relax_type") s.amg_relax_type = std::stoi(val);
         else if (key == "-amg_pmax") s.amg_pmax = std::stoi(val);
         else if (key == "-amg_keep_transpose") s.amg_keep_transpose = std::stoi(val);
+        else if (key == "-amg_max_levels") s.amg_max_levels = std::stoi(val);
+        else if (key == "-amg_agg_num_levels") s.amg_agg_num_levels = std::stoi(val);
+        else if (key == "-amg_coarse_relax_type") s.amg_coarse_relax_type = std::stoi(val);
+        else if (key == "-amg_max_coarse_size") s.amg_max_coarse_size = std::stoi(val);
         else if (key == "-amg_strong_threshold") s.amg_strong_threshold = std::stod(val);
         else if (key == "-amg_print_level") s.amg_print_level = std::stoi(val);
         else
           throw std::invalid_argument("water: unknown PPE hypre option '" + key +
                                       "' (known: -amg_coarsen_type -amg_interp_type -amg_relax_type -amg_pmax "
-                                      "-amg_keep_transpose -amg_strong_threshold -amg_print_level)");
+                                      "-amg_keep_transpose -amg_max_levels -amg_agg_num_levels -amg_coarse_relax_type "
+                                      "-amg_max_coarse_size -amg_strong_threshold -amg_print_level)");
       } catch (const std::invalid_argument&) {
         throw;
       } catch (const std::exception&) {

@@ -189,6 +189,10 @@ class HypreSolver final : public PoissonSolver {
     GEOSPH_HYPRE(HYPRE_BoomerAMGSetPMaxElmts(amg_, pick(opts_.amg_pmax, 4)));
     GEOSPH_HYPRE(HYPRE_BoomerAMGSetKeepTranspose(amg_, pick(opts_.amg_keep_transpose, d ? 1 : 0)));
     GEOSPH_HYPRE(HYPRE_BoomerAMGSetStrongThreshold(amg_, opts_.amg_strong_threshold));
+    if (opts_.amg_max_levels > 0) GEOSPH_HYPRE(HYPRE_BoomerAMGSetMaxLevels(amg_, opts_.amg_max_levels));
+    if (opts_.amg_agg_num_levels >= 0) GEOSPH_HYPRE(HYPRE_BoomerAMGSetAggNumLevels(amg_, opts_.amg_agg_num_levels));
+    if (opts_.amg_coarse_relax_type >= 0) GEOSPH_HYPRE(HYPRE_BoomerAMGSetCycleRelaxType(amg_, opts_.amg_coarse_relax_type, 3));
+    if (opts_.amg_max_coarse_size > 0) GEOSPH_HYPRE(HYPRE_BoomerAMGSetMaxCoarseSize(amg_, opts_.amg_max_coarse_size));
     GEOSPH_HYPRE(HYPRE_BoomerAMGSetPrintLevel(amg_, opts_.amg_print_level));
     GEOSPH_HYPRE(HYPRE_BoomerAMGSetMaxIter(amg_, 1));  // one V-cycle per PCG iteration
     GEOSPH_HYPRE(HYPRE_BoomerAMGSetTol(amg_, 0.0));

@@ -196,6 +196,12 @@ TEST(FluidPpe, OptionsStringsAreValidated) {
   const auto s = fluid::ppe_solver_options(o, "hypre");
   EXPECT_EQ(s.amg_strong_threshold, 0.5);
   EXPECT_EQ(s.amg_coarsen_type, 8);
+  o.options = "-amg_max_levels 4 -amg_agg_num_levels 1 -amg_coarse_relax_type 18 -amg_max_coarse_size 200";
+  const auto shape = fluid::ppe_solver_options(o, "hypre");
+  EXPECT_EQ(shape.amg_max_levels, 4);
+  EXPECT_EQ(shape.amg_agg_num_levels, 1);
+  EXPECT_EQ(shape.amg_coarse_relax_type, 18);
+  EXPECT_EQ(shape.amg_max_coarse_size, 200);
   o.options = "-amg_strong 0.5";
   EXPECT_THROW(fluid::ppe_solver_options(o, "hypre"), std::invalid_argument);
   o.options = "-amg_pmax";

@@ -72,7 +72,8 @@ struct PpeOptions {
   /// Backend options string. petsc: an options-database string without the prefix (e.g.
   /// "-ksp_type cg -pc_hypre_boomeramg_strong_threshold 0.5"). hypre: "-amg_coarsen_type 8
   /// -amg_interp_type 6 -amg_relax_type 18 -amg_pmax 4 -amg_keep_transpose 1
-  /// -amg_strong_threshold 0.25 -amg_print_level 0". eigen-cg: must be empty.
+  /// -amg_strong_threshold 0.25 -amg_print_level 0", and the hierarchy's shape: -amg_max_levels,
+  /// -amg_agg_num_levels, -amg_coarse_relax_type, -amg_max_coarse_size. eigen-cg: must be empty.
   std::string options;
   int verbosity = 0;
 };

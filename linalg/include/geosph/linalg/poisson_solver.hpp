@@ -52,6 +52,14 @@ struct SolverOptions {
   int amg_relax_type = -1;
   int amg_pmax = -1;
   int amg_keep_transpose = -1;
+  // The hierarchy's shape (hypre backend; -1: hypre's own defaults, 25 levels, no aggressive
+  // coarsening, Gaussian elimination on a coarsest level of at most 9 rows). On the GPU a small
+  // system's V-cycle is launch latency level by level (docs/performance.md "The coupled step on
+  // the GPU"): fewer levels and a smoother on the coarsest trade iterations against launches.
+  int amg_max_levels = -1;
+  int amg_agg_num_levels = -1;
+  int amg_coarse_relax_type = -1;
+  int amg_max_coarse_size = -1;
   double amg_strong_threshold = 0.25;  // 0.25 suits 2D/3D Laplacians on lattices; 0.5 often better in 3D
   int amg_print_level = 0;
 };
