@@ -88,7 +88,7 @@ class TLSolid final : public SolidStepper<D> {
     const Index n_pass = owned_count();
     exec::for_each(Space{}, n_pass, [=] GEOSPH_HD(Index i) { tl_gather<D>(i, s); },
                    exec::MinBlocksPerSM<GEOSPH_MIN_BLOCKS_GATHER>{});
-    exec::for_each(Space{}, n_pass, [=] GEOSPH_HD(Index i) { constitutive_update<D>(i, s, mt); });
+    exec::for_each(Space{}, n_pass, [=] GEOSPH_HD(Index i) { constitutive_update<D>(i, s, mt, n_pass); });
     // What the force pass reads of a neighbour (internal_force: F, P L, corrected) and the state
     // a ghost carries on (its owner's, not what its incomplete neighbourhood gave it).
     refresh_ghosts({field::deformation_gradient, field::nominal_stress, field::correction, field::corrected,

@@ -24,6 +24,7 @@
 // under rigid rotation, equal to F^n + dt <grad0 v^{n+1}> in exact arithmetic), and the TL
 // operators use the correction of the T set alone, L_i = M_T^-1, so what touches a body does not
 // change its internal deformation measure; the UL (contact) operators use the mixed Lc_i.
+#include "geosph/core/exec/coalesced_store.hpp"
 #include "geosph/core/exec/memory.hpp"
 #include "geosph/core/kernel/cubic_spline.hpp"
 #include "geosph/solid/constitutive/stress_update.hpp"
@@ -262,28 +263,32 @@ GEOSPH_HD void tl_gather(Index i, const TLState<D>& s) {
 
 /// Stress pass, part 2 of 3 (pointwise): dF = F^{n+1} (F^n)^-1, B_e^trial = dF B_e dF^T, the
 /// return mapping, P = tau F^-T, and PL = P L, the product every neighbour's force reads
-/// (internal_force). A particle without a usable F carries no internal stress.
+/// (internal_force). A particle without a usable F carries no internal stress. `n`: the pass's
+/// particle count; the matrices are written once each on every path, at the end, by
+/// exec::store_coalesced (on the GPU a warp's 3x3 fields go out as whole sectors).
 template <int D, class Model>
-GEOSPH_HD void constitutive_update(Index i, const TLState<D>& s, const MaterialTable<Model>& mt) {
+GEOSPH_HD void constitutive_update(Index i, const TLState<D>& s, const MaterialTable<Model>& mt, Index n) {
   const Mat<D> F_new = s.F_next[i];
   Mat<D> F_old_inv, F_new_inv;
   invert_small<D>(s.F[i], F_old_inv);
   const Real J = invert_small<D>(F_new, F_new_inv);
+  // What the pass writes; by default a particle keeps its F and B_e and carries no stress.
+  Mat<D> F_out = s.F[i], Be_out = s.Be[i], tau_out = Mat<D>::Zero(), P_out = Mat<D>::Zero(), PL_out = Mat<D>::Zero();
   // An uncorrected TL gradient over a few neighbours is not a deformation gradient (a particle
   // left with one or two joined neighbours is about to detach): such a particle carries no
   // internal stress rather than a meaningless one. Contact still uses the L = I fallback.
   if (s.damage[i] < 1 && J > 0 && s.corrected[i] == 1 && !s.kinematic[i]) {
     const Mat<D> dF = F_new * F_old_inv;
-    const Mat<D> Be_trial = dF * s.Be[i] * dF.transpose();
+    const Mat<D> Be_trial = dF * Be_out * dF.transpose();
     const Model& model = mt.model[s.material[i]];
     StressUpdate<D> u;
     if constexpr (D == 2)
       u = stress_update(model, Be_trial, s.Be_zz[i], s.eps_p[i]);  // plane strain: F_zz = 1
     else
       u = stress_update(model, Be_trial, s.eps_p[i]);
-    s.F[i] = F_new;
-    s.Be[i] = u.Be;
-    s.tau[i] = u.tau;
+    F_out = F_new;
+    Be_out = u.Be;
+    tau_out = u.tau;
     s.eps_p[i] = u.eps_p;
     if constexpr (D == 2) {
       s.Be_zz[i] = u.Be_zz;
@@ -292,9 +297,8 @@ GEOSPH_HD void constitutive_update(Index i, const TLState<D>& s, const MaterialT
     // Nominal stress relative to the ambient pressure p_a: P = (tau + p_a J I) F^-T (the
     // Kirchhoff form of sigma + p_a I). tau keeps the true stress.
     const Real p_a = mt.ambient_pressure[s.material[i]];
-    const Mat<D> P = (u.tau + p_a * J * Mat<D>::Identity()) * F_new_inv.transpose();
-    s.P[i] = P;
-    s.PL[i] = P * s.L[i];
+    P_out = (u.tau + p_a * J * Mat<D>::Identity()) * F_new_inv.transpose();
+    PL_out = P_out * s.L[i];
   } else {
     // Detached (D = 1), a rigid tool particle, or no measurable deformation (ill-conditioned T
     // moments): a particle without intact T neighbours
@@ -303,13 +307,15 @@ GEOSPH_HD void constitutive_update(Index i, const TLState<D>& s, const MaterialT
     // A rigid tool's F is the gradient of its motion (a rotation and translation; it carries no
     // stress): kept so that its T moment can be pushed forward in contact_update. L stays the T
     // set's correction (tl_gather keeps it with the set; I where the moments failed).
-    if (s.kinematic[i] == tool && s.corrected[i] == 1 && J > 0) s.F[i] = F_new;
+    if (s.kinematic[i] == tool && s.corrected[i] == 1 && J > 0) F_out = F_new;
     s.corrected[i] = (s.damage[i] >= 1 || s.kinematic[i]) ? -1 : 0;
-    s.tau[i] = Mat<D>::Zero();
-    s.P[i] = Mat<D>::Zero();
-    s.PL[i] = Mat<D>::Zero();
     if constexpr (D == 2) s.tau_zz[i] = 0;
   }
+  exec::store_coalesced(s.F, i, n, F_out);
+  exec::store_coalesced(s.Be, i, n, Be_out);
+  exec::store_coalesced(s.tau, i, n, tau_out);
+  exec::store_coalesced(s.P, i, n, P_out);
+  exec::store_coalesced(s.PL, i, n, PL_out);
 }
 
 /// The T moment of particle i pushed to the current configuration, F^-T M_T F^T, so that it can be
