@@ -53,16 +53,23 @@ Sums<D> sums(SolidStepper<D>& s) {
   return out;
 }
 
+/// Two blocks 3 d apart (centre to centre across the gap, d = 0.01 m), moving towards each other
+/// at v0 each.
 template <int D>
-void check_two_blocks_collide_and_separate() {
-  const double d = 0.01, v0 = 2.0;
-  // Two blocks 3 d apart (centre to centre across the gap), moving towards each other.
+ParticleSet<D> two_closing_blocks(double d, double v0) {
   auto ps = generate_bodies<D>({{box<D>(0.0, 0.1, 0.06), Real(1000), 0, "left"},
                                 {box<D>(0.12, 0.22, 0.06), Real(1000), 1, "right"}},
                                Real(d));
   auto v = ps.template get<Vec<D>>(geosph::field::velocity);
   auto body = ps.template get<Index>(geosph::field::body);
   for (Index i = 0; i < ps.size(); ++i) v[i][0] = Real(body[i] == 0 ? v0 : -v0);
+  return ps;
+}
+
+template <int D>
+void check_two_blocks_collide_and_separate() {
+  const double d = 0.01, v0 = 2.0;
+  auto ps = two_closing_blocks<D>(d, v0);
   SolidParams p{Real(d)};
   auto s = make_tl_solid<D, exec::OpenMP>(ps, ElasticOnly{rubberish}, p);
   ASSERT_TRUE(s->has_contact());
@@ -250,13 +257,8 @@ void check_tiny_systems_stay_finite(int n) {
 /// rebuild: their contact forces are missing).
 template <int D>
 void check_candidate_list_changes_nothing() {
-  const double d = 0.01, v0 = 2.0;
-  auto ps = generate_bodies<D>({{box<D>(0.0, 0.1, 0.06), Real(1000), 0, "left"},
-                                {box<D>(0.12, 0.22, 0.06), Real(1000), 1, "right"}},
-                               Real(d));
-  auto v = ps.template get<Vec<D>>(geosph::field::velocity);
-  auto body = ps.template get<Index>(geosph::field::body);
-  for (Index i = 0; i < ps.size(); ++i) v[i][0] = Real(body[i] == 0 ? v0 : -v0);
+  const double d = 0.01;
+  const auto ps = two_closing_blocks<D>(d, 2.0);
   auto run = [&](bool all_pairs) {
     SolidParams p{Real(d)};
     p.contact_list_all_pairs = all_pairs;
