@@ -1736,6 +1736,17 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
       if (opt.wall_limit > 0 && !last && (!ranks || step % spec.output.probe_every == 0)) {
         const bool over = since(t_start) >= opt.wall_limit;
         if (ranks ? comm.max(root && over ? 1.0 : 0.0) > 0 : over) {
+          // (on ranks this is a probe step, whose watchdog ran above; one rank may stop between
+          // probe steps: a state gone bad is no point to go on from)
+          if (step % spec.output.probe_every != 0) {
+            if (const NonFiniteValue bad = stepper->non_finite()) {
+              status = fmt::format("stopped: non-finite value in field '{}' (component {}) of particle {} at step {} (t = {:g} s)",
+                                   bad.field, bad.component, bad.particle, step, time);
+              code = exit_run_failed;
+              write_snapshot(true);
+              break;
+            }
+          }
           status = fmt::format("stopped at the wall limit ({:g} s) after step {} of {} (t = {:g} s): go on with --resume {}",
                                opt.wall_limit, step, spec.time.steps, time, (opt.out_dir / "checkpoint.h5").string());
           code = exit_wall_limit;
@@ -1765,7 +1776,9 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
       }
     agree_output(error);
   } catch (const OutputError& e) {
-    if (code == exit_ok) {
+    // (a stop at the wall limit whose own checkpoint or snapshot could not be written is an
+    // output failure: its "go on with --resume" would name a stale or missing checkpoint)
+    if (code == exit_ok || code == exit_wall_limit) {
       status = std::string("failed: cannot write the output: ") + e.what();
       code = exit_io_error;
     } else {  // the run had stopped already; its reason stays first
@@ -1805,7 +1818,9 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
       if (code == exit_ok) status = "failed: cannot write run.json";
       code = exit_io_error;
     }
-  if (ranks) code = int(comm.max(double(code)));  // every rank exits with rank 0's verdict
+  // Every rank exits with rank 0's verdict (the loop's stops are agreed; run.json is rank 0's to
+  // write, and a failure there must not lose to the others' code 5 of a wall-limit stop).
+  if (ranks) code = int(comm.max(root ? double(code) : -1.0));
   if (!root) return code;
   if (code != exit_ok) fmt::print(stderr, "geosph: {}\n", status);
   if (!opt.quiet)

@@ -55,7 +55,7 @@ struct SolidSpec {
   bool detachment_keeps_stress = false;  // a detaching particle's contact starts at its stress
   bool detach_fragments = false;         // a particle left with <= D joined T neighbours detaches
   bool damage_before_forces = false;     // solid.damage_update = "before_forces" (the order before review item 6)
-  bool pairs_once = true;                // solid.force_pass = "pairs_once" (host, one rank) or "gather"
+  bool pairs_once = true;                // solid.force_pass = "pairs_once" (host blocks, GPU atomic adds) or "gather"
   solid::PairWeightStorage pair_weights = solid::PairWeightStorage::automatic;  // solid.pair_weights
   double contact_friction = -1;          // Coulomb coefficient of contact; < 0: none (rough)
   std::vector<solid::ContactFrictionPair> friction_pairs;  // [[solid.friction_pairs]]

@@ -54,8 +54,8 @@ struct SolidParams {
   Real viscosity_alpha = 0, viscosity_beta = 0;
   // Each T pair's force computed once and written to both particles (tl_solid_impl.hpp, the
   // pairs-once pass): on the host with one rank within a thread's block of particles, on the GPU
-  // by atomic adds over each row's pairs with a higher index; false, or on ranks: every particle
-  // gathers its row's pairs itself. They differ by the order of the sums only (the atomic adds'
+  // by atomic adds over each row's pairs with a higher index; false, or on host ranks: every
+  // particle gathers its row's pairs itself. They differ by the order of the sums only (the atomic adds'
   // order changes from run to run; the gather's and the blocks' do not).
   bool pairs_once = true;
   // Tests: the GPU's pairs-once pass (atomic adds) on a host space, so that CI runs its code.
