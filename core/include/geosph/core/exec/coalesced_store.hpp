@@ -13,6 +13,7 @@
 // every lane of the pass calling it at the same point of the body (a lane that returned early
 // would leave the others waiting): call it once per field on every path.
 #include "geosph/core/exec/memory.hpp"
+#include "geosph/core/exec/spaces.hpp"
 #include "geosph/core/types.hpp"
 
 namespace geosph::exec {
@@ -20,10 +21,10 @@ namespace geosph::exec {
 #if defined(__CUDA_ARCH__)
 namespace detail {
 /// Each warp's staging area in the block's shared memory: 32 values of up to 9 reals (one 3x3
-/// matrix of doubles a lane; 18 KiB a block of 8 warps).
+/// matrix of doubles a lane; 18 KiB a block of 8 warps, exec::for_each's Cuda::block threads).
 constexpr int stage_reals = 9;
 __device__ inline Real* warp_stage() {
-  __shared__ Real stage[8 * 32 * stage_reals];
+  __shared__ Real stage[Cuda::block * stage_reals];
   return stage + (threadIdx.x >> 5) * (32 * stage_reals);
 }
 }  // namespace detail

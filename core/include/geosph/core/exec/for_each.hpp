@@ -73,7 +73,7 @@ __global__ void for_each_kernel(Index n, F f) {
   for (Index i = blockIdx.x * blockDim.x + threadIdx.x; i < n; i += gridDim.x * blockDim.x) f(i);
 }
 template <int MinBlocks, class F>
-__global__ void __launch_bounds__(256, MinBlocks) for_each_kernel_bounded(Index n, F f) {
+__global__ void __launch_bounds__(Cuda::block, MinBlocks) for_each_kernel_bounded(Index n, F f) {
   for (Index i = blockIdx.x * blockDim.x + threadIdx.x; i < n; i += gridDim.x * blockDim.x) f(i);
 }
 inline int grid_for(Index n, int block) {
@@ -86,7 +86,7 @@ template <class F>
 void for_each(Cuda, Index n, const F& f) {
   if (n <= 0) return;
   count_pass();
-  constexpr int block = 256;
+  constexpr int block = Cuda::block;
   detail::for_each_kernel<<<detail::grid_for(n, block), block>>>(n, f);
   GEOSPH_CUDA_CHECK(cudaGetLastError());
 }
@@ -98,7 +98,7 @@ void for_each(Cuda, Index n, const F& f, MinBlocksPerSM<MinBlocks>) {
   } else {
     if (n <= 0) return;
     count_pass();
-    constexpr int block = 256;
+    constexpr int block = Cuda::block;
     detail::for_each_kernel_bounded<MinBlocks><<<detail::grid_for(n, block), block>>>(n, f);
     GEOSPH_CUDA_CHECK(cudaGetLastError());
   }

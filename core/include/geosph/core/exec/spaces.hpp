@@ -18,6 +18,8 @@ struct OpenMP {
 struct Cuda {
   static constexpr MemorySpace memory = MemorySpace::device;
   static constexpr const char* name = "cuda";
+  /// Threads a block of exec::for_each's kernels (what exec::store_coalesced's staging is sized for).
+  static constexpr int block = 256;
 };
 
 /// Run-time choice of space (command line `--device`, tests).

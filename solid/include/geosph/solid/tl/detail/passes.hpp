@@ -86,6 +86,14 @@ struct Intact {
 /// Pairs of the U set: within the kernel radius now, and of different bodies, or with a fully
 /// damaged particle, or of one body but more than 2 h_inf apart in the reference configuration
 /// (self-contact of parts that were far apart). A pair is never in both sets.
+/// What makes a pair in reach a contact pair, apart from the distance (ContactPair; the U list's
+/// ContactCandidate): different bodies, a fully damaged particle, or far apart in the reference.
+template <int D>
+GEOSPH_HD bool contact_by_kind(Index i, Index j, exec::View<const Index> body, exec::View<const Real> damage,
+                               exec::View<const Vec<D>> X, Real far2) {
+  return body[i] != body[j] || damage[i] >= 1 || damage[j] >= 1 || (X[i] - X[j]).squaredNorm() > far2;
+}
+
 template <int D>
 struct ContactPair {
   exec::View<const Vec<D>> X, x;
@@ -94,7 +102,7 @@ struct ContactPair {
   Real radius2, far2;
   GEOSPH_HD bool operator()(Index i, Index j) const {
     if ((x[i] - x[j]).squaredNorm() >= radius2) return false;
-    return body[i] != body[j] || damage[i] >= 1 || damage[j] >= 1 || (X[i] - X[j]).squaredNorm() > far2;
+    return contact_by_kind<D>(i, j, body, damage, X, far2);
   }
 };
 
@@ -113,8 +121,7 @@ struct ContactCandidate {
   exec::View<const Real> damage;
   Real far2;  // as ContactPair's: (2 h)^2
   GEOSPH_HD bool operator()(Index i, Index j) const {
-    return body[i] != body[j] || kinematic[i] == membrane || kinematic[j] == membrane || damage[i] >= 1 ||
-           damage[j] >= 1 || (X[i] - X[j]).squaredNorm() > far2;
+    return kinematic[i] == membrane || kinematic[j] == membrane || contact_by_kind<D>(i, j, body, damage, X, far2);
   }
 };
 
