@@ -10,6 +10,13 @@ if(GEOSPH_SOLID_CXX)
   target_include_directories(geosph_solid PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
   target_link_libraries(geosph_solid PUBLIC geosph::core)
+  # Register hints of the CUDA passes (solid/src/tl/tl_solid_impl.hpp), e.g. "UPDATE=2" or
+  # "GATHER=3;FORCE=2;UPDATE=2": variants to time against the defaults on the GPU machine
+  # (scripts/device-prebuild VARIANTS, scripts/device-profile); only this library recompiles.
+  set(GEOSPH_SOLID_REGISTER_HINTS "" CACHE STRING "CUDA register hints of the solid's passes, NAME=BLOCKS;...")
+  foreach(hint IN LISTS GEOSPH_SOLID_REGISTER_HINTS)
+    target_compile_definitions(geosph_solid PRIVATE GEOSPH_MIN_BLOCKS_${hint})
+  endforeach()
 else()
   add_library(geosph_solid INTERFACE)
   target_include_directories(geosph_solid INTERFACE
