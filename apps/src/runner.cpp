@@ -1193,14 +1193,19 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   // (RankedSolidRun); rank 0 alone writes the output, every rank agrees on every stop.
   const par::Communicator comm = par::Communicator::world();
   const bool ranks = comm.size() > 1, root = comm.rank() == 0;
-  check_backend(opt.backend);
   if (ranks) agreed(comm, false, [&] {
     const std::string where = opt.case_file.string() + ": started as " + std::to_string(comm.size()) + " MPI ranks: ";
-    if (opt.backend == exec::Backend::cuda)
-      throw Failure(exit_bad_input, where + "--device cuda on ranks (one GPU a rank) is not built yet (issue 25); run on the "
-                                            "ranks' cores (--device cpu) or on one rank");
+    // A dry case's solid steps on a GPU a rank (the node's ranks take its GPUs in turn; several
+    // ranks may share one); the pore water's ranked path is host memory's still (issue 25).
+    if (opt.backend == exec::Backend::cuda && spec.water.enabled)
+      throw Failure(exit_bad_input, where + "--device cuda on ranks runs dry cases only: the pore water on GPU ranks is not "
+                                            "built yet (issue 25); run a wet case on the ranks' cores (--device cpu) or on one rank");
     if (!spec.solid.enabled) throw Failure(exit_bad_input, where + "the kinematic demo (no [solid]) runs on one rank");
   });
+  // One GPU a rank: the node's ranks take its GPUs in turn (before any other CUDA call).
+  const int node_rank = ranks ? comm.node_rank() : 0;
+  if (ranks && opt.backend == exec::Backend::cuda) exec::select_cuda_device(node_rank);
+  check_backend(opt.backend);
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
   agreed(comm, false, [&] { refuse_earlier_run(opt); });
   if (!opt.resume) agreed(comm, false, [&] { refuse_too_large<D>(spec, opt, opt.backend); });

@@ -834,7 +834,7 @@ class UwpWater final : public PoreWater<D> {
       wv[i] = V[i] * (s * q[i] - K[i] * wet_scalar_gradient<D>(i, r, d, L[i], w));
     });
     // On ranks: G^T w reads w of the neighbours; a ghost's own is over a cut neighbourhood.
-    if (halo_) halo_->refresh(exw_.data(), sizeof(Vec<D>));
+    if (halo_) halo_->refresh(exw_.data(), sizeof(Vec<D>), Space::memory);
   }
 
   /// y = sign G^T exw_ + beta A_L d on the unknown rows, 0 elsewhere (beta = 0: no A_L term).
@@ -873,7 +873,7 @@ class UwpWater final : public PoreWater<D> {
     exec::View<const Real> dl = d;
     if (halo_) {
       std::copy(d.data(), d.data() + ps_.size(), exdd_.data());
-      halo_->refresh(exdd_.data(), sizeof(Real));
+      halo_->refresh(exdd_.data(), sizeof(Real), Space::memory);
       dl = exec::View<const Real>(exdd_.view());
     }
     exact_flux(dl, 0);
@@ -939,7 +939,7 @@ class UwpWater final : public PoreWater<D> {
       Lw[i] = active[i] ? wet_correction<D>(i, r, w) : Mat<D>::Identity();
     });
     // On ranks: G^T reads L of the neighbours (their owners', over complete neighbourhoods).
-    if (halo_) halo_->refresh(exL_.data(), sizeof(Mat<D>));
+    if (halo_) halo_->refresh(exL_.data(), sizeof(Mat<D>), Space::memory);
     auto d = exd_.view();
     auto bv = b_.view();
     const Real beta = p_.projection_stabilisation;

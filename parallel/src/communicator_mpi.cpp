@@ -92,6 +92,16 @@ std::vector<std::vector<char>> Communicator::all_to_all(const std::vector<std::v
   return out;
 }
 
+int Communicator::node_rank() const {
+  if (!mpi_) return 0;
+  MPI_Comm node;
+  check(MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, rank_, MPI_INFO_NULL, &node), "MPI_Comm_split_type");
+  int r = 0;
+  MPI_Comm_rank(node, &r);
+  MPI_Comm_free(&node);
+  return r;
+}
+
 void Communicator::barrier() const {
   if (mpi_) check(MPI_Barrier(MPI_COMM_WORLD), "MPI_Barrier");
 }

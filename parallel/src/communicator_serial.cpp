@@ -23,6 +23,7 @@ std::vector<std::vector<char>> Communicator::all_to_all(const std::vector<std::v
   return send;
 }
 void Communicator::barrier() const {}
+int Communicator::node_rank() const { return 0; }
 void Communicator::abort(int code) const { std::exit(code); }
 
 MpiSession::MpiSession(int&, char**&) {}

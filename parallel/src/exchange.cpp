@@ -214,7 +214,48 @@ void refresh_ghosts(const Communicator& comm, ParticleSet<D>& local, const HaloP
   if (end != plan.owned + plan.ghosts) throw std::logic_error("refresh_ghosts: received a number of ghosts other than planned");
 }
 
-void GhostLayer::refresh(void* data, std::size_t element_bytes) {
+std::vector<char> GhostLayer::exchange_packed(const std::vector<char>& packed, std::size_t element_bytes) {
+  std::vector<std::vector<char>> send(std::size_t(comm_.size()));
+  std::size_t at = 0;
+  for (int r = 0; r < comm_.size(); ++r) {
+    const std::size_t b = plan_.send[std::size_t(r)].size() * element_bytes;
+    send[std::size_t(r)].assign(packed.begin() + std::ptrdiff_t(at), packed.begin() + std::ptrdiff_t(at + b));
+    at += b;
+  }
+  const auto recv = comm_.all_to_all(send);
+  std::vector<char> ghosts;
+  ghosts.reserve(std::size_t(plan_.ghosts) * element_bytes);
+  for (int r = 0; r < comm_.size(); ++r) {
+    const auto& buf = recv[std::size_t(r)];
+    if (buf.size() != std::size_t(plan_.receive[std::size_t(r)]) * element_bytes)
+      throw std::logic_error("GhostLayer::refresh: rank " + std::to_string(r) + " sent " + std::to_string(buf.size()) + " bytes, " +
+                             std::to_string(plan_.receive[std::size_t(r)]) + " ghosts of " + std::to_string(element_bytes) + " planned");
+    ghosts.insert(ghosts.end(), buf.begin(), buf.end());
+  }
+  return ghosts;
+}
+
+void GhostLayer::refresh(void* data, std::size_t element_bytes, exec::MemorySpace space) {
+  if (space != exec::MemorySpace::host) {
+    std::size_t sent = 0;
+    for (const auto& s : plan_.send) sent += s.size();
+    if (send_device_.size() != Index(sent)) {
+      std::vector<Index> all;
+      all.reserve(sent);
+      for (const auto& s : plan_.send) all.insert(all.end(), s.begin(), s.end());
+      send_device_ = exec::Array<Index>(space, Index(sent), "halo send entries");
+      exec::copy_bytes(space, send_device_.data(), exec::MemorySpace::host, all.data(), sizeof(Index) * sent);
+    }
+    if (std::size_t(stage_device_.size()) < sent * element_bytes)
+      stage_device_ = exec::Array<char>(space, Index(sent * element_bytes), "halo send buffer");
+    exec::gather_bytes(space, stage_device_.data(), data, send_device_.data(), Index(sent), element_bytes);
+    std::vector<char> packed(sent * element_bytes);
+    exec::copy_bytes(exec::MemorySpace::host, packed.data(), space, stage_device_.data(), packed.size());
+    const std::vector<char> ghosts = exchange_packed(packed, element_bytes);
+    exec::copy_bytes(space, static_cast<char*>(data) + std::size_t(plan_.owned) * element_bytes, exec::MemorySpace::host,
+                     ghosts.data(), ghosts.size());
+    return;
+  }
   std::vector<std::vector<char>> send(std::size_t(comm_.size()));
   const char* src = static_cast<const char*>(data);
   for (int r = 0; r < comm_.size(); ++r) {

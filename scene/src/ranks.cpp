@@ -62,11 +62,17 @@ ParticleSet<D> gather_on_root(const par::Communicator& comm, const ParticleSet<D
 
 template <int D>
 Index owned_index(const ParticleSet<D>& ps, Index owned, Index gid) {
-  if (ps.space() != exec::MemorySpace::host) throw std::logic_error("ranks: owned_index of a set in device memory");
   const auto g = ps.template get<Index>(global_id_field);
-  for (Index i = 0; i < owned; ++i)
-    if (g[i] == gid) return i;
-  return -1;
+  if (ps.space() == exec::MemorySpace::host) {
+    for (Index i = 0; i < owned; ++i)
+      if (g[i] == gid) return i;
+    return -1;
+  }
+  // A GPU rank's ids copied down for the search (a probe row's few lookups).
+  std::vector<Index> ids(static_cast<std::size_t>(owned));
+  exec::copy_bytes(exec::MemorySpace::host, ids.data(), ps.space(), g.data(), sizeof(Index) * ids.size());
+  const auto it = std::find(ids.begin(), ids.end(), gid);
+  return it == ids.end() ? Index(-1) : Index(it - ids.begin());
 }
 
 template <int D>

@@ -21,6 +21,8 @@ TEST_F(ExecGpu, ScanAndReductionsMatchStd) {
   for (int n : {0, 1, 5, 1000, 1000000}) geosph_test::check_scan_and_reductions<exec::Cuda>(n);
 }
 
+TEST_F(ExecGpu, GatherBytesPacksTheNamedElements) { geosph_test::check_gather_bytes<exec::Cuda>(); }
+
 TEST_F(ExecGpu, DeviceMirrorRoundTrip) {
   exec::Array<Real> d(exec::MemorySpace::device, 1000, "d");
   exec::Array<Real> h(exec::MemorySpace::host, 1000, "h");

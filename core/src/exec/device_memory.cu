@@ -21,6 +21,25 @@ void device_copy(void* dst, const void* src, std::size_t bytes, CopyKind kind) {
 
 void device_zero(void* p, std::size_t bytes) { GEOSPH_CUDA_CHECK(cudaMemset(p, 0, bytes)); }
 
+namespace {
+__global__ void gather_words(std::uint32_t* dst, const std::uint32_t* src, const std::int32_t* indices, std::int64_t words,
+                             std::int64_t per_element) {
+  for (std::int64_t w = blockIdx.x * std::int64_t(blockDim.x) + threadIdx.x; w < words; w += std::int64_t(gridDim.x) * blockDim.x) {
+    const std::int64_t k = w / per_element, c = w - k * per_element;
+    dst[w] = src[std::int64_t(indices[k]) * per_element + c];
+  }
+}
+}  // namespace
+
+void device_gather(void* dst, const void* src, const std::int32_t* indices, std::int32_t n, std::size_t element_bytes) {
+  const std::int64_t per = std::int64_t(element_bytes / 4), words = per * n;
+  const int block = 256;
+  const std::int64_t blocks = (words + block - 1) / block;
+  gather_words<<<int(blocks < 65535 * 8 ? blocks : 65535 * 8), block>>>(static_cast<std::uint32_t*>(dst),
+                                                                        static_cast<const std::uint32_t*>(src), indices, words, per);
+  GEOSPH_CUDA_CHECK(cudaGetLastError());
+}
+
 std::size_t device_free_bytes() noexcept {
   std::size_t free = 0, total = 0;
   if (cudaMemGetInfo(&free, &total) != cudaSuccess) {
@@ -38,6 +57,8 @@ int device_count() noexcept {
   }
   return n;
 }
+
+void set_device(int d) { GEOSPH_CUDA_CHECK(cudaSetDevice(d)); }
 
 std::vector<std::string> describe_devices() {
   std::vector<std::string> out;

@@ -7,6 +7,8 @@
 #include <string>
 #include <cstdlib>
 #include <new>
+#include <cstring>
+#include <stdexcept>
 
 #if defined(GEOSPH_HAVE_CUDA)
 #include "device_memory.hpp"
@@ -96,6 +98,22 @@ void copy_bytes(MemorySpace dst_space, void* dst, MemorySpace src_space, const v
                          ? (src_space == MemorySpace::device ? CopyKind::d2d : CopyKind::h2d)
                          : CopyKind::d2h;
   cuda_detail::device_copy(dst, src, bytes, k);
+#else
+  no_cuda();
+#endif
+}
+
+void gather_bytes(MemorySpace space, void* dst, const void* src, const Index* indices, Index n, std::size_t element_bytes) {
+  if (n <= 0 || element_bytes == 0) return;
+  if (element_bytes % 4 != 0) throw std::invalid_argument("exec::gather_bytes: elements of " + std::to_string(element_bytes) + " bytes (a multiple of 4 wanted)");
+  if (space == MemorySpace::host) {
+    char* out = static_cast<char*>(dst);
+    const char* in = static_cast<const char*>(src);
+    for (Index k = 0; k < n; ++k) std::memcpy(out + std::size_t(k) * element_bytes, in + std::size_t(indices[k]) * element_bytes, element_bytes);
+    return;
+  }
+#if defined(GEOSPH_HAVE_CUDA)
+  cuda_detail::device_gather(dst, src, indices, n, element_bytes);
 #else
   no_cuda();
 #endif

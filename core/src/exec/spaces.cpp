@@ -28,6 +28,19 @@ MemorySpace memory_of(Backend b) {
   return b == Backend::cuda ? MemorySpace::device : MemorySpace::host;
 }
 
+int select_cuda_device(int index) {
+#if defined(GEOSPH_HAVE_CUDA)
+  const int n = cuda_detail::device_count();
+  if (n <= 0) return -1;
+  const int d = ((index % n) + n) % n;
+  cuda_detail::set_device(d);
+  return d;
+#else
+  (void)index;
+  return -1;
+#endif
+}
+
 bool cuda_available() {
 #if defined(GEOSPH_HAVE_CUDA)
   return cuda_detail::device_count() > 0;

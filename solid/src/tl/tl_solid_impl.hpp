@@ -5,6 +5,7 @@
 #include <string>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 #include "geosph/core/exec/algorithms.hpp"
 #include "geosph/core/math/tensor.hpp"
@@ -103,7 +104,7 @@ class TLSolid final : public SolidStepper<D> {
     refresh_ghosts({field::deformation_gradient, field::nominal_stress, field::correction, field::corrected,
                     field::kirchhoff_stress, field::kirchhoff_stress_zz, field::elastic_left_cauchy_green,
                     field::elastic_left_cauchy_green_zz, field::plastic_strain});
-    if (halo_) halo_->refresh(PL_.data(), sizeof(Mat<D>));
+    if (halo_) halo_->refresh(PL_.data(), sizeof(Mat<D>), Space::memory);
     if (s.contact) exec::for_each(Space{}, n_pass, [=] GEOSPH_HD(Index i) { contact_update<D>(i, s, mt, friction, dt); });
     // The force pass reads a neighbour's contact correction and collision stress.
     if (s.contact)
@@ -158,8 +159,6 @@ class TLSolid final : public SolidStepper<D> {
     // the stress at a cut one step ahead of one rank's, 4.6e-6 of the strain energy).
     if (halo && halo == halo_) return;
     if (halo) {
-      if (Space::memory != exec::MemorySpace::host)
-        throw std::logic_error("solid: ranks on a GPU space are not built yet (docs/parallel.md)");
       // Decided over the ranks (a rank alone refusing would leave the others waiting in the
       // stress pass's exchanges): a set of the wrong size or a contact flag that differs.
       const bool contact_anywhere = halo->max(contact_ ? 1.0 : 0.0) > 0;
@@ -210,15 +209,20 @@ class TLSolid final : public SolidStepper<D> {
   /// not, the ghosts were chosen by positions that must lie within the halo's margin of X (kernel
   /// radius + 2 max |x - X| <= reach), and the row's length is recorded. Decided over the ranks.
   void check_tl_rows_complete() {
+    const Index n = ps_.size();
     if (!ps_.has(field::tl_row_count)) {
       auto c = ps_.template add<Index>(field::tl_row_count);
-      for (Index i = 0; i < ps_.size(); ++i) c[i] = -1;
+      exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { c[i] = -1; });
     }
-    auto count = ps_.template get<Index>(field::tl_row_count);
-    const Index* off = tl_.offsets.data();
+    // On the host (a GPU rank's arrays copied down: once a rebuild, not a step's work).
+    const Index owned = halo_->owned();
+    std::vector<Index> count(static_cast<std::size_t>(owned)), off(static_cast<std::size_t>(owned) + 1);
+    exec::copy_bytes(exec::MemorySpace::host, count.data(), Space::memory, ps_.template get<Index>(field::tl_row_count).data(),
+                     sizeof(Index) * count.size());
+    exec::copy_bytes(exec::MemorySpace::host, off.data(), Space::memory, tl_.offsets.data(), sizeof(Index) * off.size());
     double short_rows = 0, unknown = 0;
     Index first_short = -1;
-    for (Index i = 0; i < halo_->owned(); ++i) {
+    for (Index i = 0; i < owned; ++i) {
       if (count[i] < 0) {
         unknown += 1;
       } else if (off[i + 1] - off[i] != count[i]) {
@@ -245,8 +249,10 @@ class TLSolid final : public SolidStepper<D> {
                                     std::to_string(reach) + " m cannot hold every reference neighbour (kernel radius " +
                                     std::to_string(w_.radius()) + " m plus twice that)");
       }
-      for (Index i = 0; i < halo_->owned(); ++i)
+      for (Index i = 0; i < owned; ++i)
         if (count[i] < 0) count[i] = off[i + 1] - off[i];
+      exec::copy_bytes(Space::memory, ps_.template get<Index>(field::tl_row_count).data(), exec::MemorySpace::host, count.data(),
+                       sizeof(Index) * count.size());
     }
     refresh_ghosts({field::tl_row_count});
   }

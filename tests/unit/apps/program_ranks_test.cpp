@@ -627,6 +627,11 @@ TEST_F(ProgramRanksTest, AnUnstableWetRunStopsEveryRank) {
 TEST_F(ProgramRanksTest, WhatTheWaterCannotDoOnRanksIsRefused) {
   expect_refused_once(run_on(2, "run " + terzaghi_case.string() + " --quiet --set water.ppe.solver=eigen-cg" + out("x")), 2,
                       "water.ppe.solver", dir / "x");
+  // the pore water on GPU ranks (issue 25: a dry case's solid runs there, the water's ranked path
+  // is host memory's): refused from the case, before the device is asked for (so a build
+  // without CUDA says the same)
+  expect_refused_once(run_on(2, "run " + terzaghi_case.string() + " --quiet --device cuda" + out("g")), 2,
+                      "--device cuda on ranks runs dry cases only", dir / "g");
   // the exact projection with impermeable faces: the water's builder refuses the pair where it
   // finds sealed particles, which on ranks only some ranks hold (the others would wait for them);
   // the case reader refuses it first, from the file, on every rank alike: said once

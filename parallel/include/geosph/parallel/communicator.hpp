@@ -36,6 +36,9 @@ class Communicator {
   /// source rank. Collective.
   std::vector<std::vector<char>> all_to_all(const std::vector<std::vector<char>>& send) const;
   void barrier() const;
+  /// This rank's index among the ranks on its own machine (MPI_COMM_TYPE_SHARED): which of the
+  /// machine's GPUs it takes. 0 on one rank. Collective.
+  int node_rank() const;
   /// Ends every rank's process with `code` (MPI_Abort): for a failure met on one rank where the
   /// others wait in a collective and cannot be told. One rank: std::exit(code).
   [[noreturn]] void abort(int code) const;

@@ -57,15 +57,29 @@ class GhostLayer final : public HaloExchange {
   Index owned() const override { return plan_.owned; }
   Index local() const override { return plan_.owned + plan_.ghosts; }
   Real reach() const override { return plan_.radius; }
-  void refresh(void* data, std::size_t element_bytes) override;
+  using HaloExchange::refresh;
+  /// An array in device memory goes through the host: the send entries gathered into one buffer
+  /// on the device (exec::gather_bytes), copied down, exchanged, and the received ghosts (one
+  /// block after the owned particles) copied up: two copies a refresh, sized by the halo.
+  void refresh(void* data, std::size_t element_bytes, exec::MemorySpace space) override;
   double sum(double v) override { return comm_.sum(v); }
   double max(double v) override { return comm_.max(v); }
   std::int64_t sum_before(std::int64_t v) override;
   const HaloPlan& plan() const { return plan_; }
 
  private:
+  /// Splits the ranks' packed send entries (consecutive, in rank order) into the per-rank
+  /// buffers, exchanges them and checks the sizes against the plan; the received ghosts in rank
+  /// order, the ghosts' order.
+  std::vector<char> exchange_packed(const std::vector<char>& packed, std::size_t element_bytes);
+
   Communicator comm_;
   HaloPlan plan_;
+  // For device arrays: the plan's send entries concatenated in rank order, in device memory, and
+  // the device buffer they are gathered into (made at the first device refresh; sized by the
+  // largest element refreshed so far).
+  exec::Array<Index> send_device_;
+  exec::Array<char> stage_device_;
 };
 
 /// Global numbers of the particles of a with_ghosts set (the rows of a distributed matrix): owned

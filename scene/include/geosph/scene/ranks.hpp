@@ -41,7 +41,7 @@ template <int D>
 ParticleSet<D> gather_on_root(const par::Communicator& comm, const ParticleSet<D>& local, Index owned,
                               const std::vector<std::string>& names);
 /// The local index of the owned particle with global id `gid`, or -1 when another rank owns it
-/// (a search of the owned ids: a probe row's few lookups; host sets only).
+/// (a search of the owned ids: a probe row's few lookups; a device set's ids are copied down).
 template <int D>
 Index owned_index(const ParticleSet<D>& local, Index owned, Index gid);
 /// The global id of local particle i (owned or ghost).

@@ -26,6 +26,8 @@ TYPED_TEST(ExecTest, ScanAndReductionsMatchStd) {
   for (int n : {0, 1, 5, 1000, 100000}) geosph_test::check_scan_and_reductions<TypeParam>(n);
 }
 
+TYPED_TEST(ExecTest, GatherBytesPacksTheNamedElements) { geosph_test::check_gather_bytes<TypeParam>(); }
+
 TEST(Memory, SeparateMirrorNeedsACopy) {
   set_mirror_mode(MirrorMode::separate);
   Array<Real> a(MemorySpace::host, 4, "a");

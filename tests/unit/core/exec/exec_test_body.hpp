@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <stdexcept>
 #include <numeric>
 #include <random>
 #include <vector>
@@ -73,6 +75,34 @@ void check_scan_and_reductions(int n) {
     EXPECT_EQ(count_nonzero(Space{}, View<const Index>(dcc.view())),
               std::count_if(c.begin(), c.end(), [](Index x) { return x != 0; }));
   }
+}
+
+/// exec::gather_bytes in `Space`: elements of 12 and 72 bytes gathered in a scrambled order with
+/// a repeat, against the same gather done by hand on the host; nothing for n = 0; elements that
+/// are not whole 4-byte words refused.
+template <class Space>
+void check_gather_bytes() {
+  using namespace geosph;
+  using namespace geosph::exec;
+  const std::vector<Index> idx = {6, 0, 3, 3, 1};
+  for (int words : {3, 18}) {  // 12 bytes (3 int32), 72 bytes (a 3x3 matrix of doubles)
+    const Index n = 7;
+    std::vector<std::int32_t> src(std::size_t(n * words));
+    for (std::size_t k = 0; k < src.size(); ++k) src[k] = std::int32_t(1000 + 7 * k);
+    std::vector<std::int32_t> want;
+    for (Index i : idx) want.insert(want.end(), src.begin() + i * words, src.begin() + (i + 1) * words);
+    auto ds = upload(Space::memory, src);
+    auto di = upload(Space::memory, idx);
+    Array<std::int32_t> dd(Space::memory, Index(want.size()), "gathered");
+    gather_bytes(Space::memory, dd.data(), ds.data(), di.data(), Index(idx.size()), sizeof(std::int32_t) * std::size_t(words));
+    EXPECT_EQ(download(dd), want) << words * 4 << "-byte elements";
+    gather_bytes(Space::memory, dd.data(), ds.data(), di.data(), 0, 12);  // nothing to do
+    EXPECT_EQ(download(dd), want);
+  }
+  std::vector<std::int32_t> one(4, 1);
+  auto d1 = upload(Space::memory, one);
+  auto di = upload(Space::memory, idx);
+  EXPECT_THROW(gather_bytes(Space::memory, d1.data(), d1.data(), di.data(), 1, 6), std::invalid_argument);
 }
 
 }  // namespace geosph_test

@@ -37,6 +37,10 @@ void deallocate(MemorySpace space, void* p, std::size_t bytes) noexcept;
 void copy_bytes(MemorySpace dst_space, void* dst, MemorySpace src_space, const void* src,
                 std::size_t bytes);
 void fill_bytes_zero(MemorySpace space, void* p, std::size_t bytes);
+/// dst[k] = src[indices[k]] for k < n, elements of element_bytes (a multiple of 4), all three
+/// arrays in `space`: the halo's send entries packed into one buffer on the device
+/// (par::GhostLayer::refresh), instead of copying whole fields to the host.
+void gather_bytes(MemorySpace space, void* dst, const void* src, const Index* indices, Index n, std::size_t element_bytes);
 /// Bytes held by the live allocations of exec::allocate in one space, and the most they held at
 /// once since the process started (or since reset_peak_bytes): every Array, hence every particle
 /// field, neighbour list and solver array of geosph. Memory inside PETSc, hypre and std

@@ -29,6 +29,10 @@ Backend parse_backend(const std::string& name);  // throws std::invalid_argument
 std::string to_string(Backend b);
 MemorySpace memory_of(Backend b);
 bool cuda_available();  // built with CUDA and a device is visible
+/// Makes GPU `index mod count` this process's current device (one GPU a rank: the node's ranks
+/// take its GPUs in turn, several ranks share one where there are fewer); returns the device
+/// taken, -1 without CUDA or a device. Before the process's first other CUDA call.
+int select_cuda_device(int index);
 
 /// Wait until all work launched in the space has finished (timing, host reads). Host spaces
 /// finish their loops before returning, so theirs is a no-op; fence(Cuda) exists in CUDA builds.

@@ -28,9 +28,12 @@ class HaloExchange {
   /// How far beyond this rank's box (in the positions the ghosts were chosen by) every particle
   /// is present as a ghost.
   virtual Real reach() const = 0;
-  /// Copies the owners' values into the ghost entries of a per-particle array in host memory:
-  /// local() elements of element_bytes each, the ghosts after the owned ones. Collective.
-  virtual void refresh(void* data, std::size_t element_bytes) = 0;
+  /// Copies the owners' values into the ghost entries of a per-particle array in `space`
+  /// (a stepper's device arrays on a GPU rank): local() elements of element_bytes each, the
+  /// ghosts after the owned ones. Collective.
+  virtual void refresh(void* data, std::size_t element_bytes, exec::MemorySpace space) = 0;
+  /// The same for an array in host memory.
+  void refresh(void* data, std::size_t element_bytes) { refresh(data, element_bytes, exec::MemorySpace::host); }
   /// Reductions over the ranks. Collective.
   virtual double sum(double v) = 0;
   virtual double max(double v) = 0;
@@ -48,9 +51,9 @@ void refresh_fields(HaloExchange* halo, ParticleSet<D>& ps, std::initializer_lis
     if (!ps.has(name)) continue;
     auto& f = ps.raw(name);
     if (f.info.type == FieldType::real)
-      halo->refresh(f.reals.data(), sizeof(Real) * std::size_t(f.info.components));
+      halo->refresh(f.reals.data(), sizeof(Real) * std::size_t(f.info.components), ps.space());
     else
-      halo->refresh(f.indices.data(), sizeof(Index) * std::size_t(f.info.components));
+      halo->refresh(f.indices.data(), sizeof(Index) * std::size_t(f.info.components), ps.space());
   }
 }
 
