@@ -214,29 +214,20 @@ void refresh_ghosts(const Communicator& comm, ParticleSet<D>& local, const HaloP
   if (end != plan.owned + plan.ghosts) throw std::logic_error("refresh_ghosts: received a number of ghosts other than planned");
 }
 
-std::vector<char> GhostLayer::exchange_packed(const std::vector<char>& packed, std::size_t element_bytes) {
-  std::vector<std::vector<char>> send(std::size_t(comm_.size()));
-  std::size_t at = 0;
-  for (int r = 0; r < comm_.size(); ++r) {
-    const std::size_t b = plan_.send[std::size_t(r)].size() * element_bytes;
-    send[std::size_t(r)].assign(packed.begin() + std::ptrdiff_t(at), packed.begin() + std::ptrdiff_t(at + b));
-    at += b;
-  }
-  const auto recv = comm_.all_to_all(send);
-  std::vector<char> ghosts;
-  ghosts.reserve(std::size_t(plan_.ghosts) * element_bytes);
-  for (int r = 0; r < comm_.size(); ++r) {
-    const auto& buf = recv[std::size_t(r)];
-    if (buf.size() != std::size_t(plan_.receive[std::size_t(r)]) * element_bytes)
-      throw std::logic_error("GhostLayer::refresh: rank " + std::to_string(r) + " sent " + std::to_string(buf.size()) + " bytes, " +
-                             std::to_string(plan_.receive[std::size_t(r)]) + " ghosts of " + std::to_string(element_bytes) + " planned");
-    ghosts.insert(ghosts.end(), buf.begin(), buf.end());
-  }
-  return ghosts;
+std::vector<std::vector<char>> GhostLayer::exchange(const std::vector<std::vector<char>>& send, std::size_t element_bytes) {
+  auto recv = comm_.all_to_all(send);
+  for (int r = 0; r < comm_.size(); ++r)
+    if (recv[std::size_t(r)].size() != std::size_t(plan_.receive[std::size_t(r)]) * element_bytes)
+      throw std::logic_error("GhostLayer::refresh: rank " + std::to_string(r) + " sent " + std::to_string(recv[std::size_t(r)].size()) +
+                             " bytes, " + std::to_string(plan_.receive[std::size_t(r)]) + " ghosts of " + std::to_string(element_bytes) +
+                             " planned");
+  return recv;
 }
 
 void GhostLayer::refresh(void* data, std::size_t element_bytes, exec::MemorySpace space) {
+  std::vector<std::vector<char>> send(std::size_t(comm_.size()));
   if (space != exec::MemorySpace::host) {
+    // The send entries packed on the device, copied down as one buffer and split by rank.
     std::size_t sent = 0;
     for (const auto& s : plan_.send) sent += s.size();
     if (send_device_.size() != Index(sent)) {
@@ -251,28 +242,34 @@ void GhostLayer::refresh(void* data, std::size_t element_bytes, exec::MemorySpac
     exec::gather_bytes(space, stage_device_.data(), data, send_device_.data(), Index(sent), element_bytes);
     std::vector<char> packed(sent * element_bytes);
     exec::copy_bytes(exec::MemorySpace::host, packed.data(), space, stage_device_.data(), packed.size());
-    const std::vector<char> ghosts = exchange_packed(packed, element_bytes);
-    exec::copy_bytes(space, static_cast<char*>(data) + std::size_t(plan_.owned) * element_bytes, exec::MemorySpace::host,
-                     ghosts.data(), ghosts.size());
-    return;
+    std::size_t at = 0;
+    for (int r = 0; r < comm_.size(); ++r) {
+      const std::size_t bytes = plan_.send[std::size_t(r)].size() * element_bytes;
+      send[std::size_t(r)].assign(packed.begin() + std::ptrdiff_t(at), packed.begin() + std::ptrdiff_t(at + bytes));
+      at += bytes;
+    }
+  } else {
+    const char* src = static_cast<const char*>(data);
+    for (int r = 0; r < comm_.size(); ++r) {
+      auto& buf = send[std::size_t(r)];
+      buf.reserve(plan_.send[std::size_t(r)].size() * element_bytes);
+      for (Index i : plan_.send[std::size_t(r)]) buf.insert(buf.end(), src + std::size_t(i) * element_bytes, src + std::size_t(i + 1) * element_bytes);
+    }
   }
-  std::vector<std::vector<char>> send(std::size_t(comm_.size()));
-  const char* src = static_cast<const char*>(data);
-  for (int r = 0; r < comm_.size(); ++r) {
-    auto& buf = send[std::size_t(r)];
-    buf.reserve(plan_.send[std::size_t(r)].size() * element_bytes);
-    for (Index i : plan_.send[std::size_t(r)]) buf.insert(buf.end(), src + std::size_t(i) * element_bytes, src + std::size_t(i + 1) * element_bytes);
-  }
-  const auto recv = comm_.all_to_all(send);
+  const auto recv = exchange(send, element_bytes);
+  // The ghosts follow the owned particles, by source rank: one block.
   char* dst = static_cast<char*>(data) + std::size_t(plan_.owned) * element_bytes;
-  std::size_t at = 0;
-  for (int r = 0; r < comm_.size(); ++r) {
-    const auto& buf = recv[std::size_t(r)];
-    if (buf.size() != std::size_t(plan_.receive[std::size_t(r)]) * element_bytes)
-      throw std::logic_error("GhostLayer::refresh: rank " + std::to_string(r) + " sent " + std::to_string(buf.size()) + " bytes, " +
-                             std::to_string(plan_.receive[std::size_t(r)]) + " ghosts of " + std::to_string(element_bytes) + " planned");
-    if (!buf.empty()) std::memcpy(dst + at, buf.data(), buf.size());
-    at += buf.size();
+  if (space == exec::MemorySpace::host) {
+    std::size_t at = 0;
+    for (const auto& buf : recv) {
+      if (!buf.empty()) std::memcpy(dst + at, buf.data(), buf.size());
+      at += buf.size();
+    }
+  } else {
+    std::vector<char> ghosts;
+    ghosts.reserve(std::size_t(plan_.ghosts) * element_bytes);
+    for (const auto& buf : recv) ghosts.insert(ghosts.end(), buf.begin(), buf.end());
+    exec::copy_bytes(space, dst, exec::MemorySpace::host, ghosts.data(), ghosts.size());
   }
 }
 

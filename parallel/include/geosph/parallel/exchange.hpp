@@ -68,10 +68,8 @@ class GhostLayer final : public HaloExchange {
   const HaloPlan& plan() const { return plan_; }
 
  private:
-  /// Splits the ranks' packed send entries (consecutive, in rank order) into the per-rank
-  /// buffers, exchanges them and checks the sizes against the plan; the received ghosts in rank
-  /// order, the ghosts' order.
-  std::vector<char> exchange_packed(const std::vector<char>& packed, std::size_t element_bytes);
+  /// The per-rank send buffers exchanged, what came back checked against the plan's ghost counts.
+  std::vector<std::vector<char>> exchange(const std::vector<std::vector<char>>& send, std::size_t element_bytes);
 
   Communicator comm_;
   HaloPlan plan_;
