@@ -19,9 +19,9 @@
 #include "geosph/solid/tl/tl_solid.hpp"
 
 // Register hints per pass for the CUDA build (exec::MinBlocksPerSM; 0: none). Set at configure
-// time (-DGEOSPH_SOLID_REGISTER_HINTS="FORCE=3;UPDATE=2", solid/CMakeLists.txt) to compare variants
-// on the GPU machine (scripts/device-prebuild and device-profile VARIANTS); the defaults are what docs/performance.md measured best on
-// the H200: the gather at 3 blocks (80 registers, 294 us against 347 us at its own 94); the force
+// time (-DGEOSPH_SOLID_REGISTER_HINTS="FORCE=3;UPDATE=2", solid/CMakeLists.txt) to compare
+// variants on the GPU machine (scripts/device-prebuild and device-profile VARIANTS); the defaults
+// are what docs/performance.md measured best on the H200: the gather at 3 blocks (80 registers, 294 us against 347 us at its own 94); the force
 // pass at 2 (3 blocks: 80 registers and spills, 1.50 ms against 1.17 ms; 2 blocks keep it at 128
 // registers without spills, where the pair body took 130 unbounded at 05a51fb: one block per SM).
 #ifndef GEOSPH_MIN_BLOCKS_GATHER
@@ -34,7 +34,7 @@
 // takes 136 registers unbounded, one 256-thread block per SM (12.5% occupancy; ncu at b4f232e
 // measured 11.6% at 130). With 2 (128 registers) ptxas here: no spills for the elastic model,
 // 112-296 bytes of spill loads for the plastic ones. 0 keeps it unbounded until a lease has
-// timed "UPDATE=2" against it (docs/performance.md, "Twenty-eighth session").
+// timed "UPDATE=2" against it (docs/performance.md, "Pending measurements").
 #ifndef GEOSPH_MIN_BLOCKS_UPDATE
 #define GEOSPH_MIN_BLOCKS_UPDATE 0
 #endif
