@@ -21,9 +21,10 @@
 // Register hints per pass for the CUDA build (exec::MinBlocksPerSM; 0: none). Set at configure
 // time (-DGEOSPH_SOLID_REGISTER_HINTS="FORCE=3;UPDATE=2", solid/CMakeLists.txt) to compare
 // variants on the GPU machine (scripts/device-prebuild and device-profile VARIANTS); the defaults
-// are what docs/performance.md measured best on the H200: the gather at 3 blocks (80 registers, 294 us against 347 us at its own 94); the force
-// pass at 2 (3 blocks: 80 registers and spills, 1.50 ms against 1.17 ms; 2 blocks keep it at 128
-// registers without spills, where the pair body took 130 unbounded at 05a51fb: one block per SM).
+// are what docs/performance.md measured best on the H200: the gather at 3 blocks (80 registers,
+// 294 us against 347 us at its own 94); the force pass at 2 (3 blocks: 80 registers and spills,
+// 1.50 ms against 1.17 ms; 2 blocks keep it at 128 registers without spills, where the pair body
+// took 130 unbounded at 05a51fb: one block per SM).
 #ifndef GEOSPH_MIN_BLOCKS_GATHER
 #define GEOSPH_MIN_BLOCKS_GATHER 3
 #endif
