@@ -225,7 +225,9 @@ std::vector<std::vector<char>> GhostLayer::exchange(const std::vector<std::vecto
 }
 
 void GhostLayer::refresh(void* data, std::size_t element_bytes, exec::MemorySpace space) {
-  std::vector<std::vector<char>> send(std::size_t(comm_.size()));
+  // (the layer's own buffers, kept from refresh to refresh: no allocation a pass once they grew)
+  auto& send = send_;
+  send.resize(std::size_t(comm_.size()));
   if (space != exec::MemorySpace::host) {
     // The send entries packed on the device, copied down as one buffer and split by rank.
     std::size_t sent = 0;
@@ -240,7 +242,8 @@ void GhostLayer::refresh(void* data, std::size_t element_bytes, exec::MemorySpac
     if (std::size_t(stage_device_.size()) < sent * element_bytes)
       stage_device_ = exec::Array<char>(space, Index(sent * element_bytes), "halo send buffer");
     exec::gather_bytes(space, stage_device_.data(), data, send_device_.data(), Index(sent), element_bytes);
-    std::vector<char> packed(sent * element_bytes);
+    auto& packed = packed_;
+    packed.resize(sent * element_bytes);
     exec::copy_bytes(exec::MemorySpace::host, packed.data(), space, stage_device_.data(), packed.size());
     std::size_t at = 0;
     for (int r = 0; r < comm_.size(); ++r) {
@@ -252,6 +255,7 @@ void GhostLayer::refresh(void* data, std::size_t element_bytes, exec::MemorySpac
     const char* src = static_cast<const char*>(data);
     for (int r = 0; r < comm_.size(); ++r) {
       auto& buf = send[std::size_t(r)];
+      buf.clear();
       buf.reserve(plan_.send[std::size_t(r)].size() * element_bytes);
       for (Index i : plan_.send[std::size_t(r)]) buf.insert(buf.end(), src + std::size_t(i) * element_bytes, src + std::size_t(i + 1) * element_bytes);
     }
@@ -266,8 +270,8 @@ void GhostLayer::refresh(void* data, std::size_t element_bytes, exec::MemorySpac
       at += buf.size();
     }
   } else {
-    std::vector<char> ghosts;
-    ghosts.reserve(std::size_t(plan_.ghosts) * element_bytes);
+    auto& ghosts = packed_;  // (the packed sends are out)
+    ghosts.clear();
     for (const auto& buf : recv) ghosts.insert(ghosts.end(), buf.begin(), buf.end());
     exec::copy_bytes(space, dst, exec::MemorySpace::host, ghosts.data(), ghosts.size());
   }

@@ -1,6 +1,7 @@
 #include "device_memory.hpp"
 #include "geosph/core/exec/spaces.hpp"
 #include "geosph/core/exec/cuda_check.hpp"
+#include "geosph/core/exec/for_each.hpp"
 
 namespace geosph::exec::cuda_detail {
 
@@ -21,23 +22,15 @@ void device_copy(void* dst, const void* src, std::size_t bytes, CopyKind kind) {
 
 void device_zero(void* p, std::size_t bytes) { GEOSPH_CUDA_CHECK(cudaMemset(p, 0, bytes)); }
 
-namespace {
-__global__ void gather_words(std::uint32_t* dst, const std::uint32_t* src, const std::int32_t* indices, std::int64_t words,
-                             std::int64_t per_element) {
-  for (std::int64_t w = blockIdx.x * std::int64_t(blockDim.x) + threadIdx.x; w < words; w += std::int64_t(gridDim.x) * blockDim.x) {
-    const std::int64_t k = w / per_element, c = w - k * per_element;
-    dst[w] = src[std::int64_t(indices[k]) * per_element + c];
-  }
-}
-}  // namespace
-
 void device_gather(void* dst, const void* src, const std::int32_t* indices, std::int32_t n, std::size_t element_bytes) {
-  const std::int64_t per = std::int64_t(element_bytes / 4), words = per * n;
-  const int block = 256;
-  const std::int64_t blocks = (words + block - 1) / block;
-  gather_words<<<int(blocks < 65535 * 8 ? blocks : 65535 * 8), block>>>(static_cast<std::uint32_t*>(dst),
-                                                                        static_cast<const std::uint32_t*>(src), indices, words, per);
-  GEOSPH_CUDA_CHECK(cudaGetLastError());
+  // 4-byte words, one a thread, through exec::for_each's launch (its block size, grid and check).
+  const std::int32_t per = std::int32_t(element_bytes / 4);
+  auto* out = static_cast<std::uint32_t*>(dst);
+  const auto* in = static_cast<const std::uint32_t*>(src);
+  exec::for_each(Cuda{}, per * n, [=] __device__(Index w) {
+    const Index k = w / per, c = w - k * per;
+    out[w] = in[std::int64_t(indices[k]) * per + c];
+  });
 }
 
 std::size_t device_free_bytes() noexcept {

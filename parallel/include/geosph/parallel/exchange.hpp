@@ -78,6 +78,10 @@ class GhostLayer final : public HaloExchange {
   // largest element refreshed so far).
   exec::Array<Index> send_device_;
   exec::Array<char> stage_device_;
+  // Host buffers reused by every refresh: the per-rank sends, and a device array's packed sends
+  // (then its received ghosts).
+  std::vector<std::vector<char>> send_;
+  std::vector<char> packed_;
 };
 
 /// Global numbers of the particles of a with_ghosts set (the rows of a distributed matrix): owned

@@ -83,9 +83,6 @@ struct Intact {
   GEOSPH_HD bool operator()(Index i, Index j) const { return damage[i] < 1 && damage[j] < 1; }
 };
 
-/// Pairs of the U set: within the kernel radius now, and of different bodies, or with a fully
-/// damaged particle, or of one body but more than 2 h_inf apart in the reference configuration
-/// (self-contact of parts that were far apart). A pair is never in both sets.
 /// What makes a pair in reach a contact pair, apart from the distance (ContactPair; the U list's
 /// ContactCandidate): different bodies, a fully damaged particle, or far apart in the reference.
 template <int D>
@@ -94,6 +91,9 @@ GEOSPH_HD bool contact_by_kind(Index i, Index j, exec::View<const Index> body, e
   return body[i] != body[j] || damage[i] >= 1 || damage[j] >= 1 || (X[i] - X[j]).squaredNorm() > far2;
 }
 
+/// Pairs of the U set: within the kernel radius now, and of different bodies, or with a fully
+/// damaged particle, or of one body but more than 2 h_inf apart in the reference configuration
+/// (self-contact of parts that were far apart). A pair is never in both sets.
 template <int D>
 struct ContactPair {
   exec::View<const Vec<D>> X, x;
