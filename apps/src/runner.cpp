@@ -628,8 +628,8 @@ MemoryEstimate estimate_memory(const CaseSpec& spec, exec::Backend backend) {
     per += 5 * M + (D == 2 ? 2 * R : 0) + 2 * R + I + V + 3 * M + 2 * I + list(rf);
     if (solid::keeps_pair_weights(spec.solid.pair_weights, backend != exec::Backend::cuda))
       per += 2 * R * lattice_neighbours(rf);  // (arrays of the list's own length)
-    // The GPU's pairs-once force pass: each T row's first higher neighbour.
-    if (backend == exec::Backend::cuda && spec.solid.pairs_once) per += I;
+    // The GPU's pairs-once force pass: each T row's first higher neighbour, its force sums.
+    if (backend == exec::Backend::cuda && spec.solid.pairs_once) per += I + V;
     // Contact (several bodies, or damage): Bc, tau_c, Lc (Bc_zz); the U list with its cell list
     // (keys, order, sorted x) and the positions at its last build.
     // The list starts with its offsets and the pairs across faces (left out of the estimate: a

@@ -408,12 +408,19 @@ class TLSolid final : public SolidStepper<D> {
   /// itself and its negative to the neighbour. The T lists are symmetric, so every pair of owned
   /// particles is computed once, from its lower index, and summed into both, as the gather sums it
   /// (a neighbour past the owned ones, a ghost, takes no share: its owner computes its own). Half
-  /// the gather's pair work, for 2 D atomic adds a pair; a holds the force until the last loop.
+  /// the gather's pair work, for D atomic adds a pair.
+  /// The sums are kept by component (force_sums_[c n + i]), not as vectors: a warp's lanes are
+  /// consecutive particles whose k-th neighbours are mostly consecutive too, so one atomic add of
+  /// one component from the 32 lanes covers 256 contiguous bytes (8 sectors of the L2, where the
+  /// atomic adds are done) instead of 768 bytes at the vectors' stride (24 sectors).
   template <bool Viscous>
   void atomic_pairs_once_forces(const TLState<D>& s, Index n, exec::View<Vec<D>> a, Real alpha, const ArtificialViscosity& av,
                                 const Vec<D>& g, bool has_ext, exec::View<const Vec<D>> f_ext) {
     const auto upper = exec::View<const Index>(upper_.view());
-    exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { a[i] = Vec<D>::Zero(); });
+    if (force_sums_.size() != Index(D) * n)
+      force_sums_ = exec::Array<Real>(Space::memory, std::size_t(D) * std::size_t(n), "pairs-once force sums by component");
+    auto sums = force_sums_.view();
+    exec::for_each(Space{}, Index(D) * n, [=] GEOSPH_HD(Index e) { sums[e] = 0; });
     exec::for_each(
         Space{}, n,
         [=] GEOSPH_HD(Index i) {
@@ -423,13 +430,15 @@ class TLSolid final : public SolidStepper<D> {
             const Index j = s.neighbours[k];
             const Vec<D> f_ij = tl_pair_force<D, Viscous>(side, k, j, s, alpha, av);
             f += f_ij;
-            if (j < n) exec::atomic_add<D>(a[j], Vec<D>(-f_ij));
+            if (j < n)
+              for (int c = 0; c < D; ++c) exec::atomic_add<Real>(sums[c * n + j], -f_ij[c]);
           }
-          exec::atomic_add<D>(a[i], f);
+          for (int c = 0; c < D; ++c) exec::atomic_add<Real>(sums[c * n + i], f[c]);
         },
         exec::MinBlocksPerSM<GEOSPH_MIN_BLOCKS_FORCE>{});
     exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) {
-      Vec<D> f = a[i] + contact_force<D>(i, s);
+      Vec<D> f = contact_force<D>(i, s);
+      for (int c = 0; c < D; ++c) f[c] += sums[c * n + i];
       if (has_ext) f += f_ext[i];
       a[i] = f / s.m[i] + g;
     });
@@ -448,6 +457,7 @@ class TLSolid final : public SolidStepper<D> {
     const Index n = tl_.n;
     const Index entries = Index(tl_.entries);
     upper_ = exec::Array<Index>(Space::memory, n, "T rows' first higher neighbour");
+    force_sums_ = exec::Array<Real>(Space::memory, std::size_t(D) * std::size_t(owned_count()), "pairs-once force sums by component");
     exec::Array<Index> parted(Space::memory, entries, "T list partitioned");
     const auto off = tl_.offsets_view();
     const auto nb = tl_.indices_view();
@@ -742,6 +752,7 @@ class TLSolid final : public SolidStepper<D> {
       out.push_back({physics, info.name, exec::bytes_of(f.reals) + exec::bytes_of(f.indices)});
     }
     out.push_back({"solid", "T list", tl_.bytes() + exec::bytes_of(upper_)});
+    if (exec::bytes_of(force_sums_) > 0) out.push_back({"solid", "pairs-once force sums", exec::bytes_of(force_sums_)});
     out.push_back({"solid", "T moments, F^{n+1}, P L, joined counts and correction flags",
                    exec::bytes_of(M_T_) + exec::bytes_of(F_next_) + exec::bytes_of(PL_) + exec::bytes_of(joined_) +
                        exec::bytes_of(correction_ok_)});
@@ -900,6 +911,7 @@ class TLSolid final : public SolidStepper<D> {
   exec::Array<Mat<D>> M_T_, F_next_, PL_;
   exec::Array<Index> joined_, correction_ok_;
   exec::Array<Index> upper_;  // the atomic pairs-once pass: each T row's first higher neighbour
+  exec::Array<Real> force_sums_;  // ... and its force sums, by component (D n reals)
   double detached_at_build_ = -1;  // fully damaged particles when the U list was built
   exec::Array<Real> T_gradient_factor_, T_hourglass_weight_;  // empty unless the weights are kept
   ContactFriction friction_;       // Coulomb friction of contact (off: the seed's rough contact)
