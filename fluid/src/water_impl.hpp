@@ -541,7 +541,7 @@ class UwpWater final : public PoreWater<D> {
   /// (the drained Selborne failure: a lump of a few particles of the breaking mass, each passing
   /// the free-surface test, reached p = 2.6e9 and PETSc stopped on an indefinite matrix). Such a
   /// lump is surrounded by air or dry bodies, so it is held at p = 0 like a detached particle.
-  /// Components of the wet-pair graph by nbr::propagate_min_labels (core/neighbours/components.hpp:
+  /// Components of the wet-pair graph by nbr::label_components (core/neighbours/components.hpp:
   /// Dirichlet rows carry label -1, "grounded"); returns the rows held. At the fixed point every
   /// row of a grounded component is -1 and every row of a floating one holds the component's least
   /// index.
@@ -549,7 +549,7 @@ class UwpWater final : public PoreWater<D> {
     const auto mem = Space::memory;
     if (lab_.size() != np || lab_.space() != mem) {
       lab_ = exec::Array<Index>(mem, np, "PPE component label");
-      lab2_ = exec::Array<Index>(mem, np, "PPE component label (next)");
+      parent_ = exec::Array<Index>(mem, np + 1, "PPE components' union-find parents");
     }
     auto kind_w = ps_.template get<Index>(field::ppe_kind);
     auto val = ps_.template get<Real>(field::ppe_value);
@@ -557,7 +557,7 @@ class UwpWater final : public PoreWater<D> {
     const auto offs = wet_.offsets.view();
     const auto nb = wet_.indices.view();
     auto lab = lab_.view();
-    auto nxt = lab2_.view();
+    auto parent = parent_.view();
     auto fl = flag_.view();
     // A row that exchanges with the outside (an impermeable face, E > 0) grounds its component.
     auto E = exec::View<const Real>(ps_.template get<Real>(field::ppe_exchange));
@@ -565,10 +565,7 @@ class UwpWater final : public PoreWater<D> {
       propagate_labels_over_ranks(np);
     } else {
       exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) { lab[i] = kind[i] == 0 && !(E[i] > 0) ? i : Index(-1); });
-      // The count that ends the propagation is a host round trip (a wait for the device), taken
-      // every 4 rounds (the 1e6 coupled block needed ~50 rounds a step, one count each before:
-      // docs/performance.md).
-      nbr::propagate_min_labels(Space{}, np, offs, nb, lab, nxt, fl, 4);
+      nbr::label_components(Space{}, np, offs, nb, lab, parent);
     }
     exec::for_each(Space{}, np, [=] GEOSPH_HD(Index i) {
       fl[i] = lab[i] >= 0 ? 1 : 0;
@@ -1020,7 +1017,7 @@ class UwpWater final : public PoreWater<D> {
     out.push_back({"PPE", "wet list", wet_.bytes()});
     out.push_back({"PPE", "matrix and assembly arrays", sys_.bytes()});
     out.push_back({"PPE", "rows: counts, kinds, flags, labels, rhs",
-                   exec::bytes_of(count_) + exec::bytes_of(lkind_) + exec::bytes_of(flag_) + exec::bytes_of(lab_) + exec::bytes_of(lab2_) +
+                   exec::bytes_of(count_) + exec::bytes_of(lkind_) + exec::bytes_of(flag_) + exec::bytes_of(lab_) + exec::bytes_of(parent_) +
                        exec::bytes_of(b_)});
     const std::size_t exact = exec::bytes_of(exL_) + exec::bytes_of(exw_) + exec::bytes_of(exd_) + fcg_.bytes() +
                               exec::bytes_of(exdd_) + exec::bytes_of(ibo_) + exec::bytes_of(ipo_);
@@ -1051,7 +1048,7 @@ class UwpWater final : public PoreWater<D> {
   exec::Array<Real> exd_;      // exact projection: the Dirichlet values p_D of the source
   linalg::FcgWork fcg_;        // exact projection: the flexible CG's vectors
   nbr::NeighbourList wet_;
-  exec::Array<Index> count_, lkind_, flag_, lab_, lab2_;
+  exec::Array<Index> count_, lkind_, flag_, lab_, parent_;
   exec::Array<Real> b_;
   linalg::PoissonSystem sys_;
   // ranks (set_halo)

@@ -107,7 +107,7 @@ TEST(FluidGpu, ImpermeableFaceMatchesHost) {
   for (Index i = 0; i < host.size(); ++i) EXPECT_NEAR(pg[i], p[i], 1e-8 * 1e4) << "particle " << i;
 }
 
-// The floating-block search (pin_floating_components: label propagation on the space) finds the
+// The floating-block search (pin_floating_components: union-find on the space) finds the
 // same 80 rows on the GPU as on the host, and the grounded block's pressure agrees to the solver's
 // tolerance (eigen-cg at rtol 1e-12 on identical rows: 1e-8 of rho_w g H is far above it).
 TEST(FluidGpu, FloatingBlockIsHeldAtZeroAsOnTheHost) {

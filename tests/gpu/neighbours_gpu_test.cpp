@@ -1,5 +1,6 @@
 // The neighbour test bodies on the GPU (label gpu), plus the stronger check that the GPU list is
 // identical, row order included, to the serial host list (stable sort on the same keys).
+#include "../unit/core/neighbours/components_test_body.hpp"
 #include "../unit/core/neighbours/neighbours_test_body.hpp"
 
 #include "geosph/core/exec/spaces.hpp"
@@ -46,4 +47,10 @@ TEST_F(NeighbourGpu, ListIsIdenticalToTheHostList) {
   EXPECT_EQ(rows_of(list_for<Cuda, 3>(pts3, 0.0199), false), rows_of(list_for<exec::Serial, 3>(pts3, 0.0199), false));
   const auto pts2 = random_points<2>(50000, 1.0, 9);
   EXPECT_EQ(rows_of(list_for<Cuda, 2>(pts2, 0.01), false), rows_of(list_for<exec::Serial, 2>(pts2, 0.01), false));
+}
+
+// nbr::label_components on the GPU (the host spaces' body: tests/unit/core/neighbours/components_test_body.hpp).
+TEST_F(NeighbourGpu, ComponentsAsABreadthFirstSearch) {
+  check_labels_as_a_breadth_first_search<Cuda>();
+  check_lattice_lumps_in_any_thread_order<Cuda>();
 }
