@@ -34,10 +34,12 @@
 // The constitutive update: since its stores go through shared memory (exec::store_coalesced) it
 // takes 136 registers unbounded, one 256-thread block per SM (12.5% occupancy; ncu at b4f232e
 // measured 11.6% at 130). With 2 (128 registers) ptxas here: no spills for the elastic model,
-// 112-296 bytes of spill loads for the plastic ones. 0 keeps it unbounded until a lease has
-// timed "UPDATE=2" against it (docs/performance.md, "Pending measurements").
+// 112-296 bytes of spill loads for the plastic ones. Timed on the H200 (f28289d, interleaved,
+// docs/performance.md "Twenty-ninth session"): 2 blocks take the elastic block's update from
+// 0.325 to 0.234 ms (occupancy 11.9 -> 23.3%) and the Mohr-Coulomb contact block's stress pass
+// from 1.10 to 0.99 ms a step, spills and all.
 #ifndef GEOSPH_MIN_BLOCKS_UPDATE
-#define GEOSPH_MIN_BLOCKS_UPDATE 0
+#define GEOSPH_MIN_BLOCKS_UPDATE 2
 #endif
 
 namespace geosph::solid {
