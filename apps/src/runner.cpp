@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <future>
 #include <limits>
 #include <map>
 #include <memory>
@@ -653,10 +654,12 @@ MemoryEstimate estimate_memory(const CaseSpec& spec, exec::Backend backend) {
 
 /// The memory a run on `backend` can use: what the machine has free (the GPU's too on cuda), at
 /// most GEOSPH_MEMORY_LIMIT_MIB when set (a share of a shared machine). 0: unknown.
-double memory_available(exec::Backend backend) {
+/// `device_free`: the GPU's free bytes when already asked (>= 0; DeviceContextQuery; infinity: the
+/// host's memory alone), else asked here.
+double memory_available(exec::Backend backend, double device_free = -1) {
   double avail = double(exec::available_bytes(exec::MemorySpace::host));
   if (backend == exec::Backend::cuda) {
-    const double dev = double(exec::available_bytes(exec::MemorySpace::device));
+    const double dev = device_free >= 0 ? device_free : double(exec::available_bytes(exec::MemorySpace::device));
     if (dev > 0) avail = avail > 0 ? std::min(avail, dev) : dev;
   }
   if (const char* lim = std::getenv("GEOSPH_MEMORY_LIMIT_MIB"); lim && *lim) {
@@ -679,16 +682,19 @@ double MemoryEstimate::peak() const { return std::max(set_up_peak_factor * bytes
 /// set_up_peak_factor, or with the contact list at every pair in reach), before generating a
 /// particle.
 template <int D>
-void refuse_too_large(const CaseSpec& spec, const RunOptions& opt, exec::Backend backend) {
+void refuse_too_large(const CaseSpec& spec, const RunOptions& opt, exec::Backend backend, double device_free = -1) {
   const auto e = estimate_memory<D>(spec, backend);
-  const double avail = memory_available(backend);
+  const double avail = memory_available(backend, device_free);
   if (avail > 0 && e.peak() > avail)
     throw Failure(exit_bad_input, fmt::format("{}: the case needs about {:.3g} GiB at its peak ({:.3g} particles at spacing "
                                               "{:g} m, {:.3g} GiB held by the run), more than the {:.3g} GiB available{}; use a "
                                               "larger spacing or a larger machine",
                                               opt.case_file.string(), e.peak() / double(1 << 30), e.particles,
                                               spec.demo.spacing, e.bytes / double(1 << 30),
-                                              avail / double(1 << 30), backend == exec::Backend::cuda ? " (host and GPU)" : ""));
+                                              avail / double(1 << 30),
+                                              backend != exec::Backend::cuda ? ""
+                                              : std::isinf(device_free)      ? " (host)"
+                                                                             : " (host and GPU)"));
 }
 
 /// The first key that makes the particle set and differs between two effective case texts
@@ -934,6 +940,30 @@ void check_backend(exec::Backend b) {
   if (!exec::cuda_available()) throw Failure(exit_no_device, "--device cuda: no CUDA device is visible");
 #endif
 }
+
+/// The device's check and its free memory, asked in a thread (one GPU process, `--device cuda`):
+/// the first CUDA calls create the device context, 0.23-0.32 s of the set-up on the H200
+/// (docs/performance.md, issue 20's whole-run row), which then passes while the host generates the
+/// particles. The case is first held to the host's memory alone (before a particle is made, as
+/// always), then, once the particles are made and before anything is placed on the GPU, to the
+/// GPU's too: nothing is written before either refusal.
+class DeviceContextQuery {
+ public:
+  explicit DeviceContextQuery(bool ask) {
+    if (ask)
+      free_ = std::async(std::launch::async, [] {
+        check_backend(exec::Backend::cuda);
+        return double(exec::available_bytes(exec::MemorySpace::device));
+      });
+  }
+  bool asked() const { return free_.valid(); }
+  /// The GPU's free bytes (waits for the thread; its Failure, no device, is thrown here).
+  double free_bytes() { return free_.get(); }
+
+ private:
+  std::future<double> free_;
+};
+
 
 /// An earlier run in the output directory is refused before anything else happens.
 void refuse_earlier_run(const RunOptions& opt) {
@@ -1205,10 +1235,19 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   // One GPU a rank: the node's ranks take its GPUs in turn (before any other CUDA call).
   const int node_rank = ranks ? comm.node_rank() : 0;
   if (ranks && opt.backend == exec::Backend::cuda) exec::select_cuda_device(node_rank);
-  check_backend(opt.backend);
+#if defined(GEOSPH_HAVE_CUDA)
+  DeviceContextQuery device_query(!ranks && opt.backend == exec::Backend::cuda);
+#else
+  DeviceContextQuery device_query(false);
+#endif
+  if (!device_query.asked()) check_backend(opt.backend);
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
   agreed(comm, false, [&] { refuse_earlier_run(opt); });
-  if (!opt.resume) agreed(comm, false, [&] { refuse_too_large<D>(spec, opt, opt.backend); });
+  // With the device asked in its thread, the host's memory now and the GPU's after the particles.
+  if (!opt.resume)
+    agreed(comm, false, [&] {
+      refuse_too_large<D>(spec, opt, opt.backend, device_query.asked() ? std::numeric_limits<double>::infinity() : -1.0);
+    });
   // The set-up's parts (run.json performance.setup_phases; issue 20's set-up target): the checks
   // above (on cuda they create the device context: the memory check asks the GPU), the particles
   // (generated and placed, or read from a checkpoint), the scene's build (upload, neighbour
@@ -1225,6 +1264,13 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     const auto t0 = clock_type::now();
     agreed(comm, false, [&] { host0 = initial_particles<D>(spec, opt, time, step, resumed_metadata, resumed_fields); });
     setup_particles = since(t0);
+  }
+  double setup_device_wait = 0;
+  if (device_query.asked()) {
+    const auto t0 = clock_type::now();
+    const double device_free = device_query.free_bytes();
+    if (!opt.resume) refuse_too_large<D>(spec, opt, opt.backend, device_free);
+    setup_device_wait = since(t0);
   }
   const auto t_build = clock_type::now();
   std::unique_ptr<Runnable<D>> stepper;
@@ -1804,6 +1850,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   info.set("performance.phases.setup", setup);
   info.set("performance.setup_phases.checks", setup_checks);
   info.set("performance.setup_phases.particles", setup_particles);
+  if (device_query.asked()) info.set("performance.setup_phases.device_context_wait", setup_device_wait);
   info.set("performance.setup_phases.build", setup_build);
   info.set("performance.phases.output", t_output);
   info.set("run.output_overlap", overlap);
