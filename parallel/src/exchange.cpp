@@ -2,6 +2,7 @@
 // destination rank, swapped with Communicator::all_to_all, unpacked in source-rank order.
 #include "geosph/parallel/exchange.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
@@ -225,13 +226,33 @@ std::vector<std::vector<char>> GhostLayer::exchange(const std::vector<std::vecto
 }
 
 void GhostLayer::refresh(void* data, std::size_t element_bytes, exec::MemorySpace space) {
+  refresh_many({{data, element_bytes}}, space);
+}
+
+void GhostLayer::refresh_many(const std::vector<Field>& fields, exec::MemorySpace space) {
+  if (fields.empty()) return;
+  const std::size_t ranks = std::size_t(comm_.size());
+  // A particle's record in the messages: its element of each array in turn.
+  std::size_t record = 0;
+  for (const auto& f : fields) record += f.element_bytes;
+  // Where each rank's send entries and ghosts start in the plan's concatenated lists.
+  std::vector<std::size_t> first_send(ranks + 1, 0), first_ghost(ranks + 1, 0);
+  for (std::size_t r = 0; r < ranks; ++r) {
+    first_send[r + 1] = first_send[r] + plan_.send[r].size();
+    first_ghost[r + 1] = first_ghost[r] + std::size_t(plan_.receive[r]);
+  }
+  const std::size_t sent = first_send[ranks], ghosts = first_ghost[ranks];
   // (the layer's own buffers, kept from refresh to refresh: no allocation a pass once they grew)
   auto& send = send_;
-  send.resize(std::size_t(comm_.size()));
-  if (space != exec::MemorySpace::host) {
-    // The send entries packed on the device, copied down as one buffer and split by rank.
-    std::size_t sent = 0;
-    for (const auto& s : plan_.send) sent += s.size();
+  send.resize(ranks);
+  for (std::size_t r = 0; r < ranks; ++r) {
+    send[r].clear();
+    send[r].reserve(plan_.send[r].size() * record);
+  }
+  const bool host = space == exec::MemorySpace::host;
+  if (!host) {
+    // Each array's send entries packed on the device one after the other (array by array, all
+    // ranks' entries in rank order), copied down as one buffer and cut into the ranks' messages.
     if (send_device_.size() != Index(sent)) {
       std::vector<Index> all;
       all.reserve(sent);
@@ -239,41 +260,62 @@ void GhostLayer::refresh(void* data, std::size_t element_bytes, exec::MemorySpac
       send_device_ = exec::Array<Index>(space, Index(sent), "halo send entries");
       exec::copy_bytes(space, send_device_.data(), exec::MemorySpace::host, all.data(), sizeof(Index) * sent);
     }
-    if (std::size_t(stage_device_.size()) < sent * element_bytes)
-      stage_device_ = exec::Array<char>(space, Index(sent * element_bytes), "halo send buffer");
-    exec::gather_bytes(space, stage_device_.data(), data, send_device_.data(), Index(sent), element_bytes);
-    auto& packed = packed_;
-    packed.resize(sent * element_bytes);
-    exec::copy_bytes(exec::MemorySpace::host, packed.data(), space, stage_device_.data(), packed.size());
+    const std::size_t stage = std::max(sent, ghosts) * record;
+    if (std::size_t(stage_device_.size()) < stage) stage_device_ = exec::Array<char>(space, Index(stage), "halo buffer");
     std::size_t at = 0;
-    for (int r = 0; r < comm_.size(); ++r) {
-      const std::size_t bytes = plan_.send[std::size_t(r)].size() * element_bytes;
-      send[std::size_t(r)].assign(packed.begin() + std::ptrdiff_t(at), packed.begin() + std::ptrdiff_t(at + bytes));
-      at += bytes;
+    for (const auto& f : fields) {
+      exec::gather_bytes(space, stage_device_.data() + at, f.data, send_device_.data(), Index(sent), f.element_bytes);
+      at += sent * f.element_bytes;
+    }
+    packed_.resize(sent * record);
+    exec::copy_bytes(exec::MemorySpace::host, packed_.data(), space, stage_device_.data(), packed_.size());
+    for (std::size_t r = 0; r < ranks; ++r) {
+      std::size_t array_at = 0;
+      for (const auto& f : fields) {
+        const char* from = packed_.data() + array_at + first_send[r] * f.element_bytes;
+        send[r].insert(send[r].end(), from, from + plan_.send[r].size() * f.element_bytes);
+        array_at += sent * f.element_bytes;
+      }
     }
   } else {
-    const char* src = static_cast<const char*>(data);
-    for (int r = 0; r < comm_.size(); ++r) {
-      auto& buf = send[std::size_t(r)];
-      buf.clear();
-      buf.reserve(plan_.send[std::size_t(r)].size() * element_bytes);
-      for (Index i : plan_.send[std::size_t(r)]) buf.insert(buf.end(), src + std::size_t(i) * element_bytes, src + std::size_t(i + 1) * element_bytes);
-    }
+    for (std::size_t r = 0; r < ranks; ++r)
+      for (const auto& f : fields) {
+        const char* src = static_cast<const char*>(f.data);
+        for (Index i : plan_.send[r]) send[r].insert(send[r].end(), src + std::size_t(i) * f.element_bytes, src + std::size_t(i + 1) * f.element_bytes);
+      }
   }
-  const auto recv = exchange(send, element_bytes);
-  // The ghosts follow the owned particles, by source rank: one block.
-  char* dst = static_cast<char*>(data) + std::size_t(plan_.owned) * element_bytes;
-  if (space == exec::MemorySpace::host) {
-    std::size_t at = 0;
-    for (const auto& buf : recv) {
-      if (!buf.empty()) std::memcpy(dst + at, buf.data(), buf.size());
-      at += buf.size();
+  const auto recv = exchange(send, record);
+  // Rank r's message: its ghosts' elements of each array in turn; the ghosts follow the owned
+  // particles, by source rank.
+  if (host) {
+    for (std::size_t r = 0; r < ranks; ++r) {
+      std::size_t at = 0;
+      for (const auto& f : fields) {
+        const std::size_t bytes = std::size_t(plan_.receive[r]) * f.element_bytes;
+        char* dst = static_cast<char*>(f.data) + (std::size_t(plan_.owned) + first_ghost[r]) * f.element_bytes;
+        if (bytes > 0) std::memcpy(dst, recv[r].data() + at, bytes);
+        at += bytes;
+      }
     }
   } else {
-    auto& ghosts = packed_;  // (the packed sends are out)
-    ghosts.clear();
-    for (const auto& buf : recv) ghosts.insert(ghosts.end(), buf.begin(), buf.end());
-    exec::copy_bytes(space, dst, exec::MemorySpace::host, ghosts.data(), ghosts.size());
+    // Rearranged array by array (each array's ghosts in rank order), copied up as one buffer and
+    // from there into each array's ghost block on the device.
+    auto& ghost_bytes = packed_;  // (the packed sends are out)
+    ghost_bytes.clear();
+    for (std::size_t k = 0; k < fields.size(); ++k)
+      for (std::size_t r = 0; r < ranks; ++r) {
+        std::size_t at = 0;
+        for (std::size_t f = 0; f < k; ++f) at += std::size_t(plan_.receive[r]) * fields[f].element_bytes;
+        const char* from = recv[r].data() + at;
+        ghost_bytes.insert(ghost_bytes.end(), from, from + std::size_t(plan_.receive[r]) * fields[k].element_bytes);
+      }
+    exec::copy_bytes(space, stage_device_.data(), exec::MemorySpace::host, ghost_bytes.data(), ghost_bytes.size());
+    std::size_t at = 0;
+    for (const auto& f : fields) {
+      char* dst = static_cast<char*>(f.data) + std::size_t(plan_.owned) * f.element_bytes;
+      exec::copy_bytes(space, dst, space, stage_device_.data() + at, ghosts * f.element_bytes);
+      at += ghosts * f.element_bytes;
+    }
   }
 }
 

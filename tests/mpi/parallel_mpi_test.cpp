@@ -267,6 +267,21 @@ void ghosts_complete_every_neighbourhood() {
   }
   EXPECT_EQ(stale, 0) << "ghosts without their owner's new velocity";
   EXPECT_EQ(touched, 0) << "a field not named in the refresh changed";
+
+  // The drivers' halo (par::GhostLayer) sends several arrays as one exchange (refresh_many, a
+  // rank's message holding its ghosts' elements of each array in turn): every ghost gets its
+  // owner's new values of each, from whichever rank owns it.
+  par::GhostLayer layer(comm, plan);
+  std::vector<Index> tag(std::size_t(local.size()), Index(-1));
+  for (Index i = 0; i < plan.owned; ++i) {
+    v[i] = Vec<D>::Constant(Real(5.0 * gl[i] + 1));
+    tag[std::size_t(i)] = 7 * gl[i] + 3;
+  }
+  layer.refresh_many({{v.data(), sizeof(Vec<D>)}, {tag.data(), sizeof(Index)}}, exec::MemorySpace::host);
+  int wrong = 0;
+  for (Index i = plan.owned; i < local.size(); ++i)
+    wrong += (v[i] == Vec<D>::Constant(Real(5.0 * gl[i] + 1)) && tag[std::size_t(i)] == 7 * gl[i] + 3) ? 0 : 1;
+  EXPECT_EQ(wrong, 0) << "ghosts without their owner's values after one refresh_many";
 }
 
 }  // namespace

@@ -104,10 +104,11 @@ class TLSolid final : public SolidStepper<D> {
                    exec::MinBlocksPerSM<GEOSPH_MIN_BLOCKS_UPDATE>{});
     // What the force pass reads of a neighbour (internal_force: F, P L, corrected) and the state
     // a ghost carries on (its owner's, not what its incomplete neighbourhood gave it).
+    // (one exchange for all of them, the kept P L with them)
     refresh_ghosts({field::deformation_gradient, field::nominal_stress, field::correction, field::corrected,
                     field::kirchhoff_stress, field::kirchhoff_stress_zz, field::elastic_left_cauchy_green,
-                    field::elastic_left_cauchy_green_zz, field::plastic_strain});
-    if (halo_) halo_->refresh(PL_.data(), sizeof(Mat<D>), Space::memory);
+                    field::elastic_left_cauchy_green_zz, field::plastic_strain},
+                   {{PL_.data(), sizeof(Mat<D>)}});
     if (s.contact) exec::for_each(Space{}, n_pass, [=] GEOSPH_HD(Index i) { contact_update<D>(i, s, mt, friction, dt); });
     // The force pass reads a neighbour's contact correction and collision stress.
     if (s.contact)
@@ -285,7 +286,9 @@ class TLSolid final : public SolidStepper<D> {
   }
 
   /// Copies the owners' values of the named fields (those the set has) into the ghosts.
-  void refresh_ghosts(std::initializer_list<const char*> names) { refresh_fields<D>(halo_, ps_, names); }
+  void refresh_ghosts(std::initializer_list<const char*> names, const std::vector<HaloExchange::Field>& also = {}) {
+    refresh_fields<D>(halo_, ps_, names, also);
+  }
   /// Particles the reductions sum over: the owned ones on ranks, all on one rank.
   Index owned_count() const { return halo_ ? halo_->owned() : ps_.size(); }
   double global_sum(double v) const { return halo_ ? halo_->sum(v) : v; }

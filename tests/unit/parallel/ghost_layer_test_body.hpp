@@ -1,5 +1,5 @@
 #pragma once
-// par::GhostLayer::refresh on one rank with a halo of its own particles (the plan sends owned
+// par::GhostLayer::refresh and refresh_many on one rank with a halo of its own particles (the plan sends owned
 // particles 4, 0 and 2 to itself as three ghosts): what the halo copies, checked without MPI,
 // for an array in host memory and (tests/gpu/halo_gpu_test.cpp) one in device memory, whose
 // refresh packs the send entries on the device and copies them through the host.
@@ -51,6 +51,25 @@ inline void check_self_halo_refresh(geosph::exec::MemorySpace space) {
   layer.refresh(df.data(), sizeof(std::int32_t), space);
   exec::copy_bytes(exec::MemorySpace::host, flags.data(), space, df.data(), sizeof(std::int32_t) * 8);
   EXPECT_EQ(flags, (std::vector<std::int32_t>{7, 8, 9, 10, 11, 11, 7, 9}));
+
+  // Both arrays at once (refresh_many: one exchange, the ghosts' elements of each array in turn),
+  // after the owners changed: each array's ghosts get their owners' new values, the owned
+  // elements stay.
+  for (int i = 0; i < 5; ++i) {
+    flags[std::size_t(i)] = 20 + i;
+    for (int c = 0; c < 3; ++c) h[std::size_t(3 * i + c)] = -10.0 * i - c;
+  }
+  exec::copy_bytes(space, d.data(), exec::MemorySpace::host, h.data(), sizeof(double) * 15);
+  exec::copy_bytes(space, df.data(), exec::MemorySpace::host, flags.data(), sizeof(std::int32_t) * 5);
+  layer.refresh_many({{d.data(), 3 * sizeof(double)}, {df.data(), sizeof(std::int32_t)}}, space);
+  std::vector<double> back(h.size());
+  exec::copy_bytes(exec::MemorySpace::host, back.data(), space, d.data(), sizeof(double) * back.size());
+  exec::copy_bytes(exec::MemorySpace::host, flags.data(), space, df.data(), sizeof(std::int32_t) * 8);
+  EXPECT_EQ(flags, (std::vector<std::int32_t>{20, 21, 22, 23, 24, 24, 20, 22}));
+  const int from[3] = {4, 0, 2};
+  for (int g = 0; g < 3; ++g)
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(back[std::size_t(3 * (5 + g) + c)], -10.0 * from[g] - c) << "ghost " << g;
+  for (int k = 0; k < 15; ++k) EXPECT_EQ(back[std::size_t(k)], h[std::size_t(k)]) << "an owned value changed";
 }
 
 }  // namespace geosph_test

@@ -58,10 +58,14 @@ class GhostLayer final : public HaloExchange {
   Index local() const override { return plan_.owned + plan_.ghosts; }
   Real reach() const override { return plan_.radius; }
   using HaloExchange::refresh;
-  /// An array in device memory goes through the host: the send entries gathered into one buffer
-  /// on the device (exec::gather_bytes), copied down, exchanged, and the received ghosts (one
-  /// block after the owned particles) copied up: two copies a refresh, sized by the halo.
+  /// refresh_many of one array.
   void refresh(void* data, std::size_t element_bytes, exec::MemorySpace space) override;
+  /// Every array in one exchange: a rank's message holds its ghosts' values of each array in
+  /// turn. Arrays in device memory go through the host: the send entries of each gathered on the
+  /// device into one buffer (exec::gather_bytes), copied down at once, exchanged, and the received
+  /// ghosts copied up at once and into each array's ghost block (one block after the owned
+  /// particles) on the device: two copies between host and device a pass, sized by the halo.
+  void refresh_many(const std::vector<Field>& fields, exec::MemorySpace space) override;
   double sum(double v) override { return comm_.sum(v); }
   double max(double v) override { return comm_.max(v); }
   std::int64_t sum_before(std::int64_t v) override;

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <initializer_list>
 #include <stdexcept>
+#include <vector>
 
 #include "geosph/core/collective_error.hpp"
 #include "geosph/core/particles/particle_set.hpp"
@@ -34,6 +35,17 @@ class HaloExchange {
   virtual void refresh(void* data, std::size_t element_bytes, exec::MemorySpace space) = 0;
   /// The same for an array in host memory.
   void refresh(void* data, std::size_t element_bytes) { refresh(data, element_bytes, exec::MemorySpace::host); }
+  /// One array of a refresh_many: local() elements of element_bytes each.
+  struct Field {
+    void* data;
+    std::size_t element_bytes;
+  };
+  /// Refreshes several arrays of one space at once: an implementation may send them as one
+  /// exchange (GhostLayer: one message a rank, on a GPU rank one download and one upload for all
+  /// of them). Here: one refresh each. Collective.
+  virtual void refresh_many(const std::vector<Field>& fields, exec::MemorySpace space) {
+    for (const auto& f : fields) refresh(f.data, f.element_bytes, space);
+  }
   /// Reductions over the ranks. Collective.
   virtual double sum(double v) = 0;
   virtual double max(double v) = 0;
@@ -42,19 +54,25 @@ class HaloExchange {
   virtual std::int64_t sum_before(std::int64_t v) = 0;
 };
 
-/// Copies the owners' values of the named fields of `ps` (those the set has) into its ghosts; does
-/// nothing without a halo (one rank). The drivers' refresh after a pass (solid, pore water).
+/// Copies the owners' values of the named fields of `ps` (those the set has), and of the driver's
+/// own arrays `also` (in the set's space, one element a local particle), into its ghosts; does
+/// nothing without a halo (one rank). The drivers' refresh after a pass (solid, pore water), as one
+/// refresh_many.
 template <int D>
-void refresh_fields(HaloExchange* halo, ParticleSet<D>& ps, std::initializer_list<const char*> names) {
+void refresh_fields(HaloExchange* halo, ParticleSet<D>& ps, std::initializer_list<const char*> names,
+                    const std::vector<HaloExchange::Field>& also = {}) {
   if (!halo) return;
+  std::vector<HaloExchange::Field> fields;
   for (const char* name : names) {
     if (!ps.has(name)) continue;
     auto& f = ps.raw(name);
     if (f.info.type == FieldType::real)
-      halo->refresh(f.reals.data(), sizeof(Real) * std::size_t(f.info.components), ps.space());
+      fields.push_back({f.reals.data(), sizeof(Real) * std::size_t(f.info.components)});
     else
-      halo->refresh(f.indices.data(), sizeof(Index) * std::size_t(f.info.components), ps.space());
+      fields.push_back({f.indices.data(), sizeof(Index) * std::size_t(f.info.components)});
   }
+  fields.insert(fields.end(), also.begin(), also.end());
+  halo->refresh_many(fields, ps.space());  // (collective: every rank calls it, with or without fields)
 }
 
 }  // namespace geosph
