@@ -191,6 +191,9 @@ class TLSolid final : public SolidStepper<D> {
     }
     halo_ = halo;
     if (halo) {
+      // The atomic pass sums into the owned particles alone on ranks (its size, not the local set's).
+      if (atomic_pairs_once())
+        force_sums_ = exec::Array<Real>(Space::memory, Index(D) * owned_count(), "pairs-once force sums by component");
       check_tl_rows_complete();
       // The U set's ghosts are those within reach of the box now (check_halo_covers_contact).
       x_halo_ = exec::Array<Vec<D>>(Space::memory, ps_.size(), "x at set_halo");
