@@ -949,18 +949,19 @@ void check_backend(exec::Backend b) {
 /// GPU's too: nothing is written before either refusal.
 class DeviceContextQuery {
  public:
-  explicit DeviceContextQuery(bool ask) {
+  explicit DeviceContextQuery(bool ask) : asked_(ask) {
     if (ask)
       free_ = std::async(std::launch::async, [] {
         check_backend(exec::Backend::cuda);
         return double(exec::available_bytes(exec::MemorySpace::device));
       });
   }
-  bool asked() const { return free_.valid(); }
+  bool asked() const { return asked_; }
   /// The GPU's free bytes (waits for the thread; its Failure, no device, is thrown here).
   double free_bytes() { return free_.get(); }
 
  private:
+  bool asked_;
   std::future<double> free_;
 };
 
