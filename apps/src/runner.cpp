@@ -965,7 +965,6 @@ class DeviceContextQuery {
   std::future<double> free_;
 };
 
-
 /// An earlier run in the output directory is refused before anything else happens.
 void refuse_earlier_run(const RunOptions& opt) {
   if (resumes_in_place(opt)) return;  // the continuation of that run (issue 26)
@@ -1250,7 +1249,9 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
       refuse_too_large<D>(spec, opt, opt.backend, device_query.asked() ? std::numeric_limits<double>::infinity() : -1.0);
     });
   // The set-up's parts (run.json performance.setup_phases; issue 20's set-up target): the checks
-  // above (on cuda they create the device context: the memory check asks the GPU), the particles
+  // above (on ranks under cuda they create the device context; on one GPU process it is made in
+  // DeviceContextQuery's thread, and what is left of it after the particles is
+  // device_context_wait), the particles
   // (generated and placed, or read from a checkpoint), the scene's build (upload, neighbour
   // lists, the first stress pass; the water and its geostatic stage where there is water).
   const double setup_checks = since(t_start);
