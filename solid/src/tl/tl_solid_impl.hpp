@@ -426,7 +426,7 @@ class TLSolid final : public SolidStepper<D> {
                                 const Vec<D>& g, bool has_ext, exec::View<const Vec<D>> f_ext) {
     const auto upper = exec::View<const Index>(upper_.view());
     if (force_sums_.size() != Index(D) * n)
-      force_sums_ = exec::Array<Real>(Space::memory, std::size_t(D) * std::size_t(n), "pairs-once force sums by component");
+      force_sums_ = exec::Array<Real>(Space::memory, Index(D) * n, "pairs-once force sums by component");
     auto sums = force_sums_.view();
     exec::for_each(Space{}, Index(D) * n, [=] GEOSPH_HD(Index e) { sums[e] = 0; });
     exec::for_each(
@@ -465,7 +465,7 @@ class TLSolid final : public SolidStepper<D> {
     const Index n = tl_.n;
     const Index entries = Index(tl_.entries);
     upper_ = exec::Array<Index>(Space::memory, n, "T rows' first higher neighbour");
-    force_sums_ = exec::Array<Real>(Space::memory, std::size_t(D) * std::size_t(owned_count()), "pairs-once force sums by component");
+    force_sums_ = exec::Array<Real>(Space::memory, Index(D) * owned_count(), "pairs-once force sums by component");
     exec::Array<Index> parted(Space::memory, entries, "T list partitioned");
     const auto off = tl_.offsets_view();
     const auto nb = tl_.indices_view();
