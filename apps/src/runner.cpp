@@ -1236,10 +1236,11 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   const int node_rank = ranks ? comm.node_rank() : 0;
   if (ranks && opt.backend == exec::Backend::cuda) exec::select_cuda_device(node_rank);
 #if defined(GEOSPH_HAVE_CUDA)
-  DeviceContextQuery device_query(!ranks && opt.backend == exec::Backend::cuda);
+  constexpr bool cuda_build = true;
 #else
-  DeviceContextQuery device_query(false);
+  constexpr bool cuda_build = false;  // (check_backend refuses --device cuda, below)
 #endif
+  DeviceContextQuery device_query(cuda_build && !ranks && opt.backend == exec::Backend::cuda);
   if (!device_query.asked()) check_backend(opt.backend);
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
   agreed(comm, false, [&] { refuse_earlier_run(opt); });

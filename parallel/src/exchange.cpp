@@ -225,6 +225,16 @@ std::vector<std::vector<char>> GhostLayer::exchange(const std::vector<std::vecto
   return recv;
 }
 
+GhostLayer::GhostLayer(const Communicator& comm, HaloPlan plan) : comm_(comm), plan_(std::move(plan)) {
+  const std::size_t ranks = plan_.send.size();
+  first_send_.assign(ranks + 1, 0);
+  first_ghost_.assign(ranks + 1, 0);
+  for (std::size_t r = 0; r < ranks; ++r) {
+    first_send_[r + 1] = first_send_[r] + plan_.send[r].size();
+    first_ghost_[r + 1] = first_ghost_[r] + std::size_t(plan_.receive[r]);
+  }
+}
+
 void GhostLayer::refresh(void* data, std::size_t element_bytes, exec::MemorySpace space) {
   refresh_many({{data, element_bytes}}, space);
 }
@@ -235,13 +245,7 @@ void GhostLayer::refresh_many(const std::vector<Field>& fields, exec::MemorySpac
   // A particle's record in the messages: its element of each array in turn.
   std::size_t record = 0;
   for (const auto& f : fields) record += f.element_bytes;
-  // Where each rank's send entries and ghosts start in the plan's concatenated lists.
-  std::vector<std::size_t> first_send(ranks + 1, 0), first_ghost(ranks + 1, 0);
-  for (std::size_t r = 0; r < ranks; ++r) {
-    first_send[r + 1] = first_send[r] + plan_.send[r].size();
-    first_ghost[r + 1] = first_ghost[r] + std::size_t(plan_.receive[r]);
-  }
-  const std::size_t sent = first_send[ranks], ghosts = first_ghost[ranks];
+  const std::size_t sent = first_send_[ranks], ghosts = first_ghost_[ranks];
   // (the layer's own buffers, kept from refresh to refresh: no allocation a pass once they grew)
   auto& send = send_;
   send.resize(ranks);
@@ -272,7 +276,7 @@ void GhostLayer::refresh_many(const std::vector<Field>& fields, exec::MemorySpac
     for (std::size_t r = 0; r < ranks; ++r) {
       std::size_t array_at = 0;
       for (const auto& f : fields) {
-        const char* from = packed_.data() + array_at + first_send[r] * f.element_bytes;
+        const char* from = packed_.data() + array_at + first_send_[r] * f.element_bytes;
         send[r].insert(send[r].end(), from, from + plan_.send[r].size() * f.element_bytes);
         array_at += sent * f.element_bytes;
       }
@@ -292,7 +296,7 @@ void GhostLayer::refresh_many(const std::vector<Field>& fields, exec::MemorySpac
       std::size_t at = 0;
       for (const auto& f : fields) {
         const std::size_t bytes = std::size_t(plan_.receive[r]) * f.element_bytes;
-        char* dst = static_cast<char*>(f.data) + (std::size_t(plan_.owned) + first_ghost[r]) * f.element_bytes;
+        char* dst = static_cast<char*>(f.data) + (std::size_t(plan_.owned) + first_ghost_[r]) * f.element_bytes;
         if (bytes > 0) std::memcpy(dst, recv[r].data() + at, bytes);
         at += bytes;
       }
@@ -302,13 +306,14 @@ void GhostLayer::refresh_many(const std::vector<Field>& fields, exec::MemorySpac
     // from there into each array's ghost block on the device.
     auto& ghost_bytes = packed_;  // (the packed sends are out)
     ghost_bytes.clear();
-    for (std::size_t k = 0; k < fields.size(); ++k)
+    std::size_t array_at = 0;  // where the array's block starts in each rank's message, per ghost
+    for (const auto& f : fields) {
       for (std::size_t r = 0; r < ranks; ++r) {
-        std::size_t at = 0;
-        for (std::size_t f = 0; f < k; ++f) at += std::size_t(plan_.receive[r]) * fields[f].element_bytes;
-        const char* from = recv[r].data() + at;
-        ghost_bytes.insert(ghost_bytes.end(), from, from + std::size_t(plan_.receive[r]) * fields[k].element_bytes);
+        const char* from = recv[r].data() + std::size_t(plan_.receive[r]) * array_at;
+        ghost_bytes.insert(ghost_bytes.end(), from, from + std::size_t(plan_.receive[r]) * f.element_bytes);
       }
+      array_at += f.element_bytes;
+    }
     exec::copy_bytes(space, stage_device_.data(), exec::MemorySpace::host, ghost_bytes.data(), ghost_bytes.size());
     std::size_t at = 0;
     for (const auto& f : fields) {

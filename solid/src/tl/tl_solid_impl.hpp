@@ -190,10 +190,8 @@ class TLSolid final : public SolidStepper<D> {
       has_membranes_ = halo->max(has_membranes_ ? 1.0 : 0.0) > 0;
     }
     halo_ = halo;
+    if (atomic_pairs_once()) size_force_sums();  // (on ranks the owned particles', fewer)
     if (halo) {
-      // The atomic pass sums into the owned particles alone on ranks (its size, not the local set's).
-      if (atomic_pairs_once())
-        force_sums_ = exec::Array<Real>(Space::memory, Index(D) * owned_count(), "pairs-once force sums by component");
       check_tl_rows_complete();
       // The U set's ghosts are those within reach of the box now (check_halo_covers_contact).
       x_halo_ = exec::Array<Vec<D>>(Space::memory, ps_.size(), "x at set_halo");
@@ -425,9 +423,7 @@ class TLSolid final : public SolidStepper<D> {
   void atomic_pairs_once_forces(const TLState<D>& s, Index n, exec::View<Vec<D>> a, Real alpha, const ArtificialViscosity& av,
                                 const Vec<D>& g, bool has_ext, exec::View<const Vec<D>> f_ext) {
     const auto upper = exec::View<const Index>(upper_.view());
-    if (force_sums_.size() != Index(D) * n)
-      force_sums_ = exec::Array<Real>(Space::memory, Index(D) * n, "pairs-once force sums by component");
-    auto sums = force_sums_.view();
+    auto sums = force_sums_.view();  // (sized by size_force_sums: D n reals)
     exec::for_each(Space{}, Index(D) * n, [=] GEOSPH_HD(Index e) { sums[e] = 0; });
     exec::for_each(
         Space{}, n,
@@ -465,7 +461,7 @@ class TLSolid final : public SolidStepper<D> {
     const Index n = tl_.n;
     const Index entries = Index(tl_.entries);
     upper_ = exec::Array<Index>(Space::memory, n, "T rows' first higher neighbour");
-    force_sums_ = exec::Array<Real>(Space::memory, Index(D) * owned_count(), "pairs-once force sums by component");
+    size_force_sums();
     exec::Array<Index> parted(Space::memory, entries, "T list partitioned");
     const auto off = tl_.offsets_view();
     const auto nb = tl_.indices_view();
@@ -480,6 +476,11 @@ class TLSolid final : public SolidStepper<D> {
         if (nb[k] > i) out[w++] = nb[k];  // (a particle is not its own neighbour)
     });
     exec::copy_bytes(Space::memory, tl_.indices.data(), Space::memory, parted.data(), sizeof(Index) * std::size_t(entries));
+  }
+
+  /// The atomic pass's sums: D reals a particle it sums into, the owned ones (set up and set_halo).
+  void size_force_sums() {
+    force_sums_ = exec::Array<Real>(Space::memory, Index(D) * owned_count(), "pairs-once force sums by component");
   }
 
   /// The surface loads' forces (surface_pressure_force) into f_load and the acceleration.

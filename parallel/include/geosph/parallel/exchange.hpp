@@ -53,7 +53,7 @@ void refresh_ghosts(const Communicator& comm, ParticleSet<D>& local, const HaloP
 /// copies of both; the driver's set must be the with_ghosts set of the same plan.
 class GhostLayer final : public HaloExchange {
  public:
-  GhostLayer(const Communicator& comm, HaloPlan plan) : comm_(comm), plan_(std::move(plan)) {}
+  GhostLayer(const Communicator& comm, HaloPlan plan);
   Index owned() const override { return plan_.owned; }
   Index local() const override { return plan_.owned + plan_.ghosts; }
   Real reach() const override { return plan_.radius; }
@@ -77,6 +77,8 @@ class GhostLayer final : public HaloExchange {
 
   Communicator comm_;
   HaloPlan plan_;
+  // Where each rank's send entries and ghosts start in the plan's concatenated lists (ranks + 1).
+  std::vector<std::size_t> first_send_, first_ghost_;
   // For device arrays: the plan's send entries concatenated in rank order, in device memory, and
   // the device buffer they are gathered into (made at the first device refresh; sized by the
   // largest element refreshed so far).
