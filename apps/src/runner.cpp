@@ -421,6 +421,7 @@ struct SolidRun final : Runnable<D> {
     record_solid_phases<D>(info, *c.stepper);
     info.set("neighbours.tl_entries", c.stepper->tl_entries());
     info.set("neighbours.ul_builds", c.stepper->ul_builds());
+    info.set("neighbours.ul_refilters", c.stepper->ul_refilters());
     if (energy.off.empty()) info.set("run.energy_gain_ratio_max", energy.ratio_max);
   }
 };
@@ -474,6 +475,7 @@ struct RankedSolidRun final : Runnable<D> {
     record_solid_phases<D>(info, s());  // rank 0's
     info.set("neighbours.tl_entries", comm().sum(std::int64_t(s().tl_entries())));
     info.set("neighbours.ul_builds", s().ul_builds());
+    info.set("neighbours.ul_refilters", s().ul_refilters());
     if (energy.off.empty()) info.set("run.energy_gain_ratio_max", energy.ratio_max);
   }
 };
@@ -582,6 +584,7 @@ struct WaterRun final : Runnable<D> {
     info.set("performance.phases.excavation", w.excavation_seconds);
     info.set("neighbours.tl_entries", ranked ? ranked->communicator().sum(std::int64_t(s().tl_entries())) : std::int64_t(s().tl_entries()));
     info.set("neighbours.ul_builds", s().ul_builds());
+    info.set("neighbours.ul_refilters", s().ul_refilters());
   }
 };
 
@@ -636,8 +639,10 @@ MemoryEstimate estimate_memory(const CaseSpec& spec, exec::Backend backend) {
     // The list starts with its offsets and the pairs across faces (left out of the estimate: a
     // surface's share); the pairs inside bodies come with detachment (contact_growth).
     if (spec.in<D>().bodies.size() > 1 || spec.solid.any_damage()) {
-      per += 3 * M + (D == 2 ? R : 0) + I + 8 + I + 2 * V;
-      e.contact_growth = e.particles * (list(rf + skin) - I);
+      // The list's detachment flags (2 I) too; its refilter's second list and rows to walk come
+      // with the first detachment (old and new list side by side while it runs).
+      per += 3 * M + (D == 2 ? R : 0) + I + 8 + I + 2 * V + 2 * I;
+      e.contact_growth = e.particles * 2 * list(rf + skin);
     }
   } else {
     per += list(rf + skin) + 8 + I + 2 * V;  // the kinematic demo's list

@@ -37,6 +37,10 @@ TEST_F(NeighbourGpu, VerletSkin) {
   check_verlet_skin<Cuda, 2>();
   check_verlet_skin<Cuda, 3>();
 }
+TEST_F(NeighbourGpu, VerletRefilter) {
+  check_verlet_refilter<Cuda, 2>();
+  check_verlet_refilter<Cuda, 3>();
+}
 TEST_F(NeighbourGpu, ReorderAndPermuteList) {
   check_reorder_and_permute_list<Cuda, 2>();
   check_reorder_and_permute_list<Cuda, 3>();

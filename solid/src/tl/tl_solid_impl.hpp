@@ -121,11 +121,14 @@ class TLSolid final : public SolidStepper<D> {
     lap(times_.stress, t0);
   }
 
-  /// The U list of contact candidates (ContactCandidate), rebuilt when the particles have moved
-  /// half its skin since its last build or when more particles are fully damaged than then (a
-  /// detachment makes the particle's own-body pairs contact pairs). One reduction a step more
-  /// than the skin's check; the list of a scene with intact bodies holds only the pairs across
-  /// their faces (measured on the contact block, docs/performance.md).
+  /// The U list of contact candidates (ContactCandidate): built when the particles have moved
+  /// half its skin since its last build, and refiltered when particles are newly fully damaged (a
+  /// detachment makes the particle's own-body pairs contact pairs): only the rows of the newly
+  /// detached particles and of those within reach of them are walked again, from the last build's
+  /// cells (VerletList::refilter; a rebuild of the whole list, cell list and all, took 0.8 ms a
+  /// step of the contact block on an H200, docs/performance.md). One reduction a step more than
+  /// the skin's check; the list of a scene with intact bodies holds only the pairs across their
+  /// faces.
   void update_contact_list() {
     const auto x = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position));
     if (params_.contact_list_all_pairs) {
@@ -134,16 +137,32 @@ class TLSolid final : public SolidStepper<D> {
     }
     const Index n = ps_.size();
     if (work_.size() != n) work_ = exec::Array<Real>(Space::memory, n, "solid reductions");
+    bool rebuild = false;
+    if (listed_.size() != n) {  // (first call, or a new particle set on set_halo)
+      listed_ = exec::Array<Index>(Space::memory, n, "U list: detached at its build");
+      fresh_ = exec::Array<Index>(Space::memory, n, "U list: detached since");
+      rebuild = true;
+    }
     auto w = work_.view();
+    auto listed = listed_.view();
+    auto fresh = fresh_.view();
     const auto damage = exec::View<const Real>(ps_.template get<Real>(field::damage));
-    exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { w[i] = damage[i] >= 1 ? Real(1) : Real(0); });
-    const double detached = n > 0 ? double(exec::reduce_sum(Space{}, exec::View<const Real>{w.data(), n})) : 0.0;
+    exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) {
+      fresh[i] = damage[i] >= 1 && listed[i] == 0 ? 1 : 0;
+      w[i] = Real(fresh[i]);
+    });
+    const double detached_since = n > 0 ? double(exec::reduce_sum(Space{}, exec::View<const Real>{w.data(), n})) : 0.0;
     const Real h = w_.radius();
     const ContactCandidate<D> candidates{exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::ref_position)),
                                          exec::View<const Index>(ps_.template get<Index>(geosph::field::body)),
                                          exec::View<const Index>(ps_.template get<Index>(field::kinematic)), damage,
                                          4 * h * h};
-    if (ul_.update(Space{}, x, candidates, detached != detached_at_build_)) detached_at_build_ = detached;
+    if (ul_.update(Space{}, x, candidates, rebuild)) {
+      exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { listed[i] = damage[i] >= 1 ? 1 : 0; });
+    } else if (detached_since > 0) {
+      ul_.refilter(Space{}, candidates, exec::View<const Index>(fresh));
+      exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { listed[i] |= fresh[i]; });
+    }
   }
 
   /// Damage from this step's plastic strain (update_damage). At the end of the step by default, so
@@ -733,6 +752,7 @@ class TLSolid final : public SolidStepper<D> {
   std::int64_t tl_entries() const override { return tl_.entries; }
   bool has_contact() const override { return contact_; }
   std::int64_t ul_builds() const override { return ul_.builds(); }
+  std::int64_t ul_refilters() const override { return ul_.refilters(); }
 
   /// The physics a particle field of the set serves (memory_use); "" for fields the solid did not add.
   static std::string field_physics(const std::string& name) {
@@ -921,7 +941,8 @@ class TLSolid final : public SolidStepper<D> {
   exec::Array<Index> joined_, correction_ok_;
   exec::Array<Index> upper_;  // the atomic pairs-once pass: each T row's first higher neighbour
   exec::Array<Real> force_sums_;  // ... and its force sums, by component (D n reals)
-  double detached_at_build_ = -1;  // fully damaged particles when the U list was built
+  exec::Array<Index> listed_;  // 1 where a particle was fully damaged at the U list's last build or refilter
+  exec::Array<Index> fresh_;   // 1 where it is now and was not then (update_contact_list)
   exec::Array<Real> T_gradient_factor_, T_hourglass_weight_;  // empty unless the weights are kept
   ContactFriction friction_;       // Coulomb friction of contact (off: the seed's rough contact)
   Index loads_ = 0;                // surface loads (field surface_load)

@@ -41,6 +41,10 @@ TYPED_TEST(NeighbourTest, VerletSkinRebuildsOnlyWhenNeeded) {
   check_verlet_skin<TypeParam, 2>();
   check_verlet_skin<TypeParam, 3>();
 }
+TYPED_TEST(NeighbourTest, VerletRefilterEqualsAFullListOverTheBuildsCells) {
+  check_verlet_refilter<TypeParam, 2>();
+  check_verlet_refilter<TypeParam, 3>();
+}
 TYPED_TEST(NeighbourTest, ReorderByCellAndPermuteList) {
   check_reorder_and_permute_list<TypeParam, 2>();
   check_reorder_and_permute_list<TypeParam, 3>();

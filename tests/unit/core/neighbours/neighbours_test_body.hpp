@@ -145,6 +145,59 @@ void check_verlet_skin() {
   EXPECT_EQ(ul.builds(), 2);
 }
 
+/// VerletList::refilter: the predicate changed for a few flagged particles (their body changed,
+/// SameBody) after the particles moved within the skin. The refiltered list must equal a full
+/// list with the new predicate over the last build's cells (row order included: the contact passes
+/// sum in it), and hold every pair within radius + skin of the positions at the build; a second
+/// refilter after more changes likewise. Checked to fail when the rows near a flagged particle are
+/// copied instead of walked (the flagged one's neighbours keep their stale rows).
+template <class Space, int D>
+void check_verlet_refilter() {
+  const double d = 0.1, radius = 1.99 * d, skin = 0.3 * d;
+  const auto pts = jittered_lattice<D>(D == 3 ? 10 : 30, d, 0.2, 13);
+  const Index n = Index(pts.size());
+  std::vector<Index> body(pts.size());
+  for (Index i = 0; i < n; ++i) body[i] = pts[i][0] < Real(0.5) ? 0 : 1;  // two bodies
+  auto x = upload(Space::memory, pts);
+  auto b = upload(Space::memory, body);
+  nbr::VerletList<D> ul{Real(radius), Real(skin)};
+  ASSERT_TRUE(ul.update(Space{}, exec::View<const Vec<D>>(x.view()), nbr::SameBody{b.view()}));
+  // Move within the skin (no rebuild), then change the body of a few particles.
+  auto moved = pts;
+  for (std::size_t i = 0; i < moved.size(); ++i) moved[i][1] += Real(0.2 * skin * std::sin(double(i)));
+  x = upload(Space::memory, moved);
+  ASSERT_FALSE(ul.update(Space{}, exec::View<const Vec<D>>(x.view()), nbr::SameBody{b.view()}));
+  std::vector<Index> changed(pts.size(), 0);
+  auto flip = [&](Index i) {
+    body[i] = 1 - body[i];
+    changed[i] = 1;
+  };
+  for (Index i = 7; i < n; i += 97) flip(i);
+  auto check = [&](const char* when) {
+    SCOPED_TRACE(when);
+    b = upload(Space::memory, body);
+    auto c = upload(Space::memory, changed);
+    ul.refilter(Space{}, nbr::SameBody{b.view()}, exec::View<const Index>(c.view()));
+    nbr::NeighbourList full;
+    nbr::build_neighbour_list<D>(Space{}, exec::View<const Vec<D>>(x.view()), Real(radius + skin), nbr::SameBody{b.view()},
+                                 ul.cells(), full);
+    EXPECT_EQ(rows_of(ul.list(), false), rows_of(full, false));
+    EXPECT_EQ(ul.list().entries, full.entries);
+    EXPECT_EQ(rows_of(ul.list()), brute_force<D>(pts, radius + skin, [&](Index i, Index j) { return body[i] == body[j]; }));
+    std::fill(changed.begin(), changed.end(), 0);
+  };
+  check("first refilter");
+  for (Index i = 11; i < n; i += 53) flip(i);
+  flip(0);
+  flip(n - 1);
+  check("second refilter");
+  EXPECT_EQ(ul.builds(), 1);
+  EXPECT_EQ(ul.refilters(), 2);
+  // Flags for another particle count: refused.
+  auto wrong = upload(Space::memory, std::vector<Index>(pts.size() + 1, 0));
+  EXPECT_THROW(ul.refilter(Space{}, nbr::SameBody{b.view()}, exec::View<const Index>(wrong.view())), std::logic_error);
+}
+
 /// Reorder by cell, then check that fields follow the permutation and that the remapped list
 /// equals a list built from the reordered positions.
 template <class Space, int D>

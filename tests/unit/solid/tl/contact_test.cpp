@@ -253,8 +253,9 @@ void check_tiny_systems_stay_finite(int n) {
 /// is the same to the last bit (SolidParams::contact_list_all_pairs gives the list of every pair).
 /// Two elastic blocks colliding (the list rebuilt as they move: the same steps in both), then
 /// particles fully damaged by hand inside one block, whose own-body pairs become contact pairs:
-/// the list must be rebuilt for them (checked to fail when the detachment does not force the
-/// rebuild: their contact forces are missing).
+/// the list must take them in (checked to fail when the detachment does not force the rebuild:
+/// their contact forces are missing), then 40 steps more, in which a second group detaches: the
+/// list refiltered for them (VerletList::refilter, the rows near them walked again), not rebuilt.
 template <int D>
 void check_candidate_list_changes_nothing() {
   const double d = 0.01;
@@ -268,6 +269,14 @@ void check_candidate_list_changes_nothing() {
     auto damage = s->particles().template get<Real>(solid::field::damage);
     for (Index i = 5; i < s->particles().size(); i += 23) damage[i] = 1;
     s->compute_acceleration(dt);
+    const auto builds = s->ul_builds();
+    for (int k = 0; k < 40; ++k) {
+      if (k == 20)
+        for (Index i = 9; i < s->particles().size(); i += 31) s->particles().template get<Real>(solid::field::damage)[i] = 1;
+      s->step(dt);
+    }
+    // (The blocks move: the skin rebuilds the list every ~25 steps here, as often in both runs.)
+    if (!all_pairs) EXPECT_EQ(s->ul_refilters(), 2) << "builds " << builds << " then " << s->ul_builds();
     std::vector<double> out;
     auto& q = s->particles();
     for (const char* f : {geosph::field::position, solid::field::acceleration})

@@ -90,21 +90,37 @@ class VerletList {
   template <class Space, class Pred>
   bool update(Space, exec::View<const Vec<D>> x, const Pred& pred, bool force = false);
 
+  /// The list again with a predicate that differs from the last one's only for pairs with a
+  /// particle flagged in `changed` (nonzero): from the cells and positions of the last build (no
+  /// new cell list, the skin's schedule kept), walking again only the rows of the flagged
+  /// particles and of those within radius + skin of one of them, copying the others. Equals a
+  /// full build with the new predicate at the last build's positions, row order included. For
+  /// the contact list when a particle detaches (TLSolid::update_contact_list).
+  template <class Space, class Pred>
+  void refilter(Space, const Pred& pred, exec::View<const Index> changed);
+
   const NeighbourList& list() const { return list_; }
   const CellList<D>& cells() const { return cells_; }
   Real radius() const { return radius_; }
   Real skin() const { return skin_; }
   std::int64_t builds() const { return builds_; }
+  std::int64_t refilters() const { return refilters_; }
   /// The list, its cell list and the positions at the last build.
-  std::size_t bytes() const { return list_.bytes() + cells_.bytes() + exec::bytes_of(x_at_build_) + exec::bytes_of(work_); }
+  std::size_t bytes() const {
+    return list_.bytes() + spare_.bytes() + cells_.bytes() + exec::bytes_of(x_at_build_) + exec::bytes_of(work_) +
+           exec::bytes_of(dirty_);
+  }
 
  private:
   Real radius_, skin_;
   NeighbourList list_;
+  NeighbourList spare_;  // refilter's new list, swapped in (the old one is read while it is built)
   CellList<D> cells_;
   exec::Array<Vec<D>> x_at_build_;
   exec::Array<Real> work_;
+  exec::Array<Index> dirty_;  // refilter's rows to walk
   std::int64_t builds_ = 0;
+  std::int64_t refilters_ = 0;
 };
 
 }  // namespace geosph::nbr

@@ -142,6 +142,8 @@ class SolidStepper {
   /// Whether the U set (contact) was built for this scene.
   virtual bool has_contact() const = 0;
   virtual std::int64_t ul_builds() const = 0;
+  /// How often the U list was refiltered for new detachments (VerletList::refilter) between builds.
+  virtual std::int64_t ul_refilters() const = 0;
   /// Sum of the forces (internal + contact, without gravity) on the particles of one body: the
   /// load a rigid tool feels. Device reductions, no copy of the particle set.
   virtual Vec<D> body_force(Index body) = 0;

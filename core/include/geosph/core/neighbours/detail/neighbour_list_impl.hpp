@@ -7,6 +7,7 @@
 #include <string>
 
 #include "geosph/core/exec/algorithms.hpp"
+#include "geosph/core/exec/atomic.hpp"
 #include "geosph/core/exec/for_each.hpp"
 #include "geosph/core/neighbours/neighbour_list.hpp"
 
@@ -62,6 +63,16 @@ GEOSPH_HD void for_each_candidate(const CellGrid<D>& g, const Index* start, cons
           for (Index s = start[key], e = end[key]; s < e; ++s) f(order[s], sorted_x[s]);
         }
   }
+}
+
+/// Calls f(j) for every j != i within sqrt(r2) of xi (particle i's position in the cells) that
+/// passes pred(i, j), in the cells' order: one row of a neighbour list.
+template <int D, class Pred, class F>
+GEOSPH_HD void for_each_in_row(const CellGrid<D>& g, const Index* start, const Index* end, const Index* order,
+                               const Vec<D>* xs, Index i, const Vec<D>& xi, Real r2, const Pred& pred, F&& f) {
+  for_each_candidate(g, start, end, order, xs, xi, [&](Index j, const Vec<D>& xj) {
+    if (j != i && (xj - xi).squaredNorm() < r2 && pred(i, j)) f(j);
+  });
 }
 
 }  // namespace detail
@@ -159,9 +170,7 @@ void build_neighbour_list(Space space, exec::View<const Vec<D>> x, Real radius, 
     const Index i = order[s];
     const Vec<D> xi = xs[s];
     Index count = 0;
-    detail::for_each_candidate(g, start, end, order, xs, xi, [&](Index j, const Vec<D>& xj) {
-      if (j != i && (xj - xi).squaredNorm() < r2 && pred(i, j)) ++count;
-    });
+    detail::for_each_in_row(g, start, end, order, xs, i, xi, r2, pred, [&](Index) { ++count; });
     offsets[i] = count;
   });
   const std::int64_t total =
@@ -178,9 +187,7 @@ void build_neighbour_list(Space space, exec::View<const Vec<D>> x, Real radius, 
     const Index i = order[s];
     const Vec<D> xi = xs[s];
     Index k = offsets[i];
-    detail::for_each_candidate(g, start, end, order, xs, xi, [&](Index j, const Vec<D>& xj) {
-      if (j != i && (xj - xi).squaredNorm() < r2 && pred(i, j)) idx[k++] = j;
-    });
+    detail::for_each_in_row(g, start, end, order, xs, i, xi, r2, pred, [&](Index j) { idx[k++] = j; });
   });
 }
 
@@ -209,6 +216,72 @@ bool VerletList<D>::update(Space space, exec::View<const Vec<D>> x, const Pred& 
   return true;
 }
 
+template <int D>
+template <class Space, class Pred>
+void VerletList<D>::refilter(Space space, const Pred& pred, exec::View<const Index> changed) {
+  const Index n = list_.n;
+  const auto mem = Space::memory;
+  if (builds_ == 0 || changed.size() != n || x_at_build_.size() != n || x_at_build_.space() != mem)
+    throw std::logic_error("Verlet list: refilter before a build of the same particles");
+  if (n == 0) return;
+  const CellGrid<D> g = cells_.grid;
+  const Index* start = cells_.cell_start.data();
+  const Index* end = cells_.cell_end.data();
+  const Index* order = cells_.order.data();
+  const Vec<D>* xs = cells_.sorted_x.data();
+  const Real reach = radius_ + skin_, r2 = reach * reach;
+  // The rows to walk again: a changed particle's and those of the particles within reach of it
+  // at the build (the rows in which it can appear). Every other row's pairs see the predicate
+  // unchanged and are copied. (Threads may mark one entry together; they all write 1.)
+  detail::ensure(dirty_, mem, n, "verlet rows to walk");
+  auto dirty = exec::View<Index>{dirty_.data(), n};
+  auto x0 = x_at_build_.view();
+  exec::for_each(space, n, [=] GEOSPH_HD(Index i) { dirty[i] = 0; });
+  exec::for_each(space, n, [=] GEOSPH_HD(Index p) {
+    if (changed[p] == 0) return;
+    exec::relaxed_store(dirty[p], 1);
+    detail::for_each_in_row(g, start, end, order, xs, p, x0[p], r2, AllPairs{},
+                            [&](Index j) { exec::relaxed_store(dirty[j], 1); });
+  });
+  detail::ensure(spare_.offsets, mem, n + 1, "neighbour offsets");
+  spare_.n = n;
+  auto old_off = list_.offsets_view();
+  auto old_idx = list_.indices_view();
+  auto off = spare_.offsets.view();
+  // In the cells' order, as build_neighbour_list walks: the walked rows are the same rows.
+  exec::for_each(space, n + 1, [=] GEOSPH_HD(Index s) {
+    if (s == n) {
+      off[n] = 0;
+      return;
+    }
+    const Index i = order[s];
+    Index count = 0;
+    if (dirty[i])
+      detail::for_each_in_row(g, start, end, order, xs, i, xs[s], r2, pred, [&](Index) { ++count; });
+    else
+      count = old_off[i + 1] - old_off[i];
+    off[i] = count;
+  });
+  const std::int64_t total = exec::exclusive_scan(space, exec::View<const Index>{off.data(), n + 1}, off);
+  if (total > std::int64_t(std::numeric_limits<Index>::max()))
+    throw std::runtime_error("neighbour list: " + std::to_string(total) + " entries exceed the 32-bit index range");
+  spare_.entries = total;
+  if (spare_.indices.size() < total || spare_.indices.space() != mem)
+    spare_.indices = exec::Array<Index>(mem, Index(total + total / 10 + 16), "neighbour indices");
+  auto idx = spare_.indices.view();
+  exec::for_each(space, n, [=] GEOSPH_HD(Index s) {
+    const Index i = order[s];
+    Index k = off[i];
+    if (dirty[i]) {
+      detail::for_each_in_row(g, start, end, order, xs, i, xs[s], r2, pred, [&](Index j) { idx[k++] = j; });
+    } else {
+      for (Index e = old_off[i], stop = old_off[i + 1]; e < stop; ++e) idx[k++] = old_idx[e];
+    }
+  });
+  std::swap(list_, spare_);
+  ++refilters_;
+}
+
 }  // namespace geosph::nbr
 
 /// Explicit instantiations of the neighbour builders for one space (used by the driver files).
@@ -224,4 +297,6 @@ bool VerletList<D>::update(Space space, exec::View<const Vec<D>> x, const Pred& 
   template bool geosph::nbr::VerletList<D>::update<SPACE, geosph::nbr::AllPairs>(               \
       SPACE, geosph::exec::View<const geosph::Vec<D>>, const geosph::nbr::AllPairs&, bool);       \
   template bool geosph::nbr::VerletList<D>::update<SPACE, geosph::nbr::SameBody>(               \
-      SPACE, geosph::exec::View<const geosph::Vec<D>>, const geosph::nbr::SameBody&, bool);
+      SPACE, geosph::exec::View<const geosph::Vec<D>>, const geosph::nbr::SameBody&, bool);           \
+  template void geosph::nbr::VerletList<D>::refilter<SPACE, geosph::nbr::SameBody>(             \
+      SPACE, const geosph::nbr::SameBody&, geosph::exec::View<const geosph::Index>);
