@@ -59,6 +59,9 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   run->add_flag("--quiet", opt.quiet, "no progress line");
   run->add_flag("--overwrite", opt.overwrite, "reuse an output directory that holds an earlier run");
+  run->add_flag("--profile", opt.profile,
+                "fence the GPU at each phase timer, so that run.json's phases are its time in each (slower; "
+                "also GEOSPH_PROFILE=1)");
   check->add_option("--sample-steps", opt.sample_steps,
                     "steps timed on this machine's cores for the run's cost estimate (0: none; default 5)")
       ->check(CLI::Range(0, 1000));

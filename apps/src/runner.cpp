@@ -1543,6 +1543,8 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   info.set("case.effective_config", opt.effective_config);
   info.set("case.dimension", D);
   info.set("run.device", exec::to_string(opt.backend));
+  // Whether the phases below are the device's time in each (fenced) or, on a GPU, the host's.
+  info.set("performance.phase_fences", exec::phase_fences());
   info.set("run.threads", opt.backend == exec::Backend::cuda ? 0 : omp_get_max_threads());
   info.set("run.particles", n);
   if (ranks) info.set("run.ranks", comm.size());
@@ -2019,6 +2021,7 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
 
 int run_case(const CaseSpec& spec, const RunOptions& opt) {
   const auto comm = par::Communicator::world();
+  if (opt.profile) exec::set_phase_fences(true);
   // On ranks, a fault that reached here on some ranks only (met inside a collective stretch of
   // the set-up or the loop, not agreed) leaves the others waiting in an exchange: it is said by
   // the rank that met it and ends every rank (MPI_Abort) instead of returning to an MPI_Finalize

@@ -19,6 +19,7 @@ struct RunOptions {
   int threads = 0;  // 0: OpenMP's default
   bool quiet = false;
   bool overwrite = false;
+  bool profile = false;  // run: fence at the phase timers (exec::phase_fences; GEOSPH_PROFILE=1 too)
   std::optional<std::filesystem::path> resume;
   std::vector<std::string> overrides;
   std::string effective_config;  // the case after overrides, recorded in run.json

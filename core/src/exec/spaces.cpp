@@ -1,12 +1,27 @@
 #include "geosph/core/exec/spaces.hpp"
 
+#include <cstdlib>
 #include <stdexcept>
+#include <string>
 
 #if defined(GEOSPH_HAVE_CUDA)
 #include "device_memory.hpp"
 #endif
 
 namespace geosph::exec {
+
+namespace {
+bool& phase_fences_flag() {
+  static bool on = [] {
+    const char* e = std::getenv("GEOSPH_PROFILE");
+    return e && *e && std::string(e) != "0";
+  }();
+  return on;
+}
+}  // namespace
+
+bool phase_fences() { return phase_fences_flag(); }
+void set_phase_fences(bool on) { phase_fences_flag() = on; }
 
 Backend parse_backend(const std::string& name) {
   if (name == "serial") return Backend::serial;

@@ -314,9 +314,10 @@ class TLSolid final : public SolidStepper<D> {
   double global_sum(double v) const { return halo_ ? halo_->sum(v) : v; }
   double global_max(double v) const { return halo_ ? halo_->max(v) : v; }
 
-  /// Adds the time since t0 (after a fence) to `acc`; returns now.
+  /// Adds the time since t0 to `acc` (after a fence where a profile asks: exec::phase_fences);
+  /// returns now.
   static std::chrono::steady_clock::time_point lap(double& acc, std::chrono::steady_clock::time_point t0) {
-    exec::fence(Space{});
+    exec::phase_fence(Space{});
     const auto t1 = std::chrono::steady_clock::now();
     acc += std::chrono::duration<double>(t1 - t0).count();
     return t1;

@@ -40,4 +40,18 @@ inline void fence(Serial) {}
 inline void fence(OpenMP) {}
 void fence(Cuda);
 
+/// Whether the steppers fence the space at each of their phase timers (`geosph run --profile`,
+/// or GEOSPH_PROFILE=1 in the environment), so that a phase's time is the device's time in it.
+/// Off by default: on a GPU each fence drains the queue and exposes the next launch's latency
+/// and the last wave's tail, which a run without timers overlaps (docs/performance.md, "Phase
+/// fences"); the phases are then the host's time in each (launches), not the GPU's. On the host
+/// spaces a fence is nothing, and the phases are the same either way.
+bool phase_fences();
+void set_phase_fences(bool on);
+/// fence(space) where phase_fences() asks for it.
+template <class Space>
+void phase_fence(Space space) {
+  if (phase_fences()) fence(space);
+}
+
 }  // namespace geosph::exec
