@@ -1578,6 +1578,12 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
     if (comm.max(error.empty() ? 0.0 : 1.0) > 0) throw OutputError(error.empty() ? "rank 0 could not write the output" : error);
   };
   double t_output = 0;
+  // An output point's time starts when the steps queued on the GPU have finished (without the
+  // phase fences the host runs ahead of the device: their wait is the steps' time).
+  auto output_clock = [&] {
+    exec::fence(opt.backend);
+    return clock_type::now();
+  };
   // output.overlap (issue 20): snapshots copied out at their step and written by a background
   // thread while the next steps run; "auto" where the state lives in device memory (there the
   // copy is needed anyway and the host cores are idle). A failed write is found at the next
@@ -1588,14 +1594,14 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   if (overlap && root) writer.emplace();
   // Waits for the snapshot in flight; its error is every rank's (an OutputError).
   auto finish_writes = [&] {
-    const auto t0 = clock_type::now();
+    const auto t0 = output_clock();
     std::string error;
     if (writer) error = writer->wait();
     agree_output(error);
     t_output += since(t0);
   };
   auto write_snapshot = [&](bool failed = false) {
-    const auto t0 = clock_type::now();
+    const auto t0 = output_clock();
     std::string error;
     if (overlap) {
       // The write before first (its error stops the run here), then the copy: one snapshot's
@@ -1624,7 +1630,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   // Writes a probe row; returns the first probe column whose value is not finite ("" if none).
   const std::vector<std::string> probe_names = stepper->probe_columns();
   auto write_probe = [&] {
-    const auto t0 = clock_type::now();
+    const auto t0 = output_clock();
     std::vector<double> row{time, double(step)};
     const std::vector<double> values = stepper->probe_values();
     row.insert(row.end(), values.begin(), values.end());
@@ -1641,7 +1647,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   };
   auto write_checkpoint = [&] {
     finish_writes();  // (HDF5 is one thread's at a time; and a failed snapshot stops the run first)
-    const auto t0 = clock_type::now();
+    const auto t0 = output_clock();
     std::string error;
     with_host_fields<D>(*stepper, {}, [&](const ParticleSet<D>& h) {  // (on ranks: gathered on rank 0)
       if (!root) return;

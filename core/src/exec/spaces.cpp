@@ -23,6 +23,14 @@ bool& phase_fences_flag() {
 bool phase_fences() { return phase_fences_flag(); }
 void set_phase_fences(bool on) { phase_fences_flag() = on; }
 
+void fence(Backend b) {
+#if defined(GEOSPH_HAVE_CUDA)
+  if (b == Backend::cuda) fence(Cuda{});
+#else
+  (void)b;
+#endif
+}
+
 Backend parse_backend(const std::string& name) {
   if (name == "serial") return Backend::serial;
   if (name == "cpu" || name == "openmp") return Backend::openmp;

@@ -48,6 +48,9 @@ void fence(Cuda);
 /// spaces a fence is nothing, and the phases are the same either way.
 bool phase_fences();
 void set_phase_fences(bool on);
+/// fence of the run-time backend's space (the program's output points: the steps' queued work
+/// is the steps' time, not the output's).
+void fence(Backend b);
 /// fence(space) where phase_fences() asks for it.
 template <class Space>
 void phase_fence(Space space) {
