@@ -248,16 +248,17 @@ void VerletList<D>::refilter(Space space, const Pred& pred, exec::View<const Ind
   auto old_off = list_.offsets_view();
   auto old_idx = list_.indices_view();
   auto off = spare_.offsets.view();
-  // In the cells' order, as build_neighbour_list walks: the walked rows are the same rows.
-  exec::for_each(space, n + 1, [=] GEOSPH_HD(Index s) {
-    if (s == n) {
+  // In the particles' order (a row's entries do not depend on the order the rows are made in;
+  // the copied rows, most of them, are then read and written in sequence), from the positions
+  // at the build: x0[i] is the build's sorted_x of i's slot, the same number.
+  exec::for_each(space, n + 1, [=] GEOSPH_HD(Index i) {
+    if (i == n) {
       off[n] = 0;
       return;
     }
-    const Index i = order[s];
     Index count = 0;
     if (dirty[i])
-      detail::for_each_in_row(g, start, end, order, xs, i, xs[s], r2, pred, [&](Index) { ++count; });
+      detail::for_each_in_row(g, start, end, order, xs, i, x0[i], r2, pred, [&](Index) { ++count; });
     else
       count = old_off[i + 1] - old_off[i];
     off[i] = count;
@@ -269,11 +270,10 @@ void VerletList<D>::refilter(Space space, const Pred& pred, exec::View<const Ind
   if (spare_.indices.size() < total || spare_.indices.space() != mem)
     spare_.indices = exec::Array<Index>(mem, Index(total + total / 10 + 16), "neighbour indices");
   auto idx = spare_.indices.view();
-  exec::for_each(space, n, [=] GEOSPH_HD(Index s) {
-    const Index i = order[s];
+  exec::for_each(space, n, [=] GEOSPH_HD(Index i) {
     Index k = off[i];
     if (dirty[i]) {
-      detail::for_each_in_row(g, start, end, order, xs, i, xs[s], r2, pred, [&](Index j) { idx[k++] = j; });
+      detail::for_each_in_row(g, start, end, order, xs, i, x0[i], r2, pred, [&](Index j) { idx[k++] = j; });
     } else {
       for (Index e = old_off[i], stop = old_off[i + 1]; e < stop; ++e) idx[k++] = old_idx[e];
     }
