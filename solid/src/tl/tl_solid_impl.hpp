@@ -788,7 +788,9 @@ class TLSolid final : public SolidStepper<D> {
                        exec::bytes_of(correction_ok_)});
     if (exec::bytes_of(T_gradient_factor_) > 0)
       out.push_back({"solid", "T pair weights", exec::bytes_of(T_gradient_factor_) + exec::bytes_of(T_hourglass_weight_)});
-    if (contact_) out.push_back({"contact", "U list (Verlet, with its cell list)", ul_.bytes()});
+    if (contact_)
+      out.push_back({"contact", "U list (Verlet, with its cell list and detachment flags)",
+                     ul_.bytes() + exec::bytes_of(listed_) + exec::bytes_of(fresh_)});
     if (exec::bytes_of(f_load_) > 0) out.push_back({"loads", "surface load force", exec::bytes_of(f_load_)});
     if (exec::bytes_of(x_halo_) > 0) out.push_back({"ranks", "x at set_halo", exec::bytes_of(x_halo_)});
     return out;
