@@ -164,9 +164,10 @@ endif()
 if(GEOSPH_HAVE_CUDA)
   target_compile_definitions(geosph_options INTERFACE GEOSPH_HAVE_CUDA=1)
   # Eigen fixed-size types in device code: relaxed constexpr, and the defaulted-member warnings
-  # (harmless, see docs/dependencies) silenced.
+  # (harmless, see docs/dependencies) silenced. -lineinfo: source lines for Nsight Compute's
+  # per-line stall samples (line tables only: the same machine code).
   target_compile_options(geosph_options INTERFACE
-    $<$<COMPILE_LANGUAGE:CUDA>:--expt-relaxed-constexpr --extended-lambda -Xcudafe=--diag_suppress=20012 -Xcudafe=--diag_suppress=20011 -Xcudafe=--diag_suppress=20014>)
+    $<$<COMPILE_LANGUAGE:CUDA>:--expt-relaxed-constexpr --extended-lambda -lineinfo -Xcudafe=--diag_suppress=20012 -Xcudafe=--diag_suppress=20011 -Xcudafe=--diag_suppress=20014>)
 endif()
 # geosph's own warnings: not passed on to projects that use the installed package.
 target_compile_options(geosph_options INTERFACE
