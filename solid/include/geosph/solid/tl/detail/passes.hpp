@@ -560,6 +560,9 @@ template <int D>
 GEOSPH_HD Vec<D> contact_force(Index i, const TLState<D>& s) {
   Vec<D> f = Vec<D>::Zero();
   if (!s.contact) return f;
+  // An empty U row (the inside of an intact body: most particles of a contact scene) has no
+  // contact force: its own stress A_i is not even read (72 + 72 bytes a particle a step).
+  if (s.ul_offsets[i] == s.ul_offsets[i + 1]) return f;
   const ContactPair<D> cp = contact_pairs(s);
   const Vec<D> xi = s.x[i];
   // Detached particles of a material with an ambient pressure carry their contact stress
