@@ -910,6 +910,7 @@ class TLSolid final : public SolidStepper<D> {
     s.material = ps_.template get<Index>(field::material);
     s.damage = ps_.template get<Real>(field::damage);
     s.damage_on = mt_.any_damage();
+    s.one_material = mt_.count == 1;
     s.contact = contact_;
     if (contact_) {
       s.ul_offsets = ul_.list().offsets_view();

@@ -63,6 +63,7 @@ struct TLState {
   // solid keeps them (SolidParams::pair_weights); empty: each pass evaluates the kernel.
   exec::View<const Real> T_gradient_factor, T_hourglass_weight;
   bool damage_on = false;                         // some material has eps_limit > 0
+  bool one_material = false;  // a single material: a pair's E_j is E_i, no load of material[j]
   // Contact (U set): a Verlet list over current positions; pairs are filtered by ContactPair.
   bool contact = false;
   exec::View<const Index> ul_offsets, ul_neighbours;
@@ -200,7 +201,10 @@ GEOSPH_HD Real pair_gradient_factor(Real R2, const CubicSpline<D>& w) {
 template <int D>
 GEOSPH_HD PairWeights entry_weights(Index k, Index j, const Vec<D>& X_ij, Real E_i, const TLState<D>& s) {
   if (s.T_gradient_factor.size() > 0) return {s.T_gradient_factor[k], s.T_hourglass_weight[k]};
-  return pair_weights<D>(X_ij.squaredNorm(), Real(0.5) * (E_i + s.mats.E[s.material[j]]), s.w);
+  // (One material: E_j = E_i without the chain j -> material[j] -> E, which the GPU's force pass
+  // waited on; the same number.)
+  const Real E_j = s.one_material ? E_i : s.mats.E[s.material[j]];
+  return pair_weights<D>(X_ij.squaredNorm(), Real(0.5) * (E_i + E_j), s.w);
 }
 /// The gradient factor of entry k alone (the stress pass's F needs no hourglass weight).
 template <int D>
@@ -520,7 +524,10 @@ template <int D, bool Viscous = false>
 GEOSPH_HD Vec<D> tl_pair_force(const TLPairSide<D>& a, Index k, Index j, const TLState<D>& s, Real hourglass,
                                const ArtificialViscosity& av = {}) {
   const Index i = a.i;
-  if (!Intact{s.damage}(i, j)) return Vec<D>::Zero();
+  // Whether the pair is joined is applied at the end (a select, not a branch here): the loads of
+  // j's data then go out together with damage[j]'s instead of after it (the GPU's force pass
+  // spent 10% of its stall samples on this load, ncu source counters, docs/performance.md).
+  const bool joined = Intact{s.damage}(i, j);
   const Vec<D> X_ij = s.X[j] - a.X;  // reference separation, from i to j
   const PairWeights pw = entry_weights<D>(k, j, X_ij, a.E, s);
   const Vec<D> gradW = pw.gradient_factor * X_ij;  // d W(|X_i - X_j|) / d X_i (zero if X_i = X_j)
@@ -551,7 +558,7 @@ GEOSPH_HD Vec<D> tl_pair_force(const TLPairSide<D>& a, Index k, Index j, const T
       f -= (Real(0.5) * hourglass * VV * pw.hourglass_weight * delta) * e;
     }
   }
-  return f;
+  return joined ? f : Vec<D>::Zero();
 }
 
 /// The UL contact force on particle i, sum_j V0_i V0_j (A_i + A_j) gradW_ij over its contact
