@@ -136,22 +136,18 @@ class TLSolid final : public SolidStepper<D> {
       return;
     }
     const Index n = ps_.size();
-    if (work_.size() != n) work_ = exec::Array<Real>(Space::memory, n, "solid reductions");
     bool rebuild = false;
     if (listed_.size() != n) {  // (first call, or a new particle set on set_halo)
       listed_ = exec::Array<Index>(Space::memory, n, "U list: detached at its build");
       fresh_ = exec::Array<Index>(Space::memory, n, "U list: detached since");
       rebuild = true;
     }
-    auto w = work_.view();
     auto listed = listed_.view();
     auto fresh = fresh_.view();
     const auto damage = exec::View<const Real>(ps_.template get<Real>(field::damage));
-    exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) {
-      fresh[i] = damage[i] >= 1 && listed[i] == 0 ? 1 : 0;
-      w[i] = Real(fresh[i]);
-    });
-    const double detached_since = n > 0 ? double(exec::reduce_sum(Space{}, exec::View<const Real>{w.data(), n})) : 0.0;
+    exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { fresh[i] = damage[i] >= 1 && listed[i] == 0 ? 1 : 0; });
+    // (whether any: the lowest Index for an empty set)
+    const bool detached_since = exec::reduce_max(Space{}, exec::View<const Index>(fresh)) > 0;
     const Real h = w_.radius();
     const ContactCandidate<D> candidates{exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::ref_position)),
                                          exec::View<const Index>(ps_.template get<Index>(geosph::field::body)),
@@ -159,7 +155,7 @@ class TLSolid final : public SolidStepper<D> {
                                          4 * h * h};
     if (ul_.update(Space{}, x, candidates, rebuild)) {
       exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { listed[i] = damage[i] >= 1 ? 1 : 0; });
-    } else if (detached_since > 0) {
+    } else if (detached_since) {
       ul_.refilter(Space{}, candidates, exec::View<const Index>(fresh));
       exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { listed[i] |= fresh[i]; });
     }
