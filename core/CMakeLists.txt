@@ -17,3 +17,6 @@ target_link_libraries(geosph_core
   PRIVATE $<BUILD_INTERFACE:geosph_thrust>  # header-only, not part of the installed package
           tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json hdf5::hdf5)
 target_include_directories(geosph_core PRIVATE $<BUILD_INTERFACE:${GEOSPH_XXHASH_INCLUDE_DIR}>)  # header-only xxHash
+# The pass times name a pass by its file relative to the source tree (exec/pass_times.cpp).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/exec/pass_times.cpp PROPERTIES
+  COMPILE_DEFINITIONS "GEOSPH_SOURCE_ROOT=\"${PROJECT_SOURCE_DIR}/\"")

@@ -62,6 +62,9 @@ int main(int argc, char** argv) {
   run->add_flag("--profile", opt.profile,
                 "fence the GPU at each phase timer, so that run.json's phases are its time in each (slower; "
                 "also GEOSPH_PROFILE=1)");
+  run->add_flag("--pass-times", opt.pass_times,
+                "time every pass by the source line that launches it (on a GPU by events, without fences) and write "
+                "the times per step to run.json's performance.pass_times (also GEOSPH_PASS_TIMES=1)");
   check->add_option("--sample-steps", opt.sample_steps,
                     "steps timed on this machine's cores for the run's cost estimate (0: none; default 5)")
       ->check(CLI::Range(0, 1000));

@@ -34,6 +34,7 @@
 #include "geosph/scene/solid_scene.hpp"
 #include "geosph/scene/water_case.hpp"
 #include "geosph/core/exec/counters.hpp"
+#include "geosph/core/exec/pass_times.hpp"
 #include "geosph/fluid/ppe.hpp"
 #include "geosph/core/math/tensor.hpp"
 #include "geosph/coupling/coupled_stepper.hpp"
@@ -194,6 +195,27 @@ void with_host_fields(const Runnable<D>& r, const std::vector<std::string>& name
     return;
   }
   fn(owned_host_fields(r, names));
+}
+
+/// run.json's `performance.pass_times` (`--pass-times`; exec/pass_times.hpp): the time loop's
+/// passes by call site, per step, largest first, and on a GPU the device's time between them
+/// (reductions, copies, libraries' kernels, idle); printed too where `print`. On ranks, rank 0's.
+void record_pass_times(io::RunJson& info, const exec::PassTimes& t, std::int64_t steps, bool print) {
+  const double per = steps > 0 ? 1e3 / double(steps) : 0.0;  // seconds in the loop -> ms a step
+  info.set("performance.pass_times.busy_ms_per_step", t.busy_seconds * per);
+  info.set("performance.pass_times.between_ms_per_step", t.between_seconds * per);
+  info.set("performance.pass_times.launches_per_step", steps > 0 ? double(t.launches()) / double(steps) : 0.0);
+  if (print)
+    fmt::print("pass times, ms a step of the time loop ({} steps): passes {:.4f}, between them {:.4f}\n", steps,
+               t.busy_seconds * per, t.between_seconds * per);
+  for (std::size_t k = 0; k < t.sites.size(); ++k) {
+    const auto& s = t.sites[k];
+    const std::string key = "performance.pass_times.sites." + std::to_string(k + 1);
+    info.set(key + ".site", s.site);
+    info.set(key + ".launches", s.launches);
+    info.set(key + ".ms_per_step", s.seconds * per);
+    if (print && k < 16) fmt::print("  {:9.4f}  {:6d} launches  {}\n", s.seconds * per, s.launches, s.site);
+  }
 }
 
 /// The energy watchdog of a dry solid scene (issue 23; docs/speed-accuracy.md, "The extremes"). A
@@ -1681,12 +1703,14 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   std::string status = "completed";
   int code = exit_ok;
   exec::CounterValues in_steps;  // passes, host round trips and copies of the steps alone
+  std::optional<exec::PassTimes> loop_pass_times;  // --pass-times: the time loop's passes (this rank's)
   // An output that cannot be written (disk full, a directory gone or read-only) ends the run with
   // exit code 3 and run.json saying so; the files written before it stay complete.
   try {
     // (a run resumed in place has these rows already when its checkpoint step was an output step)
     if (last_snapshot_step != step) write_snapshot();
     if (!in_place || last_probe_step != step) write_probe();
+    if (exec::pass_times_on()) exec::clear_pass_times();  // (the set-up's passes are not the loop's)
     t_loop = clock_type::now();
     auto last_print = t_loop;
     const bool tty = isatty(fileno(stderr)) && root;
@@ -1831,6 +1855,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
                    spec.time.steps, mips, hms(eta), tty && !last ? "" : "\n");
       }
     }
+    if (exec::pass_times_on()) loop_pass_times = exec::collect_pass_times();
     // A stopped run keeps its last periodic checkpoint: the state after a failed step is partly
     // advanced (the step threw or went non-finite midway) and is no point to resume from.
     if (code == exit_ok || code == exit_wall_limit) write_checkpoint();
@@ -1878,6 +1903,7 @@ int run_dim(const CaseSpec& spec, const RunOptions& opt) {
   info.set("performance.per_step.passes", double(in_steps.passes) * per);
   info.set("performance.per_step.host_results", double(in_steps.host_results) * per);
   info.set("performance.per_step.copies", double(in_steps.copies) * per);
+  if (loop_pass_times) record_pass_times(info, *loop_pass_times, steps_run, root);
   stepper->record(info);  // (collective on ranks)
   if (root) try {
       info.write(opt.out_dir / "run.json");
@@ -2028,6 +2054,7 @@ int check_dim(const CaseSpec& spec, const RunOptions& opt) {
 int run_case(const CaseSpec& spec, const RunOptions& opt) {
   const auto comm = par::Communicator::world();
   if (opt.profile) exec::set_phase_fences(true);
+  if (opt.pass_times) exec::set_pass_times(true);
   // On ranks, a fault that reached here on some ranks only (met inside a collective stretch of
   // the set-up or the loop, not agreed) leaves the others waiting in an exchange: it is said by
   // the rank that met it and ends every rank (MPI_Abort) instead of returning to an MPI_Finalize

@@ -20,6 +20,7 @@ struct RunOptions {
   bool quiet = false;
   bool overwrite = false;
   bool profile = false;  // run: fence at the phase timers (exec::phase_fences; GEOSPH_PROFILE=1 too)
+  bool pass_times = false;  // run: time every pass by call site (exec::pass_times; GEOSPH_PASS_TIMES=1 too)
   std::optional<std::filesystem::path> resume;
   std::vector<std::string> overrides;
   std::string effective_config;  // the case after overrides, recorded in run.json

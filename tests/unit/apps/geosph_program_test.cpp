@@ -956,6 +956,46 @@ std::pair<const geosph::io::OwnedField*, const geosph::io::OwnedField*> position
 }
 }  // namespace
 
+// --pass-times (exec/pass_times.hpp): run.json names the time loop's passes by their source line
+// (relative to the tree), the sites' times add up to the busy time and lie within the loop's
+// wall time (on the host a pass is part of it: a unit slip would break this), the stress pass's
+// gather is launched once a step, every pass the steps count (per_step.passes) is among the
+// launches, and the table is printed. Without the flag run.json has no such section.
+TEST_F(ProgramTest, PassTimesNameTheLoopsPassesBySourceLine) {
+  const auto c = write_case(solid_case);
+  const auto r = run("run " + c.string() + " --out " + (dir / "pt").string() + " --quiet --device serial --pass-times");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("pass times, ms a step of the time loop (200 steps)"), std::string::npos) << r.output;
+  const auto j = nlohmann::json::parse(std::ifstream(dir / "pt" / "run.json"));
+  const auto& perf = j.at("performance");
+  ASSERT_TRUE(perf.contains("pass_times")) << perf.dump(1);
+  const auto& pt = perf.at("pass_times");
+  const double steps = j.at("run").at("steps").get<double>();
+  ASSERT_EQ(steps, 200);
+  double sum = 0, launches = 0, gather_launches = 0;
+  for (const auto& [k, s] : pt.at("sites").items()) {
+    const std::string site = s.at("site").get<std::string>();
+    EXPECT_TRUE(site.rfind("core/", 0) == 0 || site.rfind("solid/", 0) == 0 || site.rfind("scene/", 0) == 0 ||
+                site.rfind("apps/", 0) == 0)
+        << site << ": not a path in the tree";
+    EXPECT_NE(site.find(".hpp:"), std::string::npos) << site;
+    sum += s.at("ms_per_step").get<double>();
+    launches += s.at("launches").get<double>();
+    if (site.rfind("solid/src/tl/tl_solid_impl.hpp:", 0) == 0) gather_launches = std::max(gather_launches, s.at("launches").get<double>());
+  }
+  EXPECT_NEAR(pt.at("busy_ms_per_step").get<double>(), sum, 1e-9 * sum);
+  EXPECT_GT(sum, 0);
+  const double loop_ms = 1e3 * (perf.at("wall_seconds").get<double>() - perf.at("phases").at("setup").get<double>()) / steps;
+  EXPECT_LE(sum, loop_ms) << "the passes' time a step exceeds the loop's";
+  EXPECT_EQ(gather_launches, steps) << "the solid's passes run once a step";
+  EXPECT_NEAR(pt.at("launches_per_step").get<double>(), launches / steps, 1e-12);
+  EXPECT_GE(launches / steps, perf.at("per_step").at("passes").get<double>());
+  EXPECT_EQ(pt.at("between_ms_per_step").get<double>(), 0.0) << "host passes: none between";
+  ASSERT_EQ(run("run " + c.string() + " --out " + (dir / "plain").string() + " --quiet --device serial").code, 0);
+  const auto plain = nlohmann::json::parse(std::ifstream(dir / "plain" / "run.json"));
+  EXPECT_FALSE(plain.at("performance").contains("pass_times"));
+}
+
 // Solid cases have point probes (issue 22; [[probes]] was read and ignored): the particle nearest
 // to the point at the start, its displacement and Cauchy stress diagonal. Checked against the
 // final checkpoint's x - X of the same particle, found independently (exact: the same numbers);

@@ -1,10 +1,14 @@
 #pragma once
 // for_each(space, n, f): call f(i) for i in [0, n) in the given space.
 //
+// The last two parameters are the call site, for the pass times (pass_times.hpp): left to their
+// defaults, which the compiler fills in where for_each is called.
+//
 // Include this header only in driver translation units: *.cpp instantiate the host spaces,
 // *.cu the Cuda space (the Cuda overload exists only under nvcc, so a host file that tries to
 // launch on the GPU fails to compile instead of failing at run time).
 #include "geosph/core/exec/counters.hpp"
+#include "geosph/core/exec/pass_times.hpp"
 #include "geosph/core/exec/spaces.hpp"
 #include "geosph/core/types.hpp"
 
@@ -25,14 +29,16 @@ template <int MinBlocks>
 struct MinBlocksPerSM {};
 
 template <class F>
-void for_each(Serial, Index n, const F& f) {
+void for_each(Serial, Index n, const F& f, const char* file = __builtin_FILE(), int line = __builtin_LINE()) {
   count_pass();
+  const detail::HostPassTimer timer(file, line);
   for (Index i = 0; i < n; ++i) f(i);
 }
 
 template <class F>
-void for_each(OpenMP, Index n, const F& f) {
+void for_each(OpenMP, Index n, const F& f, const char* file = __builtin_FILE(), int line = __builtin_LINE()) {
   count_pass();
+  const detail::HostPassTimer timer(file, line);
 #pragma omp parallel for schedule(static)
   for (Index i = 0; i < n; ++i) f(i);
 }
@@ -42,14 +48,16 @@ void for_each(OpenMP, Index n, const F& f) {
 /// n (t + 1) / T), possibly empty). A pass that computes a pair inside a block once and writes both of its particles needs
 /// no atomics (the solid's pairs-once force pass). Host spaces only.
 template <class F>
-void for_each_block(Serial, Index n, const F& f) {
+void for_each_block(Serial, Index n, const F& f, const char* file = __builtin_FILE(), int line = __builtin_LINE()) {
   count_pass();
+  const detail::HostPassTimer timer(file, line);
   f(Index(0), n);
 }
 
 template <class F>
-void for_each_block(OpenMP, Index n, const F& f) {
+void for_each_block(OpenMP, Index n, const F& f, const char* file = __builtin_FILE(), int line = __builtin_LINE()) {
   count_pass();
+  const detail::HostPassTimer timer(file, line);
 #if defined(_OPENMP)
 #pragma omp parallel
   {
@@ -62,8 +70,9 @@ void for_each_block(OpenMP, Index n, const F& f) {
 }
 
 template <class Space, int MinBlocks, class F>
-void for_each(Space space, Index n, const F& f, MinBlocksPerSM<MinBlocks>) {
-  for_each(space, n, f);
+void for_each(Space space, Index n, const F& f, MinBlocksPerSM<MinBlocks>, const char* file = __builtin_FILE(),
+              int line = __builtin_LINE()) {
+  for_each(space, n, f, file, line);
 }
 
 #if defined(__CUDACC__)
@@ -83,23 +92,30 @@ inline int grid_for(Index n, int block) {
 }  // namespace detail
 
 template <class F>
-void for_each(Cuda, Index n, const F& f) {
+void for_each(Cuda, Index n, const F& f, const char* file = __builtin_FILE(), int line = __builtin_LINE()) {
   if (n <= 0) return;
   count_pass();
   constexpr int block = Cuda::block;
+  const bool timed = pass_times_on();
+  if (timed) detail::cuda_pass_begin(detail::pass_site(file, line));
   detail::for_each_kernel<<<detail::grid_for(n, block), block>>>(n, f);
+  if (timed) detail::cuda_pass_end();
   GEOSPH_CUDA_CHECK(cudaGetLastError());
 }
 
 template <int MinBlocks, class F>
-void for_each(Cuda, Index n, const F& f, MinBlocksPerSM<MinBlocks>) {
+void for_each(Cuda, Index n, const F& f, MinBlocksPerSM<MinBlocks>, const char* file = __builtin_FILE(),
+              int line = __builtin_LINE()) {
   if constexpr (MinBlocks <= 0) {
-    for_each(Cuda{}, n, f);
+    for_each(Cuda{}, n, f, file, line);
   } else {
     if (n <= 0) return;
     count_pass();
     constexpr int block = Cuda::block;
+    const bool timed = pass_times_on();
+    if (timed) detail::cuda_pass_begin(detail::pass_site(file, line));
     detail::for_each_kernel_bounded<MinBlocks><<<detail::grid_for(n, block), block>>>(n, f);
+    if (timed) detail::cuda_pass_end();
     GEOSPH_CUDA_CHECK(cudaGetLastError());
   }
 }
