@@ -108,7 +108,7 @@ class TLSolid final : public SolidStepper<D> {
     refresh_ghosts({field::deformation_gradient, field::nominal_stress, field::correction, field::corrected,
                     field::kirchhoff_stress, field::kirchhoff_stress_zz, field::elastic_left_cauchy_green,
                     field::elastic_left_cauchy_green_zz, field::plastic_strain},
-                   {{PL_.data(), sizeof(Mat<D>)}});
+                   halo_ ? kept_for_neighbours() : std::vector<HaloExchange::Field>{});
     if (s.contact) exec::for_each(Space{}, n_pass, [=] GEOSPH_HD(Index i) { contact_update<D>(i, s, mt, friction, dt); });
     // The force pass reads a neighbour's contact correction and collision stress.
     if (s.contact)
@@ -779,8 +779,8 @@ class TLSolid final : public SolidStepper<D> {
     }
     out.push_back({"solid", "T list", tl_.bytes() + exec::bytes_of(upper_)});
     if (exec::bytes_of(force_sums_) > 0) out.push_back({"solid", "pairs-once force sums", exec::bytes_of(force_sums_)});
-    out.push_back({"solid", "T moments, F^{n+1}, P L, joined counts and correction flags",
-                   exec::bytes_of(M_T_) + exec::bytes_of(F_next_) + exec::bytes_of(PL_) + exec::bytes_of(joined_) +
+    out.push_back({"solid", "T moments, F^{n+1}, P L (GPU: and F by component), joined counts and correction flags",
+                   exec::bytes_of(M_T_) + exec::bytes_of(F_next_) + exec::bytes_of(PL_) + exec::bytes_of(F_pair_) + exec::bytes_of(joined_) +
                        exec::bytes_of(correction_ok_)});
     if (exec::bytes_of(T_gradient_factor_) > 0)
       out.push_back({"solid", "T pair weights", exec::bytes_of(T_gradient_factor_) + exec::bytes_of(T_hourglass_weight_)});
@@ -800,7 +800,9 @@ class TLSolid final : public SolidStepper<D> {
     joined_ = exec::Array<Index>(Space::memory, n, "joined T pairs");
     correction_ok_ = exec::Array<Index>(Space::memory, n, "T correction usable");
     F_next_ = exec::Array<Mat<D>>(Space::memory, n, "F^{n+1}");
-    PL_ = exec::Array<Mat<D>>(Space::memory, n, "P L");
+    PL_ = exec::Array<Real>(Space::memory, Index(D * D) * n, "P L");
+    // The GPU's force pass reads F_j from a component-major copy (TLState::F_pair).
+    if (component_major_neighbours) F_pair_ = exec::Array<Real>(Space::memory, Index(D * D) * n, "F for the force pass");
     auto joined = joined_.view();
     exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { joined[i] = -1; });  // none computed yet
     if (keeps_pair_weights(params_.pair_weights, Space::memory == exec::MemorySpace::host)) keep_pair_weights();
@@ -897,7 +899,14 @@ class TLSolid final : public SolidStepper<D> {
     s.joined = joined_.view();
     s.correction_ok = correction_ok_.view();
     s.F_next = F_next_.view();
-    s.PL = PL_.view();
+    if constexpr (component_major_neighbours) {
+      s.PL = exec::StridedView<Mat<D>>::component_major(PL_.data(), ps_.size());
+      s.F_pair = exec::StridedView<Mat<D>>::component_major(F_pair_.data(), ps_.size());
+      s.F_copy = true;
+    } else {
+      s.PL = exec::StridedView<Mat<D>>::interleaved(PL_.data());
+      s.F_pair = exec::StridedView<Mat<D>>::interleaved(reinterpret_cast<Real*>(s.F.data()));
+    }
     s.T_gradient_factor = T_gradient_factor_.view();
     s.T_hourglass_weight = T_hourglass_weight_.view();
     s.v = ps_.template get<Vec<D>>(geosph::field::velocity);
@@ -937,7 +946,25 @@ class TLSolid final : public SolidStepper<D> {
   bool contact_ = false;
   bool has_membranes_ = false;
   exec::Array<Real> work_;
-  exec::Array<Mat<D>> M_T_, F_next_, PL_;
+  exec::Array<Mat<D>> M_T_, F_next_;
+  // P L and (GPU) the copy of F the force pass reads of a neighbour, in the layout of
+  // TLState::PL and F_pair: component-major on the GPU, interleaved on the host.
+  exec::Array<Real> PL_, F_pair_;
+  static constexpr bool component_major_neighbours = Space::memory == exec::MemorySpace::device;
+  /// The kept arrays a ghost's neighbours read of it, for the stress pass's refresh on ranks.
+  std::vector<HaloExchange::Field> kept_for_neighbours() {
+    std::vector<HaloExchange::Field> f;
+    if constexpr (component_major_neighbours) {
+      const std::size_t n = std::size_t(ps_.size());
+      for (int c = 0; c < D * D; ++c) {
+        f.push_back({PL_.data() + c * n, sizeof(Real)});
+        f.push_back({F_pair_.data() + c * n, sizeof(Real)});
+      }
+    } else {
+      f.push_back({PL_.data(), sizeof(Mat<D>)});
+    }
+    return f;
+  }
   exec::Array<Index> joined_, correction_ok_;
   exec::Array<Index> upper_;  // the atomic pairs-once pass: each T row's first higher neighbour
   exec::Array<Real> force_sums_;  // ... and its force sums, by component (D n reals)

@@ -26,6 +26,7 @@
 // change its internal deformation measure; the UL (contact) operators use the mixed Lc_i.
 #include "geosph/core/exec/coalesced_store.hpp"
 #include "geosph/core/exec/memory.hpp"
+#include "geosph/core/exec/strided_view.hpp"
 #include "geosph/core/kernel/cubic_spline.hpp"
 #include "geosph/solid/constitutive/stress_update.hpp"
 #include "geosph/solid/contact/collision_stress.hpp"
@@ -58,7 +59,11 @@ struct TLState {
   exec::View<Index> joined;    // size of that set; < 0: not computed yet
   exec::View<Index> correction_ok;  // 1: L = M_T^-1 passed its tests for that set (tl_gather)
   exec::View<Mat<D>> F_next;   // F^{n+1} from tl_gather, for constitutive_update
-  exec::View<Mat<D>> PL;       // P_i L_i, read by every neighbour's force (internal_force)
+  // P_i L_i, read by every neighbour's force (tl_pair_force), and F as that force reads it of a
+  // neighbour: component-major on the GPU (F_j a copy of the field F, written with it by
+  // constitutive_update: F_copy), interleaved on the host (the field itself); exec::StridedView.
+  exec::StridedView<Mat<D>> PL, F_pair;
+  bool F_copy = false;
   // The T pairs' reference weights, one per T-list entry (pair_weights), when the
   // solid keeps them (SolidParams::pair_weights); empty: each pass evaluates the kernel.
   exec::View<const Real> T_gradient_factor, T_hourglass_weight;
@@ -326,7 +331,9 @@ GEOSPH_HD void constitutive_update(Index i, const TLState<D>& s, const MaterialT
   exec::store_coalesced(s.Be, i, n, Be_out);
   exec::store_coalesced(s.tau, i, n, tau_out);
   exec::store_coalesced(s.P, i, n, P_out);
-  exec::store_coalesced(s.PL, i, n, PL_out);
+  // (component-major on the GPU: these plain stores are whole sectors already)
+  s.PL.store(i, PL_out);
+  if (s.F_copy) s.F_pair.store(i, F_out);
 }
 
 /// The T moment of particle i pushed to the current configuration, F^-T M_T F^T, so that it can be
@@ -546,14 +553,12 @@ GEOSPH_HD Vec<D> tl_pair_force(const TLPairSide<D>& a, Index k, Index j, const T
     const Real r2 = x_ij.squaredNorm();
     if (r2 > 0 && (a.current || current_j)) {
       const Vec<D> e = x_ij * (1 / std::sqrt(r2));
-      // F_pair X_ij with F_pair = F_i + F_j, or twice the current one's. Both references name
-      // the particles' memory: one that chose between the row's copy a.F and s.F[j] put that
-      // copy in local memory on the GPU (a 416-byte stack frame; the force pass took 1.15 ms
-      // against 0.98), and copying F_j made the host's pass 1.5 times as long (5.2 s against 3.5
-      // over 200 steps of the LAMMPS block) for a GPU force pass of 0.96 ms against 1.035 now.
-      const Mat<D>& F_a = a.current ? s.F[i] : s.F[j];
-      const Mat<D>& F_b = current_j ? s.F[j] : s.F[i];
-      const Real delta = (sum_times<D>(F_a, F_b, X_ij) - 2 * x_ij).dot(e);
+      // (F_i + F_j) X_ij, or twice the current one's. The choice is made on the index, not
+      // between a register copy and memory: a reference that chose between the row's copy a.F
+      // and s.F[j] put that copy in local memory on the GPU (a 416-byte stack frame; the force
+      // pass took 1.15 ms against 0.98).
+      const Index a_F = a.current ? i : j, b_F = current_j ? j : i;
+      const Real delta = (sum_times<D>(s.F_pair[a_F], s.F_pair[b_F], X_ij) - 2 * x_ij).dot(e);
       // h = W(R) E_ij / R^2, E_ij the pair's mean modulus (pairs across strata).
       f -= (Real(0.5) * hourglass * VV * pw.hourglass_weight * delta) * e;
     }
