@@ -656,8 +656,9 @@ MemoryEstimate estimate_memory(const CaseSpec& spec, exec::Backend backend) {
       per += 2 * R * lattice_neighbours(rf);  // (arrays of the list's own length)
     // The GPU's pairs-once force pass: each T row's first higher neighbour, its force sums.
     if (backend == exec::Backend::cuda && spec.solid.pairs_once) per += I + V;
-    // The GPU's force pass reads F_j from a component-major copy (TLState::F_pair).
-    if (backend == exec::Backend::cuda) per += M;
+    // The GPU's neighbour passes read F_j, X_j, x_j from component-major copies (TLState::F_pair,
+    // X_pair, x_pair).
+    if (backend == exec::Backend::cuda) per += M + 2 * V;
     // Contact (several bodies, or damage): Bc, tau_c, Lc (Bc_zz); the U list with its cell list
     // (keys, order, sorted x) and the positions at its last build.
     // The list starts with its offsets and the pairs across faces (left out of the estimate: a

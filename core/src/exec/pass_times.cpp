@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <map>
 #include <mutex>
 #include <utility>
@@ -36,7 +37,8 @@ Tally& tally() {
 // A site named relative to the source tree: __builtin_FILE gives the path the compiler was
 // given (absolute in CMake builds).
 std::string site_name(const char* file, int line) {
-  std::string f = file;
+  // (normalised: an include through "../" names the file where it is)
+  std::string f = std::filesystem::path(file).lexically_normal().string();
 #if defined(GEOSPH_SOURCE_ROOT)
   const std::string root = GEOSPH_SOURCE_ROOT;
   if (!root.empty() && f.compare(0, root.size(), root) == 0) f = f.substr(root.size());

@@ -84,6 +84,7 @@ class TLSolid final : public SolidStepper<D> {
   void stress_pass(Real dt) {
     auto t0 = std::chrono::steady_clock::now();
     refresh_ghosts({geosph::field::position, geosph::field::velocity});
+    if constexpr (component_major_neighbours) copy_positions_for_neighbours(false);
     if (contact_ && halo_) check_halo_covers_contact();
     if (contact_) {
       update_contact_list();
@@ -221,6 +222,7 @@ class TLSolid final : public SolidStepper<D> {
                       field::contact_correction, field::collision_stress, field::contact_left_cauchy_green,
                       field::contact_left_cauchy_green_zz});
     }
+    if constexpr (component_major_neighbours) copy_positions_for_neighbours(true);  // (the ghosts' X too)
     update_stress();
   }
 
@@ -779,8 +781,9 @@ class TLSolid final : public SolidStepper<D> {
     }
     out.push_back({"solid", "T list", tl_.bytes() + exec::bytes_of(upper_)});
     if (exec::bytes_of(force_sums_) > 0) out.push_back({"solid", "pairs-once force sums", exec::bytes_of(force_sums_)});
-    out.push_back({"solid", "T moments, F^{n+1}, P L (GPU: and F by component), joined counts and correction flags",
-                   exec::bytes_of(M_T_) + exec::bytes_of(F_next_) + exec::bytes_of(PL_) + exec::bytes_of(F_pair_) + exec::bytes_of(joined_) +
+    out.push_back({"solid", "T moments, F^{n+1}, P L (GPU: and F, X, x by component), joined counts and correction flags",
+                   exec::bytes_of(M_T_) + exec::bytes_of(F_next_) + exec::bytes_of(PL_) + exec::bytes_of(F_pair_) +
+                       exec::bytes_of(X_pair_) + exec::bytes_of(x_pair_) + exec::bytes_of(joined_) +
                        exec::bytes_of(correction_ok_)});
     if (exec::bytes_of(T_gradient_factor_) > 0)
       out.push_back({"solid", "T pair weights", exec::bytes_of(T_gradient_factor_) + exec::bytes_of(T_hourglass_weight_)});
@@ -799,10 +802,15 @@ class TLSolid final : public SolidStepper<D> {
     M_T_ = exec::Array<Mat<D>>(Space::memory, n, "T moments");
     joined_ = exec::Array<Index>(Space::memory, n, "joined T pairs");
     correction_ok_ = exec::Array<Index>(Space::memory, n, "T correction usable");
-    F_next_ = exec::Array<Mat<D>>(Space::memory, n, "F^{n+1}");
+    F_next_ = exec::Array<Real>(Space::memory, Index(D * D) * n, "F^{n+1}");
     PL_ = exec::Array<Real>(Space::memory, Index(D * D) * n, "P L");
     // The GPU's force pass reads F_j from a component-major copy (TLState::F_pair).
-    if (component_major_neighbours) F_pair_ = exec::Array<Real>(Space::memory, Index(D * D) * n, "F for the force pass");
+    if (component_major_neighbours) {
+      F_pair_ = exec::Array<Real>(Space::memory, Index(D * D) * n, "F for the force pass");
+      X_pair_ = exec::Array<Real>(Space::memory, Index(D) * n, "X for the neighbour passes");
+      x_pair_ = exec::Array<Real>(Space::memory, Index(D) * n, "x for the neighbour passes");
+      copy_positions_for_neighbours(true);
+    }
     auto joined = joined_.view();
     exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { joined[i] = -1; });  // none computed yet
     if (keeps_pair_weights(params_.pair_weights, Space::memory == exec::MemorySpace::host)) keep_pair_weights();
@@ -898,14 +906,21 @@ class TLSolid final : public SolidStepper<D> {
     s.M_T = M_T_.view();
     s.joined = joined_.view();
     s.correction_ok = correction_ok_.view();
-    s.F_next = F_next_.view();
+
     if constexpr (component_major_neighbours) {
-      s.PL = exec::StridedView<Mat<D>>::component_major(PL_.data(), ps_.size());
-      s.F_pair = exec::StridedView<Mat<D>>::component_major(F_pair_.data(), ps_.size());
+      const Index n = ps_.size();
+      s.PL = exec::StridedView<Mat<D>>::component_major(PL_.data(), n);
+      s.F_next = exec::StridedView<Mat<D>>::component_major(F_next_.data(), n);
+      s.F_pair = exec::StridedView<Mat<D>>::component_major(F_pair_.data(), n);
       s.F_copy = true;
+      s.X_pair = exec::StridedView<Vec<D>>::component_major(X_pair_.data(), n);
+      s.x_pair = exec::StridedView<Vec<D>>::component_major(x_pair_.data(), n);
     } else {
       s.PL = exec::StridedView<Mat<D>>::interleaved(PL_.data());
+      s.F_next = exec::StridedView<Mat<D>>::interleaved(F_next_.data());
       s.F_pair = exec::StridedView<Mat<D>>::interleaved(reinterpret_cast<Real*>(s.F.data()));
+      s.X_pair = exec::StridedView<Vec<D>>::interleaved(const_cast<Real*>(reinterpret_cast<const Real*>(s.X.data())));
+      s.x_pair = exec::StridedView<Vec<D>>::interleaved(const_cast<Real*>(reinterpret_cast<const Real*>(s.x.data())));
     }
     s.T_gradient_factor = T_gradient_factor_.view();
     s.T_hourglass_weight = T_hourglass_weight_.view();
@@ -946,11 +961,29 @@ class TLSolid final : public SolidStepper<D> {
   bool contact_ = false;
   bool has_membranes_ = false;
   exec::Array<Real> work_;
-  exec::Array<Mat<D>> M_T_, F_next_;
+  exec::Array<Mat<D>> M_T_;
   // P L and (GPU) the copy of F the force pass reads of a neighbour, in the layout of
   // TLState::PL and F_pair: component-major on the GPU, interleaved on the host.
-  exec::Array<Real> PL_, F_pair_;
+  exec::Array<Real> PL_, F_pair_, F_next_, X_pair_, x_pair_;
   static constexpr bool component_major_neighbours = Space::memory == exec::MemorySpace::device;
+  /// The GPU's component-major copies of x (each stress pass: the positions of this step, ghosts
+  /// refreshed) and, with `reference`, of X (fixed after construction: with the kept arrays and
+  /// the halo) that tl_gather and tl_pair_force read (TLState::x_pair, X_pair).
+  void copy_positions_for_neighbours(bool reference) {
+    const Index n = ps_.size();
+    const auto x = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position));
+    const auto xc = exec::StridedView<Vec<D>>::component_major(x_pair_.data(), n);
+    if (reference) {
+      const auto X = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::ref_position));
+      const auto Xc = exec::StridedView<Vec<D>>::component_major(X_pair_.data(), n);
+      exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) {
+        Xc.store(i, X[i]);
+        xc.store(i, x[i]);
+      });
+    } else {
+      exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { xc.store(i, x[i]); });
+    }
+  }
   /// The kept arrays a ghost's neighbours read of it, for the stress pass's refresh on ranks.
   std::vector<HaloExchange::Field> kept_for_neighbours() {
     std::vector<HaloExchange::Field> f;

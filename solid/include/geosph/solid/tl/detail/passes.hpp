@@ -58,12 +58,16 @@ struct TLState {
   exec::View<Mat<D>> M_T;      // T moments of the joined set (tl_gather)
   exec::View<Index> joined;    // size of that set; < 0: not computed yet
   exec::View<Index> correction_ok;  // 1: L = M_T^-1 passed its tests for that set (tl_gather)
-  exec::View<Mat<D>> F_next;   // F^{n+1} from tl_gather, for constitutive_update
+  exec::StridedView<Mat<D>> F_next;   // F^{n+1} from tl_gather, for constitutive_update (layout: PL's)
   // P_i L_i, read by every neighbour's force (tl_pair_force), and F as that force reads it of a
   // neighbour: component-major on the GPU (F_j a copy of the field F, written with it by
   // constitutive_update: F_copy), interleaved on the host (the field itself); exec::StridedView.
   exec::StridedView<Mat<D>> PL, F_pair;
   bool F_copy = false;
+  // X and x as tl_gather and tl_pair_force read them of a neighbour: on the GPU component-major
+  // copies (X made with the kept arrays, x at the start of each stress pass), on the host the
+  // fields themselves.
+  exec::StridedView<Vec<D>> X_pair, x_pair;
   // The T pairs' reference weights, one per T-list entry (pair_weights), when the
   // solid keeps them (SolidParams::pair_weights); empty: each pass evaluates the kernel.
   exec::View<const Real> T_gradient_factor, T_hourglass_weight;
@@ -226,13 +230,13 @@ GEOSPH_HD Mat<D> tl_deformation_gradient(Index i, const TLState<D>& s, const Mat
   // stalled each pair on a store-to-load forward (perf annotate: 80% of the loop on two
   // multiplies after the reload).
   Real G[D][D] = {};
-  const Vec<D> Xi = s.X[i], xi = s.x[i];
+  const Vec<D> Xi = s.X_pair[i], xi = s.x_pair[i];
   for (Index k = s.offsets[i]; k < s.offsets[i + 1]; ++k) {
     const Index j = s.neighbours[k];
     if (!accept(i, j)) continue;
-    const Vec<D> X_ij = s.X[j] - Xi;
+    const Vec<D> X_ij = s.X_pair[j] - Xi;
     const Real c = s.V0[j] * entry_gradient_factor<D>(k, X_ij, s);
-    const Vec<D> dx = s.x[j] - xi;
+    const Vec<D> dx = s.x_pair[j] - xi;
     for (int a = 0; a < D; ++a)
       for (int b = 0; b < D; ++b) G[a][b] += c * dx(a) * X_ij(b);
   }
@@ -273,8 +277,8 @@ GEOSPH_HD void tl_gather(Index i, const TLState<D>& s) {
   const Mat<D> L = s.L[i];
   s.corrected[i] = s.correction_ok[i];  // constitutive_update settles the final value
   // A row with every pair joined (all of an undamaged body) needs no damage loads.
-  s.F_next[i] = joined == row.end - row.begin ? tl_deformation_gradient<D>(i, s, L)
-                                              : tl_deformation_gradient<D>(i, s, L, intact);
+  s.F_next.store(i, joined == row.end - row.begin ? tl_deformation_gradient<D>(i, s, L)
+                                                   : tl_deformation_gradient<D>(i, s, L, intact));
 }
 
 /// Stress pass, part 2 of 3 (pointwise): dF = F^{n+1} (F^n)^-1, B_e^trial = dF B_e dF^T, the
@@ -517,7 +521,7 @@ struct TLPairSide {
   bool current;
   Real E, V0;
   GEOSPH_HD TLPairSide(Index i_, const TLState<D>& s)
-      : i(i_), X(s.X[i_]), x(s.x[i_]), PL(s.PL[i_]), current(s.corrected[i_] == 1), E(s.mats.E[s.material[i_]]),
+      : i(i_), X(s.X_pair[i_]), x(s.x_pair[i_]), PL(s.PL[i_]), current(s.corrected[i_] == 1), E(s.mats.E[s.material[i_]]),
         V0(s.V0[i_]) {}
 };
 
@@ -535,7 +539,7 @@ GEOSPH_HD Vec<D> tl_pair_force(const TLPairSide<D>& a, Index k, Index j, const T
   // j's data then go out together with damage[j]'s instead of after it (the GPU's force pass
   // spent 10% of its stall samples on this load, ncu source counters, docs/performance.md).
   const bool joined = Intact{s.damage}(i, j);
-  const Vec<D> X_ij = s.X[j] - a.X;  // reference separation, from i to j
+  const Vec<D> X_ij = s.X_pair[j] - a.X;  // reference separation, from i to j
   const PairWeights pw = entry_weights<D>(k, j, X_ij, a.E, s);
   const Vec<D> gradW = pw.gradient_factor * X_ij;  // d W(|X_i - X_j|) / d X_i (zero if X_i = X_j)
   const Real VV = a.V0 * s.V0[j];
@@ -549,7 +553,7 @@ GEOSPH_HD Vec<D> tl_pair_force(const TLPairSide<D>& a, Index k, Index j, const T
     // side's F for both, and no term when neither is current (the same from either side: the
     // pair force stays equal and opposite).
     const bool current_j = s.corrected[j] == 1;
-    const Vec<D> x_ij = s.x[j] - a.x;
+    const Vec<D> x_ij = s.x_pair[j] - a.x;
     const Real r2 = x_ij.squaredNorm();
     if (r2 > 0 && (a.current || current_j)) {
       const Vec<D> e = x_ij * (1 / std::sqrt(r2));
