@@ -795,6 +795,25 @@ class TLSolid final : public SolidStepper<D> {
     return out;
   }
 
+  /// (public: it holds an extended lambda, as allocate_kept_arrays below)
+  /// The GPU's component-major copies of x (each stress pass: the positions of this step, ghosts
+  /// refreshed) and, with `reference`, of X (fixed after construction: with the kept arrays and
+  /// the halo) that tl_gather and tl_pair_force read (TLState::x_pair, X_pair).
+  void copy_positions_for_neighbours(bool reference) {
+    const Index n = ps_.size();
+    const auto x = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position));
+    const auto xc = exec::StridedView<Vec<D>>::component_major(x_pair_.data(), n);
+    if (reference) {
+      const auto X = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::ref_position));
+      const auto Xc = exec::StridedView<Vec<D>>::component_major(X_pair_.data(), n);
+      exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) {
+        Xc.store(i, X[i]);
+        xc.store(i, x[i]);
+      });
+    } else {
+      exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { xc.store(i, x[i]); });
+    }
+  }
   // (A member function, not in the constructor: nvcc's extended lambdas need an enclosing
   // function whose address can be taken.)
   void allocate_kept_arrays() {
@@ -966,24 +985,6 @@ class TLSolid final : public SolidStepper<D> {
   // TLState::PL and F_pair: component-major on the GPU, interleaved on the host.
   exec::Array<Real> PL_, F_pair_, F_next_, X_pair_, x_pair_;
   static constexpr bool component_major_neighbours = Space::memory == exec::MemorySpace::device;
-  /// The GPU's component-major copies of x (each stress pass: the positions of this step, ghosts
-  /// refreshed) and, with `reference`, of X (fixed after construction: with the kept arrays and
-  /// the halo) that tl_gather and tl_pair_force read (TLState::x_pair, X_pair).
-  void copy_positions_for_neighbours(bool reference) {
-    const Index n = ps_.size();
-    const auto x = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position));
-    const auto xc = exec::StridedView<Vec<D>>::component_major(x_pair_.data(), n);
-    if (reference) {
-      const auto X = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::ref_position));
-      const auto Xc = exec::StridedView<Vec<D>>::component_major(X_pair_.data(), n);
-      exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) {
-        Xc.store(i, X[i]);
-        xc.store(i, x[i]);
-      });
-    } else {
-      exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { xc.store(i, x[i]); });
-    }
-  }
   /// The kept arrays a ghost's neighbours read of it, for the stress pass's refresh on ranks.
   std::vector<HaloExchange::Field> kept_for_neighbours() {
     std::vector<HaloExchange::Field> f;

@@ -39,7 +39,6 @@ struct StridedView {
     Real* p = data + std::ptrdiff_t(i) * particle_stride;
     for (int c = 0; c < components; ++c) p[std::ptrdiff_t(c) * component_stride] = m.data()[c];
   }
-  bool is_component_major() const { return particle_stride == 1 && components > 1; }
 };
 
 }  // namespace geosph::exec
