@@ -926,20 +926,20 @@ class TLSolid final : public SolidStepper<D> {
     s.joined = joined_.view();
     s.correction_ok = correction_ok_.view();
 
-    if constexpr (component_major_neighbours) {
+    {
+      // (exec::StridedView::in: component-major on the GPU, interleaved on the host; there F,
+      // X and x are the fields themselves)
+      using MV = exec::StridedView<Mat<D>>;
+      using VV = exec::StridedView<Vec<D>>;
       const Index n = ps_.size();
-      s.PL = exec::StridedView<Mat<D>>::component_major(PL_.data(), n);
-      s.F_next = exec::StridedView<Mat<D>>::component_major(F_next_.data(), n);
-      s.F_pair = exec::StridedView<Mat<D>>::component_major(F_pair_.data(), n);
-      s.F_copy = true;
-      s.X_pair = exec::StridedView<Vec<D>>::component_major(X_pair_.data(), n);
-      s.x_pair = exec::StridedView<Vec<D>>::component_major(x_pair_.data(), n);
-    } else {
-      s.PL = exec::StridedView<Mat<D>>::interleaved(PL_.data());
-      s.F_next = exec::StridedView<Mat<D>>::interleaved(F_next_.data());
-      s.F_pair = exec::StridedView<Mat<D>>::interleaved(reinterpret_cast<Real*>(s.F.data()));
-      s.X_pair = exec::StridedView<Vec<D>>::interleaved(const_cast<Real*>(reinterpret_cast<const Real*>(s.X.data())));
-      s.x_pair = exec::StridedView<Vec<D>>::interleaved(const_cast<Real*>(reinterpret_cast<const Real*>(s.x.data())));
+      constexpr auto mem = Space::memory;
+      auto reals = [](auto view) { return const_cast<Real*>(reinterpret_cast<const Real*>(view.data())); };
+      s.PL = MV::in(mem, PL_.data(), n);
+      s.F_next = MV::in(mem, F_next_.data(), n);
+      s.F_copy = component_major_neighbours;
+      s.F_pair = MV::in(mem, component_major_neighbours ? F_pair_.data() : reals(s.F), n);
+      s.X_pair = VV::in(mem, component_major_neighbours ? X_pair_.data() : reals(s.X), n);
+      s.x_pair = VV::in(mem, component_major_neighbours ? x_pair_.data() : reals(s.x), n);
     }
     s.T_gradient_factor = T_gradient_factor_.view();
     s.T_hourglass_weight = T_hourglass_weight_.view();

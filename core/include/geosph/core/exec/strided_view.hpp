@@ -6,6 +6,9 @@
 // - component-major: component c of particle i at c n + i (what a GPU warp, whose lanes are
 //   consecutive particles, reads whole: one 8-byte load of 32 lanes is 256 contiguous bytes).
 //
+// Which layout is read where is fixed by the memory space (StridedView::in): device code reads
+// component-major views, host code interleaved ones.
+//
 // Why (issue 20): the GPU's force pass reads P_j L_j and F_j of every neighbour. Interleaved, a
 // warp's load of one component spans 32 x 72 bytes: Nsight Compute counted 18.9 L1 tag requests
 // per 8-byte load instruction of that pass (ncu source counters, docs/performance.md), against 2
@@ -27,17 +30,36 @@ struct StridedView {
   static StridedView interleaved(Real* p) { return {p, Index(components), 1}; }
   /// components * n reals, component-major, for n particles.
   static StridedView component_major(Real* p, Index n) { return {p, 1, n}; }
+  /// The layout a memory space's passes read: component-major in device memory, interleaved in
+  /// host memory. Device code reads only the first, host code only the second, and each is
+  /// compiled for its own (GEOSPH_HD below): the GPU's loads then need no stride multiply a
+  /// particle (with both strides at run time the force pass's integer multiplies tripled, ncu).
+  static StridedView in(MemorySpace space, Real* p, Index n) {
+    return space == MemorySpace::device ? component_major(p, n) : interleaved(p);
+  }
 
-  /// Matrix i (M's own component order: Eigen's column-major storage).
+  /// Matrix i (M's own component order: Eigen's column-major storage). Device code gets a value
+  /// (assembled from the components); host code a reference into the interleaved memory: a
+  /// copy of F_j and P_j L_j a pair made the host's force pass twice as long (6.0 s against 3.1
+  /// over the LAMMPS block's 200 steps on one core). The two signatures are the two compilation
+  /// passes' of one __host__ __device__ function (nvcc compiles each for its side only).
+#if defined(__CUDA_ARCH__)
   GEOSPH_HD M operator[](Index i) const {
     M m;
-    const Real* p = data + std::ptrdiff_t(i) * particle_stride;
+    const Real* p = data + i;  // (component-major: particle_stride is 1)
     for (int c = 0; c < components; ++c) m.data()[c] = p[std::ptrdiff_t(c) * component_stride];
     return m;
   }
+#else
+  GEOSPH_HD const M& operator[](Index i) const { return *reinterpret_cast<const M*>(data + std::ptrdiff_t(i) * components); }
+#endif
   GEOSPH_HD void store(Index i, const M& m) const {
-    Real* p = data + std::ptrdiff_t(i) * particle_stride;
+#if defined(__CUDA_ARCH__)
+    Real* p = data + i;
     for (int c = 0; c < components; ++c) p[std::ptrdiff_t(c) * component_stride] = m.data()[c];
+#else
+    *reinterpret_cast<M*>(data + std::ptrdiff_t(i) * components) = m;
+#endif
   }
 };
 
