@@ -32,8 +32,7 @@ struct StridedView {
   static StridedView component_major(Real* p, Index n) { return {p, 1, n}; }
   /// The layout a memory space's passes read: component-major in device memory, interleaved in
   /// host memory. Device code reads only the first, host code only the second, and each is
-  /// compiled for its own (GEOSPH_HD below): the GPU's loads then need no stride multiply a
-  /// particle (with both strides at run time the force pass's integer multiplies tripled, ncu).
+  /// compiled for its own (GEOSPH_HD below).
   static StridedView in(MemorySpace space, Real* p, Index n) {
     return space == MemorySpace::device ? component_major(p, n) : interleaved(p);
   }
@@ -43,10 +42,13 @@ struct StridedView {
   /// copy of F_j and P_j L_j a pair made the host's force pass twice as long (6.0 s against 3.1
   /// over the LAMMPS block's 200 steps on one core). The two signatures are the two compilation
   /// passes' of one __host__ __device__ function (nvcc compiles each for its side only).
+  /// On the device both strides are read at run time, as measured (c8de2d4, docs/performance.md
+  /// "Thirty-first session, third call"; the particle stride is 1 there, and a version that
+  /// knows it, without the multiply a component, is the next lease's to measure).
 #if defined(__CUDA_ARCH__)
   GEOSPH_HD M operator[](Index i) const {
     M m;
-    const Real* p = data + i;  // (component-major: particle_stride is 1)
+    const Real* p = data + std::ptrdiff_t(i) * particle_stride;
     for (int c = 0; c < components; ++c) m.data()[c] = p[std::ptrdiff_t(c) * component_stride];
     return m;
   }
@@ -55,7 +57,7 @@ struct StridedView {
 #endif
   GEOSPH_HD void store(Index i, const M& m) const {
 #if defined(__CUDA_ARCH__)
-    Real* p = data + i;
+    Real* p = data + std::ptrdiff_t(i) * particle_stride;
     for (int c = 0; c < components; ++c) p[std::ptrdiff_t(c) * component_stride] = m.data()[c];
 #else
     *reinterpret_cast<M*>(data + std::ptrdiff_t(i) * components) = m;
