@@ -110,7 +110,7 @@ class TLSolid final : public SolidStepper<D> {
                     field::kirchhoff_stress, field::kirchhoff_stress_zz, field::elastic_left_cauchy_green,
                     field::elastic_left_cauchy_green_zz, field::plastic_strain},
                    halo_ ? kept_for_neighbours() : std::vector<HaloExchange::Field>{});
-    if (s.contact) exec::for_each(Space{}, n_pass, [=] GEOSPH_HD(Index i) { contact_update<D>(i, s, mt, friction, dt); });
+    if (s.contact) exec::for_each(Space{}, n_pass, [=] GEOSPH_HD(Index i) { contact_update<D>(i, s, mt, friction, dt, n_pass); });
     // The force pass reads a neighbour's contact correction and collision stress.
     if (s.contact)
       refresh_ghosts({field::contact_correction, field::collision_stress, field::contact_left_cauchy_green,

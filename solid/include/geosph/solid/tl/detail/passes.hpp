@@ -361,60 +361,71 @@ GEOSPH_HD Mat<D> current_T_moment(Index i, const TLState<D>& s) {
 /// collision stress. `dt` drives the collision strain; `friction` limits its shear (off by default).
 template <int D, class Model>
 GEOSPH_HD void contact_update(Index i, const TLState<D>& s, const MaterialTable<Model>& mt, const ContactFriction& friction,
-                              Real dt) {
+                              Real dt, Index n) {
   const ContactPair<D> cp = contact_pairs(s);
   const Row<D> urow{s.ul_neighbours.data(), s.ul_offsets[i], s.ul_offsets[i + 1], s.x, s.V0};
   Mat<D> Lc;
   correction_from_moment<D>(current_T_moment(i, s) + moment_matrix<D>(i, urow, s.w, cp), Lc);
   if (!correction_is_bounded<D>(Lc, Real(3))) Lc = Mat<D>::Identity();
-  s.Lc[i] = Lc;
-  if (s.kinematic[i] == membrane) return;  // its collision stress is prescribed (-p0 I)
-  // The collision strain of a particle is driven by the bodies it meets, not by membrane ghosts:
-  // a ghost copies a sample velocity, and that copy must not strain the sample's contact.
-  const SampleContactPair<D> scp{cp, s.kinematic};
-  // Touching: some contact neighbour within the touch distance. With friction by pair, every
-  // touching neighbour's body is looked at: the particle takes the smallest coefficient (friction.hpp).
-  bool touching = false;
-  Real mu = friction.mu_default;
-  bool first = true;
-  const Real touch2 = s.touch_distance * s.touch_distance;
-  for (Index k = urow.begin; k < urow.end && (friction.by_pair || !touching); ++k) {
-    const Index j = urow.nb[k];
-    if (!(scp(i, j) && (s.x[i] - s.x[j]).squaredNorm() < touch2)) continue;
-    touching = true;
-    if (friction.by_pair) {
-      const Real m = friction.mu(s.body[i], s.body[j]);
-      mu = first ? m : ContactFriction::slipperier(mu, m);
-      first = false;
+  // What the pass writes, once each at the end (exec::store_coalesced, as constitutive_update:
+  // on the GPU a warp's matrices go out as whole sectors; `n` is the pass's particle count): by
+  // default, not touching, no collision strain and no collision stress.
+  Mat<D> Bc_out = Mat<D>::Identity(), tau_c_out = Mat<D>::Zero();
+  Real Bc_zz_out = 1;
+  if (s.kinematic[i] == membrane) {
+    // Its collision stress is prescribed (-p0 I): kept as it is.
+    Bc_out = s.Bc[i];
+    tau_c_out = s.tau_c[i];
+    if constexpr (D == 2) Bc_zz_out = s.Bc_zz[i];
+  } else {
+    // The collision strain of a particle is driven by the bodies it meets, not by membrane
+    // ghosts: a ghost copies a sample velocity, and that copy must not strain the sample's contact.
+    const SampleContactPair<D> scp{cp, s.kinematic};
+    // Touching: some contact neighbour within the touch distance. With friction by pair, every
+    // touching neighbour's body is looked at: the particle takes the smallest coefficient (friction.hpp).
+    bool touching = false;
+    Real mu = friction.mu_default;
+    bool first = true;
+    const Real touch2 = s.touch_distance * s.touch_distance;
+    for (Index k = urow.begin; k < urow.end && (friction.by_pair || !touching); ++k) {
+      const Index j = urow.nb[k];
+      if (!(scp(i, j) && (s.x[i] - s.x[j]).squaredNorm() < touch2)) continue;
+      touching = true;
+      if (friction.by_pair) {
+        const Real m = friction.mu(s.body[i], s.body[j]);
+        mu = first ? m : ContactFriction::slipperier(mu, m);
+        first = false;
+      }
+    }
+    if (touching) {
+      const Mat<D> grad_v = vector_gradient<D>(i, urow, s.v, Lc, s.w, scp);
+      const Real Bc_zz = D == 2 ? s.Bc_zz[i] : Real(1);
+      CollisionUpdate<D> c;
+      const Index k = s.material[i];
+      if (s.contact_yield && s.kinematic[i] == deformable) {
+        // Contact yield (collision_stress.hpp): the material's return at the particle's plastic
+        // strain (softening: debris of a softened material is at its residual strength), then
+        // the contact friction's (two returns in turn: admissible for the second, not the
+        // closest point of the intersection).
+        const Model& model = mt.model[k];
+        const Real eps_p = s.eps_p[i];
+        c = collision_stress_update<D>(s.Bc[i], Bc_zz, grad_v, dt, s.el(i),
+                                       [&](const Vec3& e) { return friction(k, mu, Vec3(model(e, eps_p).eps_e)); });
+      } else if (mu >= 0) {
+        c = collision_stress_update<D>(s.Bc[i], Bc_zz, grad_v, dt, s.el(i), [&](const Vec3& e) { return friction(k, mu, e); });
+      } else {
+        c = collision_stress_update<D>(s.Bc[i], Bc_zz, grad_v, dt, s.el(i));
+      }
+      Bc_out = c.Bc;
+      Bc_zz_out = c.Bc_zz;
+      tau_c_out = c.tau_c;
     }
   }
-  if (!touching) {
-    s.Bc[i] = Mat<D>::Identity();
-    if constexpr (D == 2) s.Bc_zz[i] = 1;
-    s.tau_c[i] = Mat<D>::Zero();
-    return;
-  }
-  const Mat<D> grad_v = vector_gradient<D>(i, urow, s.v, Lc, s.w, scp);
-  const Real Bc_zz = D == 2 ? s.Bc_zz[i] : Real(1);
-  CollisionUpdate<D> c;
-  const Index k = s.material[i];
-  if (s.contact_yield && s.kinematic[i] == deformable) {
-    // Contact yield (collision_stress.hpp): the material's return at the particle's plastic
-    // strain (softening: debris of a softened material is at its residual strength), then the
-    // contact friction's (two returns in turn: admissible for the second, not the closest point
-    // of the intersection).
-    const Model& model = mt.model[k];
-    const Real eps_p = s.eps_p[i];
-    c = collision_stress_update<D>(s.Bc[i], Bc_zz, grad_v, dt, s.el(i),
-                                   [&](const Vec3& e) { return friction(k, mu, Vec3(model(e, eps_p).eps_e)); });
-  } else if (mu >= 0) {
-    c = collision_stress_update<D>(s.Bc[i], Bc_zz, grad_v, dt, s.el(i), [&](const Vec3& e) { return friction(k, mu, e); });
-  } else {
-    c = collision_stress_update<D>(s.Bc[i], Bc_zz, grad_v, dt, s.el(i));
-  }
-  s.Bc[i] = c.Bc;
-  if constexpr (D == 2) s.Bc_zz[i] = c.Bc_zz;
-  s.tau_c[i] = c.tau_c;
+  exec::store_coalesced(s.Lc, i, n, Lc);
+  exec::store_coalesced(s.Bc, i, n, Bc_out);
+  exec::store_coalesced(s.tau_c, i, n, tau_c_out);
+  if constexpr (D == 2) s.Bc_zz[i] = Bc_zz_out;
+  (void)Bc_zz_out;
 }
 
 /// Damage from the accumulated plastic strain, D = min(1, eps_p / eps_limit) (seed §4.2). A
