@@ -222,7 +222,6 @@ class TLSolid final : public SolidStepper<D> {
                       field::contact_correction, field::collision_stress, field::contact_left_cauchy_green,
                       field::contact_left_cauchy_green_zz});
     }
-    if constexpr (component_major_neighbours) copy_positions_for_neighbours(true);  // (the ghosts' X too)
     update_stress();
   }
 
@@ -795,24 +794,20 @@ class TLSolid final : public SolidStepper<D> {
     return out;
   }
 
-  /// (public: it holds an extended lambda, as allocate_kept_arrays below)
   /// The GPU's component-major copies of x (each stress pass: the positions of this step, ghosts
-  /// refreshed) and, with `reference`, of X (fixed after construction: with the kept arrays and
-  /// the halo) that tl_gather and tl_pair_force read (TLState::x_pair, X_pair).
+  /// refreshed) and, with `reference`, of X (with the kept arrays: X does not change after
+  /// construction, a re-referenced set is a new stepper) that tl_gather and tl_pair_force read
+  /// (TLState::x_pair, X_pair). (Public: it holds an extended lambda, as allocate_kept_arrays.)
   void copy_positions_for_neighbours(bool reference) {
     const Index n = ps_.size();
     const auto x = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::position));
+    const auto X = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::ref_position));
     const auto xc = exec::StridedView<Vec<D>>::component_major(x_pair_.data(), n);
-    if (reference) {
-      const auto X = exec::View<const Vec<D>>(ps_.template get<Vec<D>>(geosph::field::ref_position));
-      const auto Xc = exec::StridedView<Vec<D>>::component_major(X_pair_.data(), n);
-      exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) {
-        Xc.store(i, X[i]);
-        xc.store(i, x[i]);
-      });
-    } else {
-      exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) { xc.store(i, x[i]); });
-    }
+    const auto Xc = exec::StridedView<Vec<D>>::component_major(X_pair_.data(), n);
+    exec::for_each(Space{}, n, [=] GEOSPH_HD(Index i) {
+      xc.store(i, x[i]);
+      if (reference) Xc.store(i, X[i]);
+    });
   }
   // (A member function, not in the constructor: nvcc's extended lambdas need an enclosing
   // function whose address can be taken.)
@@ -823,7 +818,8 @@ class TLSolid final : public SolidStepper<D> {
     correction_ok_ = exec::Array<Index>(Space::memory, n, "T correction usable");
     F_next_ = exec::Array<Real>(Space::memory, Index(D * D) * n, "F^{n+1}");
     PL_ = exec::Array<Real>(Space::memory, Index(D * D) * n, "P L");
-    // The GPU's force pass reads F_j from a component-major copy (TLState::F_pair).
+    // The GPU's neighbour passes read F_j, X_j and x_j from component-major copies
+    // (TLState::F_pair, X_pair, x_pair).
     if (component_major_neighbours) {
       F_pair_ = exec::Array<Real>(Space::memory, Index(D * D) * n, "F for the force pass");
       X_pair_ = exec::Array<Real>(Space::memory, Index(D) * n, "X for the neighbour passes");
@@ -933,13 +929,13 @@ class TLSolid final : public SolidStepper<D> {
       using VV = exec::StridedView<Vec<D>>;
       const Index n = ps_.size();
       constexpr auto mem = Space::memory;
-      auto reals = [](auto view) { return const_cast<Real*>(reinterpret_cast<const Real*>(view.data())); };
+      auto reals = [&](const char* field) { return ps_.raw(field).reals.data(); };
       s.PL = MV::in(mem, PL_.data(), n);
       s.F_next = MV::in(mem, F_next_.data(), n);
       s.F_copy = component_major_neighbours;
-      s.F_pair = MV::in(mem, component_major_neighbours ? F_pair_.data() : reals(s.F), n);
-      s.X_pair = VV::in(mem, component_major_neighbours ? X_pair_.data() : reals(s.X), n);
-      s.x_pair = VV::in(mem, component_major_neighbours ? x_pair_.data() : reals(s.x), n);
+      s.F_pair = MV::in(mem, component_major_neighbours ? F_pair_.data() : reals(field::deformation_gradient), n);
+      s.X_pair = VV::in(mem, component_major_neighbours ? X_pair_.data() : reals(geosph::field::ref_position), n);
+      s.x_pair = VV::in(mem, component_major_neighbours ? x_pair_.data() : reals(geosph::field::position), n);
     }
     s.T_gradient_factor = T_gradient_factor_.view();
     s.T_hourglass_weight = T_hourglass_weight_.view();
@@ -981,8 +977,8 @@ class TLSolid final : public SolidStepper<D> {
   bool has_membranes_ = false;
   exec::Array<Real> work_;
   exec::Array<Mat<D>> M_T_;
-  // P L and (GPU) the copy of F the force pass reads of a neighbour, in the layout of
-  // TLState::PL and F_pair: component-major on the GPU, interleaved on the host.
+  // P L, F^{n+1} and (GPU) the copies of F, X and x the neighbour passes read, in the layout of
+  // TLState's StridedViews: component-major on the GPU, interleaved on the host.
   exec::Array<Real> PL_, F_pair_, F_next_, X_pair_, x_pair_;
   static constexpr bool component_major_neighbours = Space::memory == exec::MemorySpace::device;
   /// The kept arrays a ghost's neighbours read of it, for the stress pass's refresh on ranks.
