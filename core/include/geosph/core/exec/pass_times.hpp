@@ -8,7 +8,7 @@
 // and the next one's start is summed too: the device's other work (reductions, copies, the
 // libraries' kernels) and its idle time, what a step spends outside our passes.
 //
-// Off by default; when off a pass pays one load of a flag. A pass's call site comes from
+// Off by default; when off a pass pays one call that loads a flag. A pass's call site comes from
 // __builtin_FILE / __builtin_LINE as default arguments of for_each (evaluated where it is called).
 #include <chrono>
 #include <string>
