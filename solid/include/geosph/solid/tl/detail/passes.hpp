@@ -356,6 +356,14 @@ GEOSPH_HD Mat<D> current_T_moment(Index i, const TLState<D>& s) {
   return F_inv.transpose() * s.M_T[i] * F.transpose();
 }
 
+/// Whether particle i has a contact pair in its U row (a walk that stops at the first).
+template <int D>
+GEOSPH_HD bool has_contact_pair(Index i, const Row<D>& urow, const ContactPair<D>& cp) {
+  for (Index k = urow.begin; k < urow.end; ++k)
+    if (cp(i, urow.nb[k])) return true;
+  return false;
+}
+
 /// Stress pass, part 3 of 3 (the gather over the U row; only where the scene has contact): the
 /// mixed correction Lc_i from the T moments kept by tl_gather and the U moments, then the
 /// collision stress. `dt` drives the collision strain; `friction` limits its shear (off by default).
@@ -364,9 +372,16 @@ GEOSPH_HD void contact_update(Index i, const TLState<D>& s, const MaterialTable<
                               Real dt, Index n) {
   const ContactPair<D> cp = contact_pairs(s);
   const Row<D> urow{s.ul_neighbours.data(), s.ul_offsets[i], s.ul_offsets[i + 1], s.x, s.V0};
-  Mat<D> Lc;
-  correction_from_moment<D>(current_T_moment(i, s) + moment_matrix<D>(i, urow, s.w, cp), Lc);
-  if (!correction_is_bounded<D>(Lc, Real(3))) Lc = Mat<D>::Identity();
+  // Lc_i is read only through i's contact pairs (contact_force, this pass's velocity gradient; the
+  // pairs are symmetric), so a particle without one (the inside of an intact body: an empty U
+  // row, most particles of a contact scene) takes I without its T moment's push-forward and
+  // inversion (F and M_T, 144 bytes a particle a step, were read for nothing). The same Lc
+  // wherever it is read; in the output, I where a particle has no contact pair.
+  Mat<D> Lc = Mat<D>::Identity();
+  if (has_contact_pair(i, urow, cp)) {
+    correction_from_moment<D>(current_T_moment(i, s) + moment_matrix<D>(i, urow, s.w, cp), Lc);
+    if (!correction_is_bounded<D>(Lc, Real(3))) Lc = Mat<D>::Identity();
+  }
   // What the pass writes, once each at the end (exec::store_coalesced, as constitutive_update:
   // on the GPU a warp's matrices go out as whole sectors; `n` is the pass's particle count): by
   // default, not touching, no collision strain and no collision stress.
