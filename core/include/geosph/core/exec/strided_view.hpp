@@ -42,13 +42,13 @@ struct StridedView {
   /// copy of F_j and P_j L_j a pair made the host's force pass twice as long (6.0 s against 3.1
   /// over the LAMMPS block's 200 steps on one core). The two signatures are the two compilation
   /// passes' of one __host__ __device__ function (nvcc compiles each for its side only).
-  /// On the device both strides are read at run time, as measured (c8de2d4, docs/performance.md
-  /// "Thirty-first session, third call"; the particle stride is 1 there, and a version that
-  /// knows it, without the multiply a component, is the next lease's to measure).
+  /// Device code knows its particle stride is 1 (`in` gives it only component-major views): with
+  /// both strides read at run time (c8de2d4) the force pass's integer multiplies tripled (ncu,
+  /// docs/performance.md "Thirty-first session, third call"), an address multiply a neighbour.
 #if defined(__CUDA_ARCH__)
   GEOSPH_HD M operator[](Index i) const {
     M m;
-    const Real* p = data + std::ptrdiff_t(i) * particle_stride;
+    const Real* p = data + i;  // (component-major: particle_stride is 1)
     for (int c = 0; c < components; ++c) m.data()[c] = p[std::ptrdiff_t(c) * component_stride];
     return m;
   }
@@ -57,7 +57,7 @@ struct StridedView {
 #endif
   GEOSPH_HD void store(Index i, const M& m) const {
 #if defined(__CUDA_ARCH__)
-    Real* p = data + std::ptrdiff_t(i) * particle_stride;
+    Real* p = data + i;
     for (int c = 0; c < components; ++c) p[std::ptrdiff_t(c) * component_stride] = m.data()[c];
 #else
     *reinterpret_cast<M*>(data + std::ptrdiff_t(i) * components) = m;
