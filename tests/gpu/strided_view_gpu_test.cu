@@ -1,5 +1,5 @@
 // StridedView on the GPU (label gpu): device memory's component-major layout, written and read
-// by kernels, device code's particle stride fixed at 1 (tests/unit/core/exec/strided_view_test_body.hpp).
+// by kernels (tests/unit/core/exec/strided_view_test_body.hpp).
 #include "../unit/core/exec/strided_view_test_body.hpp"
 
 #include "geosph/core/exec/spaces.hpp"

@@ -5,7 +5,7 @@
 // particle fields' own), component-major in device memory (component c of particle i at c n + i).
 // Each value is written by a pass of that space and checked by its address on the host, then
 // read back by a pass and compared with what was written: a wrong stride in either direction
-// (the device code's particle stride fixed at 1) puts values where the other layout has them.
+// puts values where the other layout has them.
 #include <gtest/gtest.h>
 
 #include <vector>

@@ -42,13 +42,15 @@ struct StridedView {
   /// copy of F_j and P_j L_j a pair made the host's force pass twice as long (6.0 s against 3.1
   /// over the LAMMPS block's 200 steps on one core). The two signatures are the two compilation
   /// passes' of one __host__ __device__ function (nvcc compiles each for its side only).
-  /// Device code knows its particle stride is 1 (`in` gives it only component-major views): with
-  /// both strides read at run time (c8de2d4) the force pass's integer multiplies tripled (ncu,
-  /// docs/performance.md "Thirty-first session, third call"), an address multiply a neighbour.
+  /// On the device both strides are read at run time. A version that knows the particle stride
+  /// is 1 there (no address multiply a neighbour) was measured slower (thirty-second session,
+  /// H100, Nsight Compute against this one in the same call: the gather 275 against 262 us, the
+  /// pairs kernel 490 against 484 us at 128 registers against 125; the block's step 1.264
+  /// against 1.249 ms): not kept (docs/performance.md "Thirty-second session").
 #if defined(__CUDA_ARCH__)
   GEOSPH_HD M operator[](Index i) const {
     M m;
-    const Real* p = data + i;  // (component-major: particle_stride is 1)
+    const Real* p = data + std::ptrdiff_t(i) * particle_stride;
     for (int c = 0; c < components; ++c) m.data()[c] = p[std::ptrdiff_t(c) * component_stride];
     return m;
   }
@@ -57,7 +59,7 @@ struct StridedView {
 #endif
   GEOSPH_HD void store(Index i, const M& m) const {
 #if defined(__CUDA_ARCH__)
-    Real* p = data + i;
+    Real* p = data + std::ptrdiff_t(i) * particle_stride;
     for (int c = 0; c < components; ++c) p[std::ptrdiff_t(c) * component_stride] = m.data()[c];
 #else
     *reinterpret_cast<M*>(data + std::ptrdiff_t(i) * components) = m;
