@@ -41,6 +41,12 @@
 #ifndef GEOSPH_MIN_BLOCKS_UPDATE
 #define GEOSPH_MIN_BLOCKS_UPDATE 2
 #endif
+// The contact update (Lc, the collision stress and its return): since its stores go through
+// shared memory too (c79dd4f) it took 144 registers unbounded, one block per SM (Nsight Compute,
+// thirty-second session, H100: 11.7% occupancy); 2 blocks as for the constitutive update.
+#ifndef GEOSPH_MIN_BLOCKS_CONTACT
+#define GEOSPH_MIN_BLOCKS_CONTACT 2
+#endif
 
 namespace geosph::solid {
 
@@ -110,7 +116,9 @@ class TLSolid final : public SolidStepper<D> {
                     field::kirchhoff_stress, field::kirchhoff_stress_zz, field::elastic_left_cauchy_green,
                     field::elastic_left_cauchy_green_zz, field::plastic_strain},
                    halo_ ? kept_for_neighbours() : std::vector<HaloExchange::Field>{});
-    if (s.contact) exec::for_each(Space{}, n_pass, [=] GEOSPH_HD(Index i) { contact_update<D>(i, s, mt, friction, dt, n_pass); });
+    if (s.contact)
+      exec::for_each(Space{}, n_pass, [=] GEOSPH_HD(Index i) { contact_update<D>(i, s, mt, friction, dt, n_pass); },
+                     exec::MinBlocksPerSM<GEOSPH_MIN_BLOCKS_CONTACT>{});
     // The force pass reads a neighbour's contact correction and collision stress.
     if (s.contact)
       refresh_ghosts({field::contact_correction, field::collision_stress, field::contact_left_cauchy_green,
