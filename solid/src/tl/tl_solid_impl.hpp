@@ -43,7 +43,9 @@
 #endif
 // The contact update (Lc, the collision stress and its return): since its stores go through
 // shared memory too (c79dd4f) it took 144 registers unbounded, one block per SM (Nsight Compute,
-// thirty-second session, H100: 11.7% occupancy); 2 blocks as for the constitutive update.
+// thirty-second session, H100: 11.7% occupancy); at 2 blocks (128 registers) it takes 0.254 ms
+// a step of the contact block in place against 0.442 (H200, the same call; docs/performance.md
+// "Thirty-second session, fourth and fifth calls").
 #ifndef GEOSPH_MIN_BLOCKS_CONTACT
 #define GEOSPH_MIN_BLOCKS_CONTACT 2
 #endif

@@ -8,8 +8,6 @@
 // puts values where the other layout has them.
 #include <gtest/gtest.h>
 
-#include <vector>
-
 #include "geosph/core/exec/for_each.hpp"
 #include "geosph/core/exec/memory.hpp"
 #include "geosph/core/exec/strided_view.hpp"
