@@ -296,6 +296,50 @@ void check_candidate_list_changes_nothing() {
   EXPECT_EQ(differ, 0u) << "of " << all.size() << " values";
 }
 
+/// The contact correction Lc is computed only for a particle with a contact pair (it is read only
+/// through those pairs; tl/detail/passes.hpp contact_update): two blocks in contact, the particles
+/// of the left block farther than 0.05 m from the right one (five spacings, past the kernel's reach
+/// and the skin) have Lc = I exactly, and those at the face have the mixed correction, not I.
+/// (Before the change the inside carried its pushed-forward T correction, which differs from I in
+/// the last digits on a lattice and by the strain in a deformed block: the first check then fails.)
+template <int D>
+void check_correction_is_identity_without_contact_pairs() {
+  const double d = 0.01;
+  auto s = make_tl_solid<D, exec::Serial>(two_closing_blocks<D>(d, 2.0), ElasticOnly{rubberish}, SolidParams{Real(d)});
+  const Real dt = s->stable_dt(Real(0.3));
+  auto& q = s->particles();
+  const auto x = q.template get<Vec<D>>(geosph::field::position);
+  const auto body = q.template get<Index>(geosph::field::body);
+  const auto Lc = q.template get<Mat<D>>(solid::field::contact_correction);
+  const auto tau_c = q.template get<Mat<D>>(solid::field::collision_stress);
+  Index touching = 0;
+  for (int k = 0; k < 400 && touching == 0; ++k) {
+    s->step(dt);
+    for (Index i = 0; i < q.size(); ++i) touching += tau_c[i].norm() > 0;
+  }
+  ASSERT_GT(touching, 0) << "the blocks never touched";
+  Real face = Real(INFINITY);  // the right block's leftmost particle
+  for (Index i = 0; i < q.size(); ++i)
+    if (body[i] == 1) face = std::min(face, x[i][0]);
+  Index inside = 0, at_face = 0, mixed = 0;
+  for (Index i = 0; i < q.size(); ++i) {
+    if (body[i] != 0) continue;
+    const Real gap = face - x[i][0];
+    if (gap > Real(0.05)) {
+      ++inside;
+      ASSERT_EQ(Lc[i], Mat<D>::Identity()) << "particle " << i << " at " << gap << " m from the other block";
+    } else if (gap < Real(0.5 * d) + Real(d)) {
+      ++at_face;
+      mixed += (Lc[i] - Mat<D>::Identity()).norm() > 1e-3;
+    }
+  }
+  EXPECT_GT(inside, 0);
+  EXPECT_GT(at_face, 0);
+  EXPECT_EQ(mixed, at_face) << "face particles with Lc = I";
+}
+
+TEST(Contact, CorrectionIsIdentityWithoutContactPairs2D) { check_correction_is_identity_without_contact_pairs<2>(); }
+TEST(Contact, CorrectionIsIdentityWithoutContactPairs3D) { check_correction_is_identity_without_contact_pairs<3>(); }
 TEST(Contact, CandidateListChangesNothing2D) { check_candidate_list_changes_nothing<2>(); }
 TEST(Contact, CandidateListChangesNothing3D) { check_candidate_list_changes_nothing<3>(); }
 TEST(Contact, TwoBlocksCollideAndSeparate2D) { check_two_blocks_collide_and_separate<2>(); }

@@ -384,7 +384,10 @@ GEOSPH_HD void contact_update(Index i, const TLState<D>& s, const MaterialTable<
   }
   // What the pass writes, once each at the end (exec::store_coalesced, as constitutive_update:
   // on the GPU a warp's matrices go out as whole sectors; `n` is the pass's particle count): by
-  // default, not touching, no collision strain and no collision stress.
+  // default, not touching, no collision strain and no collision stress. (Measured on the H200:
+  // the staging's registers cost the pass 0.13 ms at one block an SM; at two, the launch's hint
+  // GEOSPH_MIN_BLOCKS_CONTACT, it is 0.08 ms faster than the plain stores were without a hint.
+  // Plain stores with the hint are a variant still to time, docs/performance.md.)
   Mat<D> Bc_out = Mat<D>::Identity(), tau_c_out = Mat<D>::Zero();
   Real Bc_zz_out = 1;
   if (s.kinematic[i] == membrane) {
